@@ -1,0 +1,89 @@
+"""Compiling the Python inside ``[ ]`` blocks, with positions that point into the `.lrp` file.
+
+Indentation is relative: the text right after ``[`` counts as indented to its column, then
+the common indentation is removed. The block's value is its last statement when that is an
+expression, so a block compiles to a statement part and an expression part.
+"""
+
+from __future__ import annotations
+
+import ast
+from functools import lru_cache
+from types import CodeType
+
+from .errors import LRPSyntaxError
+from .syntax import Code
+
+
+def dedent_block(text: str, first_column: int) -> tuple[str, int]:
+    """Dedent block text whose first character sits at 0-based `first_column`.
+
+    Returns the dedented text and the number of columns removed from each line.
+    """
+    lines = text.split("\n")
+    lines[0] = " " * first_column + lines[0]
+    lines = [line.expandtabs(8) for line in lines]
+    indents = [len(line) - len(line.lstrip()) for line in lines if line.strip()]
+    common = min(indents) if indents else 0
+    dedented = "\n".join(line[common:] if line.strip() else "" for line in lines)
+    return dedented, common
+
+
+def _shift_lines(code: CodeType, delta: int) -> CodeType:
+    """The code object with every line number, nested code included, moved by `delta`."""
+    if delta == 0:
+        return code
+    consts = tuple(
+        _shift_lines(const, delta) if isinstance(const, CodeType) else const
+        for const in code.co_consts
+    )
+    return code.replace(co_firstlineno=code.co_firstlineno + delta, co_consts=consts)
+
+
+@lru_cache(maxsize=8192)
+def _compile_at_line_one(dedented: str, filename: str) -> tuple[CodeType | None, CodeType | None]:
+    """Compile dedented block text as if it started on line 1 (cached: edits recompile little)."""
+    tree = ast.parse(dedented, filename=filename, mode="exec")
+    body_statements = list(tree.body)
+    tail: CodeType | None = None
+    if body_statements and isinstance(body_statements[-1], ast.Expr):
+        last = body_statements.pop()
+        assert isinstance(last, ast.Expr)
+        expression = ast.Expression(last.value)
+        tail = compile(expression, filename, "eval")
+    body: CodeType | None = None
+    if body_statements:
+        body = compile(ast.Module(body_statements, type_ignores=[]), filename, "exec")
+    return body, tail
+
+
+def compile_block(
+    text: str, line: int, first_column: int, *, filename: str, source: str
+) -> Code:
+    """Compile a block whose text starts at 1-based `line`, 0-based `first_column`.
+
+    Raises `LRPSyntaxError` at the real position in the file for Python syntax errors.
+    """
+    dedented, removed = dedent_block(text, first_column)
+    try:
+        body, tail = _compile_at_line_one(dedented, filename)
+    except SyntaxError as error:
+        error_line = (error.lineno or 1) + line - 1
+        error_column = (error.offset or 1) + removed
+        kind = type(error).__name__
+        message = f"Python {kind} in block: {error.msg}"
+        raise LRPSyntaxError(
+            message, error_line, error_column, filename=filename, source=source
+        ) from None
+    except ValueError as error:  # e.g. a NUL byte in the source
+        raise LRPSyntaxError(
+            f"invalid Python in block: {error}", line, first_column + 1,
+            filename=filename, source=source,
+        ) from None
+    shift = line - 1
+    return Code(
+        body=_shift_lines(body, shift) if body is not None else None,
+        tail=_shift_lines(tail, shift) if tail is not None else None,
+        column_offset=removed,
+        normalized="\n".join(line.rstrip() for line in dedented.strip("\n").split("\n")).strip(),
+    )

@@ -1,0 +1,287 @@
+"""The parser: tokens to a frozen `Program`, or an `LRPSyntaxError` naming what and where.
+
+A recursive descent over the s-expression grammar. Misplaced clauses name what is allowed
+in that place; duplicate names in one scope name both positions.
+"""
+
+from __future__ import annotations
+
+from .blocks import compile_block
+from .errors import LRPSyntaxError, Span
+from .lexer import Token, normalize_newlines, tokenize
+from .syntax import Block, Event, Machine, Program, Spawn, State, Transition, Var
+
+TOP_LEVEL = ("var", "machine", "spawn")
+IN_MACHINE = ("state", "var", "event", "on", "eps", "ontime")
+IN_STATE = ("onentry", "running", "onexit", "machine")
+WHERE = {TOP_LEVEL: "at top level", IN_MACHINE: "in a machine", IN_STATE: "in a state"}
+
+
+def _describe(token: Token) -> str:
+    if token.kind == "eof":
+        return "end of file"
+    if token.kind == "block":
+        return "a block"
+    return repr(token.text)
+
+
+class Parser:
+    def __init__(self, text: str, filename: str) -> None:
+        self.source = text
+        self.filename = filename
+        self.tokens = tokenize(text, filename)
+        self.index = 0
+
+    # -- token helpers -------------------------------------------------------------------
+
+    def peek(self, offset: int = 0) -> Token:
+        return self.tokens[min(self.index + offset, len(self.tokens) - 1)]
+
+    def take(self) -> Token:
+        token = self.tokens[self.index]
+        if token.kind != "eof":
+            self.index += 1
+        return token
+
+    def error(self, message: str, span: Span, hint: str | None = None) -> LRPSyntaxError:
+        width = span.end_column - span.column if span.end_line == span.line else 1
+        return LRPSyntaxError(
+            message, span.line, span.column,
+            filename=self.filename, source=self.source, width=width, hint=hint,
+        )
+
+    def expect(self, kind: str, what: str) -> Token:
+        token = self.peek()
+        if token.kind != kind:
+            raise self.error(f"expected {what}, got {_describe(token)}", token.span)
+        return self.take()
+
+    def name(self, what: str) -> Token:
+        return self.expect("name", what)
+
+    def close(self, opener: Token, what: str) -> Token:
+        token = self.peek()
+        if token.kind == "eof":
+            raise self.error(
+                f"unclosed '(' of this {what}: the file ends before its ')'", opener.span
+            )
+        if token.kind != ")":
+            raise self.error(f"expected ')' to close {what}, got {_describe(token)}", token.span)
+        return self.take()
+
+    def block(self, token: Token) -> Block:
+        code = compile_block(
+            token.text, token.span.line, token.first_column,
+            filename=self.filename, source=self.source,
+        )
+        return Block(token.text, token.span, code)
+
+    def expect_block(self, what: str) -> Block:
+        return self.block(self.expect("block", what))
+
+    def clause(self, allowed: tuple[str, ...]) -> tuple[Token, Token]:
+        """Read ``(`` and the clause keyword, checking it is allowed here."""
+        opener = self.peek()
+        if opener.kind != "(":
+            raise self.error(
+                f"expected '(' to start one of: {', '.join(allowed)}; got {_describe(opener)}",
+                opener.span,
+            )
+        self.take()
+        keyword = self.peek()
+        if keyword.kind != "name" or keyword.text not in allowed:
+            place = WHERE[allowed]
+            shown = _describe(keyword)
+            everywhere = TOP_LEVEL + IN_MACHINE + IN_STATE
+            if keyword.kind == "name" and keyword.text in everywhere:
+                message = f"'{keyword.text}' is not allowed {place}"
+            else:
+                message = f"unknown clause {shown} {place}"
+            raise self.error(f"{message}; allowed here: {', '.join(allowed)}", keyword.span)
+        self.take()
+        return opener, keyword
+
+    # -- grammar -------------------------------------------------------------------------
+
+    def program(self) -> Program:
+        variables: list[Var] = []
+        machines: list[Machine] = []
+        spawns: list[Spawn] = []
+        seen: dict[tuple[str, str], Span] = {}
+        while self.peek().kind != "eof":
+            opener, keyword = self.clause(TOP_LEVEL)
+            if keyword.text == "var":
+                var = self.var(opener)
+                self.unique(seen, "var", var.name, var.span, "at top level")
+                variables.append(var)
+            elif keyword.text == "machine":
+                machine = self.machine(opener, keyword, "")
+                self.unique(seen, "machine", machine.name, machine.span, "at top level")
+                machines.append(machine)
+            else:
+                spawns.append(self.spawn(opener))
+        return Program(tuple(variables), tuple(machines), tuple(spawns), self.source, self.filename)
+
+    def unique(
+        self, seen: dict[tuple[str, str], Span], kind: str, name: str, span: Span, scope: str
+    ) -> None:
+        first = seen.get((kind, name))
+        if first is not None:
+            named = f"{kind} '{name}'" if name else kind
+            raise self.error(
+                f"duplicate {named} {scope}: first defined at "
+                f"{first.line}:{first.column}, again at {span.line}:{span.column}",
+                span,
+            )
+        seen[(kind, name)] = span
+
+    def var(self, opener: Token) -> Var:
+        name = self.name("a variable name after 'var'")
+        self.expect(":=", f"':=' after 'var {name.text}'")
+        init = self.expect_block(f"a block [..] with the initial value of '{name.text}'")
+        end = self.close(opener, f"var '{name.text}'")
+        return Var(name.text, init, opener.span.to(end.span))
+
+    def spawn(self, opener: Token) -> Spawn:
+        machine = self.name("a machine name after 'spawn'")
+        state = self.name(f"the start state of machine '{machine.text}' after its name")
+        end = self.close(opener, "spawn")
+        return Spawn(machine.text, state.text, opener.span.to(end.span), machine.span, state.span)
+
+    def machine(self, opener: Token, keyword: Token, prefix: str) -> Machine:
+        name = self.name("a machine name after 'machine'")
+        path = f"{prefix}{name.text}"
+        states: list[State] = []
+        variables: list[Var] = []
+        events: list[Event] = []
+        transitions: list[Transition] = []
+        seen: dict[tuple[str, str], Span] = {}
+        scope = f"in machine '{name.text}'"
+        while self.peek().kind not in (")", "eof"):
+            item_opener, item = self.clause(IN_MACHINE)
+            if item.text == "state":
+                state = self.state(item_opener, path)
+                self.unique(seen, "state", state.name, state.span, scope)
+                states.append(state)
+            elif item.text == "var":
+                var = self.var(item_opener)
+                self.unique(seen, "var", var.name, var.span, scope)
+                variables.append(var)
+            elif item.text == "event":
+                event = self.event(item_opener)
+                self.unique(seen, "event", event.name, event.span, scope)
+                events.append(event)
+            else:
+                transitions.append(self.transition(item_opener, item))
+        end = self.close(opener, f"machine '{name.text}'")
+        return Machine(
+            name.text, path, tuple(states), tuple(variables), tuple(events),
+            tuple(transitions), opener.span.to(end.span),
+        )
+
+    def state(self, opener: Token, machine_path: str) -> State:
+        name = self.name("a state name after 'state'")
+        onentry: list[Block | Spawn] = []
+        running: Block | None = None
+        onexit: Block | None = None
+        machines: list[Machine] = []
+        seen: dict[tuple[str, str], Span] = {}
+        while self.peek().kind not in (")", "eof"):
+            item_opener, item = self.clause(IN_STATE)
+            if item.text == "onentry":
+                if self.peek().kind == "(":
+                    spawn_opener, _ = self.clause(("spawn",))
+                    onentry.append(self.spawn(spawn_opener))
+                else:
+                    onentry.append(self.expect_block("a block [..] or (spawn ..) after 'onentry'"))
+                self.close(item_opener, "onentry")
+            elif item.text in ("running", "onexit"):
+                block = self.expect_block(f"a block [..] after '{item.text}'")
+                end = self.close(item_opener, item.text)
+                self.unique(
+                    seen, f"'{item.text}' block", "", item_opener.span.to(end.span),
+                    f"in state '{name.text}'",
+                )
+                if item.text == "running":
+                    running = block
+                else:
+                    onexit = block
+            else:
+                nested = self.machine(item_opener, item, f"{machine_path}/{name.text}/")
+                self.unique(
+                    seen, "machine", nested.name, nested.span, f"in state '{name.text}'"
+                )
+                machines.append(nested)
+        end = self.close(opener, f"state '{name.text}'")
+        return State(
+            name.text, tuple(onentry), running, onexit, tuple(machines), opener.span.to(end.span)
+        )
+
+    def event(self, opener: Token) -> Event:
+        name = self.name("an event name after 'event'")
+        block = self.expect_block(f"a block [..] with the condition of event '{name.text}'")
+        end = self.close(opener, f"event '{name.text}'")
+        return Event(name.text, block, opener.span.to(end.span))
+
+    def transition(self, opener: Token, keyword: Token) -> Transition:
+        trigger: str | int | Block | None = None
+        trigger_span: Span | None = None
+        if keyword.text == "on":
+            token = self.peek()
+            if token.kind == "block":
+                trigger = self.block(self.take())
+            elif token.kind == "name":
+                trigger = self.take().text
+            else:
+                raise self.error(
+                    f"expected an event name or an inline event [..] after 'on', "
+                    f"got {_describe(token)}", token.span,
+                )
+            trigger_span = token.span
+        elif keyword.text == "ontime":
+            token = self.peek()
+            if token.kind == "int":
+                trigger = int(self.take().text)
+            elif token.kind == "name":
+                trigger = self.take().text
+            else:
+                raise self.error(
+                    "expected a timeout in ms (an integer or a variable name) after 'ontime', "
+                    f"got {_describe(token)}", token.span,
+                )
+            trigger_span = token.span
+        source: Token | None = None
+        kind = keyword.text
+        if kind == "on" and self.peek().kind == "*->":
+            self.take()
+            kind = "wildcard"
+        else:
+            source = self.name(f"the source state of the '{keyword.text}' transition")
+            arrow = self.peek()
+            if arrow.kind == "*->" and keyword.text == "on":
+                raise self.error("a wildcard '*->' takes no source state", arrow.span)
+            self.expect("->", f"'->' after source state '{source.text}'")
+        target = self.name("the target state after the arrow")
+        name: str | None = None
+        if self.peek().kind == "name":
+            name = self.take().text
+        end = self.close(opener, "transition")
+        return Transition(
+            kind,  # type: ignore[arg-type]
+            trigger,
+            source.text if source else None,
+            target.text,
+            name,
+            opener.span.to(end.span),
+            trigger_span,
+            source.span if source else None,
+            target.span,
+        )
+
+
+def parse(text: str, filename: str = "<program>") -> Program:
+    """Parse LRP program text into a frozen `Program`.
+
+    Raises `LRPSyntaxError` (with `.message`, `.line`, `.column`) for any problem.
+    """
+    return Parser(normalize_newlines(text), filename).program()

@@ -1,0 +1,178 @@
+"""The program as a frozen value: the tree the parser builds and the interpreter reads.
+
+Nodes are frozen, slotted dataclasses that never change once parsed. Positions (`Span`) are
+excluded from equality, so two parses of texts that differ only in layout compare equal.
+Machines carry their lexical path (``follower/looking/lookalgo``), the stable key the runtime
+uses for everything it keeps about them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import CodeType
+from typing import Literal
+
+from .errors import Span
+
+TransitionKind = Literal["on", "wildcard", "eps", "ontime"]
+
+
+@dataclass(frozen=True, slots=True)
+class Code:
+    """A block compiled for execution: statements, then an optional final expression.
+
+    `column_offset` is what dedenting removed, to map a column in the compiled text back to
+    its column in the `.lrp` file; `normalized` is the dedented text without trailing blanks,
+    what Python sees, used to compare two versions of a block.
+    """
+
+    body: CodeType | None
+    tail: CodeType | None
+    column_offset: int
+    normalized: str
+
+
+@dataclass(frozen=True, slots=True)
+class Block:
+    """Python source between ``[`` and ``]``; its value is that of its last expression."""
+
+    source: str
+    span: Span = field(compare=False)
+    code: Code = field(compare=False, repr=False)
+
+    @property
+    def text(self) -> str:
+        """The dedented source, as Python sees it: used for display and comparison."""
+        return self.code.normalized
+
+
+@dataclass(frozen=True, slots=True)
+class Var:
+    """``(var NAME := [init])``: a global, or a variable of each instance of its machine."""
+
+    name: str
+    init: Block
+    span: Span = field(compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Event:
+    """``(event NAME [condition])``: occurs when the condition is a boolean true."""
+
+    name: str
+    block: Block
+    span: Span = field(compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Spawn:
+    """``(spawn MACHINE STATE)``: start an instance of a machine in a start state."""
+
+    machine: str
+    state: str
+    span: Span = field(compare=False)
+    machine_span: Span = field(compare=False)
+    state_span: Span = field(compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Transition:
+    """A transition of a machine.
+
+    `kind` is ``on`` (an event, named or an inline block), ``wildcard`` (``*->``, from every
+    state), ``eps`` (fires right after entry) or ``ontime`` (after a timeout in ms, a literal
+    or a variable name). `source` is None for wildcards.
+    """
+
+    kind: TransitionKind
+    trigger: str | int | Block | None
+    source: str | None
+    target: str
+    name: str | None
+    span: Span = field(compare=False)
+    trigger_span: Span | None = field(compare=False)
+    source_span: Span | None = field(compare=False)
+    target_span: Span = field(compare=False)
+
+    def label(self, actual_source: str | None = None) -> str:
+        """Its name, or ``source->target`` when unnamed."""
+        if self.name is not None:
+            return self.name
+        return f"{actual_source or self.source or '*'}->{self.target}"
+
+    def text(self) -> str:
+        """A canonical rendering of every part of the transition, used to compare programs."""
+        trigger = self.trigger
+        if isinstance(trigger, Block):
+            shown = f"[{trigger.text}]"
+        elif trigger is None:
+            shown = ""
+        else:
+            shown = str(trigger)
+        arrow = f"*-> {self.target}" if self.kind == "wildcard" else f"{self.source} -> {self.target}"
+        keyword = "on" if self.kind == "wildcard" else self.kind
+        parts = [keyword, shown, arrow, self.name or ""]
+        return "(" + " ".join(p for p in parts if p) + ")"
+
+
+@dataclass(frozen=True, slots=True)
+class State:
+    """A state: entry items (blocks and spawns, in order), running and exit blocks, and the
+    machines nested in it."""
+
+    name: str
+    onentry: tuple[Block | Spawn, ...]
+    running: Block | None
+    onexit: Block | None
+    machines: tuple[Machine, ...]
+    span: Span = field(compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Machine:
+    """A state machine; `path` is its lexical path, e.g. ``follower/looking/lookalgo``."""
+
+    name: str
+    path: str
+    states: tuple[State, ...]
+    variables: tuple[Var, ...]
+    events: tuple[Event, ...]
+    transitions: tuple[Transition, ...]
+    span: Span = field(compare=False)
+
+    def state(self, name: str) -> State | None:
+        for state in self.states:
+            if state.name == name:
+                return state
+        return None
+
+    def event(self, name: str) -> Event | None:
+        for event in self.events:
+            if event.name == name:
+                return event
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class Program:
+    """A whole parsed program: globals, top-level machines and top-level spawns."""
+
+    variables: tuple[Var, ...]
+    machines: tuple[Machine, ...]
+    spawns: tuple[Spawn, ...]
+    source: str = field(compare=False, repr=False)
+    filename: str = field(compare=False, default="<program>")
+
+    def all_machines(self) -> list[Machine]:
+        """Every machine, nested ones included, outer before inner, in textual order."""
+        found: list[Machine] = []
+
+        def visit(machine: Machine) -> None:
+            found.append(machine)
+            for state in machine.states:
+                for nested in state.machines:
+                    visit(nested)
+
+        for machine in self.machines:
+            visit(machine)
+        return found

@@ -1,0 +1,103 @@
+"""Running one Python block in the scope of a machine instance (rules R2, R3, E2, E5).
+
+The block runs in a fresh namespace that layers, innermost last: builtins, host bindings
+(with `lrp`), globals, then the instance's lexical chain of machine variables. After the
+block, names that resolve to declared variables are written back where they are declared;
+every other assignment stays local to that execution.
+"""
+
+from __future__ import annotations
+
+import builtins
+from collections.abc import Callable, Mapping
+from types import TracebackType
+from typing import Any
+
+from ..language.syntax import Block
+
+_MISSING = object()
+Scope = dict[str, Any]
+
+
+def locate(error: BaseException, block: Block, filename: str) -> tuple[int, int]:
+    """The `.lrp` line and column of the innermost point of `block` where `error` arose."""
+    traceback: TracebackType | None = error.__traceback__
+    innermost: TracebackType | None = None
+    while traceback is not None:
+        if traceback.tb_frame.f_code.co_filename == filename:
+            innermost = traceback
+        traceback = traceback.tb_next
+    if innermost is None:
+        return block.span.line, block.span.column
+    line = innermost.tb_lineno
+    column = 0
+    if innermost.tb_lasti >= 0:
+        positions = list(innermost.tb_frame.f_code.co_positions())
+        index = innermost.tb_lasti // 2
+        if index < len(positions):
+            start_line, _, start_column, _ = positions[index]
+            line = start_line or line
+            column = start_column or 0
+    return line, column + block.code.column_offset + 1
+
+
+class Evaluator:
+    """Executes blocks for one interpreter; `on_error` and `on_slow` receive the problems."""
+
+    def __init__(
+        self,
+        bindings: Mapping[str, Any],
+        timer: Callable[[], float],
+        slow_block_ms: float,
+        filename: str,
+    ) -> None:
+        self.base: dict[str, Any] = {"__builtins__": builtins, **bindings}
+        self.globals: Scope = {}
+        self.timer = timer
+        self.slow_block_ms = slow_block_ms
+        self.filename = filename
+        self.slept_ms = 0.0  # real time spent in lrp.sleep, excluded from the slow-block budget
+
+    def namespace(self, scopes: list[Scope]) -> dict[str, Any]:
+        namespace = self.base.copy()
+        namespace.update(self.globals)
+        for scope in reversed(scopes):
+            namespace.update(scope)
+        return namespace
+
+    def run(self, block: Block, scopes: list[Scope]) -> tuple[Any, BaseException | None, float]:
+        """Run `block`; returns (value, exception or None, real ms spent outside lrp.sleep).
+
+        `scopes` holds the variable dicts of the instance and its lexical chain, innermost
+        first. Exceptions other than `Exception` (KeyboardInterrupt, SystemExit) propagate.
+        """
+        code = block.code
+        namespace = self.namespace(scopes)
+        started = self.timer()
+        slept_before = self.slept_ms
+        value: Any = None
+        failure: Exception | None = None
+        try:
+            if code.body is not None:
+                exec(code.body, namespace)
+            if code.tail is not None:
+                value = eval(code.tail, namespace)
+        except Exception as error:
+            failure = error
+        finally:
+            self._write_back(namespace, scopes)
+        spent = (self.timer() - started) * 1000.0 - (self.slept_ms - slept_before)
+        return value, failure, spent
+
+    def _write_back(self, namespace: dict[str, Any], scopes: list[Scope]) -> None:
+        seen: set[str] = set()
+        for scope in (*scopes, self.globals):
+            updates = []
+            for name, old in scope.items():
+                if name in seen:
+                    continue
+                seen.add(name)
+                new = namespace.get(name, _MISSING)
+                if new is not old and new is not _MISSING:
+                    updates.append((name, new))
+            scope.update(updates)

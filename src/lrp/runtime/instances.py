@@ -1,0 +1,67 @@
+"""The mutable part of a run: machine instances, keyed by stable instance paths.
+
+Instance paths alternate machine and state names from the root: ``follower``,
+``follower/looking/lookalgo``. An instance belongs to the active state of its owner.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..language.syntax import Machine, State
+
+
+class Instance:
+    """A running instance of a machine: its active state, variables and child instances.
+
+    `lexical` is the instance itself followed by the instances of its lexically enclosing
+    machines, innermost first: where its blocks look up variables and events.
+    """
+
+    __slots__ = (
+        "path", "machine", "state", "entered_at", "variables", "children", "owner",
+        "lexical", "scopes", "last_transition",
+    )
+
+    def __init__(self, path: str, machine: Machine, owner: Instance | None,
+                 lexical_owners: list[Instance]) -> None:
+        self.path = path
+        self.machine = machine
+        self.state: State = machine.states[0] if machine.states else _NO_STATE
+        self.entered_at = 0.0
+        self.variables: dict[str, Any] = {}
+        self.children: list[Instance] = []
+        self.owner = owner
+        self.lexical: list[Instance] = [self, *lexical_owners]
+        self.scopes: list[dict[str, Any]] = [i.variables for i in self.lexical]
+        self.last_transition: str | None = None
+
+    @property
+    def state_path(self) -> str:
+        return f"{self.path}/{self.state.name}"
+
+    def walk(self) -> list[Instance]:
+        """This instance and all below it, parents before children, in spawn order."""
+        found = [self]
+        for child in self.children:
+            found.extend(child.walk())
+        return found
+
+    def __repr__(self) -> str:
+        return f"<Instance {self.state_path}>"
+
+
+def lexical_owners(owner: Instance | None, enclosing: list[str]) -> list[Instance]:
+    """For each lexically enclosing machine path (innermost first), the nearest instance of
+    it among `owner` and its owners."""
+    found: list[Instance] = []
+    for path in enclosing:
+        candidate = owner
+        while candidate is not None and candidate.machine.path != path:
+            candidate = candidate.owner
+        if candidate is not None:
+            found.append(candidate)
+    return found
+
+
+_NO_STATE = State("", (), None, None, (), None)  # type: ignore[arg-type]

@@ -1,0 +1,96 @@
+"""Live program updates (paper section 4.1, rules U1-U5): diff, decide, migrate the run.
+
+An update restarts the run only when a state active in a live instance is removed or its
+onentry changed, or the machine of a live instance is removed. Otherwise the run continues:
+active states, timers and variable values are kept; new and changed variables are
+(re)initialised in every live instance; added top-level spawns start, removed ones stop.
+Unlike the paper, a changed `running` or `onexit` of an active state is hot-swapped.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from ..language.diff import Element, ProgramDiff, StateContent, diff
+from ..language.errors import LRPSyntaxError
+from ..language.parser import parse
+from ..language.syntax import Program
+from .records import UpdateResult
+
+if TYPE_CHECKING:
+    from .interpreter import Interpreter
+
+
+def restart_reason(interpreter: Interpreter, changes: ProgramDiff) -> str | None:
+    """Why this change needs a restart (U3), naming the element; None to continue."""
+    removed = set(changes.removed)
+    changed = set(changes.changed)
+    for instance in interpreter.instances():
+        machine = Element("machine", instance.machine.path)
+        if machine in removed:
+            return f"machine '{instance.machine.path}' of live instance '{instance.path}' was removed"
+        state = Element("state", f"{instance.machine.path}/{instance.state.name}")
+        if state in removed:
+            return f"active state '{instance.state_path}' was removed"
+        if state in changed:
+            before, after = changes.old[state], changes.new[state]
+            assert isinstance(before, StateContent) and isinstance(after, StateContent)
+            if before.onentry != after.onentry:
+                return f"the onentry of active state '{instance.state_path}' changed"
+    return None
+
+
+def apply_update(interpreter: Interpreter, source: str | Program) -> UpdateResult:
+    """Replace the interpreter's program, between steps; never raises for bad programs."""
+    now = interpreter.time()
+    old = interpreter.program
+    try:
+        new = source if isinstance(source, Program) else parse(source, old.filename)
+    except LRPSyntaxError as error:
+        return UpdateResult(False, False, "syntax error", error, time=now)
+    changes = diff(old, new)
+    names = (
+        tuple(map(str, changes.added)),
+        tuple(map(str, changes.removed)),
+        tuple(map(str, changes.changed)),
+    )
+    reason = restart_reason(interpreter, changes)
+    interpreter._set_program(new)
+    if reason is not None:
+        interpreter._restart(reason)
+        return UpdateResult(True, True, reason, None, *names, time=now)
+    _migrate(interpreter, changes)
+    return UpdateResult(True, False, None, None, *names, time=now)
+
+
+def _migrate(interpreter: Interpreter, changes: ProgramDiff) -> None:
+    """U4: carry the run over to the new program without restarting it."""
+    program = interpreter.program
+    index = interpreter._index
+    fresh = set(changes.added) | set(changes.changed)
+    gone = set(changes.removed)
+    globals_ = interpreter._evaluator.globals
+    for element in gone:
+        if element.kind == "var" and ":" not in element.key:
+            globals_.pop(element.key, None)
+    renewed = tuple(var for var in program.variables if Element("var", var.name) in fresh)
+    interpreter._init_variables(renewed, None, globals_, "")
+    for instance in interpreter.instances():
+        machine = index.machines[instance.machine.path]
+        instance.machine = machine
+        instance.state = index.states[machine.path][instance.state.name]
+        prefix = f"{machine.path}:"
+        for name in list(instance.variables):
+            if Element("var", prefix + name) in gone:
+                del instance.variables[name]
+        renewed = tuple(v for v in machine.variables if Element("var", prefix + v.name) in fresh)
+        interpreter._init_variables(renewed, instance, instance.variables,
+                                    f" of machine '{machine.name}'")
+    for element in gone:
+        if element.kind == "spawn":
+            for root in tuple(interpreter.roots):
+                if root.machine.path == element.key:
+                    interpreter._stop_root(root)
+    for spawn in program.spawns:
+        if Element("spawn", spawn.machine) in set(changes.added):
+            interpreter._spawn_root(spawn)

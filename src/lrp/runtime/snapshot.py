@@ -1,0 +1,84 @@
+"""A JSON-ready picture of a run, for UIs and bridges: they read this, never internals."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+from ..language.syntax import Block, Machine, Transition
+from .instances import Instance
+
+if TYPE_CHECKING:
+    from .interpreter import Interpreter
+
+RECENT_NOTIFICATIONS = 20
+
+
+def to_json(value: Any, depth: int = 0) -> Any:
+    """A JSON-serialisable rendering of a variable's value (repr for anything exotic)."""
+    if value is None or isinstance(value, bool | int | str):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else repr(value)
+    if depth < 3 and isinstance(value, list | tuple) and len(value) <= 100:
+        return [to_json(item, depth + 1) for item in value]
+    if depth < 3 and isinstance(value, dict) and len(value) <= 100:
+        return {str(key): to_json(item, depth + 1) for key, item in value.items()}
+    item = getattr(value, "item", None)  # numpy scalars
+    if callable(item) and type(value).__module__ == "numpy":
+        try:
+            return to_json(item(), depth + 1)
+        except (TypeError, ValueError):
+            pass
+    text = repr(value)
+    return text if len(text) <= 200 else text[:197] + "..."
+
+
+def _transition(transition: Transition) -> dict[str, Any]:
+    trigger = transition.trigger
+    return {
+        "kind": transition.kind, "name": transition.name, "label": transition.label(),
+        "source": transition.source, "target": transition.target,
+        "trigger": f"[{trigger.text}]" if isinstance(trigger, Block) else trigger,
+        "line": transition.span.line,
+    }
+
+
+def _machine(machine: Machine) -> dict[str, Any]:
+    return {
+        "path": machine.path, "name": machine.name, "line": machine.span.line,
+        "states": [
+            {"name": s.name, "line": s.span.line, "machines": [m.path for m in s.machines]}
+            for s in machine.states
+        ],
+        "variables": [v.name for v in machine.variables],
+        "events": [e.name for e in machine.events],
+        "transitions": [_transition(t) for t in machine.transitions],
+    }
+
+
+def _instance(instance: Instance, now: float) -> dict[str, Any]:
+    return {
+        "path": instance.path, "machine": instance.machine.path, "state": instance.state.name,
+        "active_for_ms": now - instance.entered_at,
+        "last_transition": instance.last_transition,
+        "variables": {name: to_json(value) for name, value in instance.variables.items()},
+        "children": [_instance(child, now) for child in instance.children],
+    }
+
+
+def take_snapshot(interpreter: Interpreter) -> dict[str, Any]:
+    now = interpreter.time()
+    program = interpreter.program
+    return {
+        "time": now,
+        "step": interpreter.step_count,
+        "paused": interpreter.paused,
+        "delay_ms": interpreter.delay_ms,
+        "filename": program.filename,
+        "globals": {k: to_json(v) for k, v in interpreter.variables().items()},
+        "active_states": interpreter.active_states(),
+        "instances": [_instance(root, now) for root in interpreter.roots],
+        "machines": [_machine(m) for m in program.all_machines()],
+        "notifications": [n.to_dict() for n in interpreter.notifications[-RECENT_NOTIFICATIONS:]],
+    }

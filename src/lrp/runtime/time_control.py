@@ -1,0 +1,76 @@
+"""Interpreter time: the clock less the time spent paused, and the delay between steps.
+
+Paused time does not count towards `ontime`. A single step taken while paused counts as one
+step period (`paused_step_ms`: the run delay, or 10 ms when that is 0), so stepping a paused
+program lets timeouts progress exactly as running it would.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+from .clock import Clock
+
+DEFAULT_PAUSED_STEP_MS = 10.0
+
+
+class TimeControl:
+    """Owns the mapping from clock time to interpreter time."""
+
+    def __init__(self, clock: Clock) -> None:
+        self.clock = clock
+        self.delay_ms = 0.0
+        self.paused_step_ms: float | None = None
+        self._offset = clock.now()
+        self._frozen_at: float | None = None  # clock reading when paused
+        self._stepping = False
+
+    @property
+    def paused(self) -> bool:
+        return self._frozen_at is not None
+
+    def now(self) -> float:
+        if self._frozen_at is not None and not self._stepping:
+            return self._frozen_at - self._offset
+        return self.clock.now() - self._offset
+
+    def pause(self) -> None:
+        if self._frozen_at is None:
+            self._frozen_at = self.clock.now()
+
+    def resume(self) -> None:
+        if self._frozen_at is not None:
+            self._offset += self.clock.now() - self._frozen_at
+            self._frozen_at = None
+
+    def step_period(self) -> float:
+        if self.paused_step_ms is not None:
+            return self.paused_step_ms
+        return self.delay_ms if self.delay_ms > 0 else DEFAULT_PAUSED_STEP_MS
+
+    @contextmanager
+    def stepping(self) -> Iterator[None]:
+        """Around one step: while paused, let one step period (plus the step's own time,
+        e.g. an lrp.sleep) pass, then freeze again."""
+        if self._frozen_at is None or self._stepping:
+            yield
+            return
+        frozen_time = self._frozen_at - self._offset
+        self._offset = self.clock.now() - (frozen_time + self.step_period())
+        self._stepping = True
+        try:
+            yield
+        finally:
+            self._stepping = False
+            self._frozen_at = self.clock.now()
+
+    def wait_delay(self, stopping: threading.Event) -> None:
+        """Spend the delay between two steps on the clock, in slices so `stop()` and a
+        changed delay take effect quickly."""
+        remaining = self.delay_ms
+        while remaining > 0 and not stopping.is_set():
+            chunk = min(remaining, 50.0)
+            self.clock.sleep(chunk)
+            remaining = min(remaining - chunk, self.delay_ms)

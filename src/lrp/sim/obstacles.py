@@ -1,0 +1,92 @@
+"""Solid geometry of a world: boxes, walls and the arena border as one prepared shapely shape.
+
+Answers the three questions the physics and the sensors ask: how far is the nearest obstacle,
+where is it (for contact normals and the bumper), and how far does a ray travel before hitting one.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import shapely
+from shapely.geometry.base import BaseGeometry
+
+from .world import World
+
+#: Thickness of the walls generated around the arena when `border` is on, mm.
+BORDER_THICKNESS = 20.0
+
+
+def obstacle_shapes(world: World) -> list[BaseGeometry]:
+    """One shapely polygon per solid thing in `world`, in file order, border walls last."""
+    shapes: list[BaseGeometry] = [shapely.Polygon(box.corners()) for box in world.boxes]
+    for wall in world.walls:
+        shapes.append(shapely.LineString(wall.points).buffer(wall.thickness / 2, cap_style="flat"))
+    if world.border:
+        width, height = world.size
+        t = BORDER_THICKNESS
+        shapes += [
+            shapely.box(-t, -t, width + t, 0.0),
+            shapely.box(-t, height, width + t, height + t),
+            shapely.box(-t, 0.0, 0.0, height),
+            shapely.box(width, 0.0, width + t, height),
+        ]
+    return shapes
+
+
+class ObstacleMap:
+    """Distance, nearest-point and ray queries against all of a world's obstacles."""
+
+    def __init__(self, world: World):
+        self.shapes = tuple(obstacle_shapes(world))
+        self.empty = not self.shapes
+        self.geometry = shapely.union_all(self.shapes) if self.shapes else shapely.Polygon()
+        shapely.prepare(self.geometry)
+
+    def clearance(self, x: float, y: float) -> float:
+        """Distance from (`x`, `y`) to the nearest obstacle (0 inside one, inf if there are none)."""
+        if self.empty:
+            return math.inf
+        return float(shapely.distance(self.geometry, shapely.Point(x, y)))
+
+    def nearest(self, x: float, y: float) -> tuple[float, float, float]:
+        """The obstacle point nearest to (`x`, `y`) and its distance, as ``(px, py, distance)``."""
+        if self.empty:
+            return (math.nan, math.nan, math.inf)
+        line = shapely.shortest_line(self.geometry, shapely.Point(x, y))
+        (px, py), (qx, qy) = line.coords
+        return (px, py, math.hypot(qx - px, qy - py))
+
+    def ray(self, x: float, y: float, theta: float, length: float) -> float:
+        """How far a ray from (`x`, `y`) along `theta` travels before an obstacle, capped at `length`."""
+        if self.empty or length <= 0:
+            return max(length, 0.0)
+        end = (x + length * math.cos(theta), y + length * math.sin(theta))
+        segment = shapely.LineString([(x, y), end])
+        if not self.geometry.intersects(segment):
+            return length
+        hit = segment.intersection(self.geometry)
+        return min(float(shapely.distance(shapely.Point(x, y), hit)), length)
+
+    def push_out(self, x: float, y: float, radius: float) -> tuple[float, float] | None:
+        """Move a disc of `radius` at (`x`, `y`) the least distance so it touches but does not overlap.
+
+        Returns the corrected centre, or None if a few projections could not free it (a
+        corner it cannot fit into); the caller then keeps the previous position.
+        """
+        for _ in range(4):
+            px, py, distance = self.nearest(x, y)
+            if distance >= radius - 1e-9:
+                return (x, y)
+            if distance < 1e-9:
+                return None
+            scale = radius / distance
+            x, y = px + (x - px) * scale, py + (y - py) * scale
+        return (x, y) if self.clearance(x, y) >= radius - 1e-6 else None
+
+
+@functools.lru_cache(maxsize=8)
+def obstacle_map(world: World) -> ObstacleMap:
+    """The shared, read-only obstacle map of `world` (memoised: worlds are immutable values)."""
+    return ObstacleMap(world)

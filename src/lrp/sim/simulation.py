@@ -1,0 +1,297 @@
+"""A running simulation: one world, one robot, simulated time, sensors and the trajectory.
+
+`Simulation` owns the mutable state of a run (pose, wheel queues, time, random generator);
+the world it runs in is an immutable value. Time only moves when the clock is advanced, so
+the interpreter drives the world through `Simulation.clock`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from .devices import make_bindings
+from .floor import floor_map
+from .obstacles import obstacle_map
+from .robot import Drive, Wheel
+from .world import Pose, World
+from .worldfile import load_world
+
+#: Distance (mm) within which the body counts as touching an obstacle.
+CONTACT_TOLERANCE = 0.5
+
+
+class Sample(NamedTuple):
+    """One trajectory sample: time (ms), pose, and the label the runner set (the active state)."""
+
+    t_ms: float
+    x: float
+    y: float
+    theta: float
+    label: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class SensorNoise:
+    """Gaussian sensor noise (standard deviations); drawn from the simulation's seeded generator."""
+
+    light: float = 3.0  # counts
+    range: float = 2.0  # mm
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """A snapshot of the simulation for UIs and bridges; sensor values are noise-free.
+
+    `left_queue` and `right_queue` are the signed travel (mm) still queued per wheel.
+    """
+
+    time_ms: float
+    x: float
+    y: float
+    theta: float
+    left_queue: tuple[float, ...]
+    right_queue: tuple[float, ...]
+    light: int
+    bumper: bool
+    range_mm: float
+    moving: bool
+    label: str | None
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable dict of the same fields (queues as lists)."""
+        return {
+            "time_ms": self.time_ms,
+            "x": self.x,
+            "y": self.y,
+            "theta": self.theta,
+            "left_queue": list(self.left_queue),
+            "right_queue": list(self.right_queue),
+            "light": self.light,
+            "bumper": self.bumper,
+            "range_mm": self.range_mm,
+            "moving": self.moving,
+            "label": self.label,
+        }
+
+
+class SimClock:
+    """The simulation's clock, in milliseconds of simulated time; give it to the interpreter.
+
+    `sleep` and `advance` both move the world forward (in fixed physics substeps), so a
+    blocking ``lrp.sleep(2)`` in a block lets queued motor commands run for 2 s.
+    """
+
+    __slots__ = ("_simulation",)
+
+    def __init__(self, simulation: Simulation):
+        self._simulation = simulation
+
+    def now(self) -> float:
+        """Simulated time since the start, ms."""
+        return self._simulation.time_ms
+
+    def sleep(self, ms: float) -> None:
+        """Advance the world by `ms` milliseconds."""
+        self._simulation.advance(ms)
+
+    def advance(self, ms: float) -> None:
+        """Advance the world by `ms` milliseconds (the same as `sleep`)."""
+        self._simulation.advance(ms)
+
+
+class Simulation:
+    """One simulated robot in one world.
+
+    `world` is a `World`, a built-in world name or a TOML path. `dt_ms` is the physics
+    substep (substeps are aligned to multiples of it, so how the caller splits time does not
+    matter); a trajectory sample is recorded at the end of each. `noise` turns on sensor
+    noise, drawn from a generator seeded with `seed`. Not thread-safe: use it from the thread
+    that runs the interpreter and hand snapshots (`observe`) to others.
+    """
+
+    def __init__(
+        self,
+        world: World | str | Path = "line",
+        *,
+        seed: int = 0,
+        noise: SensorNoise | None = None,
+        dt_ms: float = 10.0,
+    ):
+        if not dt_ms > 0:
+            raise ValueError(f"dt_ms must be positive, got {dt_ms!r}")
+        self.world = world if isinstance(world, World) else load_world(world)
+        self.spec = self.world.robot
+        self.dt_ms = float(dt_ms)
+        self.noise = noise
+        self.clock = SimClock(self)
+        self._floor = floor_map(self.world, self.spec.light_radius)
+        self._obstacles = obstacle_map(self.world)
+        self._drive = Drive(self.spec)
+        self._rng = np.random.default_rng(seed)
+        self._pose = self.world.start
+        self._time = 0.0
+        self._tick = 0
+        self._label: str | None = None
+        self._trajectory = [Sample(0.0, *self._pose)]
+        self._version = 0  # bumped whenever the pose changes; keys the sensor caches
+        self._light_cache = (-1, 0.0)
+        self._bumper_cache = (-1, False)
+        self._range_cache = (-1, 0.0)
+        self._free_travel = 0.0  # how far the centre may move before obstacles need a look
+        self._refresh_clearance(self._pose)
+
+    # -- time ---------------------------------------------------------------------------
+
+    @property
+    def time_ms(self) -> float:
+        """Simulated time since the start, ms."""
+        return self._time
+
+    def advance(self, ms: float) -> None:
+        """Move the world forward by `ms` milliseconds of simulated time."""
+        if not ms >= 0:
+            raise ValueError(f"cannot advance time by {ms!r} ms")
+        target = self._time + ms
+        dt = self.dt_ms
+        while True:
+            boundary = (self._tick + 1) * dt
+            crossing = boundary <= target + 1e-9
+            end = boundary if crossing else target
+            if end > self._time and self._drive.busy:
+                self._move(end - self._time)
+            self._time = end
+            if not crossing:
+                return
+            self._tick += 1
+            self._trajectory.append(Sample(end, *self._pose, self._label))
+
+    def _move(self, duration: float) -> None:
+        pose = self._drive.advance(self._pose, duration, self._constrain)
+        if pose != self._pose:
+            self._pose = pose
+            self._version += 1
+
+    def _constrain(self, old: Pose, new: Pose) -> Pose:
+        """Keep the body disc out of obstacles: slide along what it touches, never through."""
+        moved = math.hypot(new.x - old.x, new.y - old.y)
+        if moved < self._free_travel:
+            self._free_travel -= moved
+            return new
+        radius = self.spec.body_radius
+        freed = self._obstacles.push_out(new.x, new.y, radius)
+        x, y = (old.x, old.y) if freed is None else freed
+        allowed = Pose(x, y, new.theta)
+        self._refresh_clearance(allowed)
+        return allowed
+
+    def _refresh_clearance(self, pose: Pose) -> None:
+        clearance = self._obstacles.clearance(pose.x, pose.y)
+        self._free_travel = clearance - self.spec.body_radius - CONTACT_TOLERANCE - 1e-6
+
+    # -- devices ------------------------------------------------------------------------
+
+    def bindings(self) -> dict[str, object]:
+        """The device objects for LRP blocks: motors, leftmotor, rightmotor, light, bumper, range,
+        robot (fresh objects, all bound to this simulation)."""
+        return make_bindings(self)
+
+    @property
+    def pose(self) -> Pose:
+        """The robot's current pose."""
+        return self._pose
+
+    def queue_travel(self, wheel: Wheel, travel: float) -> None:
+        """Queue a signed wheel travel in mm (what ``leftmotor.forward(d)`` does)."""
+        self._drive.queue(wheel, travel)
+
+    def stop_wheel(self, wheel: Wheel | None = None) -> None:
+        """Drop the travel queued on one wheel, or on both."""
+        self._drive.clear(wheel)
+
+    def read_light(self) -> int:
+        """The light sensor's reading, 0..255, with noise if it is on."""
+        value = self._light_value()
+        if self.noise is not None and self.noise.light > 0:
+            value += self._rng.normal(0.0, self.noise.light)
+        return min(255, max(0, round(value)))
+
+    def read_bumper(self) -> bool:
+        """Whether the front bumper touches an obstacle."""
+        version, pressed = self._bumper_cache
+        if version != self._version:
+            pressed = self._bumper_value()
+            self._bumper_cache = (self._version, pressed)
+        return pressed
+
+    def read_range(self) -> float:
+        """Distance (mm) from the front of the body to the nearest obstacle ahead, capped."""
+        distance = self._range_value_cached()
+        if self.noise is not None and self.noise.range > 0:
+            noisy = distance + self._rng.normal(0.0, self.noise.range)
+            distance = min(self.spec.range_max, max(0.0, noisy))
+        return distance
+
+    def _light_value(self) -> float:
+        version, value = self._light_cache
+        if version != self._version:
+            x, y, theta = self._pose
+            offset = self.spec.light_offset
+            value = self._floor.brightness(x + offset * math.cos(theta), y + offset * math.sin(theta))
+            self._light_cache = (self._version, value)
+        return value
+
+    def _bumper_value(self) -> bool:
+        if self._free_travel > 0:
+            return False
+        x, y, theta = self._pose
+        px, py, distance = self._obstacles.nearest(x, y)
+        if distance > self.spec.body_radius + CONTACT_TOLERANCE:
+            return False
+        bearing = math.atan2(py - y, px - x) - theta
+        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
+        return abs(bearing) <= self.spec.bumper_half_angle
+
+    def _range_value(self) -> float:
+        x, y, theta = self._pose
+        radius = self.spec.body_radius
+        front_x, front_y = x + radius * math.cos(theta), y + radius * math.sin(theta)
+        return self._obstacles.ray(front_x, front_y, theta, self.spec.range_max)
+
+    # -- observation --------------------------------------------------------------------
+
+    def set_label(self, label: str | None) -> None:
+        """Label the trajectory samples recorded from now on (e.g. the active state's name)."""
+        self._label = label
+
+    def trajectory(self) -> tuple[Sample, ...]:
+        """All samples so far: the start, then one at the end of every physics substep."""
+        return tuple(self._trajectory)
+
+    def observe(self) -> Observation:
+        """A snapshot of time, pose, queues and noise-free sensor readings; it never changes the run."""
+        x, y, theta = self._pose
+        return Observation(
+            time_ms=self._time,
+            x=x,
+            y=y,
+            theta=theta,
+            left_queue=self._drive.pending(Wheel.LEFT),
+            right_queue=self._drive.pending(Wheel.RIGHT),
+            light=min(255, max(0, round(self._light_value()))),
+            bumper=self.read_bumper(),
+            range_mm=self._range_value_cached(),
+            moving=self._drive.busy,
+            label=self._label,
+        )
+
+    def _range_value_cached(self) -> float:
+        version, distance = self._range_cache
+        if version != self._version:
+            distance = self._range_value()
+            self._range_cache = (self._version, distance)
+        return distance
