@@ -20,6 +20,9 @@ def dedent_block(text: str, first_column: int) -> tuple[str, int]:
 
     Returns the dedented text and the number of columns removed from each line.
     """
+    if "\n" not in text and "\t" not in text:
+        stripped = text.lstrip()
+        return stripped, first_column + len(text) - len(stripped)
     lines = text.split("\n")
     lines[0] = " " * first_column + lines[0]
     lines = [line.expandtabs(8) for line in lines]
@@ -27,6 +30,13 @@ def dedent_block(text: str, first_column: int) -> tuple[str, int]:
     common = min(indents) if indents else 0
     dedented = "\n".join(line[common:] if line.strip() else "" for line in lines)
     return dedented, common
+
+
+def _normalize(dedented: str) -> str:
+    """The text Python sees, without trailing blanks: what comparing two versions uses."""
+    if "\n" not in dedented:
+        return dedented.strip()
+    return "\n".join(line.rstrip() for line in dedented.strip("\n").split("\n")).strip()
 
 
 def _shift_lines(code: CodeType, delta: int) -> CodeType:
@@ -85,5 +95,5 @@ def compile_block(
         body=_shift_lines(body, shift) if body is not None else None,
         tail=_shift_lines(tail, shift) if tail is not None else None,
         column_offset=removed,
-        normalized="\n".join(line.rstrip() for line in dedented.strip("\n").split("\n")).strip(),
+        normalized=_normalize(dedented),
     )

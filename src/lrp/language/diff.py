@@ -94,8 +94,11 @@ class ProgramDiff:
 
 def diff(old: Program, new: Program) -> ProgramDiff:
     """The elements added, removed and changed from `old` to `new`."""
-    before = elements(old)
-    after = elements(new)
+    return diff_elements(elements(old), elements(new))
+
+
+def diff_elements(before: dict[Element, Content], after: dict[Element, Content]) -> ProgramDiff:
+    """`diff` for element sets already computed (an interpreter keeps its program's)."""
     added = tuple(sorted(element for element in after if element not in before))
     removed = tuple(sorted(element for element in before if element not in after))
     changed = tuple(

@@ -8,11 +8,14 @@ followed by a one-line excerpt with a caret; `LRPSyntaxError` is the exception c
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 
-@dataclass(frozen=True, slots=True)
-class Span:
-    """A region of program text: 1-based line and column of its start and (exclusive) end."""
+class Span(NamedTuple):
+    """A region of program text: 1-based line and column of its start and (exclusive) end.
+
+    A named tuple, because a parse makes tens of thousands of them.
+    """
 
     line: int
     column: int

@@ -6,8 +6,9 @@ A block runs from ``[`` to its matching ``]``; brackets inside Python string lit
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
+import re
+from bisect import bisect_right
+from typing import Literal, NamedTuple
 
 from .errors import LRPSyntaxError, Span
 
@@ -17,13 +18,11 @@ OPENERS = "([{"
 CLOSERS = ")]}"
 
 
-@dataclass(frozen=True, slots=True)
-class Token:
+class Token(NamedTuple):
     kind: TokenKind
     text: str
     span: Span
-    # For blocks: 0-based column of the first character after "[".
-    first_column: int = 0
+    first_column: int = 0  # blocks: 0-based column of the character after "["
 
 
 def normalize_newlines(text: str) -> str:
@@ -31,8 +30,26 @@ def normalize_newlines(text: str) -> str:
     return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
-def _is_name_char(char: str) -> bool:
-    return char.isalnum() or char in "_-"
+_TOKEN = re.compile(
+    r"""(?P<comment>;[^\n]*)
+      | (?P<open>\()
+      | (?P<close>\))
+      | (?P<sblock>\[(?:[^][()'"#{}\n]|\([^][()'"#{}\n]*\))*\])
+      | (?P<block>\[)
+      | (?P<stararrow>\*->)
+      | (?P<arrow>->)
+      | (?P<assign>:=)
+      | (?P<name>(?:[^\W]|-(?!>))+)
+      | (?P<bad>\S)
+    """,
+    re.VERBOSE,
+)
+# `sblock` is the common block that needs no scanning: on one line, no strings, comments or
+# brackets, parentheses at most one deep. Any other "[" goes through `Lexer.block`.
+_KINDS: dict[str, TokenKind] = {
+    "open": "(", "close": ")", "stararrow": "*->", "arrow": "->", "assign": ":=", "name": "name",
+}
+_BLOCK_STOP = re.compile(r"[\[\](){}'\"#]")
 
 
 class Lexer:
@@ -41,145 +58,127 @@ class Lexer:
     def __init__(self, text: str, filename: str) -> None:
         self.text = text
         self.filename = filename
-        self.pos = 0
-        self.line = 1
-        self.line_start = 0
+        self._line_starts: list[int] | None = None
 
-    def error(self, message: str, line: int, column: int, hint: str | None = None) -> LRPSyntaxError:
+    def position(self, offset: int) -> tuple[int, int]:
+        """1-based line and column of a character offset."""
+        if self._line_starts is None:
+            self._line_starts = [0] + [m.end() for m in re.finditer("\n", self.text)]
+        line = bisect_right(self._line_starts, offset)
+        return line, offset - self._line_starts[line - 1] + 1
+
+    def error(self, message: str, offset: int, hint: str | None = None) -> LRPSyntaxError:
+        line, column = self.position(offset)
         return LRPSyntaxError(
             message, line, column, filename=self.filename, source=self.text, hint=hint
         )
 
-    @property
-    def column(self) -> int:
-        return self.pos - self.line_start + 1
-
-    def advance(self) -> str:
-        char = self.text[self.pos]
-        self.pos += 1
-        if char == "\n":
-            self.line += 1
-            self.line_start = self.pos
-        return char
-
     def tokens(self) -> list[Token]:
         found: list[Token] = []
         text = self.text
-        while True:
-            self.skip_space_and_comments()
-            if self.pos >= len(text):
-                found.append(Token("eof", "", Span.point(self.line, self.column)))
-                return found
-            char = text[self.pos]
-            line, column = self.line, self.column
-            if char in "()":
-                self.advance()
-                kind: TokenKind = "(" if char == "(" else ")"
-                found.append(Token(kind, char, Span(line, column, line, column + 1)))
-            elif char == "[":
-                found.append(self.block())
-            elif text.startswith("*->", self.pos):
-                self.pos += 3
-                found.append(Token("*->", "*->", Span(line, column, line, column + 3)))
-            elif text.startswith("->", self.pos):
-                self.pos += 2
-                found.append(Token("->", "->", Span(line, column, line, column + 2)))
-            elif text.startswith(":=", self.pos):
-                self.pos += 2
-                found.append(Token(":=", ":=", Span(line, column, line, column + 2)))
-            elif _is_name_char(char):
-                found.append(self.name())
-            elif char == "]":
-                raise self.error("unexpected ']' outside a block", line, column)
-            else:
-                raise self.error(f"unexpected character {char!r}", line, column)
+        pos = 0
+        line, line_start, last = 1, 0, 0
+        scanning = True
+        while scanning:
+            scanning = False
+            for match in _TOKEN.finditer(text, pos):
+                group = match.lastgroup
+                start = match.start()
+                newlines = text.count("\n", last, start)
+                if newlines:
+                    line += newlines
+                    line_start = text.rfind("\n", last, start) + 1
+                last = end = match.end()
+                column = start - line_start + 1
+                if group == "comment":
+                    continue
+                if group == "sblock":
+                    first = len(text[line_start:start + 1].expandtabs(8))
+                    span = Span(line, column, line, column + end - start)
+                    found.append(Token("block", text[start + 1:end - 1], span, first))
+                elif group == "block":
+                    token, pos = self.block(start, line, column, line_start)
+                    found.append(token)
+                    last = pos
+                    line, line_start = token.span.end_line, pos - token.span.end_column + 1
+                    scanning = True
+                    break
+                elif group == "bad":
+                    char = match.group()
+                    if char == "]":
+                        raise self.error("unexpected ']' outside a block", start)
+                    raise self.error(f"unexpected character {char!r}", start)
+                else:
+                    word = match.group()
+                    kind = _KINDS[group]  # type: ignore[index]
+                    if kind == "name" and word.isdigit():
+                        kind = "int"
+                    found.append(Token(kind, word, Span(line, column, line, column + end - start)))
+        end_line, end_column = self.position(len(text))
+        found.append(Token("eof", "", Span(end_line, end_column, end_line, end_column)))
+        return found
 
-    def skip_space_and_comments(self) -> None:
+    def block(self, start: int, line: int, column: int, line_start: int) -> tuple[Token, int]:
+        """Scan ``[ ... ]`` with Python-aware bracket matching; returns the token and the
+        offset after its ``]``."""
         text = self.text
-        while self.pos < len(text):
-            char = text[self.pos]
-            if char.isspace():
-                self.advance()
-            elif char == ";":
-                while self.pos < len(text) and text[self.pos] != "\n":
-                    self.pos += 1
-            else:
-                return
-
-    def name(self) -> Token:
-        text = self.text
-        start = self.pos
-        line, column = self.line, self.column
-        while self.pos < len(text) and _is_name_char(text[self.pos]):
-            if text.startswith("->", self.pos) and self.pos > start:
-                break
-            self.pos += 1
-        word = text[start:self.pos]
-        kind: TokenKind = "int" if word.isdigit() else "name"
-        return Token(kind, word, Span(line, column, line, column + len(word)))
-
-    def block(self) -> Token:
-        """Scan ``[ ... ]`` with Python-aware bracket matching."""
-        text = self.text
-        line, column = self.line, self.column
-        self.advance()  # the "["
-        content_start = self.pos
-        first_column = len(text[self.line_start:self.pos].expandtabs(8))
+        pos = start + 1
+        first_column = len(text[line_start:pos].expandtabs(8))
         stack: list[str] = []
-        comment_bracket: tuple[int, int] | None = None
-        while self.pos < len(text):
-            char = text[self.pos]
+        comment_bracket: int | None = None
+        while True:
+            match = _BLOCK_STOP.search(text, pos)
+            if match is None:
+                break
+            char = match.group()
+            pos = match.start()
             if char in "'\"":
-                self.string_literal()
+                pos = self.string_literal(pos)
                 continue
             if char == "#":
-                while self.pos < len(text) and text[self.pos] != "\n":
-                    if text[self.pos] == "]" and not stack and comment_bracket is None:
-                        comment_bracket = (self.line, self.column)
-                    self.pos += 1
+                end = text.find("\n", pos)
+                end = len(text) if end < 0 else end
+                bracket = text.find("]", pos, end)
+                if bracket >= 0 and not stack and comment_bracket is None:
+                    comment_bracket = bracket
+                pos = end
                 continue
             if char in OPENERS:
                 stack.append(char)
-            elif char in CLOSERS:
-                if stack:
-                    stack.pop()
-                elif char == "]":
-                    content = text[content_start:self.pos]
-                    self.advance()
-                    span = Span(line, column, self.line, self.column)
-                    return Token("block", content, span, first_column)
-            self.advance()
+            elif stack:
+                stack.pop()
+            elif char == "]":
+                end_line = line + text.count("\n", start, pos)
+                end_column = pos + 2 - (text.rfind("\n", 0, pos) + 1)
+                span = Span(line, column, end_line, end_column)
+                return Token("block", text[start + 1:pos], span, first_column), pos + 1
+            pos += 1
         hint = None
         if comment_bracket is not None:
+            line, column = self.position(comment_bracket)
             hint = (
-                f"note: the ']' at {comment_bracket[0]}:{comment_bracket[1]} is inside a "
-                "'#' comment, which runs to the end of its line, so it does not close the block"
+                f"note: the ']' at {line}:{column} is inside a '#' comment, which runs to "
+                "the end of its line, so it does not close the block"
             )
-        raise self.error("unterminated block: this '[' has no matching ']'", line, column, hint)
+        raise self.error("unterminated block: this '[' has no matching ']'", start, hint)
 
-    def string_literal(self) -> None:
-        """Skip a Python string literal (prefixes are plain name characters before it)."""
+    def string_literal(self, start: int) -> int:
+        """Skip a Python string literal starting at its quote; returns the offset after it."""
         text = self.text
-        line, column = self.line, self.column
-        quote = text[self.pos]
-        triple = text.startswith(quote * 3, self.pos)
-        delimiter = quote * 3 if triple else quote
-        for _ in delimiter:
-            self.advance()
-        while self.pos < len(text):
-            if text[self.pos] == "\\":
-                self.advance()
-                if self.pos < len(text):
-                    self.advance()
-                continue
-            if text.startswith(delimiter, self.pos):
-                for _ in delimiter:
-                    self.advance()
-                return
-            if not triple and text[self.pos] == "\n":
+        quote = text[start]
+        delimiter = quote * 3 if text.startswith(quote * 3, start) else quote
+        pos = start + len(delimiter)
+        while pos < len(text):
+            char = text[pos]
+            if char == "\\":
+                pos += 2
+            elif text.startswith(delimiter, pos):
+                return pos + len(delimiter)
+            elif char == "\n" and len(delimiter) == 1:
                 break
-            self.advance()
-        raise self.error("unterminated string literal in block", line, column)
+            else:
+                pos += 1
+        raise self.error("unterminated string literal in block", start)
 
 
 def tokenize(text: str, filename: str = "<program>") -> list[Token]:

@@ -34,8 +34,8 @@ class Parser:
 
     # -- token helpers -------------------------------------------------------------------
 
-    def peek(self, offset: int = 0) -> Token:
-        return self.tokens[min(self.index + offset, len(self.tokens) - 1)]
+    def peek(self) -> Token:
+        return self.tokens[self.index]
 
     def take(self) -> Token:
         token = self.tokens[self.index]

@@ -109,7 +109,10 @@ class Transition:
             shown = ""
         else:
             shown = str(trigger)
-        arrow = f"*-> {self.target}" if self.kind == "wildcard" else f"{self.source} -> {self.target}"
+        if self.kind == "wildcard":
+            arrow = f"*-> {self.target}"
+        else:
+            arrow = f"{self.source} -> {self.target}"
         keyword = "on" if self.kind == "wildcard" else self.kind
         parts = [keyword, shown, arrow, self.name or ""]
         return "(" + " ".join(p for p in parts if p) + ")"

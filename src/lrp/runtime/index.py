@@ -28,10 +28,18 @@ class ProgramIndex:
         self.machines[machine.path] = machine
         self.parent_state[machine.path] = parent
         self.states[machine.path] = {state.name: state for state in machine.states}
+        # Each state's candidates in lexical order: its own transitions and the wildcards.
+        wildcards: list[tuple[int, Transition]] = []
+        by_source: dict[str | None, list[tuple[int, Transition]]] = {}
+        for position, transition in enumerate(machine.transitions):
+            if transition.kind == "wildcard":
+                wildcards.append((position, transition))
+            else:
+                by_source.setdefault(transition.source, []).append((position, transition))
         for state in machine.states:
-            self.candidates[(machine.path, state.name)] = tuple(
-                t for t in machine.transitions if t.kind == "wildcard" or t.source == state.name
-            )
+            own = by_source.get(state.name, [])
+            merged = sorted(own + wildcards, key=lambda pair: pair[0]) if wildcards else own
+            self.candidates[(machine.path, state.name)] = tuple(t for _, t in merged)
             for nested in state.machines:
                 self._add(nested, (machine.path, state))
 
@@ -57,7 +65,9 @@ class ProgramIndex:
             self._events[key] = found
         return self._events[key]
 
-    def resolve_spawn(self, machine_path: str | None, state: State | None, name: str) -> Machine | None:
+    def resolve_spawn(
+        self, machine_path: str | None, state: State | None, name: str
+    ) -> Machine | None:
         """The machine a spawn names: nested in the state, in an enclosing state, or top-level."""
         while state is not None and machine_path is not None:
             for nested in state.machines:

@@ -17,6 +17,7 @@ import time as _time
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from ..language.diff import Content, Element
 from ..language.parser import parse
 from ..language.syntax import Block, Program, Spawn, State, Transition
 from .clock import Clock, MonotonicClock
@@ -42,9 +43,10 @@ def is_timeout(value: object) -> bool:
     if isinstance(value, bool) or is_boolean(value):
         return False
     try:
-        return bool(value >= 0) and float(value) == float(value)  # type: ignore[operator]
+        number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         return False
+    return number >= 0 and not isinstance(value, str)
 
 
 class Helper:
@@ -115,6 +117,7 @@ class Interpreter:
 
     def _set_program(self, program: Program) -> None:
         self._program = program
+        self._elements: dict[Element, Content] | None = None  # for diffs, computed on demand
         self._index = ProgramIndex(program)
         self._evaluator.filename = program.filename
         self._reported.clear()
@@ -219,7 +222,8 @@ class Interpreter:
     def _init_variables(self, variables: tuple[Any, ...], instance: Instance | None,
                         target: dict[str, Any], where: str) -> None:
         for var in variables:
-            ok, value = self._run_block(var.init, instance, f"initialiser of var '{var.name}'{where}")
+            where_var = f"initialiser of var '{var.name}'{where}"
+            ok, value = self._run_block(var.init, instance, where_var)
             target[var.name] = value
             if ok:
                 self._succeeded(var.init.span)
@@ -522,7 +526,10 @@ class Interpreter:
     def set_variable(self, name: str, value: Any, *, instance: str | None = None) -> None:
         """Set a global (or, with `instance`, a machine variable) between steps."""
         with self._lock:
-            scope = self._evaluator.globals if instance is None else self.instance(instance).variables
+            if instance is None:
+                scope = self._evaluator.globals
+            else:
+                scope = self.instance(instance).variables
             if name not in scope:
                 where = "global" if instance is None else f"variable of instance '{instance}'"
                 known = ", ".join(scope) or "none"

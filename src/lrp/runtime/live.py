@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ..language.diff import Element, ProgramDiff, StateContent, diff
+from ..language.diff import Element, ProgramDiff, StateContent, diff_elements, elements
 from ..language.errors import LRPSyntaxError
 from ..language.parser import parse
 from ..language.syntax import Program
@@ -28,7 +28,9 @@ def restart_reason(interpreter: Interpreter, changes: ProgramDiff) -> str | None
     for instance in interpreter.instances():
         machine = Element("machine", instance.machine.path)
         if machine in removed:
-            return f"machine '{instance.machine.path}' of live instance '{instance.path}' was removed"
+            return (
+                f"machine '{instance.machine.path}' of live instance '{instance.path}' was removed"
+            )
         state = Element("state", f"{instance.machine.path}/{instance.state.name}")
         if state in removed:
             return f"active state '{instance.state_path}' was removed"
@@ -48,7 +50,10 @@ def apply_update(interpreter: Interpreter, source: str | Program) -> UpdateResul
         new = source if isinstance(source, Program) else parse(source, old.filename)
     except LRPSyntaxError as error:
         return UpdateResult(False, False, "syntax error", error, time=now)
-    changes = diff(old, new)
+    if interpreter._elements is None:
+        interpreter._elements = elements(old)
+    new_elements = elements(new)
+    changes = diff_elements(interpreter._elements, new_elements)
     names = (
         tuple(map(str, changes.added)),
         tuple(map(str, changes.removed)),
@@ -56,6 +61,7 @@ def apply_update(interpreter: Interpreter, source: str | Program) -> UpdateResul
     )
     reason = restart_reason(interpreter, changes)
     interpreter._set_program(new)
+    interpreter._elements = new_elements
     if reason is not None:
         interpreter._restart(reason)
         return UpdateResult(True, True, reason, None, *names, time=now)
