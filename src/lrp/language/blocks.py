@@ -82,8 +82,14 @@ def compile_block(
         error_column = (error.offset or 1) + removed
         kind = type(error).__name__
         message = f"Python {kind} in block: {error.msg}"
+        hint = None
+        if isinstance(error, IndentationError):
+            hint = (
+                "a block's lines are indented relative to the text right after '[': align "
+                "later lines under the first statement, or start the block on a new line"
+            )
         raise LRPSyntaxError(
-            message, error_line, error_column, filename=filename, source=source
+            message, error_line, error_column, filename=filename, source=source, hint=hint
         ) from None
     except ValueError as error:  # e.g. a NUL byte in the source
         raise LRPSyntaxError(

@@ -145,8 +145,12 @@ class Lexer:
                 continue
             if char in OPENERS:
                 stack.append(char)
-            elif stack:
-                stack.pop()
+            elif OPENERS[CLOSERS.index(char)] in stack:
+                # Close the innermost matching opener; unclosed ones inside it are Python's
+                # to report ("'(' was never closed"), at their real position.
+                opener = OPENERS[CLOSERS.index(char)]
+                while stack.pop() != opener:
+                    pass
             elif char == "]":
                 end_line = line + text.count("\n", start, pos)
                 end_column = pos + 2 - (text.rfind("\n", 0, pos) + 1)

@@ -1,0 +1,128 @@
+"""Sensors: the light spot blends line and floor, the range ray, seeded noise."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lrp.sim import Box, Pose, SensorNoise, Simulation, World, load_world
+
+from .conftest import empty_world, straight_line_world, wall_world
+
+
+def _light_at(world: World, sensor_x: float, sensor_y: float, theta: float = 0.0) -> int:
+    """The light reading with the sensor's spot centred on (sensor_x, sensor_y)."""
+    offset = world.robot.light_offset
+    start = Pose(sensor_x - offset * math.cos(theta), sensor_y - offset * math.sin(theta), theta)
+    return Simulation(_with_start(world, start)).bindings()["light"].read()
+
+
+def _with_start(world: World, start: Pose) -> World:
+    import dataclasses
+
+    return dataclasses.replace(world, start=start)
+
+
+def _exact_reading(world: World, x: float, y: float) -> float:
+    """The reading by brute-force geometry: the fraction of the spot that covers the line."""
+    spot = shapely.Point(x, y).buffer(world.robot.light_radius, quad_segs=64)
+    strokes = shapely.union_all(
+        [shapely.LineString(line.path()).buffer(line.width / 2, quad_segs=64)
+         for line in world.lines]
+    )
+    covered = spot.intersection(strokes).area / spot.area
+    return world.white + (world.dark - world.white) * covered
+
+
+def test_light_is_low_on_the_line_high_off_it_and_blended_at_the_edge() -> None:
+    world = straight_line_world()
+    on_line = _light_at(world, 1500.0, 500.0)
+    off_line = _light_at(world, 1500.0, 700.0)
+    edge = _light_at(world, 1500.0, 510.0)  # spot centre on the line's edge: half covered
+    assert on_line == round(world.dark)
+    assert off_line == round(world.white)
+    assert edge == pytest.approx((world.white + world.dark) / 2, abs=2)
+
+
+def test_light_rises_steadily_across_the_edge() -> None:
+    world = straight_line_world()
+    readings = [_light_at(world, 1500.0, 500.0 + offset) for offset in range(0, 20)]
+    assert readings == sorted(readings)
+    assert readings[0] < 118 < 138 < readings[-1]
+
+
+@settings(max_examples=40, deadline=None)
+@given(x=st.floats(200.0, 2800.0), offset=st.floats(-25.0, 25.0))
+def test_light_matches_the_exact_spot_coverage_of_a_straight_line(x: float, offset: float) -> None:
+    world = straight_line_world()
+    assert _light_at(world, x, 500.0 + offset) == pytest.approx(
+        _exact_reading(world, x, 500.0 + offset), abs=1.0
+    )
+
+
+@settings(max_examples=40, deadline=None)
+@given(fraction=st.floats(0.05, 0.95), offset=st.floats(-20.0, 20.0))
+def test_light_follows_the_curvy_line_closely(fraction: float, offset: float) -> None:
+    world = load_world("line")
+    centreline = shapely.LineString(world.lines[0].path())
+    point = centreline.interpolate(fraction, normalized=True)
+    x, y = point.x, point.y + offset
+    assert _light_at(world, x, y) == pytest.approx(_exact_reading(world, x, y), abs=4.0)
+
+
+def test_light_reads_white_outside_the_arena_grid() -> None:
+    simulation = Simulation(straight_line_world())
+    assert simulation._floor.brightness(-100.0, 500.0) == simulation.world.white
+
+
+def test_range_reads_the_distance_from_the_bumper_to_a_wall() -> None:
+    world = empty_world(start=Pose(1000.0, 1500.0, math.pi / 2), walls=wall_world().walls)
+    simulation = Simulation(world)
+    assert simulation.bindings()["range"].read() == pytest.approx(2000.0 - 1500.0 - 50.0)
+
+
+def test_range_sees_a_rotated_box() -> None:
+    box = Box((1800.0, 1500.0), (100.0, 100.0), math.radians(45))
+    simulation = Simulation(empty_world(boxes=(box,)))
+    expected = 1800.0 - 50.0 * math.sqrt(2) - 1500.0 - 50.0
+    assert simulation.bindings()["range"].read() == pytest.approx(expected)
+
+
+def test_range_is_capped_when_nothing_is_in_reach() -> None:
+    simulation = Simulation(empty_world(border=False))
+    assert simulation.bindings()["range"].read() == simulation.spec.range_max
+
+
+def test_range_follows_the_robot_as_it_drives() -> None:
+    world = empty_world(start=Pose(1000.0, 1500.0, math.pi / 2), walls=wall_world().walls)
+    simulation = Simulation(world)
+    devices = simulation.bindings()
+    devices["motors"].forward(100)
+    simulation.advance(1000)
+    assert devices["range"].read() == pytest.approx(350.0)
+    devices["motors"].forward(1000)
+    simulation.advance(10_000)
+    assert devices["range"].read() == pytest.approx(0.0, abs=1e-6)
+
+
+def test_noise_is_off_by_default() -> None:
+    simulation = Simulation(straight_line_world())
+    light = simulation.bindings()["light"]
+    assert len({light.read() for _ in range(50)}) == 1
+
+
+def test_noise_perturbs_readings_but_keeps_them_in_range() -> None:
+    world = straight_line_world()
+    simulation = Simulation(world, noise=SensorNoise(light=20.0, range=5.0), seed=3)
+    devices = simulation.bindings()
+    readings = [devices["light"].read() for _ in range(200)]
+    assert len(set(readings)) > 10
+    assert all(isinstance(r, int) and 0 <= r <= 255 for r in readings)
+    assert abs(sum(readings) / len(readings) - world.dark) < 12
+    ranges = [devices["range"].read() for _ in range(50)]
+    assert len(set(ranges)) > 10
+    assert all(0 <= r <= simulation.spec.range_max for r in ranges)
