@@ -109,11 +109,20 @@ def main() -> None:
 
     edited = LINE_FOLLOWER.replace("(var turn := [100])", "(var turn := [100]) (var extra := [1])")
     follower_ms = update_latency_ms(LINE_FOLLOWER, edited)
-    print(f"  update latency, line follower:       {follower_ms:7.2f} ms  (budget 2 ms)")
+    print(f"  update latency, line follower, a global added: {follower_ms:6.2f} ms  (budget 2 ms)")
     big = generated_program(2000)
-    big_edit = big.replace("(var limit := [100])", "(var limit := [100]) (var other := [1])")
-    big_ms = update_latency_ms(big, big_edit, repeats=6)
-    print(f"  update latency, 2,000-state program: {big_ms:7.2f} ms  (budget 50 ms)")
+    edits = {
+        "a global added on line 1": big.replace(
+            "(var limit := [100])", "(var limit := [100]) (var other := [1])"),
+        "a block edited mid-machine": big.replace(
+            "(state s1000 (running [count = count + 6]))",
+            "(state s1000 (running [count = count + 7]))"),
+        "a state inserted mid-machine (every later line moves)": big.replace(
+            "  (state s1000 ", "  (state extra)\n  (state s1000 "),
+    }
+    for name, edited in edits.items():
+        big_ms = update_latency_ms(big, edited, repeats=8)
+        print(f"  update latency, 2,000 states, {name}: {big_ms:6.2f} ms  (budget 50 ms)")
     started = time.perf_counter()
     lrp.parse(generated_program(2000).replace("count + ", "count + 0 + "))
     cold_ms = (time.perf_counter() - started) * 1000

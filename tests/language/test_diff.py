@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lrp
-from lrp.language.diff import diff
+from lrp.language.diff import diff, elements
 
 FOLLOWER = (Path(__file__).resolve().parents[2] / "examples" / "line_follower.lrp").read_text()
 
@@ -99,7 +99,13 @@ def programs(draw: st.DrawFn) -> str:
 
 @settings(max_examples=150, deadline=None)
 @given(programs(), programs())
-def test_U2_diff_is_empty_exactly_when_the_programs_are_equal(old, new):
-    result = diff(lrp.parse(old), lrp.parse(new))
-    assert result.empty == (lrp.parse(old) == lrp.parse(new))
+def test_U2_diff_accounts_for_every_element(old, new):
+    before, after = lrp.parse(old), lrp.parse(new)
+    result = diff(before, after)
+    if before == after:
+        assert result.empty
     assert set(result.added).isdisjoint(result.removed)
+    rebuilt = {key: content for key, content in elements(before).items()
+               if key not in result.removed}
+    rebuilt.update({key: elements(after)[key] for key in (*result.added, *result.changed)})
+    assert rebuilt == elements(after)

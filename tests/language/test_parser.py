@@ -42,7 +42,8 @@ def test_arrow_without_spaces_lexes_as_three_tokens():
 
 
 def test_names_may_contain_dashes_and_digits():
-    program = lrp.parse("(machine m-1 (state t-looking2) (ontime 500 t-looking2 -> t-looking2 t-x))")
+    text = "(machine m-1 (state t-looking2) (ontime 500 t-looking2 -> t-looking2 t-x))"
+    program = lrp.parse(text)
     transition = program.machines[0].transitions[0]
     assert (transition.trigger, transition.source, transition.name) == (500, "t-looking2", "t-x")
 
@@ -100,7 +101,7 @@ def test_state_items_are_kept_in_order_and_onentry_repeats():
 
 def test_layout_and_comments_do_not_change_the_program_value():
     a = lrp.parse("(machine m (state s (running [x = 1])) (eps s -> s))")
-    b = lrp.parse("; comment\n(machine   m\n  (state s\n    (running [x = 1])) ; more\n (eps s->s))")
+    b = lrp.parse("; comment\n(machine   m\n  (state s\n    (running [x = 1])) ; c\n (eps s->s))")
     assert a == b
 
 
@@ -130,13 +131,16 @@ GOLDEN = [
      "duplicate machine 'm' at top level: first defined at 1:1, again at 1:13"),
     ("(machine m (state a (running [1]) (running [2])))", 1, 35,
      "duplicate 'running' block in state 'a': first defined at 1:21, again at 1:35"),
-    ("(machine m (state a)", 1, 1, "unclosed '(' of this machine 'm': the file ends before its ')'"),
+    ("(machine m (state a)", 1, 1,
+     "unclosed '(' of this machine 'm': the file ends before its ')'"),
     ("(machine m (on e a b))", 1, 20, "expected '->' after source state 'a', got 'b'"),
     ("(machine m (on e *-> ))", 1, 22, "expected the target state after the arrow, got ')'"),
     ("(machine m (eps *-> a))", 1, 17,
      "expected the source state of the 'eps' transition, got '*->'"),
     ("(machine m (ontime [1] a -> b))", 1, 20,
      "expected a timeout in ms (an integer or a variable name) after 'ontime', got a block"),
+    ("(machine m (state a (onentry (x))))", 1, 31,
+     "unknown clause 'x' in an onentry; allowed here: spawn"),
     ("(spawn m)", 1, 9, "expected the start state of machine 'm' after its name, got ')'"),
     ("(var x [1])", 1, 8, "expected ':=' after 'var x', got a block"),
     ("(var x := 1)", 1, 11, "expected a block [..] with the initial value of 'x', got '1'"),

@@ -39,12 +39,12 @@ def _normalize(dedented: str) -> str:
     return "\n".join(line.rstrip() for line in dedented.strip("\n").split("\n")).strip()
 
 
-def _shift_lines(code: CodeType, delta: int) -> CodeType:
+def shift_code_lines(code: CodeType, delta: int) -> CodeType:
     """The code object with every line number, nested code included, moved by `delta`."""
     if delta == 0:
         return code
     consts = tuple(
-        _shift_lines(const, delta) if isinstance(const, CodeType) else const
+        shift_code_lines(const, delta) if isinstance(const, CodeType) else const
         for const in code.co_consts
     )
     return code.replace(co_firstlineno=code.co_firstlineno + delta, co_consts=consts)
@@ -98,8 +98,8 @@ def compile_block(
         ) from None
     shift = line - 1
     return Code(
-        body=_shift_lines(body, shift) if body is not None else None,
-        tail=_shift_lines(tail, shift) if tail is not None else None,
+        body=shift_code_lines(body, shift) if body is not None else None,
+        tail=shift_code_lines(tail, shift) if tail is not None else None,
         column_offset=removed,
         normalized=_normalize(dedented),
     )

@@ -59,6 +59,7 @@ class Lexer:
         self.text = text
         self.filename = filename
         self._line_starts: list[int] | None = None
+        self._stop = len(text)
 
     def position(self, offset: int) -> tuple[int, int]:
         """1-based line and column of a character offset."""
@@ -73,15 +74,19 @@ class Lexer:
             message, line, column, filename=self.filename, source=self.text, hint=hint
         )
 
-    def tokens(self) -> list[Token]:
+    def tokens(self, start: int = 0, stop: int | None = None) -> list[Token]:
+        """Tokens of ``text[start:stop]``, with positions in the whole text."""
         found: list[Token] = []
         text = self.text
-        pos = 0
-        line, line_start, last = 1, 0, 0
+        stop = len(text) if stop is None else stop
+        self._stop = stop
+        pos = start
+        line, column = self.position(start)
+        line_start, last = start - column + 1, start
         scanning = True
         while scanning:
             scanning = False
-            for match in _TOKEN.finditer(text, pos):
+            for match in _TOKEN.finditer(text, pos, stop):
                 group = match.lastgroup
                 start = match.start()
                 newlines = text.count("\n", last, start)
@@ -114,7 +119,7 @@ class Lexer:
                     if kind == "name" and word.isdigit():
                         kind = "int"
                     found.append(Token(kind, word, Span(line, column, line, column + end - start)))
-        end_line, end_column = self.position(len(text))
+        end_line, end_column = self.position(stop)
         found.append(Token("eof", "", Span(end_line, end_column, end_line, end_column)))
         return found
 
@@ -127,7 +132,7 @@ class Lexer:
         stack: list[str] = []
         comment_bracket: int | None = None
         while True:
-            match = _BLOCK_STOP.search(text, pos)
+            match = _BLOCK_STOP.search(text, pos, self._stop)
             if match is None:
                 break
             char = match.group()
@@ -136,8 +141,8 @@ class Lexer:
                 pos = self.string_literal(pos)
                 continue
             if char == "#":
-                end = text.find("\n", pos)
-                end = len(text) if end < 0 else end
+                end = text.find("\n", pos, self._stop)
+                end = self._stop if end < 0 else end
                 bracket = text.find("]", pos, end)
                 if bracket >= 0 and not stack and comment_bracket is None:
                     comment_bracket = bracket
@@ -172,11 +177,11 @@ class Lexer:
         quote = text[start]
         delimiter = quote * 3 if text.startswith(quote * 3, start) else quote
         pos = start + len(delimiter)
-        while pos < len(text):
+        while pos < self._stop:
             char = text[pos]
             if char == "\\":
                 pos += 2
-            elif text.startswith(delimiter, pos):
+            elif text.startswith(delimiter, pos, self._stop):
                 return pos + len(delimiter)
             elif char == "\n" and len(delimiter) == 1:
                 break

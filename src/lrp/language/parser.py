@@ -14,7 +14,11 @@ from .syntax import Block, Event, Machine, Program, Spawn, State, Transition, Va
 TOP_LEVEL = ("var", "machine", "spawn")
 IN_MACHINE = ("state", "var", "event", "on", "eps", "ontime")
 IN_STATE = ("onentry", "running", "onexit", "machine")
-WHERE = {TOP_LEVEL: "at top level", IN_MACHINE: "in a machine", IN_STATE: "in a state"}
+IN_ONENTRY = ("spawn",)
+WHERE = {
+    TOP_LEVEL: "at top level", IN_MACHINE: "in a machine", IN_STATE: "in a state",
+    IN_ONENTRY: "in an onentry",
+}
 
 
 def _describe(token: Token) -> str:
@@ -26,10 +30,10 @@ def _describe(token: Token) -> str:
 
 
 class Parser:
-    def __init__(self, text: str, filename: str) -> None:
+    def __init__(self, text: str, filename: str, tokens: list[Token] | None = None) -> None:
         self.source = text
         self.filename = filename
-        self.tokens = tokenize(text, filename)
+        self.tokens = tokens if tokens is not None else tokenize(text, filename)
         self.index = 0
 
     # -- token helpers -------------------------------------------------------------------
@@ -104,23 +108,25 @@ class Parser:
     # -- grammar -------------------------------------------------------------------------
 
     def program(self) -> Program:
-        variables: list[Var] = []
-        machines: list[Machine] = []
-        spawns: list[Spawn] = []
+        return build_program(self.program_items(), self.source, self.filename)
+
+    def program_items(self) -> list[TopItem]:
+        """Top-level items up to the end of the tokens, in textual order."""
+        items: list[TopItem] = []
         seen: dict[tuple[str, str], Span] = {}
         while self.peek().kind != "eof":
             opener, keyword = self.clause(TOP_LEVEL)
             if keyword.text == "var":
                 var = self.var(opener)
                 self.unique(seen, "var", var.name, var.span, "at top level")
-                variables.append(var)
+                items.append(var)
             elif keyword.text == "machine":
                 machine = self.machine(opener, keyword, "")
                 self.unique(seen, "machine", machine.name, machine.span, "at top level")
-                machines.append(machine)
+                items.append(machine)
             else:
-                spawns.append(self.spawn(opener))
-        return Program(tuple(variables), tuple(machines), tuple(spawns), self.source, self.filename)
+                items.append(self.spawn(opener))
+        return items
 
     def unique(
         self, seen: dict[tuple[str, str], Span], kind: str, name: str, span: Span, scope: str
@@ -151,33 +157,32 @@ class Parser:
     def machine(self, opener: Token, keyword: Token, prefix: str) -> Machine:
         name = self.name("a machine name after 'machine'")
         path = f"{prefix}{name.text}"
-        states: list[State] = []
-        variables: list[Var] = []
-        events: list[Event] = []
-        transitions: list[Transition] = []
+        items = self.machine_items(path, name.text)
+        end = self.close(opener, f"machine '{name.text}'")
+        return build_machine(name.text, path, items, opener.span.to(end.span))
+
+    def machine_items(self, path: str, name: str) -> list[MachineItem]:
+        """The items of a machine body up to its ``)`` (or the end of the tokens)."""
+        items: list[MachineItem] = []
         seen: dict[tuple[str, str], Span] = {}
-        scope = f"in machine '{name.text}'"
+        scope = f"in machine '{name}'"
         while self.peek().kind not in (")", "eof"):
             item_opener, item = self.clause(IN_MACHINE)
             if item.text == "state":
                 state = self.state(item_opener, path)
                 self.unique(seen, "state", state.name, state.span, scope)
-                states.append(state)
+                items.append(state)
             elif item.text == "var":
                 var = self.var(item_opener)
                 self.unique(seen, "var", var.name, var.span, scope)
-                variables.append(var)
+                items.append(var)
             elif item.text == "event":
                 event = self.event(item_opener)
                 self.unique(seen, "event", event.name, event.span, scope)
-                events.append(event)
+                items.append(event)
             else:
-                transitions.append(self.transition(item_opener, item))
-        end = self.close(opener, f"machine '{name.text}'")
-        return Machine(
-            name.text, path, tuple(states), tuple(variables), tuple(events),
-            tuple(transitions), opener.span.to(end.span),
-        )
+                items.append(self.transition(item_opener, item))
+        return items
 
     def state(self, opener: Token, machine_path: str) -> State:
         name = self.name("a state name after 'state'")
@@ -190,7 +195,7 @@ class Parser:
             item_opener, item = self.clause(IN_STATE)
             if item.text == "onentry":
                 if self.peek().kind == "(":
-                    spawn_opener, _ = self.clause(("spawn",))
+                    spawn_opener, _ = self.clause(IN_ONENTRY)
                     onentry.append(self.spawn(spawn_opener))
                 else:
                     onentry.append(self.expect_block("a block [..] or (spawn ..) after 'onentry'"))
@@ -277,6 +282,32 @@ class Parser:
             source.span if source else None,
             target.span,
         )
+
+
+TopItem = Var | Machine | Spawn
+MachineItem = State | Var | Event | Transition
+
+
+def build_program(items: list[TopItem], source: str, filename: str) -> Program:
+    """A Program from its top-level items in textual order."""
+    return Program(
+        tuple(i for i in items if isinstance(i, Var)),
+        tuple(i for i in items if isinstance(i, Machine)),
+        tuple(i for i in items if isinstance(i, Spawn)),
+        source, filename,
+    )
+
+
+def build_machine(name: str, path: str, items: list[MachineItem], span: Span) -> Machine:
+    """A Machine from its items in textual order."""
+    return Machine(
+        name, path,
+        tuple(i for i in items if isinstance(i, State)),
+        tuple(i for i in items if isinstance(i, Var)),
+        tuple(i for i in items if isinstance(i, Event)),
+        tuple(i for i in items if isinstance(i, Transition)),
+        span,
+    )
 
 
 def parse(text: str, filename: str = "<program>") -> Program:

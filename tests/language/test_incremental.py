@@ -1,0 +1,75 @@
+"""Incremental re-parsing gives exactly what a full parse gives, positions included."""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+from pathlib import Path
+from typing import Any
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import lrp
+from lrp.language.errors import Span
+from lrp.language.incremental import reparse
+from lrp.language.syntax import Code
+
+FOLLOWER = (Path(__file__).resolve().parents[2] / "examples" / "line_follower.lrp").read_text()
+
+
+def code_key(code: types.CodeType | None) -> Any:
+    if code is None:
+        return None
+    nested = tuple(code_key(c) for c in code.co_consts if isinstance(c, types.CodeType))
+    return (code.co_firstlineno, tuple(code.co_positions()), nested)
+
+
+def everything(node: Any) -> Any:
+    """Every field of a syntax tree, spans and compiled code positions included."""
+    if isinstance(node, Span):
+        return tuple(node)
+    if isinstance(node, tuple):
+        return tuple(everything(item) for item in node)
+    if isinstance(node, Code):
+        return (code_key(node.body), code_key(node.tail), node.column_offset, node.normalized)
+    if dataclasses.is_dataclass(node) and not isinstance(node, type):
+        fields = dataclasses.fields(node)
+        return (type(node).__name__, *(everything(getattr(node, f.name)) for f in fields))
+    return node
+
+
+def outcome(action: Any) -> Any:
+    try:
+        return everything(action())
+    except lrp.LRPSyntaxError as error:
+        return ("error", str(error))
+
+
+PIECES = st.sampled_from([
+    "", "(", ")", "[", "]", "\n", " ", "x", "(state q)", "(var z := [1])", ";", "#", '"',
+    "(eps moving -> looking)", "(machine n (state a))", "\n  (state r (running [a = 1\n]))",
+    "(spawn follower moving)", "t-", "->", "[1]",
+])
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.integers(0, len(FOLLOWER)), st.integers(0, 12), PIECES, st.integers(1, 2))
+def test_reparse_equals_a_full_parse_after_any_edit(at, removed, piece, times):
+    old = lrp.parse(FOLLOWER)
+    new = FOLLOWER[:at] + piece * times + FOLLOWER[at + removed:]
+    assert outcome(lambda: reparse(old, new)) == outcome(lambda: lrp.parse(new))
+
+
+def test_reparse_reuses_untouched_items():
+    old = lrp.parse(FOLLOWER)
+    new = reparse(old, FOLLOWER.replace("(var turn := [100])", "(var turn := [90])"))
+    assert new.machines[0] is old.machines[0]
+    assert new.variables[4].init.text == "90"
+
+
+def test_reparse_moves_later_items_when_lines_are_inserted():
+    old = lrp.parse(FOLLOWER)
+    new = reparse(old, FOLLOWER.replace("  (state end))", "  (state end)\n\n  (state extra))"))
+    assert everything(new) == everything(lrp.parse(new.source))
+    assert new.machines[0].states[-1].name == "extra"
