@@ -6,7 +6,10 @@ side in one run; the machine is shared and noisy, so read ratios, not absolutes.
 
 from __future__ import annotations
 
+import json
+import queue
 import statistics
+import threading
 import time
 from pathlib import Path
 
@@ -101,6 +104,35 @@ def with_inactive_states(extra: int) -> str:
     return LINE_FOLLOWER.replace("  (state end))", f"  (state end)\n{states}\n{transitions})")
 
 
+def steps_at_1khz(with_observer: bool, seconds: float = 2.0) -> tuple[float, int]:
+    """Steps/s of run(delay_ms=1) on the real clock, optionally followed by a UI-like
+    observer: a subscriber queueing every record, and a thread taking 60 snapshots a second."""
+    interpreter = lrp.Interpreter(LINE_FOLLOWER, bindings=robot())
+    records: queue.SimpleQueue[object] = queue.SimpleQueue()
+    snapshots = 0
+    done = threading.Event()
+
+    def follow() -> None:
+        nonlocal snapshots
+        while not done.wait(1 / 60):
+            json.dumps(interpreter.snapshot())
+            snapshots += 1
+
+    follower = threading.Thread(target=follow)
+    if with_observer:
+        interpreter.subscribe(records.put)
+        follower.start()
+    runner = threading.Thread(target=interpreter.run, kwargs={"delay_ms": 1})
+    runner.start()
+    time.sleep(seconds)
+    interpreter.stop()
+    done.set()
+    runner.join()
+    if with_observer:
+        follower.join()
+    return interpreter.step_count / seconds, snapshots
+
+
 def main() -> None:
     print("lrp interpreter benchmark")
     rate = steps_per_second(LINE_FOLLOWER)
@@ -127,6 +159,12 @@ def main() -> None:
     lrp.parse(generated_program(2000).replace("count + ", "count + 0 + "))
     cold_ms = (time.perf_counter() - started) * 1000
     print(f"  cold parse (every block compiled), 2,000 states: {cold_ms:.1f} ms")
+
+    alone, _ = steps_at_1khz(with_observer=False)
+    followed, snapshots = steps_at_1khz(with_observer=True)
+    print(f"  run(delay_ms=1), real clock: {alone:,.0f} steps/s alone, {followed:,.0f} steps/s "
+          f"followed by a UI ({snapshots} JSON snapshots, every record queued); "
+          f"ratio {followed / alone:.2f}")
 
     small = steps_per_second(with_inactive_states(10))
     large = steps_per_second(with_inactive_states(1000))
