@@ -1,45 +1,15 @@
-"""Shared helpers for the simulator tests: small worlds built in code."""
+"""Fixtures for the simulator tests."""
 
 from __future__ import annotations
 
-import math
-
 import pytest
 
-from lrp.sim import Box, FloorLine, Pose, Simulation, Wall, World
+from lrp.sim import Simulation
 
-HALF_TURN = math.pi
-
-
-def empty_world(**changes: object) -> World:
-    """A 3 m x 3 m arena with nothing in it; the robot in the middle, facing +x."""
-    fields: dict[str, object] = {
-        "name": "empty", "size": (3000.0, 3000.0), "start": Pose(1500.0, 1500.0, 0.0),
-    }
-    fields.update(changes)
-    return World(**fields)  # type: ignore[arg-type]
-
-
-def straight_line_world() -> World:
-    """A horizontal 20 mm line at y = 500 from x = 100 to 2900."""
-    return empty_world(
-        lines=(FloorLine(((100.0, 500.0), (2900.0, 500.0)), width=20.0),),
-        start=Pose(1000.0, 500.0, 0.0),
-    )
-
-
-def box_ahead_world(gap: float = 200.0) -> World:
-    """A 100 mm box whose near face is `gap` mm ahead of the front of the robot's body."""
-    start = Pose(1000.0, 1500.0, 0.0)
-    face = start.x + 50.0 + gap
-    return empty_world(start=start, boxes=(Box((face + 50.0, 1500.0), (100.0, 100.0)),))
-
-
-def wall_world() -> World:
-    """A horizontal wall whose lower face is at y = 2000."""
-    return empty_world(walls=(Wall(((500.0, 2005.0), (2500.0, 2005.0)), thickness=10.0),))
+from .helpers import empty_world
 
 
 @pytest.fixture
 def empty() -> Simulation:
+    """A simulation in an empty 3 m arena, the robot in the middle facing +x."""
     return Simulation(empty_world())

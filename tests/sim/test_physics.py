@@ -9,7 +9,7 @@ import shapely
 
 from lrp.sim import Pose, Simulation, Wheel
 
-from .conftest import box_ahead_world, empty_world, wall_world
+from .helpers import box_ahead_world, empty_world, wall_world
 
 
 def test_straight_travel_matches_the_command(empty: Simulation) -> None:
@@ -95,7 +95,7 @@ def _body_overlap(simulation: Simulation) -> float:
         shapely.union_all([shapely.Polygon(box.corners()) for box in simulation.world.boxes]),
         shapely.Point(x, y),
     )
-    return max(0.0, simulation.spec.body_radius - clearance)
+    return max(0.0, simulation.spec.body_radius - float(clearance))
 
 
 def test_driving_into_a_box_presses_the_bumper_and_does_not_pass_through() -> None:
@@ -175,3 +175,11 @@ def test_queue_travel_is_the_port_the_motors_use(empty: Simulation) -> None:
     assert empty.observe().left_queue == (10.0,)
     empty.stop_wheel(Wheel.LEFT)
     assert empty.observe().left_queue == ()
+
+
+def test_a_long_substep_cannot_tunnel_through_a_thin_wall() -> None:
+    world = empty_world(start=Pose(1000.0, 1900.0, math.pi / 2), walls=wall_world().walls)
+    simulation = Simulation(world, dt_ms=1000.0)
+    simulation.bindings()["motors"].forward(500)
+    simulation.advance(5000)
+    assert simulation.pose.y == pytest.approx(1950.0, abs=1e-6)

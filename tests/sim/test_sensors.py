@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -11,19 +12,18 @@ from hypothesis import strategies as st
 
 from lrp.sim import Box, Pose, SensorNoise, Simulation, World, load_world
 
-from .conftest import empty_world, straight_line_world, wall_world
+from .helpers import empty_world, straight_line_world, wall_world
 
 
 def _light_at(world: World, sensor_x: float, sensor_y: float, theta: float = 0.0) -> int:
     """The light reading with the sensor's spot centred on (sensor_x, sensor_y)."""
     offset = world.robot.light_offset
     start = Pose(sensor_x - offset * math.cos(theta), sensor_y - offset * math.sin(theta), theta)
-    return Simulation(_with_start(world, start)).bindings()["light"].read()
+    reading: int = Simulation(_with_start(world, start)).bindings()["light"].read()
+    return reading
 
 
 def _with_start(world: World, start: Pose) -> World:
-    import dataclasses
-
     return dataclasses.replace(world, start=start)
 
 
@@ -34,7 +34,7 @@ def _exact_reading(world: World, x: float, y: float) -> float:
         [shapely.LineString(line.path()).buffer(line.width / 2, quad_segs=64)
          for line in world.lines]
     )
-    covered = spot.intersection(strokes).area / spot.area
+    covered = float(spot.intersection(strokes).area / spot.area)
     return world.white + (world.dark - world.white) * covered
 
 

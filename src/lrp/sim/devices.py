@@ -8,7 +8,7 @@ the small `RobotPort` protocol, so a bridge to real hardware can offer the same 
 from __future__ import annotations
 
 import math
-from typing import Protocol
+from typing import Any, Protocol
 
 from .robot import Wheel
 from .world import Pose
@@ -116,7 +116,10 @@ class Bumper:
 
 
 class RangeSensor:
-    """A forward-pointing ranger: ``read()`` is the distance (mm) from the bumper to what is ahead."""
+    """A forward-pointing ranger: ``read()`` is the distance (mm) from the bumper to what is ahead.
+
+    Its ray starts at the front of the body, so it reads 0 when the bumper touches.
+    """
 
     __slots__ = ("_port",)
 
@@ -164,7 +167,7 @@ class RobotProbe:
         return f"<robot x={x:.1f} y={y:.1f} theta={theta:.3f}>"
 
 
-def make_bindings(port: RobotPort) -> dict[str, object]:
+def make_bindings(port: RobotPort) -> dict[str, Any]:
     """Fresh device objects bound to `port`, keyed by the names LRP programs use."""
     return {
         "motors": Motor(port, (Wheel.LEFT, Wheel.RIGHT), "motors"),

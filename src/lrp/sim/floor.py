@@ -12,10 +12,10 @@ import math
 import numpy as np
 import shapely
 
-from .world import World
+from .world import FloorLine, Point, Pose, World
 
-#: Grid spacing of the precomputed light field, mm. The field is smooth (the spot blurs
-#: the line's edges), so bilinear interpolation on this grid is within a count or two.
+#: Grid spacing of the precomputed distance field, mm. Distance to a straight edge is linear,
+#: so bilinear interpolation of it is exact away from the centreline.
 RESOLUTION_MM = 2.0
 
 
@@ -26,57 +26,77 @@ def spot_coverage(distance: np.ndarray, line_width: float, spot_radius: float) -
     with the spot, it is a close approximation.
     """
     half = line_width / 2
-    return _disc_below(half - distance, spot_radius) - _disc_below(-half - distance, spot_radius)
+    covered: np.ndarray = _disc_below(half - distance, spot_radius) - _disc_below(
+        -half - distance, spot_radius
+    )
+    return covered
 
 
 def _disc_below(offset: np.ndarray, radius: float) -> np.ndarray:
-    """Fraction of a disc of `radius` lying on one side of a chord at signed `offset` from its centre."""
+    """Fraction of a disc of `radius` on one side of a chord at signed `offset` from its centre."""
     s = np.clip(offset / radius, -1.0, 1.0)
-    return (np.arccos(-s) + s * np.sqrt(1.0 - s * s)) / math.pi
+    fraction: np.ndarray = (np.arccos(-s) + s * np.sqrt(1.0 - s * s)) / math.pi
+    return fraction
+
+
+def _disc_fraction(offset: float) -> float:
+    """`_disc_below` for one value, `offset` in spot radii (the per-reading fast path)."""
+    if offset <= -1.0:
+        return 0.0
+    if offset >= 1.0:
+        return 1.0
+    return (math.acos(-offset) + offset * math.sqrt(1.0 - offset * offset)) / math.pi
 
 
 class FloorMap:
     """Brightness (0..255, before rounding) of the floor as seen through the light sensor's spot.
 
-    Outside the arena the floor is white. Where lines cross, the darker reading wins.
+    Precomputed per grid node: the distance from the node to the nearest line's edge
+    (negative inside the line) and that line's width. A reading interpolates the edge
+    distance and turns it into spot coverage with the straight-stroke formula. Outside the
+    arena the floor is white; where lines cross, the one covering more of the spot wins.
     """
 
     def __init__(self, world: World, spot_radius: float, resolution: float = RESOLUTION_MM):
         self.resolution = resolution
+        self.spot_radius = spot_radius
         self.white = float(world.white)
+        self.dark = float(world.dark)
         width, height = world.size
         self._columns = int(math.ceil(width / resolution)) + 1
         self._rows = int(math.ceil(height / resolution)) + 1
-        self._field = self._compute(world, spot_radius)
-        self._item = self._field.item
+        self._edge, self._width = self._compute(world)
+        self._edge_item = self._edge.item
+        self._width_item = self._width.item
 
-    def _compute(self, world: World, spot_radius: float) -> np.ndarray:
+    def _compute(self, world: World) -> tuple[np.ndarray, np.ndarray]:
         xs = np.arange(self._columns) * self.resolution
         ys = np.arange(self._rows) * self.resolution
         grid_x, grid_y = np.meshgrid(xs, ys)
         flat_x, flat_y = grid_x.ravel(), grid_y.ravel()
+        # Beyond the spot radius an edge no longer matters; this "far" value reads as white
+        # and interpolates correctly against the computed band around each line.
+        far = self.spot_radius + 2 * self.resolution
+        edge = np.full(flat_x.shape, far)
+        line_width = np.ones(flat_x.shape)
         coverage = np.zeros(flat_x.shape)
         for line in world.lines:
             centreline = shapely.LineString(line.path())
-            band = centreline.buffer(line.width / 2 + spot_radius + 2 * self.resolution)
+            band = centreline.buffer(line.width / 2 + far)
             shapely.prepare(band)
             near = np.flatnonzero(shapely.contains_xy(band, flat_x, flat_y))
-            points = shapely.points(flat_x[near], flat_y[near])
-            distance = shapely.distance(centreline, points)
-            covered = spot_coverage(distance, line.width, spot_radius)
-            coverage[near] = np.maximum(coverage[near], covered)
-        brightness = world.white + (world.dark - world.white) * coverage
-        return brightness.reshape(self._rows, self._columns)
-
-    @property
-    def field(self) -> np.ndarray:
-        """The brightness grid (read-only view), rows along y, columns along x."""
-        view = self._field.view()
-        view.flags.writeable = False
-        return view
+            distance = shapely.distance(centreline, shapely.points(flat_x[near], flat_y[near]))
+            covered = spot_coverage(distance, line.width, self.spot_radius)
+            wins = covered >= coverage[near]
+            chosen = near[wins]
+            coverage[chosen] = covered[wins]
+            edge[chosen] = np.minimum(distance[wins] - line.width / 2, far)
+            line_width[chosen] = line.width
+        shape = (self._rows, self._columns)
+        return edge.reshape(shape), line_width.reshape(shape)
 
     def brightness(self, x: float, y: float) -> float:
-        """Bilinearly interpolated brightness at floor point (`x`, `y`) mm."""
+        """The reading for a spot centred on floor point (`x`, `y`) mm, before rounding."""
         u = x / self.resolution
         v = y / self.resolution
         column = math.floor(u)
@@ -85,17 +105,29 @@ class FloorMap:
             return self.white
         fu = u - column
         fv = v - row
-        item = self._item
+        item = self._edge_item
         bottom = item(row, column) * (1 - fu) + item(row, column + 1) * fu
         top = item(row + 1, column) * (1 - fu) + item(row + 1, column + 1) * fu
-        return bottom * (1 - fv) + top * fv
+        edge = bottom * (1 - fv) + top * fv
+        radius = self.spot_radius
+        if edge >= radius:
+            return self.white
+        width = self._width_item(row + round(fv), column + round(fu))
+        covered = _disc_fraction(-edge / radius) - _disc_fraction((-edge - width) / radius)
+        return self.white + (self.dark - self.white) * covered
+
+
+def floor_map(world: World, spot_radius: float) -> FloorMap:
+    """The (shared, read-only) floor map of `world` for a spot of `spot_radius`."""
+    return _floor_map(world.size, world.lines, world.white, world.dark, spot_radius)
 
 
 @functools.lru_cache(maxsize=8)
-def floor_map(world: World, spot_radius: float) -> FloorMap:
-    """The (shared, read-only) floor map of `world` for a spot of `spot_radius`.
-
-    Memoised because building one takes a noticeable fraction of a second and worlds are
-    immutable values; runs never write to it, so sharing cannot couple two simulations.
-    """
+def _floor_map(
+    size: Point, lines: tuple[FloorLine, ...], white: float, dark: float, spot_radius: float
+) -> FloorMap:
+    """Memoised on exactly what the floor depends on: building a map takes a noticeable
+    fraction of a second, and maps are never written to, so sharing cannot couple two runs."""
+    world = World(name="floor", size=size, start=Pose(0.0, 0.0, 0.0), lines=lines,
+                  white=white, dark=dark)
     return FloorMap(world, spot_radius)

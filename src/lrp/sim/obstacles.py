@@ -8,14 +8,25 @@ from __future__ import annotations
 
 import functools
 import math
+from typing import NamedTuple
 
 import shapely
 from shapely.geometry.base import BaseGeometry
 
-from .world import World
+from .world import Box, Point, Pose, Wall, World
 
 #: Thickness of the walls generated around the arena when `border` is on, mm.
 BORDER_THICKNESS = 20.0
+
+
+class Contact(NamedTuple):
+    """A disc centre (`x`, `y`), its nearest obstacle point (`px`, `py`) and their `distance`."""
+
+    x: float
+    y: float
+    px: float
+    py: float
+    distance: float
 
 
 def obstacle_shapes(world: World) -> list[BaseGeometry]:
@@ -45,7 +56,7 @@ class ObstacleMap:
         shapely.prepare(self.geometry)
 
     def clearance(self, x: float, y: float) -> float:
-        """Distance from (`x`, `y`) to the nearest obstacle (0 inside one, inf if there are none)."""
+        """Distance from (`x`, `y`) to the nearest obstacle (0 inside one, inf if none)."""
         if self.empty:
             return math.inf
         return float(shapely.distance(self.geometry, shapely.Point(x, y)))
@@ -59,7 +70,7 @@ class ObstacleMap:
         return (px, py, math.hypot(qx - px, qy - py))
 
     def ray(self, x: float, y: float, theta: float, length: float) -> float:
-        """How far a ray from (`x`, `y`) along `theta` travels before an obstacle, capped at `length`."""
+        """How far a ray from (`x`, `y`) along `theta` gets before an obstacle, at most `length`."""
         if self.empty or length <= 0:
             return max(length, 0.0)
         end = (x + length * math.cos(theta), y + length * math.sin(theta))
@@ -69,24 +80,38 @@ class ObstacleMap:
         hit = segment.intersection(self.geometry)
         return min(float(shapely.distance(shapely.Point(x, y), hit)), length)
 
-    def push_out(self, x: float, y: float, radius: float) -> tuple[float, float] | None:
-        """Move a disc of `radius` at (`x`, `y`) the least distance so it touches but does not overlap.
+    def push_out(self, x: float, y: float, radius: float) -> Contact | None:
+        """Move a disc of `radius` at (`x`, `y`) the least distance so it does not overlap.
 
-        Returns the corrected centre, or None if a few projections could not free it (a
-        corner it cannot fit into); the caller then keeps the previous position.
+        Returns the corrected centre with its nearest obstacle point, or None if a few
+        projections could not free it (a corner it does not fit into); the caller then keeps
+        the previous position.
         """
+        px, py, distance = self.nearest(x, y)
         for _ in range(4):
-            px, py, distance = self.nearest(x, y)
-            if distance >= radius - 1e-9:
-                return (x, y)
+            if distance >= radius - 1e-6:
+                return Contact(x, y, px, py, distance)
             if distance < 1e-9:
                 return None
             scale = radius / distance
             x, y = px + (x - px) * scale, py + (y - py) * scale
-        return (x, y) if self.clearance(x, y) >= radius - 1e-6 else None
+            # Usually one obstacle is involved, and a cheap check confirms the disc is free.
+            if self.clearance(x, y) >= radius - 1e-6:
+                return Contact(x, y, px, py, radius)
+            px, py, distance = self.nearest(x, y)
+        return None
+
+
+def obstacle_map(world: World) -> ObstacleMap:
+    """The shared, read-only obstacle map of `world`."""
+    return _obstacle_map(world.size, world.boxes, world.walls, world.border)
 
 
 @functools.lru_cache(maxsize=8)
-def obstacle_map(world: World) -> ObstacleMap:
-    """The shared, read-only obstacle map of `world` (memoised: worlds are immutable values)."""
+def _obstacle_map(
+    size: Point, boxes: tuple[Box, ...], walls: tuple[Wall, ...], border: bool
+) -> ObstacleMap:
+    """Memoised on exactly what the obstacles depend on (maps are never written to)."""
+    world = World(name="obstacles", size=size, start=Pose(0.0, 0.0, 0.0), boxes=boxes,
+                  walls=walls, border=border)
     return ObstacleMap(world)

@@ -18,6 +18,10 @@ from .world import Pose, RobotSpec
 #: Travel (mm) below which a queued command counts as done; absorbs float round-off.
 TRAVEL_EPSILON = 1e-9
 
+#: Longest wheel travel (mm) between two obstacle checks, whatever the substep: a body can
+#: then sink at most this far into an obstacle before it is pushed back out of the near side.
+MAX_PIECE_MM = 2.0
+
 #: Given the pose before and the unconstrained pose after a motion segment, the allowed pose.
 Constraint = Callable[[Pose, Pose], Pose]
 
@@ -55,6 +59,7 @@ class Drive:
     def __init__(self, spec: RobotSpec):
         self.wheel_base = spec.wheel_base
         self._speed = spec.max_wheel_speed / 1000.0  # mm per ms
+        self._longest_piece = MAX_PIECE_MM / self._speed  # ms
         self._queues: dict[Wheel, deque[float]] = {Wheel.LEFT: deque(), Wheel.RIGHT: deque()}
         self._left = self._queues[Wheel.LEFT]
         self._right = self._queues[Wheel.RIGHT]
@@ -83,12 +88,13 @@ class Drive:
         """Run the queues for `duration` ms from `pose`; returns the new pose.
 
         The interval is cut wherever a command finishes, so each piece has constant wheel
-        speeds; each piece is passed through `constrain` (obstacles). Wheels that are
-        blocked still use up their travel, as a stalled real wheel would slip.
+        speeds, and into pieces of at most `MAX_PIECE_MM` of travel; each piece is passed
+        through `constrain` (obstacles). Wheels that are blocked still use up their travel,
+        as a stalled real wheel would slip.
         """
         left, right, speed = self._left, self._right, self._speed
         while duration > 0 and (left or right):
-            piece = duration
+            piece = min(duration, self._longest_piece)
             if left:
                 piece = min(piece, abs(left[0]) / speed)
             if right:

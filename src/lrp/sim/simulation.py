@@ -8,6 +8,7 @@ the interpreter drives the world through `Simulation.clock`.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -16,7 +17,7 @@ import numpy as np
 
 from .devices import make_bindings
 from .floor import floor_map
-from .obstacles import obstacle_map
+from .obstacles import Contact, obstacle_map
 from .robot import Drive, Wheel
 from .world import Pose, World
 from .worldfile import load_world
@@ -109,9 +110,11 @@ class Simulation:
 
     `world` is a `World`, a built-in world name or a TOML path. `dt_ms` is the physics
     substep (substeps are aligned to multiples of it, so how the caller splits time does not
-    matter); a trajectory sample is recorded at the end of each. `noise` turns on sensor
-    noise, drawn from a generator seeded with `seed`. Not thread-safe: use it from the thread
-    that runs the interpreter and hand snapshots (`observe`) to others.
+    matter); a trajectory sample is recorded at the end of each, and `trajectory_limit`
+    keeps only that many of the latest (None keeps all: about 100 bytes per sample, so
+    36 MB per hour at 10 ms). `noise` turns on sensor noise, drawn from a generator seeded
+    with `seed`. Not thread-safe: use it from the thread that runs the interpreter and hand
+    snapshots (`observe`) to others.
     """
 
     def __init__(
@@ -121,6 +124,7 @@ class Simulation:
         seed: int = 0,
         noise: SensorNoise | None = None,
         dt_ms: float = 10.0,
+        trajectory_limit: int | None = None,
     ):
         if not dt_ms > 0:
             raise ValueError(f"dt_ms must be positive, got {dt_ms!r}")
@@ -137,13 +141,16 @@ class Simulation:
         self._time = 0.0
         self._tick = 0
         self._label: str | None = None
-        self._trajectory = [Sample(0.0, *self._pose)]
+        self._trajectory: deque[Sample] = deque([Sample(0.0, *self._pose)], trajectory_limit)
         self._version = 0  # bumped whenever the pose changes; keys the sensor caches
         self._light_cache = (-1, 0.0)
         self._bumper_cache = (-1, False)
         self._range_cache = (-1, 0.0)
         self._free_travel = 0.0  # how far the centre may move before obstacles need a look
-        self._refresh_clearance(self._pose)
+        self._stalled: tuple[float, float, float, float] | None = None
+        x, y = self._pose.x, self._pose.y
+        self._contact = Contact(x, y, *self._obstacles.nearest(x, y))
+        self._note_contact(self._contact)
 
     # -- time ---------------------------------------------------------------------------
 
@@ -181,21 +188,29 @@ class Simulation:
         moved = math.hypot(new.x - old.x, new.y - old.y)
         if moved < self._free_travel:
             self._free_travel -= moved
+            self._stalled = None
             return new
-        radius = self.spec.body_radius
-        freed = self._obstacles.push_out(new.x, new.y, radius)
-        x, y = (old.x, old.y) if freed is None else freed
-        allowed = Pose(x, y, new.theta)
-        self._refresh_clearance(allowed)
-        return allowed
+        attempt = (old.x, old.y, new.x, new.y)
+        if attempt == self._stalled:  # still pushing the same way: same answer, no geometry
+            return Pose(old.x, old.y, new.theta)
+        contact = self._obstacles.push_out(new.x, new.y, self.spec.body_radius)
+        if contact is None:  # wedged: keep the old position, still turn
+            contact = Contact(old.x, old.y, *self._obstacles.nearest(old.x, old.y))
+        elif math.hypot(contact.x - old.x, contact.y - old.y) < 1e-9:
+            contact = contact._replace(x=old.x, y=old.y)
+        self._stalled = attempt if (contact.x, contact.y) == (old.x, old.y) else None
+        self._note_contact(contact)
+        return Pose(contact.x, contact.y, new.theta)
 
-    def _refresh_clearance(self, pose: Pose) -> None:
-        clearance = self._obstacles.clearance(pose.x, pose.y)
-        self._free_travel = clearance - self.spec.body_radius - CONTACT_TOLERANCE - 1e-6
+    def _note_contact(self, contact: Contact) -> None:
+        """Remember the nearest obstacle of the pose being taken, for the bumper and for
+        skipping geometry until the robot has moved far enough to possibly touch something."""
+        self._contact = contact
+        self._free_travel = contact.distance - self.spec.body_radius - CONTACT_TOLERANCE
 
     # -- devices ------------------------------------------------------------------------
 
-    def bindings(self) -> dict[str, object]:
+    def bindings(self) -> dict[str, Any]:
         """The device objects for LRP blocks: motors, leftmotor, rightmotor, light, bumper, range,
         robot (fresh objects, all bound to this simulation)."""
         return make_bindings(self)
@@ -241,18 +256,18 @@ class Simulation:
         if version != self._version:
             x, y, theta = self._pose
             offset = self.spec.light_offset
-            value = self._floor.brightness(x + offset * math.cos(theta), y + offset * math.sin(theta))
+            spot_x, spot_y = x + offset * math.cos(theta), y + offset * math.sin(theta)
+            value = self._floor.brightness(spot_x, spot_y)
             self._light_cache = (self._version, value)
         return value
 
     def _bumper_value(self) -> bool:
         if self._free_travel > 0:
             return False
+        # With no free travel left, the last contact check was made at the current pose.
         x, y, theta = self._pose
-        px, py, distance = self._obstacles.nearest(x, y)
-        if distance > self.spec.body_radius + CONTACT_TOLERANCE:
-            return False
-        bearing = math.atan2(py - y, px - x) - theta
+        contact = self._contact
+        bearing = math.atan2(contact.py - y, contact.px - x) - theta
         bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
         return abs(bearing) <= self.spec.bumper_half_angle
 
@@ -269,11 +284,16 @@ class Simulation:
         self._label = label
 
     def trajectory(self) -> tuple[Sample, ...]:
-        """All samples so far: the start, then one at the end of every physics substep."""
+        """The samples so far: the start, then one at the end of every physics substep
+        (only the latest `trajectory_limit` of them, if that was set)."""
         return tuple(self._trajectory)
 
     def observe(self) -> Observation:
-        """A snapshot of time, pose, queues and noise-free sensor readings; it never changes the run."""
+        """A snapshot of time, pose, queues and noise-free sensor readings.
+
+        Observing never changes the run: it draws no noise, so a UI polling it cannot make a
+        seeded run diverge.
+        """
         x, y, theta = self._pose
         return Observation(
             time_ms=self._time,

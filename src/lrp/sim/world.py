@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+import numpy as np
+
 Point = tuple[float, float]
 
 
@@ -37,6 +39,23 @@ class FloorLine:
     def path(self) -> tuple[Point, ...]:
         """The polyline's vertices, with the first repeated at the end if the line is closed."""
         return self.points + (self.points[0],) if self.closed else self.points
+
+
+def rounded(points: tuple[Point, ...], closed: bool, rounds: int = 4) -> tuple[Point, ...]:
+    """Round the corners of a polyline by Chaikin's corner cutting, `rounds` times.
+
+    The result approximates the quadratic B-spline whose control polygon is `points`; an
+    open line keeps its end points (and its end directions). Each round doubles the vertices.
+    """
+    current = np.asarray(points, dtype=float)
+    for _ in range(rounds):
+        following = np.roll(current, -1, axis=0) if closed else current[1:]
+        leading = current if closed else current[:-1]
+        cut = np.empty((2 * len(leading), 2))
+        cut[0::2] = 0.75 * leading + 0.25 * following
+        cut[1::2] = 0.25 * leading + 0.75 * following
+        current = cut if closed else np.vstack([current[:1], cut[1:-1], current[-1:]])
+    return tuple((float(x), float(y)) for x, y in current)
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,7 +20,7 @@ from typing import Any, TypeVar
 import shapely
 
 from .obstacles import obstacle_shapes
-from .world import Box, FloorLine, Point, Pose, RobotSpec, Wall, World
+from .world import Box, FloorLine, Point, Pose, RobotSpec, Wall, World, rounded
 
 T = TypeVar("T")
 
@@ -83,9 +83,16 @@ def load_world(world: str | Path) -> World:
         return parse_world(text, f"{world}.toml", default_name=world)
     path = Path(world)
     try:
-        text = path.read_text("utf-8")
+        data = path.read_bytes()
     except OSError as error:
         raise WorldError(f"cannot read world file: {error.strerror}", file=str(path)) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        line = data.count(b"\n", 0, error.start) + 1
+        column = error.start - (data.rfind(b"\n", 0, error.start) + 1) + 1
+        raise WorldError(f"not UTF-8 text (byte 0x{data[error.start]:02x})", file=str(path),
+                         line=line, column=column) from None
     return parse_world(text, str(path), default_name=path.stem)
 
 
@@ -148,10 +155,12 @@ def _world(data: dict[str, Any], default_name: str) -> World:
 
 
 def _line(table: dict[str, Any], path: str) -> FloorLine:
-    _keys(table, path, ("points", "width", "closed"))
+    _keys(table, path, ("points", "width", "closed", "smooth"))
     closed = _opt(table, path, "closed", _boolean, False)
     points = _points(_get(table, path, "points"), f"{path}.points", 3 if closed else 2)
     width = _opt(table, path, "width", _number, 20.0)
+    if _opt(table, path, "smooth", _boolean, False):
+        points = rounded(points, closed)
     return FloorLine(points, _positive(width, f"{path}.width"), closed)
 
 
