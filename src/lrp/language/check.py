@@ -1,15 +1,17 @@
-"""Static checks: the problems the interpreter would only tolerate at run time, found before it runs.
+"""Static checks: problems the interpreter would only tolerate at run time, found before it runs.
 
 `check(program)` is a pure function of a parsed `Program`. Names that resolve to nothing (a
 transition's states and event, an ``ontime`` variable, a spawn's machine and start state) are
 errors; unreachable states, machines never spawned, unused events and ignored duplicate spawns
-are warnings. Names resolve lexically, exactly as the interpreter resolves them.
+are warnings. Names resolve lexically, exactly as the interpreter resolves them. For the
+warnings, a misspelt name is taken to mean its "did you mean" suggestion, so that one typo
+gives one diagnostic rather than an error plus an unreachable state or an unused event.
 """
 
 from __future__ import annotations
 
 import difflib
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 from .errors import Diagnostic, LRPSyntaxError, Span
@@ -26,10 +28,16 @@ def check(program: Program) -> list[Diagnostic]:
     return sorted(checker.diagnostics, key=lambda d: (d.line, d.column, d.message))
 
 
+def closest(wanted: str, names: Sequence[str]) -> str | None:
+    """The one of `names` that `wanted` is most likely a misspelling of, if any."""
+    close = difflib.get_close_matches(wanted, list(names), n=1, cutoff=0.6)
+    return close[0] if close else None
+
+
 def did_you_mean(wanted: str, names: Sequence[str]) -> str:
     """`` (did you mean 'x'?)`` for the closest of `names`, or an empty string."""
-    close = difflib.get_close_matches(wanted, list(names), n=1, cutoff=0.6)
-    return f" (did you mean '{close[0]}'?)" if close else ""
+    close = closest(wanted, names)
+    return f" (did you mean '{close}'?)" if close else ""
 
 
 def listing(names: Sequence[str]) -> str:
@@ -50,16 +58,21 @@ class _Place:
 
 @dataclass(slots=True)
 class _SpawnSite:
-    """A spawn statement, the state whose onentry holds it (None at top level), and what its
-    machine name resolves to."""
+    """A spawn statement, the state whose onentry holds it (None at top level), what its
+    machine name resolves to, and what it most likely means (`intended`, `start`: the
+    resolved names, or their suggestions when misspelt)."""
 
     spawn: Spawn
     owner: tuple[Machine, State] | None
     machine: Machine | None
+    intended: Machine | None = None
+    start: str | None = None
 
 
 @dataclass(slots=True)
 class _Checker:
+    """One pass over a program, collecting diagnostics (see `check`)."""
+
     program: Program
     diagnostics: list[Diagnostic] = field(default_factory=list)
     places: dict[str, _Place | None] = field(default_factory=dict)
@@ -121,6 +134,10 @@ class _Checker:
         names = [var.name for scope in self.chain(machine) for var in scope.variables]
         return names + [var.name for var in self.program.variables]
 
+    def declared_in(self, name: str, names: Callable[[Machine], list[str]]) -> Machine | None:
+        """The first machine, in textual order, that declares `name` (per `names`)."""
+        return next((m for m in self.program.all_machines() if name in names(m)), None)
+
     def spawnable(self, owner: tuple[Machine, State] | None) -> list[Machine]:
         """The machines a spawn in `owner`'s onentry can name, innermost first: nested in the
         state, nested in an enclosing state, then the top-level machines."""
@@ -153,43 +170,72 @@ class _Checker:
         trigger = transition.trigger
         span = transition.trigger_span or transition.span
         if transition.kind in ("on", "wildcard") and isinstance(trigger, str):
-            resolved = self.resolve_event(machine, trigger)
-            if resolved is not None:
-                used.add((resolved[0].path, trigger))
-                return
-            names = [event.name for scope in self.chain(machine) for event in scope.events]
-            hint = (
-                f"events in scope: {listing(names)}{did_you_mean(trigger, names)}" if names
-                else f"no events are declared in machine '{machine.name}' or around it"
-            )
-            self.report("error", f"unknown event '{trigger}' in transition '{label}'", span, hint)
+            self._event(machine, trigger, label, span, used)
         elif transition.kind == "ontime" and isinstance(trigger, str):
-            names = self.variables_in_scope(machine)
-            if trigger in names:
-                return
-            hint = (
-                f"variables in scope: {listing(names)}{did_you_mean(trigger, names)}" if names
-                else "no variables are in scope; declare one with (var NAME := [ms])"
-            )
-            self.report(
-                "error", f"unknown variable '{trigger}' in the timeout of transition '{label}'",
-                span, hint,
-            )
+            self._timeout(machine, trigger, label, span)
+
+    def _event(self, machine: Machine, name: str, label: str, span: Span,
+               used: set[tuple[str, str]]) -> None:
+        """A named trigger: mark the event it resolves to (or most likely means) as used."""
+        resolved = self.resolve_event(machine, name)
+        if resolved is not None:
+            used.add((resolved[0].path, name))
+            return
+        names = [event.name for scope in self.chain(machine) for event in scope.events]
+        guess = closest(name, names)
+        meant = self.resolve_event(machine, guess) if guess is not None else None
+        if meant is not None:
+            used.add((meant[0].path, meant[1].name))
+        hint = (
+            f"events in scope: {listing(names)}{did_you_mean(name, names)}" if names
+            else f"no events are declared in machine '{machine.name}' or around it"
+        )
+        owner = self.declared_in(name, lambda m: [e.name for e in m.events])
+        if owner is not None:
+            hint = (f"event '{name}' is declared in machine '{owner.path}', out of scope "
+                    "here: a machine sees its own events and those of the machines around it")
+        self.report("error", f"unknown event '{name}' in transition '{label}'", span, hint)
+
+    def _timeout(self, machine: Machine, name: str, label: str, span: Span) -> None:
+        """``ontime NAME``: NAME must be a variable in scope."""
+        names = self.variables_in_scope(machine)
+        if name in names:
+            return
+        hint = (
+            f"variables in scope: {listing(names)}{did_you_mean(name, names)}" if names
+            else "no variables are in scope; declare one with (var NAME := [ms])"
+        )
+        owner = self.declared_in(name, lambda m: [v.name for v in m.variables])
+        if owner is not None:
+            hint = (f"variable '{name}' is declared in machine '{owner.path}', out of scope "
+                    "here: a machine sees its own variables, those of the machines around it "
+                    "and the globals")
+        self.report(
+            "error", f"unknown variable '{name}' in the timeout of transition '{label}'",
+            span, hint,
+        )
 
     # -- spawns ----------------------------------------------------------------------------
 
     def _spawn_sites(self) -> Iterator[_SpawnSite]:
-        top = {machine.name: machine for machine in self.program.machines}
         for spawn in self.program.spawns:
-            yield _SpawnSite(spawn, None, top.get(spawn.machine))
+            yield self._site(spawn, None)
         for machine in self.program.all_machines():
             for state in machine.states:
-                owner = (machine, state)
-                in_scope = self.spawnable(owner)
                 for item in state.onentry:
                     if isinstance(item, Spawn):
-                        found = next((m for m in in_scope if m.name == item.machine), None)
-                        yield _SpawnSite(item, owner, found)
+                        yield self._site(item, (machine, state))
+
+    def _site(self, spawn: Spawn, owner: tuple[Machine, State] | None) -> _SpawnSite:
+        in_scope = {m.name: m for m in reversed(self.spawnable(owner))}  # innermost wins
+        found = in_scope.get(spawn.machine)
+        guess = closest(spawn.machine, list(in_scope))
+        intended = found or (in_scope[guess] if guess is not None else None)
+        start = None
+        if intended is not None:
+            states = [state.name for state in intended.states]
+            start = spawn.state if spawn.state in states else closest(spawn.state, states)
+        return _SpawnSite(spawn, owner, found, intended, start)
 
     def _spawn(self, site: _SpawnSite) -> None:
         spawn, machine = site.spawn, site.machine
@@ -234,7 +280,7 @@ class _Checker:
 
     def _reachability(self, sites: list[_SpawnSite]) -> None:
         reached = self._reached(sites)
-        spawned = {site.machine.path for site in sites if site.machine is not None}
+        spawned = {site.intended.path for site in sites if site.intended is not None}
         for machine in self.program.all_machines():
             if not machine.states:
                 continue
@@ -268,8 +314,8 @@ class _Checker:
         work: list[tuple[str, str]] = []
         while pending or work:
             for site in pending:
-                if site.machine is not None and site.machine.state(site.spawn.state):
-                    work.append((site.machine.path, site.spawn.state))
+                if site.intended is not None and site.start is not None:
+                    work.append((site.intended.path, site.start))
             pending = []
             while work:
                 key = work.pop()
@@ -279,8 +325,9 @@ class _Checker:
                 pending.extend(inner.get(key, ()))
                 machine = machines[key[0]]
                 for transition in machine.transitions:
-                    if transition.source in (None, key[1]) and machine.state(transition.target):
-                        work.append((machine.path, transition.target))
+                    source, target = _intended_ends(machine, transition)
+                    if target is not None and (transition.kind == "wildcard" or source == key[1]):
+                        work.append((machine.path, target))
         return reached
 
     def _unused_events(self, used: set[tuple[str, str]]) -> None:
@@ -292,6 +339,18 @@ class _Checker:
                         self.name_span(event.span),
                         "no transition of this machine or of a machine nested in it uses it",
                     )
+
+
+def _intended_ends(machine: Machine, transition: Transition) -> tuple[str | None, str | None]:
+    """The source and target states a transition most likely means (misspellings read as
+    their suggestion; None where nothing is close)."""
+    names = [state.name for state in machine.states]
+
+    def meant(name: str) -> str | None:
+        return name if name in names else closest(name, names)
+
+    source = None if transition.source is None else meant(transition.source)
+    return source, meant(transition.target)
 
 
 def _states_hint(machine: Machine, wanted: str) -> str:

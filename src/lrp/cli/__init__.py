@@ -1,0 +1,66 @@
+"""The command line: ``lrp run`` (the bare interpreter, optionally on the simulator) and
+``lrp check`` (syntax and static problems).
+
+It composes the layers: `lrp.language` parses and checks, `lrp.runtime` runs, and `lrp.sim` is
+reached only through `lrp.cli.simulated`, imported when a simulated run is asked for. Exit
+status: 0 success (Ctrl-C included), 1 problems in the program, 2 unusable input or options.
+Nothing here reads stdin or opens a window, so it is safe under ``CI=true``.
+"""
+
+from __future__ import annotations
+
+import click
+
+from .. import __version__
+from ..language import LRPSyntaxError, parse
+from ..language.check import check
+from .run_command import run
+from .source import read_or_exit
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="lrp")
+def main() -> None:
+    """Live Robot Programming: run and check LRP programs (nested state machines)."""
+
+
+main.add_command(run)
+
+
+@main.command(name="check")
+@click.argument("file", metavar="FILE")
+@click.option("--strict", is_flag=True, help="Fail (exit status 1) on warnings too.")
+def check_command(file: str, strict: bool) -> None:
+    """Report syntax errors and static problems in FILE, as file:line:col: severity: message.
+
+    Errors: a transition to or from a missing state, a missing event, an ontime naming no
+    variable in scope, a spawn of a missing machine or start state. Warnings: unreachable
+    states, machines never spawned, unused events, ignored duplicate spawns. Exit status 1
+    on any error (and on warnings with --strict), 0 otherwise, 2 if FILE cannot be read.
+    """
+    text = read_or_exit(file)
+    try:
+        program = parse(text, file)
+    except LRPSyntaxError as error:
+        click.echo(str(error))
+        click.echo(f"{file}: 1 syntax error")
+        raise SystemExit(1) from None
+    diagnostics = check(program)
+    for diagnostic in diagnostics:
+        click.echo(str(diagnostic))
+    errors = sum(d.severity == "error" for d in diagnostics)
+    warnings = len(diagnostics) - errors
+    counts = [_plural(errors, "error"), _plural(warnings, "warning")]
+    shown = ", ".join(c for c in counts if c) or "no problems found"
+    failing = errors > 0 or (strict and warnings > 0)
+    if failing and not errors:
+        shown += " (--strict: warnings fail)"
+    click.echo(f"{file}: {shown}")
+    raise SystemExit(1 if failing else 0)
+
+
+def _plural(count: int, noun: str) -> str:
+    return "" if count == 0 else f"{count} {noun}{'' if count == 1 else 's'}"
+
+
+__all__ = ["main"]

@@ -1,0 +1,110 @@
+"""What `lrp run` shows: a readable log on stderr and a JSON-lines trace, both fed by the
+interpreter's records (`Record`, `Notification`, `UpdateResult`) through `subscribe`."""
+
+from __future__ import annotations
+
+import json
+from typing import Any, TextIO
+
+from ..runtime import Notification, Record, UpdateResult
+
+QUIET, NORMAL, VERBOSE = 0, 1, 2
+
+
+def stamp(time_ms: float) -> str:
+    """``[   1.230 s]``: interpreter time at the start of a log line."""
+    return f"[{time_ms / 1000.0:8.3f} s]"
+
+
+class Log:
+    """Renders records for a terminal: transitions, spawns and stops (enters and exits too
+    when verbose, only problems and updates when quiet), notifications in the compiler format
+    ``file:line:col: error: message (in instance)``."""
+
+    def __init__(self, stream: TextIO, filename: str, verbosity: int = NORMAL) -> None:
+        self.stream = stream
+        self.filename = filename
+        self.verbosity = verbosity
+
+    def __call__(self, record: Any) -> None:
+        if isinstance(record, Notification):
+            self.write(record.render(self.filename))
+        elif isinstance(record, UpdateResult):
+            self.update(record)
+        elif isinstance(record, Record):
+            line = self.describe(record)
+            if line is not None:
+                self.write(f"{stamp(record.time)} {line}")
+
+    def describe(self, record: Record) -> str | None:
+        kind = record.kind
+        if kind == "restart":
+            return f"restart: {record.message}"
+        if self.verbosity == QUIET:
+            return None
+        if kind == "transition":
+            shown = f"{record.path}: {record.source} -> {record.target}"
+            if record.name != f"{record.source}->{record.target}":
+                shown += f" ({record.name})"
+            return shown
+        if kind == "spawn":
+            return f"{record.path}: spawned in {record.state}"
+        if kind == "stop":
+            return f"{record.path}: stopped"
+        if self.verbosity == VERBOSE and kind in ("enter", "exit"):
+            return f"{record.path}: {kind} {record.state}"
+        return None
+
+    def update(self, result: UpdateResult) -> None:
+        self.write(f"{stamp(result.time)} {result.summary()}")
+        if result.error is not None:
+            for line in str(result.error).splitlines()[1:]:
+                self.write(line)
+            self.write("    (still running the last good program)")
+        for sign, names in (("+", result.added), ("-", result.removed), ("~", result.changed)):
+            for name in names:
+                self.write(f"    {sign} {name}")
+
+    def write(self, line: str) -> None:
+        print(line, file=self.stream, flush=True)
+
+
+class Trace:
+    """One JSON object per record, one per line: the records' own `to_dict()`.
+
+    If the stream fails (a full disk, a closed pipe), writing stops and `problem` says why:
+    the robot keeps running.
+    """
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+        self.problem: str | None = None
+
+    def __call__(self, record: Any) -> None:
+        to_dict = getattr(record, "to_dict", None)
+        if to_dict is None or self.problem is not None:
+            return
+        try:
+            self.stream.write(json.dumps(to_dict(), default=repr) + "\n")
+            self.stream.flush()
+        except OSError as error:
+            self.problem = f"error: the trace stopped: {error.strerror or error}"
+
+
+class Tally:
+    """Counts transitions and notices when a given state path becomes active (``--until``)."""
+
+    def __init__(self, until: str | None = None) -> None:
+        self.until = until
+        self.transitions = 0
+        self.notifications = 0
+        self.reached = False
+
+    def __call__(self, record: Any) -> None:
+        if isinstance(record, Notification):
+            self.notifications += 1
+        elif isinstance(record, Record):
+            if record.kind == "transition":
+                self.transitions += 1
+            elif record.kind == "enter" and f"{record.path}/{record.state}" == self.until:
+                self.reached = True

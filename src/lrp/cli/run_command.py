@@ -1,0 +1,300 @@
+"""``lrp run``: the options, the backend they select, and one session from start to summary.
+
+A session subscribes the log, the trace, the backend and the tally before the program
+starts, runs the loop of `lrp.cli.runner` until a limit or Ctrl-C, closes the backend
+whatever happened, and ends with a summary on stderr.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
+
+import click
+
+from ..language import LRPSyntaxError, Program, parse
+from ..language.check import did_you_mean
+from ..runtime import Interpreter
+from .backend import BackendError, HeadlessBackend, RobotBackend
+from .report import NORMAL, QUIET, VERBOSE, Log, Tally, Trace
+from .runner import FixedDelay, Limits, NoPacing, Pacer, RealTimeFactor, Runner, start_interpreter
+from .source import fail, read_or_exit
+
+if TYPE_CHECKING:
+    from .watch import FileWatcher
+
+DEFAULT_DELAY_MS = 10.0
+
+
+@dataclass(frozen=True, slots=True)
+class RunOptions:
+    """Everything ``lrp run`` was asked for; `validate` rejects combinations that conflict."""
+
+    file: str
+    delay: float | None = None
+    ticks: int | None = None
+    duration: float | None = None
+    until: str | None = None
+    trace: str | None = None
+    watch: bool = False
+    clock: str | None = None
+    quiet: bool = False
+    verbose: bool = False
+    sim_world: str | None = None
+    world_file: str | None = None
+    speed: float | None = None
+    plot: str | None = None
+    noise: bool = False
+    seed: int | None = None
+
+    @property
+    def simulated(self) -> bool:
+        return self.sim_world is not None or self.world_file is not None
+
+    @property
+    def verbosity(self) -> int:
+        return QUIET if self.quiet else VERBOSE if self.verbose else NORMAL
+
+    def validate(self) -> None:
+        if self.ticks is not None and self.duration is not None:
+            raise click.UsageError("--ticks and --duration exclude each other: give one")
+        if self.sim_world is not None and self.world_file is not None:
+            raise click.UsageError("--sim and --world exclude each other: give one")
+        if self.simulated:
+            if self.delay is not None:
+                raise click.UsageError(
+                    "--delay does not apply with the simulator: each step is 10 ms of "
+                    "simulated time; use --speed to pace it"
+                )
+            if self.clock is not None:
+                raise click.UsageError("--clock does not apply with the simulator: its time "
+                                       "is simulated")
+            return
+        given = {"--speed": self.speed, "--plot": self.plot, "--seed": self.seed,
+                 "--noise": self.noise or None}
+        used = [name for name, value in given.items() if value is not None]
+        if used:
+            raise click.UsageError(f"{', '.join(used)} need(s) the simulator: add --sim WORLD "
+                                   "or --world PATH.toml")
+
+
+def parse_speed(ctx: click.Context, param: click.Parameter, value: str | None) -> float | None:
+    """``--speed``: a positive real-time factor, or ``max`` (no pacing, as infinity)."""
+    if value is None:
+        return None
+    if value.lower() == "max":
+        return math.inf
+    try:
+        speed = float(value)
+    except ValueError:
+        speed = math.nan
+    if not 0 < speed < math.inf:
+        raise click.BadParameter(f"expected a positive number or 'max', got {value!r}")
+    return speed
+
+
+@click.command()
+@click.argument("file", metavar="FILE")
+@click.option("--delay", type=click.FloatRange(min=0), metavar="MS",
+              help=f"Delay between two steps, ms [default: {DEFAULT_DELAY_MS:g}].")
+@click.option("--ticks", type=click.IntRange(min=0), metavar="N", help="Stop after N steps.")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True), metavar="S",
+              help="Stop once S seconds of interpreter time have passed.")
+@click.option("--until", metavar="STATE",
+              help="Stop once this state path becomes active, e.g. follower/end.")
+@click.option("--trace", metavar="OUT.jsonl",
+              help="Write every record as one JSON object per line ('-' for stdout).")
+@click.option("--watch", is_flag=True, help="Apply every save of FILE as a live update.")
+@click.option("--clock", type=click.Choice(["real", "manual"]),
+              help="real: the monotonic clock [default]; manual: each step advances time by "
+                   "the delay and nothing waits (for tests and quick experiments).")
+@click.option("-q", "--quiet", is_flag=True, help="Log only problems, updates and the summary.")
+@click.option("-v", "--verbose", is_flag=True, help="Log state entries and exits too.")
+@click.option("--sim", "sim_world", metavar="WORLD",
+              help="Run on the built-in simulator in this built-in world (e.g. line).")
+@click.option("--world", "world_file", metavar="PATH.toml",
+              help="Run on the simulator in the world described by this file.")
+@click.option("--speed", metavar="X", callback=parse_speed,
+              help="Simulated time per wall time: 1 is real time [default], max does not wait.")
+@click.option("--plot", metavar="PNG", help="With the simulator: draw the trajectory to PNG.")
+@click.option("--noise", is_flag=True,
+              help="With the simulator: Gaussian sensor noise (off by default).")
+@click.option("--seed", type=int, metavar="N",
+              help="With the simulator: seed of the sensor noise; implies --noise [0].")
+def run(**given: Any) -> None:
+    """Run FILE on the bare interpreter, logging transitions and notifications to stderr.
+
+    Without --sim or --world there is no robot: host names such as `light` are unknown and
+    produce notifications, and the program keeps running. With the simulator every step is
+    10 ms of simulated time. Ctrl-C stops the run (exit status 0); a summary ends it.
+    """
+    options = RunOptions(**given)
+    options.validate()
+    text = read_or_exit(options.file)
+    program = _parse_or_exit(text, options.file)
+    if options.until is not None:
+        problem = until_problem(program, options.until)
+        if problem is not None and not options.watch:
+            raise click.BadParameter(problem, param_hint="'--until'")
+        if problem is not None:  # the state may be added by a later save
+            click.echo(f"warning: --until: {problem}", err=True)
+    plot = _output_path(options.plot, "plot") if options.plot is not None else None
+    backend, step_ms, pacer = make_backend(options, plot)
+    trace = _open_trace(options.trace) if options.trace is not None else None
+    session = Session(options, program, backend, trace)
+    raise SystemExit(session.run(text, step_ms, pacer))
+
+
+class Session:
+    """One run: the observers, the interpreter, the watcher, the loop and the summary."""
+
+    def __init__(self, options: RunOptions, program: Program, backend: RobotBackend,
+                 trace: TextIO | None) -> None:
+        self.options = options
+        self.program = program
+        self.backend = backend
+        self.trace = trace
+        self.log = Log(sys.stderr, program.filename, options.verbosity)
+        self.tally = Tally(options.until)
+        self.interpreter: Interpreter | None = None
+        self.runner: Runner | None = None
+        self.watcher: FileWatcher | None = None
+        self.tracer: Trace | None = None
+
+    def run(self, text: str, step_ms: float, pacer: Pacer) -> int:
+        """Run to a limit or Ctrl-C; the exit status (2 if the backend failed to close)."""
+        try:
+            reason = self._loop(text, step_ms, pacer)
+        except KeyboardInterrupt:
+            reason = "interrupted (Ctrl-C)"
+        finally:
+            status = self._close()
+        self._summarize(reason)
+        return status
+
+    def _loop(self, text: str, step_ms: float, pacer: Pacer) -> str:
+        observers: list[Any] = [self.backend.on_record, self.tally, self.log]
+        if self.trace is not None:
+            self.tracer = Trace(self.trace)
+            observers.append(self.tracer)
+        self.interpreter = start_interpreter(self.program, self.backend, observers)
+        if self.options.watch:
+            from .watch import FileWatcher
+
+            self.watcher = FileWatcher(self.options.file, text)
+            ready = self.watcher.start()
+            self.log.write(f"watching {self.options.file} for changes (Ctrl-C to stop)" if ready
+                           else f"warning: watching {self.options.file} is slow to start")
+        options = self.options
+        limits = Limits(options.ticks, None if options.duration is None
+                        else options.duration * 1000.0)
+        self.runner = Runner(
+            self.interpreter, self.backend, step_ms=step_ms, pacer=pacer, limits=limits,
+            tally=self.tally, edits=self.watcher.edits if self.watcher else None,
+            say=self.log.write,
+        )
+        return self.runner.run()
+
+    def _close(self) -> int:
+        if self.watcher is not None:
+            self.watcher.close()
+        status = 0
+        if self.tracer is not None and self.tracer.problem is not None:
+            self.log.write(self.tracer.problem)
+            status = 2
+        if self.trace is not None and self.trace is not sys.stdout:
+            self.trace.close()
+        try:
+            self.backend.close()
+        except BackendError as error:
+            self.log.write(str(error))
+            return 2
+        return status
+
+    def _summarize(self, reason: str) -> None:
+        items = [("steps", "0 (stopped while starting)")]
+        interpreter = self.interpreter
+        if interpreter is not None:
+            active = interpreter.active_states()
+            items = [
+                ("interpreter time", f"{interpreter.time() / 1000.0:.3f} s"),
+                ("steps", str(self.runner.steps if self.runner is not None else 0)),
+                ("transitions fired", str(self.tally.transitions)),
+                ("notifications", str(self.tally.notifications)),
+                ("active states", ", ".join(active) if active else "none"),
+                *self.backend.summary(),
+            ]
+        self.log.write(f"summary: {reason}")
+        width = max(len(key) for key, _ in items)
+        for key, value in items:
+            self.log.write(f"  {key:<{width}}  {value}")
+
+
+def until_problem(program: Program, path: str) -> str | None:
+    """Why state path `path` (``machine/state``, nested ones ``.../machine/state``) can never
+    become active in `program`, or None."""
+    parts = path.split("/")
+    if len(parts) < 2 or len(parts) % 2 or not all(parts):
+        return (f"'{path}' is not a state path: expected machine/state, e.g. follower/end, "
+                "or machine/state/machine/state for a nested machine")
+    machine_name, state_name = parts[-2], parts[-1]
+    machines = [m for m in program.all_machines() if m.name == machine_name]
+    if not machines:
+        names = [m.name for m in program.all_machines()]
+        return f"no machine '{machine_name}' in the program{did_you_mean(machine_name, names)}"
+    states = [s.name for m in machines for s in m.states]
+    if state_name not in states:
+        return (f"machine '{machine_name}' has no state '{state_name}'"
+                f"{did_you_mean(state_name, states)}")
+    return None
+
+
+def make_backend(options: RunOptions, plot: Path | None) -> tuple[RobotBackend, float, Pacer]:
+    """The backend, the backend time per step (ms), and how wall time is paced."""
+    if not options.simulated:
+        delay = DEFAULT_DELAY_MS if options.delay is None else options.delay
+        if options.clock == "manual":
+            return HeadlessBackend(manual=True), delay or DEFAULT_DELAY_MS, NoPacing()
+        return HeadlessBackend(), delay, FixedDelay(delay)
+    from . import simulated
+
+    try:
+        world = simulated.choose_world(options.sim_world, options.world_file)
+        backend = simulated.SimBackend(
+            world, seed=options.seed or 0, noise=options.noise or options.seed is not None,
+            plot=plot,
+        )
+    except BackendError as error:
+        fail(str(error), 2)
+    speed = 1.0 if options.speed is None else options.speed
+    pacer: Pacer = NoPacing() if math.isinf(speed) else RealTimeFactor(speed)
+    return backend, simulated.STEP_MS, pacer
+
+
+def _parse_or_exit(text: str, file: str) -> Program:
+    try:
+        return parse(text, file)
+    except LRPSyntaxError as error:
+        fail(str(error), 1)
+
+
+def _output_path(value: str, what: str) -> Path:
+    path = Path(value)
+    if path.is_dir():
+        fail(f"error: cannot write {what} '{value}': it is a directory", 2)
+    if not path.parent.is_dir():
+        fail(f"error: cannot write {what} '{value}': no directory '{path.parent}'", 2)
+    return path
+
+
+def _open_trace(value: str) -> TextIO:
+    if value == "-":
+        return sys.stdout
+    path = _output_path(value, "trace")
+    try:
+        return path.open("w", encoding="utf-8")
+    except OSError as error:
+        fail(f"error: cannot write trace '{value}': {(error.strerror or '').lower()}", 2)

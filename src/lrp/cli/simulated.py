@@ -1,0 +1,125 @@
+"""The simulator as a robot backend (``lrp run --sim line``), through `lrp.sim`'s public API.
+
+Imported only when a simulated run is asked for, so the rest of the command line does not
+load numpy, shapely or matplotlib. Each interpretation step is `STEP_MS` of simulated time.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..language.check import did_you_mean
+from ..runtime import Clock, Record
+from .backend import BackendError
+from .source import InputError, read_text
+
+if TYPE_CHECKING:
+    from ..sim import World
+
+#: Simulated time per interpretation step, ms (fixed, whatever the pacing).
+STEP_MS = 10.0
+
+
+def choose_world(sim_world: str | None, world_file: str | None) -> World:
+    """The world to simulate: a built-in by name, or a TOML file read like every input."""
+    from ..sim import WorldError, builtin_worlds, load_world, parse_world
+
+    try:
+        if world_file is not None:
+            text = read_text(world_file)
+            return parse_world(text, world_file, default_name=Path(world_file).stem)
+        name = sim_world or ""
+        names = builtin_worlds()
+        if name not in names:
+            raise BackendError(
+                f"error: no built-in world '{name}'{did_you_mean(name, names)} (built-in: "
+                f"{', '.join(names) or 'none'}); use --world PATH.toml for a file"
+            )
+        return load_world(name)
+    except InputError as error:
+        raise BackendError(str(error)) from None
+    except WorldError as error:
+        raise BackendError(f"error: {error}") from None
+
+
+class SimBackend:
+    """One `lrp.sim.Simulation`: its devices as bindings, its clock as interpreter time.
+
+    After every step the world advances by the step's dt; its trajectory samples are
+    labelled with the active states of the root instances; `close()` writes the ``--plot``
+    PNG.
+    """
+
+    def __init__(
+        self,
+        world: World | str | Path,
+        *,
+        seed: int = 0,
+        noise: bool = False,
+        plot: Path | None = None,
+    ) -> None:
+        from ..sim import SensorNoise, Simulation, WorldError
+
+        try:
+            self.simulation = Simulation(
+                world, seed=seed, noise=SensorNoise() if noise else None, dt_ms=STEP_MS
+            )
+        except WorldError as error:
+            raise BackendError(f"error: {error}") from None
+        self.clock: Clock = self.simulation.clock
+        self.plot = plot
+        self._root_states: dict[str, str] = {}
+
+    def bindings(self) -> dict[str, Any]:
+        return self.simulation.bindings()
+
+    def on_record(self, record: object) -> None:
+        """Label the trajectory with the active states of the root instances, from the
+        moment a transition is taken (so a blocking ``lrp.sleep`` in the target's onentry
+        counts for the target)."""
+        if not isinstance(record, Record) or "/" in record.path:
+            return
+        if record.kind == "restart":  # every instance discarded; the spawns follow
+            self._root_states.clear()
+        elif record.kind == "spawn":
+            self._root_states[record.path] = record.state or ""
+        elif record.kind == "transition":
+            self._root_states[record.path] = record.target or ""
+        elif record.kind == "stop":
+            self._root_states.pop(record.path, None)
+        else:
+            return
+        label = ", ".join(f"{path}/{state}" for path, state in self._root_states.items())
+        self.simulation.set_label(label or None)
+
+    def after_step(self, dt_ms: float) -> None:
+        self.simulation.advance(dt_ms)
+
+    def distance_mm(self) -> float:
+        samples = self.simulation.trajectory()
+        return sum(
+            math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(samples, samples[1:], strict=False)
+        )
+
+    def summary(self) -> list[tuple[str, str]]:
+        pose = self.simulation.pose
+        heading = (math.degrees(pose.theta) + 180.0) % 360.0 - 180.0
+        return [
+            ("world", self.simulation.world.name),
+            ("simulated time", f"{self.simulation.time_ms / 1000.0:.3f} s"),
+            ("distance", f"{self.distance_mm():.1f} mm"),
+            ("final pose", f"x={pose.x:.1f} mm, y={pose.y:.1f} mm, "
+                           f"heading={heading:.1f} deg"),
+        ]
+
+    def close(self) -> None:
+        if self.plot is None:
+            return
+        from ..sim.plot import plot_trajectory
+
+        try:
+            plot_trajectory(self.simulation.world, self.simulation.trajectory(), self.plot)
+        except (OSError, ValueError) as error:
+            raise BackendError(f"error: cannot write plot '{self.plot}': {error}") from None

@@ -1,0 +1,84 @@
+"""``lrp run --watch``: a background thread that notices saves of the program file.
+
+The thread only reads the file and hands its text to the runner through a queue; the
+runner applies it as a live update between two steps, on its own thread, so the
+interpreter and the robot are only ever touched by one thread.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import watchfiles
+
+from .source import InputError, read_text
+
+#: How often (ms) the watching thread wakes up without changes, to notice `close()`.
+WAKE_MS = 200
+
+
+@dataclass(frozen=True, slots=True)
+class Edit:
+    """A new version of the program text, or `problem`: why the file could not be read."""
+
+    text: str | None
+    problem: str | None = None
+
+
+class FileWatcher:
+    """Watches one file (through its directory, so editors that save by renaming work) and
+    puts an `Edit` on `edits` whenever its text changes."""
+
+    def __init__(self, path: str, last_text: str) -> None:
+        self.path = path
+        self.edits: queue.Queue[Edit] = queue.Queue()
+        self._target = Path(path).resolve()
+        self._last = last_text
+        self._stop = threading.Event()
+        self._ready = threading.Event()
+        self._thread = threading.Thread(target=self._watch, name="lrp-watch", daemon=True)
+
+    def start(self, ready_timeout_s: float = 5.0) -> bool:
+        """Start watching; returns once the watch is in place (False if that timed out)."""
+        self._thread.start()
+        return self._ready.wait(ready_timeout_s)
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2 * WAKE_MS / 1000 + 1)
+
+    def _matches(self, change: watchfiles.Change, path: str) -> bool:
+        return Path(path).resolve() == self._target
+
+    def _watch(self) -> None:
+        watching = watchfiles.watch(
+            self._target.parent, watch_filter=self._matches, stop_event=self._stop,
+            step=50, rust_timeout=WAKE_MS, yield_on_timeout=True, recursive=False,
+            raise_interrupt=False,
+        )
+        try:
+            for changes in watching:
+                if not self._ready.is_set():
+                    self._ready.set()
+                    self._reload()  # a save between the first read and the watch
+                elif changes:
+                    self._reload()
+        except Exception as error:  # the watch failing must not take the run down
+            self.edits.put(Edit(None, f"error: watching '{self.path}' stopped: {error}"))
+        finally:
+            self._ready.set()
+
+    def _reload(self) -> None:
+        try:
+            text = read_text(self.path)
+        except InputError as error:
+            self.edits.put(Edit(None, f"{error}; still running the last good program"))
+            return
+        if not text.strip():
+            return  # an editor that truncates before writing: wait for the real save
+        if text != self._last:
+            self._last = text
+            self.edits.put(Edit(text))
