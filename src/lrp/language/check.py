@@ -14,8 +14,7 @@ import difflib
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
-from .errors import Diagnostic, LRPSyntaxError, Span
-from .lexer import tokenize
+from .errors import Diagnostic, Span
 from .syntax import Event, Machine, Program, Spawn, State, Transition
 
 MAX_LISTED = 12
@@ -76,12 +75,10 @@ class _Checker:
     program: Program
     diagnostics: list[Diagnostic] = field(default_factory=list)
     places: dict[str, _Place | None] = field(default_factory=dict)
-    name_spans: dict[tuple[int, int], Span] = field(default_factory=dict)
 
     def run(self) -> None:
         for machine in self.program.machines:
             self._place(machine, None)
-        self.name_spans = _name_spans(self.program.source)
         used: set[tuple[str, str]] = set()
         for machine in self.program.all_machines():
             for transition in machine.transitions:
@@ -102,9 +99,12 @@ class _Checker:
             self.program.source, max(width, 1), hint,
         ))
 
-    def name_span(self, span: Span) -> Span:
-        """The span of the name after ``(keyword`` at the start of `span`."""
-        return self.name_spans.get((span.line, span.column), Span.point(span.line, span.column))
+    @staticmethod
+    def name_span(node: Machine | State | Event) -> Span:
+        """The span of a clause's name (the clause's start if it has none)."""
+        if node.name_span is not None:
+            return node.name_span
+        return Span.point(node.span.line, node.span.column)
 
     # -- lexical scope ---------------------------------------------------------------------
 
@@ -288,14 +288,14 @@ class _Checker:
                 if machine.path not in spawned:
                     self.report(
                         "warning", f"machine '{machine.name}' is never spawned",
-                        self.name_span(machine.span), _spawn_hint(machine, self.places),
+                        self.name_span(machine), _spawn_hint(machine, self.places),
                     )
                 continue  # spawned only from unreachable places: reported there
             for state in machine.states:
                 if (machine.path, state.name) not in reached:
                     self.report(
                         "warning", f"unreachable state '{state.name}' in machine "
-                        f"'{machine.name}'", self.name_span(state.span),
+                        f"'{machine.name}'", self.name_span(state),
                         f"no spawn of '{machine.name}' starts in it and no transition from "
                         "a reachable state leads to it",
                     )
@@ -336,7 +336,7 @@ class _Checker:
                 if (machine.path, event.name) not in used:
                     self.report(
                         "warning", f"unused event '{event.name}' in machine '{machine.name}'",
-                        self.name_span(event.span),
+                        self.name_span(event),
                         "no transition of this machine or of a machine nested in it uses it",
                     )
 
@@ -367,17 +367,3 @@ def _spawn_hint(machine: Machine, places: dict[str, _Place | None]) -> str:
         return f"start it with (spawn {machine.name} {start}) at top level or in an onentry"
     return (f"start it from state '{place.state.name}': "
             f"(onentry (spawn {machine.name} {start}))")
-
-
-def _name_spans(source: str) -> dict[tuple[int, int], Span]:
-    """For every ``(keyword name`` in the text, the position of ``(`` mapped to the span of
-    the name (states, machines and events carry only the span of their whole clause)."""
-    try:
-        tokens = tokenize(source)
-    except LRPSyntaxError:
-        return {}
-    spans: dict[tuple[int, int], Span] = {}
-    for opener, keyword, name in zip(tokens, tokens[1:], tokens[2:], strict=False):
-        if opener.kind == "(" and keyword.kind == "name" and name.kind == "name":
-            spans[(opener.span.line, opener.span.column)] = name.span
-    return spans

@@ -172,7 +172,7 @@ class _Reparse:
         )
         span = machine.span
         moved = Span(span.line, span.column, span.end_line + self.line_delta, span.end_column)
-        return build_machine(machine.name, machine.path, fresh, moved)
+        return build_machine(machine.name, machine.path, fresh, moved, machine.name_span)
 
     def splice(self, items: list[Any], read: Any, content_start: int, content_stop: int
                ) -> list[Any]:

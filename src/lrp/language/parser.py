@@ -146,7 +146,7 @@ class Parser:
         self.expect(":=", f"':=' after 'var {name.text}'")
         init = self.expect_block(f"a block [..] with the initial value of '{name.text}'")
         end = self.close(opener, f"var '{name.text}'")
-        return Var(name.text, init, opener.span.to(end.span))
+        return Var(name.text, init, opener.span.to(end.span), name.span)
 
     def spawn(self, opener: Token) -> Spawn:
         machine = self.name("a machine name after 'spawn'")
@@ -159,7 +159,7 @@ class Parser:
         path = f"{prefix}{name.text}"
         items = self.machine_items(path, name.text)
         end = self.close(opener, f"machine '{name.text}'")
-        return build_machine(name.text, path, items, opener.span.to(end.span))
+        return build_machine(name.text, path, items, opener.span.to(end.span), name.span)
 
     def machine_items(self, path: str, name: str) -> list[MachineItem]:
         """The items of a machine body up to its ``)`` (or the end of the tokens)."""
@@ -219,14 +219,15 @@ class Parser:
                 machines.append(nested)
         end = self.close(opener, f"state '{name.text}'")
         return State(
-            name.text, tuple(onentry), running, onexit, tuple(machines), opener.span.to(end.span)
+            name.text, tuple(onentry), running, onexit, tuple(machines),
+            opener.span.to(end.span), name.span,
         )
 
     def event(self, opener: Token) -> Event:
         name = self.name("an event name after 'event'")
         block = self.expect_block(f"a block [..] with the condition of event '{name.text}'")
         end = self.close(opener, f"event '{name.text}'")
-        return Event(name.text, block, opener.span.to(end.span))
+        return Event(name.text, block, opener.span.to(end.span), name.span)
 
     def transition(self, opener: Token, keyword: Token) -> Transition:
         trigger: str | int | Block | None = None
@@ -298,7 +299,9 @@ def build_program(items: list[TopItem], source: str, filename: str) -> Program:
     )
 
 
-def build_machine(name: str, path: str, items: list[MachineItem], span: Span) -> Machine:
+def build_machine(
+    name: str, path: str, items: list[MachineItem], span: Span, name_span: Span | None
+) -> Machine:
     """A Machine from its items in textual order."""
     return Machine(
         name, path,
@@ -307,6 +310,7 @@ def build_machine(name: str, path: str, items: list[MachineItem], span: Span) ->
         tuple(i for i in items if isinstance(i, Event)),
         tuple(i for i in items if isinstance(i, Transition)),
         span,
+        name_span,
     )
 
 

@@ -53,6 +53,7 @@ class Var:
     name: str
     init: Block
     span: Span = field(compare=False)
+    name_span: Span | None = field(compare=False, default=None)
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,6 +63,7 @@ class Event:
     name: str
     block: Block
     span: Span = field(compare=False)
+    name_span: Span | None = field(compare=False, default=None)
 
 
 @dataclass(frozen=True, slots=True)
@@ -129,6 +131,7 @@ class State:
     onexit: Block | None
     machines: tuple[Machine, ...]
     span: Span = field(compare=False)
+    name_span: Span | None = field(compare=False, default=None)
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,6 +145,7 @@ class Machine:
     events: tuple[Event, ...]
     transitions: tuple[Transition, ...]
     span: Span = field(compare=False)
+    name_span: Span | None = field(compare=False, default=None)
 
     def state(self, name: str) -> State | None:
         for state in self.states:
