@@ -26,8 +26,9 @@ test: lint typecheck
 	$(BIN)/python -m pytest -q
 
 demo: $(STAMP)
+	mkdir -p out
 	$(BIN)/lrp run examples/line_follower.lrp --sim line --speed max --duration 600 \
-		--until follower/end --plot docs/demo-trajectory.png
+		--until follower/end --plot out/demo-trajectory.png
 
 bench: $(STAMP)
 	$(BIN)/python bench/interpreter_bench.py
