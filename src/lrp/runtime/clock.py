@@ -6,6 +6,7 @@ run "wait 500 ms" in no time; `MonotonicClock` reads the system's monotonic cloc
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Protocol, runtime_checkable
 
@@ -29,12 +30,12 @@ class ManualClock:
         return self._now
 
     def advance(self, ms: float) -> None:
-        if ms < 0:
-            raise ValueError(f"a clock cannot go back: advance({ms})")
+        if not math.isfinite(ms) or ms < 0:
+            raise ValueError(f"a clock moves forward by a finite amount: advance({ms})")
         self._now += ms
 
     def sleep(self, ms: float) -> None:
-        self.advance(max(ms, 0.0))
+        self.advance(ms if ms > 0 else 0.0)
 
     def __repr__(self) -> str:
         return f"ManualClock(now={self._now} ms)"

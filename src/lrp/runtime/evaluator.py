@@ -1,30 +1,40 @@
-"""Running one Python block in the scope of a machine instance (rules R2, R3, E2, E5).
+"""Running one Python block in the scope of a machine instance (rules R2, R3, R10, E2, E5).
 
 The block runs in a fresh namespace that layers, innermost last: builtins, host bindings
 (with `lrp`), globals, then the instance's lexical chain of machine variables. After the
 block, names that resolve to declared variables are written back where they are declared;
-every other assignment stays local to that execution.
+every other assignment stays local to that execution. `Helper` is the `lrp` object blocks see.
 """
 
 from __future__ import annotations
 
 import builtins
+import math
+import numbers
 from collections.abc import Callable, Mapping
 from types import TracebackType
 from typing import Any
 
 from ..language.syntax import Block
+from .clock import Clock
 
 _MISSING = object()
 Scope = dict[str, Any]
 
 
 def locate(error: BaseException, block: Block, filename: str) -> tuple[int, int]:
-    """The `.lrp` line and column of the innermost point of `block` where `error` arose."""
+    """The `.lrp` line and column of the innermost point of `block` where `error` arose.
+
+    Frames of other blocks (a lambda stored by another block, say) are passed over: their
+    columns would be measured against the wrong block. Without a frame inside `block`, the
+    block's own position is used.
+    """
     traceback: TracebackType | None = error.__traceback__
     innermost: TracebackType | None = None
+    first, last = block.span.line, block.span.end_line
     while traceback is not None:
-        if traceback.tb_frame.f_code.co_filename == filename:
+        code = traceback.tb_frame.f_code
+        if code.co_filename == filename and first <= traceback.tb_lineno <= last:
             innermost = traceback
         traceback = traceback.tb_next
     if innermost is None:
@@ -42,7 +52,7 @@ def locate(error: BaseException, block: Block, filename: str) -> tuple[int, int]
 
 
 class Evaluator:
-    """Executes blocks for one interpreter; `on_error` and `on_slow` receive the problems."""
+    """Executes blocks for one interpreter, measuring their time with `timer` (seconds)."""
 
     def __init__(
         self,
@@ -101,3 +111,39 @@ class Evaluator:
                 if new is not old and new is not _MISSING:
                     updates.append((name, new))
             scope.update(updates)
+
+
+class Helper:
+    """The `lrp` object every block sees: `lrp.sleep(seconds)` and `lrp.now()` (ms)."""
+
+    def __init__(self, evaluator: Evaluator, clock: Clock, now: Callable[[], float]) -> None:
+        self._evaluator = evaluator
+        self._clock = clock
+        self._now = now
+
+    def sleep(self, seconds: float) -> None:
+        """Block the interpreter for `seconds` of interpreter time (the paper's delaySec:).
+
+        The interpreter's clock sleeps (a ManualClock just advances); the real time this
+        takes does not count towards the slow-block budget.
+        """
+        if (
+            isinstance(seconds, bool) or not isinstance(seconds, numbers.Real)
+            or not math.isfinite(seconds) or seconds < 0
+        ):
+            raise ValueError(
+                f"lrp.sleep() needs a finite non-negative number of seconds, got {seconds!r}"
+            )
+        evaluator = self._evaluator
+        started = evaluator.timer()
+        try:
+            self._clock.sleep(float(seconds) * 1000.0)
+        finally:
+            evaluator.slept_ms += (evaluator.timer() - started) * 1000.0
+
+    def now(self) -> float:
+        """Interpreter time in milliseconds."""
+        return self._now()
+
+    def __repr__(self) -> str:
+        return "<lrp helper: sleep(seconds), now()>"

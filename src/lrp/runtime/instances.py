@@ -64,4 +64,26 @@ def lexical_owners(owner: Instance | None, enclosing: list[str]) -> list[Instanc
     return found
 
 
+def recursion_problem(machine: Machine, start: State, owner: Instance | None,
+                      entering: list[tuple[str, str]], max_depth: int) -> str | None:
+    """Why spawning `machine` in `start` under `owner` would never end, or None.
+
+    `entering` lists the (machine path, state) pairs whose onentry is running, outermost
+    first: a spawn of one of those pairs would spawn itself again, forever. Nesting deeper
+    than `max_depth` is refused too, so recursion through transitions stays bounded.
+    """
+    if (machine.path, start.name) in entering:
+        return (
+            f"spawn of machine '{machine.name}' in state '{start.name}' ignored: it is "
+            "already being started in that state further up, so it would spawn itself forever"
+        )
+    depth = 0
+    while owner is not None:
+        depth += 1
+        owner = owner.owner
+    if depth >= max_depth:
+        return f"spawn of machine '{machine.name}' ignored: instances nest at most {max_depth} deep"
+    return None
+
+
 _NO_STATE = State("", (), None, None, (), None)  # type: ignore[arg-type]

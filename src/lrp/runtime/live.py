@@ -3,7 +3,8 @@
 An update restarts the run only when a state active in a live instance is removed or its
 onentry changed, or the machine of a live instance is removed. Otherwise the run continues:
 active states, timers and variable values are kept; new and changed variables are
-(re)initialised in every live instance; added top-level spawns start, removed ones stop.
+(re)initialised in every live instance; added top-level spawns start (as do those that
+failed to start before and now can), removed ones stop.
 Unlike the paper, a changed `running` or `onexit` of an active state is hot-swapped.
 """
 
@@ -13,7 +14,7 @@ from typing import TYPE_CHECKING
 
 from ..language.diff import Element, ProgramDiff, StateContent, diff_elements, elements
 from ..language.errors import LRPSyntaxError
-from ..language.parser import parse
+from ..language.incremental import reparse
 from ..language.syntax import Program
 from .records import UpdateResult
 
@@ -47,9 +48,13 @@ def apply_update(interpreter: Interpreter, source: str | Program) -> UpdateResul
     now = interpreter.time()
     old = interpreter.program
     try:
-        new = source if isinstance(source, Program) else parse(source, old.filename)
+        new = source if isinstance(source, Program) else reparse(old, source)
     except LRPSyntaxError as error:
         return UpdateResult(False, False, "syntax error", error, time=now)
+    except RecursionError:  # nesting deeper than the parser's recursion can follow
+        too_deep = LRPSyntaxError("the program nests too deeply to be parsed", 1, 1,
+                                  filename=old.filename, source=str(source))
+        return UpdateResult(False, False, "syntax error", too_deep, time=now)
     if interpreter._elements is None:
         interpreter._elements = elements(old)
     new_elements = elements(new)
@@ -60,7 +65,7 @@ def apply_update(interpreter: Interpreter, source: str | Program) -> UpdateResul
         tuple(map(str, changes.changed)),
     )
     reason = restart_reason(interpreter, changes)
-    interpreter._set_program(new)
+    interpreter._set_program(new, changed=not changes.empty)
     interpreter._elements = new_elements
     if reason is not None:
         interpreter._restart(reason)
@@ -79,9 +84,10 @@ def _migrate(interpreter: Interpreter, changes: ProgramDiff) -> None:
     for element in gone:
         if element.kind == "var" and ":" not in element.key:
             globals_.pop(element.key, None)
-    renewed = tuple(var for var in program.variables if Element("var", var.name) in fresh)
-    interpreter._init_variables(renewed, None, globals_, "")
-    for instance in interpreter.instances():
+    live = interpreter.instances()
+    # First move every instance onto the new program, running no user code, so the run is
+    # consistent even if an initialiser below raises KeyboardInterrupt.
+    for instance in live:
         machine = index.machines[instance.machine.path]
         instance.machine = machine
         instance.state = index.states[machine.path][instance.state.name]
@@ -89,6 +95,11 @@ def _migrate(interpreter: Interpreter, changes: ProgramDiff) -> None:
         for name in list(instance.variables):
             if Element("var", prefix + name) in gone:
                 del instance.variables[name]
+    renewed = tuple(var for var in program.variables if Element("var", var.name) in fresh)
+    interpreter._init_variables(renewed, None, globals_, "")
+    for instance in live:
+        machine = instance.machine
+        prefix = f"{machine.path}:"
         renewed = tuple(v for v in machine.variables if Element("var", prefix + v.name) in fresh)
         interpreter._init_variables(renewed, instance, instance.variables,
                                     f" of machine '{machine.name}'")
@@ -97,6 +108,8 @@ def _migrate(interpreter: Interpreter, changes: ProgramDiff) -> None:
             for root in tuple(interpreter.roots):
                 if root.machine.path == element.key:
                     interpreter._stop_root(root)
+    # Added top-level spawns start now; so does one that could not start before (its
+    # machine or start state was missing) and now may: only restarts re-run the others.
     for spawn in program.spawns:
-        if Element("spawn", spawn.machine) in set(changes.added):
+        if all(root.machine.path != spawn.machine for root in interpreter.roots):
             interpreter._spawn_root(spawn)

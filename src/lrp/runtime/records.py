@@ -80,6 +80,7 @@ class NotificationKind:
     BAD_TIMEOUT = "bad-timeout"
     SLOW_BLOCK = "slow-block"
     DUPLICATE_SPAWN = "duplicate-spawn"
+    RECURSIVE_SPAWN = "recursive-spawn"
     SUBSCRIBER = "subscriber-error"
 
 

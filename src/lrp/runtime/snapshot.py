@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..language.syntax import Block, Machine, Transition
 from .instances import Instance
+from .values import short_repr
 
 if TYPE_CHECKING:
     from .interpreter import Interpreter
@@ -23,15 +24,22 @@ def to_json(value: Any, depth: int = 0) -> Any:
     if depth < 3 and isinstance(value, list | tuple) and len(value) <= 100:
         return [to_json(item, depth + 1) for item in value]
     if depth < 3 and isinstance(value, dict) and len(value) <= 100:
-        return {str(key): to_json(item, depth + 1) for key, item in value.items()}
-    item = getattr(value, "item", None)  # numpy scalars
-    if callable(item) and type(value).__module__ == "numpy":
+        return {_key(key): to_json(item, depth + 1) for key, item in value.items()}
+    if type(value).__module__ == "numpy":  # numpy scalars and one-element arrays
         try:
-            return to_json(item(), depth + 1)
-        except (TypeError, ValueError):
+            return to_json(value.item(), depth + 1)
+        except Exception:
             pass
-    text = repr(value)
-    return text if len(text) <= 200 else text[:197] + "..."
+    return short_repr(value, 200)
+
+
+def _key(key: Any) -> str:
+    if isinstance(key, str):
+        return key
+    try:
+        return str(key)
+    except Exception:
+        return short_repr(key)
 
 
 def _transition(transition: Transition) -> dict[str, Any]:

@@ -7,6 +7,7 @@ program lets timeouts progress exactly as running it would.
 
 from __future__ import annotations
 
+import math
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -14,6 +15,14 @@ from contextlib import contextmanager
 from .clock import Clock
 
 DEFAULT_PAUSED_STEP_MS = 10.0
+
+
+def milliseconds(what: str, value: float) -> float:
+    """`value` as a duration in ms, or ValueError naming `what` when it is not one."""
+    number = float(value)
+    if not math.isfinite(number) or number < 0:
+        raise ValueError(f"{what} must be a finite number of ms >= 0, got {value!r}")
+    return number
 
 
 class TimeControl:
@@ -25,22 +34,25 @@ class TimeControl:
         self.paused_step_ms: float | None = None
         self._offset = clock.now()
         self._frozen_at: float | None = None  # clock reading when paused
-        self._stepping = False
+        self._pause_after_step = False  # inside a step taken while paused
 
     @property
     def paused(self) -> bool:
-        return self._frozen_at is not None
+        return self._frozen_at is not None or self._pause_after_step
 
     def now(self) -> float:
-        if self._frozen_at is not None and not self._stepping:
+        if self._frozen_at is not None:
             return self._frozen_at - self._offset
         return self.clock.now() - self._offset
 
     def pause(self) -> None:
+        self._pause_after_step = False
         if self._frozen_at is None:
             self._frozen_at = self.clock.now()
 
     def resume(self) -> None:
+        """Let time run again (inside a paused step: once that step is over)."""
+        self._pause_after_step = False
         if self._frozen_at is not None:
             self._offset += self.clock.now() - self._frozen_at
             self._frozen_at = None
@@ -53,18 +65,20 @@ class TimeControl:
     @contextmanager
     def stepping(self) -> Iterator[None]:
         """Around one step: while paused, let one step period (plus the step's own time,
-        e.g. an lrp.sleep) pass, then freeze again."""
-        if self._frozen_at is None or self._stepping:
+        e.g. an lrp.sleep) pass, then freeze again, unless the step itself resumed."""
+        if self._frozen_at is None:
             yield
             return
         frozen_time = self._frozen_at - self._offset
         self._offset = self.clock.now() - (frozen_time + self.step_period())
-        self._stepping = True
+        self._frozen_at = None
+        self._pause_after_step = True
         try:
             yield
         finally:
-            self._stepping = False
-            self._frozen_at = self.clock.now()
+            if self._pause_after_step:
+                self._pause_after_step = False
+                self._frozen_at = self.clock.now()
 
     def wait_delay(self, stopping: threading.Event) -> None:
         """Spend the delay between two steps on the clock, in slices so `stop()` and a
