@@ -118,7 +118,7 @@ def test_notifications_use_the_compiler_format_and_the_trace(write, tmp_path):
     result = invoke("run", path, "--clock", "manual", "--ticks", "3", "--trace", trace)
     assert result.exit_code == 0
     assert (f"{path}:2:22: error: NameError: name 'motors' is not defined "
-            "(in running of state 'a') (in m)") in result.stderr.splitlines()
+            "(in running of state 'a') [instance m]") in result.stderr.splitlines()
     assert "  notifications      1" in result.stderr
     [notification] = [json.loads(line) for line in trace.read_text().splitlines()
                       if '"notification"' in line]

@@ -192,3 +192,15 @@ def test_parse_raises_nothing_but_syntax_errors(text):
         lrp.parse(text)
     except lrp.LRPSyntaxError as error:
         assert error.line >= 1 and error.column >= 1
+
+
+def test_absurdly_deep_nesting_is_a_syntax_error_not_a_crash():
+    deep = "(machine m (state s " * 60 + ")" * 120
+    with pytest.raises(lrp.LRPSyntaxError, match="nested more than 50 deep"):
+        lrp.parse(deep)
+    lrp.parse("(machine m (state s " * 49 + ")" * 98)
+
+
+def test_python_too_deep_to_compile_is_a_syntax_error():
+    with pytest.raises(lrp.LRPSyntaxError, match="nested too deeply"):
+        lrp.parse("(var x := [" + "+".join(["1"] * 200_000) + "])")

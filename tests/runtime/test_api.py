@@ -305,3 +305,12 @@ def test_step_update_and_restart_refuse_to_run_inside_a_step(make, call):
     message = only(it, Kind.EXCEPTION).message
     assert message.startswith(f"RuntimeError: {call.split('(')[0]}() cannot be called from inside")
     assert kinds(it) == [Kind.EXCEPTION]
+
+
+def test_subscribers_given_to_the_constructor_see_the_start():
+    seen: list[object] = []
+    lrp.Interpreter("(machine m (state a (onentry [1 / 0]))) (spawn m a) (spawn m a)",
+                    clock=lrp.ManualClock(), subscribers=[seen.append])
+    kinds = [getattr(record, "kind", None) for record in seen]
+    assert kinds[:2] == ["spawn", "enter"]
+    assert "exception" in kinds and "duplicate-spawn" in kinds

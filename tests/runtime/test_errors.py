@@ -206,7 +206,7 @@ def test_E4_a_notification_carries_kind_message_path_position_and_time(make, clo
     assert notification.severity == "error"
     assert notification.render("robot.lrp") == (
         f"robot.lrp:1:{column}: error: ZeroDivisionError: division by zero (in running of "
-        "state 'x') (in m/s/c)"
+        "state 'x') [instance m/s/c]"
     )
 
 

@@ -19,7 +19,7 @@ def stamp(time_ms: float) -> str:
 class Log:
     """Renders records for a terminal: transitions, spawns and stops (enters and exits too
     when verbose, only problems and updates when quiet), notifications in the compiler format
-    ``file:line:col: error: message (in instance)``."""
+    ``file:line:col: error: message [instance path]``."""
 
     def __init__(self, stream: TextIO, filename: str, verbosity: int = NORMAL) -> None:
         self.stream = stream

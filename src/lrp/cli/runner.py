@@ -13,8 +13,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
-from ..language import Program, parse
-from ..runtime import Interpreter, UpdateResult
+from ..language import Program
+from ..runtime import Interpreter
 from .backend import RobotBackend
 from .report import Tally
 
@@ -84,26 +84,8 @@ class Limits:
 def start_interpreter(
     program: Program, backend: RobotBackend, observers: Sequence[Observer]
 ) -> Interpreter:
-    """The interpreter for `program`, with `observers` subscribed before the program starts.
-
-    `Interpreter(...)` starts its program in the constructor, before anyone can subscribe,
-    which would lose the records of the start. So it is built on an empty program and the
-    real one arrives as a live update, which starts it as construction does (globals, then
-    the top-level spawns in order); the record of that bootstrap update is not passed on.
-    """
-    interpreter = Interpreter(parse("", program.filename), backend.bindings(), backend.clock)
-    booting = [True]
-
-    def forward(record: Any) -> None:
-        if booting[0] and isinstance(record, UpdateResult):
-            return
-        for observer in observers:
-            observer(record)
-
-    interpreter.subscribe(forward)
-    interpreter.update(program)
-    booting[0] = False
-    return interpreter
+    """The interpreter for `program`, with `observers` subscribed before the program starts."""
+    return Interpreter(program, backend.bindings(), backend.clock, subscribers=observers)
 
 
 class Runner:

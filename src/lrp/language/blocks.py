@@ -91,6 +91,11 @@ def compile_block(
         raise LRPSyntaxError(
             message, error_line, error_column, filename=filename, source=source, hint=hint
         ) from None
+    except RecursionError:  # Python's compiler gives up on absurdly nested expressions
+        raise LRPSyntaxError(
+            "Python code in block is nested too deeply to compile", line, first_column + 1,
+            filename=filename, source=source,
+        ) from None
     except ValueError as error:  # e.g. a NUL byte in the source
         raise LRPSyntaxError(
             f"invalid Python in block: {error}", line, first_column + 1,

@@ -15,6 +15,7 @@ TOP_LEVEL = ("var", "machine", "spawn")
 IN_MACHINE = ("state", "var", "event", "on", "eps", "ontime")
 IN_STATE = ("onentry", "running", "onexit", "machine")
 IN_ONENTRY = ("spawn",)
+MAX_NESTING = 50  # machines inside states inside machines...; far beyond any real program
 WHERE = {
     TOP_LEVEL: "at top level", IN_MACHINE: "in a machine", IN_STATE: "in a state",
     IN_ONENTRY: "in an onentry",
@@ -157,6 +158,11 @@ class Parser:
     def machine(self, opener: Token, keyword: Token, prefix: str) -> Machine:
         name = self.name("a machine name after 'machine'")
         path = f"{prefix}{name.text}"
+        if path.count("/") >= 2 * MAX_NESTING:
+            raise self.error(
+                f"machines nested more than {MAX_NESTING} deep: '{name.text}' is too deep",
+                keyword.span,
+            )
         items = self.machine_items(path, name.text)
         end = self.close(opener, f"machine '{name.text}'")
         return build_machine(name.text, path, items, opener.span.to(end.span), name.span)

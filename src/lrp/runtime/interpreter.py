@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import threading
 import time as _time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 from ..language.diff import Content, Element
@@ -38,6 +38,8 @@ MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawnin
 class Interpreter(Inspection):
     """Runs an LRP program; constructing one starts it (initialises globals, runs spawns).
 
+    `subscribers` are subscribed before the start, so they receive its records as well.
+
     Public methods are safe to call from any thread: they are applied between steps. From
     inside a step (a block or a subscriber), `step`, `update` and `restart` raise
     `RuntimeError`: they cannot be applied in the middle of a step.
@@ -52,6 +54,7 @@ class Interpreter(Inspection):
         filename: str = "<program>",
         slow_block_ms: float = 500.0,
         timer: Callable[[], float] = _time.perf_counter,
+        subscribers: Iterable[Observer] = (),
     ) -> None:
         if isinstance(program, str):
             program = parse(program, filename)
@@ -74,6 +77,8 @@ class Interpreter(Inspection):
         self._triggers = Triggers(self._index, self._run_block, self._notices, self.time,
                                   self._evaluator.globals)
         self.roots: list[Instance] = []
+        for subscriber in subscribers:  # before the start, so they see its records too
+            self.subscribe(subscriber)
         self._start()
 
     # -- program and time ----------------------------------------------------------------

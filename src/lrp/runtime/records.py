@@ -63,7 +63,7 @@ class Notification:
 
     def render(self, filename: str = "<program>") -> str:
         where = f"{filename}:{self.line}:{self.column}" if self.line else filename
-        inside = f" (in {self.path})" if self.path else ""
+        inside = f" [instance {self.path}]" if self.path else ""
         return f"{where}: {self.severity}: {self.message}{inside}"
 
 
