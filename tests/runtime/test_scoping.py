@@ -323,3 +323,33 @@ def test_R4_machine_nested_in_another_state_is_not_in_scope(make):
     assert it.active_states() == ["root/b"]
     assert "unknown machine 'hidden'" in only(it, Kind.MISSING_MACHINE).message
     assert kinds(it) == [Kind.MISSING_MACHINE]
+
+
+def test_R3_writes_through_globals_and_nested_global_statements(make):
+    it = make(
+        "(var g := [0]) (var h := [0]) (var k := [0])"
+        "(machine m (state a (running [\n"
+        "globals()['g'] = g + 1; exec('h = h + 2')\n"
+        "def bump():\n"
+        "    global k\n"
+        "    k = k + 3\n"
+        "bump()])))"
+        "(spawn m a)"
+    )
+    it.step()
+    assert it.variables() == {"g": 1, "h": 2, "k": 3}
+
+
+def test_R3_a_block_only_writes_back_the_names_it_assigns(make):
+    holder: dict[str, object] = {}
+
+    def poke() -> None:  # a host callback that sets a variable from outside, mid-block
+        interpreter = holder["it"]
+        assert hasattr(interpreter, "set_variable")
+        interpreter.set_variable("speed", 7)  # type: ignore[attr-defined]
+
+    it = make("(var speed := [1]) (var seen := [0])"
+              "(machine m (state a (running [poke(); seen = speed]))) (spawn m a)", poke=poke)
+    holder["it"] = it
+    it.step()
+    assert it.variables() == {"speed": 7, "seen": 1}

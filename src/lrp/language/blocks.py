@@ -8,6 +8,7 @@ expression, so a block compiles to a statement part and an expression part.
 from __future__ import annotations
 
 import ast
+import dis
 from functools import lru_cache
 from types import CodeType
 
@@ -48,6 +49,28 @@ def shift_code_lines(code: CodeType, delta: int) -> CodeType:
         for const in code.co_consts
     )
     return code.replace(co_firstlineno=code.co_firstlineno + delta, co_consts=consts)
+
+
+_TOP_STORES = {"STORE_NAME", "DELETE_NAME"}
+_NESTED_STORES = {"STORE_GLOBAL", "DELETE_GLOBAL"}
+_OPAQUE = {"globals", "vars", "locals", "exec", "eval", "__import__"}
+
+
+def assigned_names(*codes: CodeType | None) -> frozenset[str] | None:
+    """The names top-level code can bind in the block's namespace, or None when it might
+    bind any (it calls ``globals()``, ``exec`` and the like)."""
+    found: set[str] = set()
+    pending = [(code, True) for code in codes if code is not None]
+    while pending:
+        code, top = pending.pop()
+        if _OPAQUE & set(code.co_names):
+            return None
+        stores = _TOP_STORES if top else _NESTED_STORES
+        for instruction in dis.get_instructions(code):
+            if instruction.opname in stores:
+                found.add(instruction.argval)
+        pending.extend((const, False) for const in code.co_consts if isinstance(const, CodeType))
+    return frozenset(found)
 
 
 @lru_cache(maxsize=8192)
@@ -107,4 +130,5 @@ def compile_block(
         tail=shift_code_lines(tail, shift) if tail is not None else None,
         column_offset=removed,
         normalized=_normalize(dedented),
+        assigns=assigned_names(body, tail),
     )

@@ -23,13 +23,15 @@ class Code:
 
     `column_offset` is what dedenting removed, to map a column in the compiled text back to
     its column in the `.lrp` file; `normalized` is the dedented text without trailing blanks,
-    what Python sees, used to compare two versions of a block.
+    what Python sees, used to compare two versions of a block. `assigns` holds the names the
+    block can bind in its namespace (None: it may bind any, e.g. through ``globals()``).
     """
 
     body: CodeType | None
     tail: CodeType | None
     column_offset: int
     normalized: str
+    assigns: frozenset[str] | None = None
 
 
 @dataclass(frozen=True, slots=True)

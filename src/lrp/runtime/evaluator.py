@@ -95,9 +95,24 @@ class Evaluator:
         except Exception as error:
             failure = error
         finally:
-            self._write_back(namespace, scopes)
+            if code.assigns is None:
+                self._write_back(namespace, scopes)
+            elif code.assigns:
+                self._write_back_names(namespace, scopes, code.assigns)
         spent = (self.timer() - started) * 1000.0 - (self.slept_ms - slept_before)
         return value, failure, spent
+
+    def _write_back_names(
+        self, namespace: dict[str, Any], scopes: list[Scope], names: frozenset[str]
+    ) -> None:
+        """Write back the names the block may have bound, each to its innermost scope."""
+        for name in names:
+            for scope in (*scopes, self.globals):
+                if name in scope:
+                    new = namespace.get(name, _MISSING)
+                    if new is not _MISSING and new is not scope[name]:
+                        scope[name] = new
+                    break
 
     def _write_back(self, namespace: dict[str, Any], scopes: list[Scope]) -> None:
         seen: set[str] = set()
