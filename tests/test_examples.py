@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 import lrp
+from lrp.language.check import check
 
 EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("*.lrp"))
 
@@ -27,7 +28,9 @@ class Silent:
         pass
 
 
-DEVICES = {name: Silent() for name in ("light", "bumper", "motors", "leftmotor", "rightmotor")}
+DEVICES = {
+    name: Silent() for name in ("light", "bumper", "range", "motors", "leftmotor", "rightmotor")
+}
 
 
 def run(path: Path, seconds: float, step_ms: float = 10) -> lrp.Interpreter:
@@ -42,6 +45,11 @@ def run(path: Path, seconds: float, step_ms: float = 10) -> lrp.Interpreter:
 
 def example(name: str) -> Path:
     return next(path for path in EXAMPLES if path.name == name)
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda path: path.name)
+def test_example_passes_a_strict_check(path):
+    assert check(lrp.parse(path.read_text(), path.name)) == []
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda path: path.name)
