@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -84,3 +85,21 @@ def test_only_a_simulated_run_loads_the_simulator():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           env=CI_ENV, timeout=30, check=True)
     assert done.stdout.strip() == "[]"
+
+
+def test_the_issue_acceptance_command_traces_bumpturn_then_end(tmp_path):
+    """`lrp run examples/line_follower.lrp --sim line --speed max --duration 600 --trace`."""
+    trace = tmp_path / "out.jsonl"
+    result = invoke("run", EXAMPLES / "line_follower.lrp", "--sim", "line", "--speed", "max",
+                    "--duration", "600", "--trace", trace, "-q")
+    assert result.exit_code == 0
+    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    fired = [r for r in records if r["kind"] == "transition"]
+    names = [r["name"] for r in fired]
+    first_end = names.index("t-end")
+    assert names.count("t-bumpturn") == 1 and names.index("t-bumpturn") < first_end
+    assert names[names.index("t-bumpturn") + 1] == "t-bumplook"
+    assert fired[first_end]["time"] < 600_000
+    # Resting against the second box, the wildcard (on ending *-> end) re-enters end.
+    assert set(names[first_end:]) == {"t-end"}
+    assert all(r["instance"] == "follower" for r in fired if r["name"] == "t-end")
