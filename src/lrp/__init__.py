@@ -4,7 +4,7 @@ Nested state machines in a small s-expression language with Python actions, run 
 always-on interpreter that takes live edits. See the README and docs/ for the language.
 """
 
-from .language import Diagnostic, LRPSyntaxError, Program, parse
+from .language import Diagnostic, LRPSyntaxError, Program, format_program, parse
 from .runtime import (
     Clock,
     Interpreter,
@@ -22,5 +22,5 @@ __version__ = "0.1.0"
 __all__ = [
     "Clock", "Diagnostic", "Interpreter", "LRPSyntaxError", "ManualClock", "MonotonicClock",
     "Notification", "NotificationKind", "Program", "Record", "StepRecord", "UpdateResult",
-    "parse", "__version__",
+    "format_program", "parse", "__version__",
 ]
