@@ -131,7 +131,7 @@ class _Reparse:
         last_line = self.old_lines.line_of(max(len(old.source) - suffix, prefix))
         self.start = self.old_lines.starts[first_line - 1]
         self.stop = self.old_lines.line_end(last_line)
-        self.lexer = Lexer(text, old.filename)
+        self.lexer = Lexer(text, old.filename, self.new_lines.starts)
 
     def extent(self, node: Any) -> tuple[int, int]:
         """Offsets of a node of the old program in the old text."""

@@ -55,10 +55,10 @@ _BLOCK_STOP = re.compile(r"[\[\](){}'\"#]")
 class Lexer:
     """Scans normalised text into a list of tokens (see `tokenize`)."""
 
-    def __init__(self, text: str, filename: str) -> None:
+    def __init__(self, text: str, filename: str, line_starts: list[int] | None = None) -> None:
         self.text = text
         self.filename = filename
-        self._line_starts: list[int] | None = None
+        self._line_starts = line_starts  # offsets where lines start; computed when needed
         self._stop = len(text)
 
     def position(self, offset: int) -> tuple[int, int]:

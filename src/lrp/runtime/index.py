@@ -18,7 +18,6 @@ class ProgramIndex:
         self.states: dict[str, dict[str, State]] = {}
         self.parent_state: dict[str, tuple[str, State] | None] = {}
         self.top_machines = {machine.name: machine for machine in program.machines}
-        self.global_names = tuple(var.name for var in program.variables)
         self.candidates: dict[tuple[str, str], tuple[Transition, ...]] = {}
         self._events: dict[tuple[str, str], tuple[str, Event] | None] = {}
         for machine in program.machines:
