@@ -1,4 +1,6 @@
-"""Layers import one way: language <- runtime <- (sim, cli). The core is standard library only."""
+"""Layers import one way: language -> runtime -> (sim, ui, bridges), composed by cli.
+
+The core (language, runtime) is standard library only."""
 
 from __future__ import annotations
 
@@ -52,3 +54,10 @@ def test_simulator_does_not_import_the_command_line_or_ui():
     for path in files_of("sim"):
         for name in imports_of(path):
             assert not name.startswith(("lrp.cli", "lrp.ui", "lrp.bridges")), (path, name)
+
+
+def test_ui_uses_only_the_core_never_the_simulator_or_the_command_line():
+    assert files_of("ui")
+    for path in files_of("ui"):
+        for name in imports_of(path):
+            assert not name.startswith(("lrp.cli", "lrp.sim", "lrp.bridges")), (path, name)
