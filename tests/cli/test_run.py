@@ -182,6 +182,9 @@ class FakeRobot:
         self.calls: list[str] = []
         self.said: list[str] = []
 
+    def setup(self) -> None:
+        self.calls.append("setup")
+
     def bindings(self) -> dict[str, object]:
         self.calls.append("bindings")
         return {"say": self.said.append}
@@ -217,7 +220,7 @@ def test_the_backend_lifecycle(write, monkeypatch, interrupt):
     assert result.exit_code == 0
     assert robot.said == ["hello"]
     steps = ["after_step 10"] if interrupt else ["after_step 10", "after_step 10"]
-    assert robot.calls == ["bindings", "record b", *steps, "close"]
+    assert robot.calls == ["setup", "bindings", "record b", *steps, "close"]
     assert "  robot              fake" in result.stderr
 
 

@@ -18,15 +18,16 @@ import click
 from ..language import LRPSyntaxError, Program, parse
 from ..language.check import did_you_mean
 from ..runtime import Interpreter
-from .backend import BackendError, HeadlessBackend, RobotBackend
+from ..runtime.backend import BackendError, RobotBackend
+from . import backends
+from .backends import DEFAULT_DELAY_MS
 from .report import NORMAL, QUIET, VERBOSE, Log, Tally, Trace
-from .runner import FixedDelay, Limits, NoPacing, Pacer, RealTimeFactor, Runner, start_interpreter
+from .runner import Limits, Pacer, Runner, start_interpreter
 from .source import fail, read_or_exit
 
 if TYPE_CHECKING:
     from .watch import FileWatcher
 
-DEFAULT_DELAY_MS = 10.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,6 +54,11 @@ class RunOptions:
     @property
     def simulated(self) -> bool:
         return self.sim_world is not None or self.world_file is not None
+
+    @property
+    def backend(self) -> str:
+        """The name of the backend in `lrp.cli.backends` that these options ask for."""
+        return "sim" if self.simulated else "headless"
 
     @property
     def verbosity(self) -> int:
@@ -168,14 +174,21 @@ class Session:
         """Run to a limit or Ctrl-C; the exit status (2 if the backend failed to close)."""
         try:
             reason = self._loop(text, step_ms, pacer)
+        except BackendError as error:  # setup() failed: say what is missing, no summary
+            self.log.write(str(error))
+            self._close()
+            return 2
         except KeyboardInterrupt:
             reason = "interrupted (Ctrl-C)"
-        finally:
-            status = self._close()
+        except BaseException:
+            self._close()
+            raise
+        status = self._close()
         self._summarize(reason)
         return status
 
     def _loop(self, text: str, step_ms: float, pacer: Pacer) -> str:
+        self.backend.setup()
         observers: list[Any] = [self.backend.on_record, self.tally, self.log]
         if self.trace is not None:
             self.tracer = Trace(self.trace)
@@ -254,24 +267,11 @@ def until_problem(program: Program, path: str) -> str | None:
 
 def make_backend(options: RunOptions, plot: Path | None) -> tuple[RobotBackend, float, Pacer]:
     """The backend, the backend time per step (ms), and how wall time is paced."""
-    if not options.simulated:
-        delay = DEFAULT_DELAY_MS if options.delay is None else options.delay
-        if options.clock == "manual":
-            return HeadlessBackend(manual=True), delay or DEFAULT_DELAY_MS, NoPacing()
-        return HeadlessBackend(), delay, FixedDelay(delay)
-    from . import simulated
-
     try:
-        world = simulated.choose_world(options.sim_world, options.world_file)
-        backend = simulated.SimBackend(
-            world, seed=options.seed or 0, noise=options.noise or options.seed is not None,
-            plot=plot,
-        )
+        choice = backends.choose(options.backend, options, plot)
     except BackendError as error:
         fail(str(error), 2)
-    speed = 1.0 if options.speed is None else options.speed
-    pacer: Pacer = NoPacing() if math.isinf(speed) else RealTimeFactor(speed)
-    return backend, simulated.STEP_MS, pacer
+    return choice.backend, choice.step_ms, choice.pacer
 
 
 def _parse_or_exit(text: str, file: str) -> Program:

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 from ..language import Program
 from ..runtime import Interpreter
-from .backend import RobotBackend
+from ..runtime.backend import RobotBackend
 from .report import Tally
 
 if TYPE_CHECKING:

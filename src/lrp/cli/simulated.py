@@ -12,11 +12,11 @@ from typing import TYPE_CHECKING, Any
 
 from ..language.check import did_you_mean
 from ..runtime import Clock, Record
-from .backend import BackendError
+from ..runtime.backend import BackendError, RunEvent
 from .source import InputError, read_text
 
 if TYPE_CHECKING:
-    from ..sim import World
+    from ..sim import Simulation, World
 
 #: Simulated time per interpretation step, ms (fixed, whatever the pacing).
 STEP_MS = 10.0
@@ -60,22 +60,40 @@ class SimBackend:
         noise: bool = False,
         plot: Path | None = None,
     ) -> None:
+        self.world = world
+        self.seed = seed
+        self.noise = noise
+        self.plot = plot
+        self._simulation: Simulation | None = None
+        self._root_states: dict[str, str] = {}
+
+    def setup(self) -> None:
+        """Build the simulation (the world's floor and obstacle maps)."""
         from ..sim import SensorNoise, Simulation, WorldError
 
         try:
-            self.simulation = Simulation(
-                world, seed=seed, noise=SensorNoise() if noise else None, dt_ms=STEP_MS
+            self._simulation = Simulation(
+                self.world, seed=self.seed, noise=SensorNoise() if self.noise else None,
+                dt_ms=STEP_MS,
             )
         except WorldError as error:
             raise BackendError(f"error: {error}") from None
-        self.clock: Clock = self.simulation.clock
-        self.plot = plot
-        self._root_states: dict[str, str] = {}
+
+    @property
+    def simulation(self) -> Simulation:
+        """The running simulation (after `setup`)."""
+        if self._simulation is None:
+            raise RuntimeError("SimBackend.setup() has not been called")
+        return self._simulation
+
+    @property
+    def clock(self) -> Clock:
+        return self.simulation.clock
 
     def bindings(self) -> dict[str, Any]:
         return self.simulation.bindings()
 
-    def on_record(self, record: object) -> None:
+    def on_record(self, record: RunEvent) -> None:
         """Label the trajectory with the active states of the root instances, from the
         moment a transition is taken (so a blocking ``lrp.sleep`` in the target's onentry
         counts for the target)."""
@@ -115,7 +133,7 @@ class SimBackend:
         ]
 
     def close(self) -> None:
-        if self.plot is None:
+        if self.plot is None or self._simulation is None:
             return
         from ..sim.plot import plot_trajectory
 

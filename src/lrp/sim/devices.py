@@ -1,180 +1,19 @@
-"""Host bindings for LRP action code: the motors, sensors and pose probe of the simulated robot.
+"""The simulated robot's host bindings: the device objects of `lrp.runtime.devices`.
 
-These are the objects a program's Python blocks see as ``motors``, ``leftmotor``,
-``rightmotor``, ``light``, ``bumper``, ``range`` and ``robot``. Each talks to the robot through
-the small `RobotPort` protocol, so a bridge to real hardware can offer the same names.
+They moved to the runtime layer (standard library only) so that other robot bridges offer
+the same names without loading the simulator; this module keeps the old import path.
 """
 
-from __future__ import annotations
+from ..runtime.devices import (
+    Bumper,
+    LightSensor,
+    Motor,
+    RangeSensor,
+    RobotPort,
+    RobotProbe,
+    make_bindings,
+)
 
-import math
-from typing import Any, Protocol
-
-from .robot import Wheel
-from .world import Pose
-
-
-class RobotPort(Protocol):
-    """What the devices need from a robot (the simulator, or a fake in tests)."""
-
-    def queue_travel(self, wheel: Wheel, travel: float) -> None:
-        """Queue a signed travel (mm) on one wheel."""
-
-    def stop_wheel(self, wheel: Wheel) -> None:
-        """Drop the travel queued on one wheel."""
-
-    def read_light(self) -> int:
-        """The light sensor reading, 0..255."""
-
-    def read_bumper(self) -> bool:
-        """Whether the front bumper is pressed."""
-
-    def read_range(self) -> float:
-        """Distance (mm) to the nearest obstacle ahead, capped at the sensor's range."""
-
-    @property
-    def pose(self) -> Pose:
-        """The robot's current pose."""
-
-
-def _distance(value: object, method: str) -> float:
-    """Validate a travel argument: a finite real number of millimetres."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise TypeError(f"{method}: expected a distance in mm, got {value!r}")
-    distance = float(value)
-    if not math.isfinite(distance):
-        raise ValueError(f"{method}: distance must be finite, got {value!r}")
-    return distance
-
-
-class Motor:
-    """One wheel, or both (``motors``): ``forward(d)`` and ``backward(d)`` queue d mm of travel.
-
-    Commands queue up (one FIFO queue per wheel) and run at the maximum wheel speed, so a
-    command takes time, as on a real robot; a negative distance drives the other way.
-    ``stop()`` drops whatever is queued.
-    """
-
-    __slots__ = ("_port", "_wheels", "_name")
-
-    def __init__(self, port: RobotPort, wheels: tuple[Wheel, ...], name: str):
-        self._port = port
-        self._wheels = wheels
-        self._name = name
-
-    def forward(self, distance: float) -> None:
-        """Queue `distance` mm of forward travel."""
-        travel = _distance(distance, f"{self._name}.forward")
-        for wheel in self._wheels:
-            self._port.queue_travel(wheel, travel)
-
-    def backward(self, distance: float) -> None:
-        """Queue `distance` mm of backward travel."""
-        travel = _distance(distance, f"{self._name}.backward")
-        for wheel in self._wheels:
-            self._port.queue_travel(wheel, -travel)
-
-    def stop(self) -> None:
-        """Drop all travel queued on this motor's wheel(s); the robot stops at once."""
-        for wheel in self._wheels:
-            self._port.stop_wheel(wheel)
-
-    def __repr__(self) -> str:
-        return f"<{self._name}>"
-
-
-class LightSensor:
-    """The ground-pointing light sensor: ``read()`` is 0..255, low on the dark line."""
-
-    __slots__ = ("_port",)
-
-    def __init__(self, port: RobotPort):
-        self._port = port
-
-    def read(self) -> int:
-        """The brightness of the floor under the sensor's spot, 0 (black) .. 255 (white)."""
-        return self._port.read_light()
-
-    def __repr__(self) -> str:
-        return "<light>"
-
-
-class Bumper:
-    """The front bumper: ``is_pressed()`` is True while the front of the robot touches something."""
-
-    __slots__ = ("_port",)
-
-    def __init__(self, port: RobotPort):
-        self._port = port
-
-    def is_pressed(self) -> bool:
-        """Whether the bumper is in contact with an obstacle."""
-        return self._port.read_bumper()
-
-    def __repr__(self) -> str:
-        return "<bumper>"
-
-
-class RangeSensor:
-    """A forward-pointing ranger: ``read()`` is the distance (mm) from the bumper to what is ahead.
-
-    Its ray starts at the front of the body, so it reads 0 when the bumper touches.
-    """
-
-    __slots__ = ("_port",)
-
-    def __init__(self, port: RobotPort):
-        self._port = port
-
-    def read(self) -> float:
-        """Distance to the nearest obstacle along the heading, capped at the maximum range."""
-        return self._port.read_range()
-
-    def __repr__(self) -> str:
-        return "<range>"
-
-
-class RobotProbe:
-    """The robot's pose, for debugging: ``robot.x``, ``robot.y`` (mm), ``robot.theta`` (rad)."""
-
-    __slots__ = ("_port",)
-
-    def __init__(self, port: RobotPort):
-        self._port = port
-
-    @property
-    def x(self) -> float:
-        """Axle centre x, mm."""
-        return self._port.pose.x
-
-    @property
-    def y(self) -> float:
-        """Axle centre y, mm."""
-        return self._port.pose.y
-
-    @property
-    def theta(self) -> float:
-        """Heading, radians counter-clockwise from +x (not wrapped)."""
-        return self._port.pose.theta
-
-    @property
-    def pose(self) -> Pose:
-        """The whole pose as ``(x, y, theta)``."""
-        return self._port.pose
-
-    def __repr__(self) -> str:
-        x, y, theta = self._port.pose
-        return f"<robot x={x:.1f} y={y:.1f} theta={theta:.3f}>"
-
-
-def make_bindings(port: RobotPort) -> dict[str, Any]:
-    """Fresh device objects bound to `port`, keyed by the names LRP programs use."""
-    return {
-        "motors": Motor(port, (Wheel.LEFT, Wheel.RIGHT), "motors"),
-        "leftmotor": Motor(port, (Wheel.LEFT,), "leftmotor"),
-        "rightmotor": Motor(port, (Wheel.RIGHT,), "rightmotor"),
-        "light": LightSensor(port),
-        "bumper": Bumper(port),
-        "range": RangeSensor(port),
-        "robot": RobotProbe(port),
-    }
+__all__ = [
+    "Bumper", "LightSensor", "Motor", "RangeSensor", "RobotPort", "RobotProbe", "make_bindings",
+]

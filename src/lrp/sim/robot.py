@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable
-from enum import Enum
 
+from ..runtime.devices import Wheel as Wheel  # re-exported: its home moved to the runtime
 from .world import Pose, RobotSpec
 
 #: Travel (mm) below which a queued command counts as done; absorbs float round-off.
@@ -24,13 +24,6 @@ MAX_PIECE_MM = 2.0
 
 #: Given the pose before and the unconstrained pose after a motion segment, the allowed pose.
 Constraint = Callable[[Pose, Pose], Pose]
-
-
-class Wheel(Enum):
-    """Which wheel a command is for."""
-
-    LEFT = "left"
-    RIGHT = "right"
 
 
 def arc(pose: Pose, left: float, right: float, wheel_base: float) -> Pose:

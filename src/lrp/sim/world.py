@@ -9,23 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 
+from ..runtime.devices import Pose as Pose  # re-exported: its home moved to the runtime
+
 Point = tuple[float, float]
-
-
-class Pose(NamedTuple):
-    """Where the robot is: axle centre (`x`, `y`) in mm, heading `theta` in radians (CCW from +x).
-
-    A named tuple rather than a dataclass because the simulator makes one per physics
-    substep; it is just as immutable.
-    """
-
-    x: float
-    y: float
-    theta: float
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,90 @@
+"""The registry of robot backends that ``lrp run`` can drive, chosen by name.
+
+Each entry turns the run's options into a backend (constructed, not yet set up), the
+backend time per step, and how wall time is paced. The headless interpreter and the
+simulator are registered here; ROS bridges register the same way. Heavy modules (the
+simulator, ROS) are imported only inside their factory.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from ..runtime.backend import BackendError, HeadlessBackend, RobotBackend
+from .runner import FixedDelay, NoPacing, Pacer, RealTimeFactor
+
+if TYPE_CHECKING:
+    from .run_command import RunOptions
+
+DEFAULT_DELAY_MS = 10.0
+
+
+@dataclass(frozen=True, slots=True)
+class BackendChoice:
+    """A constructed backend, its time per interpretation step (ms), and its pacing."""
+
+    backend: RobotBackend
+    step_ms: float
+    pacer: Pacer
+
+
+Factory = Callable[["RunOptions", "Path | None"], BackendChoice]
+
+_FACTORIES: dict[str, Factory] = {}
+
+
+def register(name: str) -> Callable[[Factory], Factory]:
+    """Register `factory` as the backend called `name` (a decorator)."""
+
+    def add(factory: Factory) -> Factory:
+        if name in _FACTORIES:
+            raise ValueError(f"a backend called {name!r} is already registered")
+        _FACTORIES[name] = factory
+        return factory
+
+    return add
+
+
+def backend_names() -> tuple[str, ...]:
+    """The registered backends, in registration order."""
+    return tuple(_FACTORIES)
+
+
+def choose(name: str, options: RunOptions, plot: Path | None) -> BackendChoice:
+    """Construct backend `name` for `options`; `BackendError` if its arguments are bad."""
+    try:
+        factory = _FACTORIES[name]
+    except KeyError:
+        raise BackendError(f"error: no backend '{name}' (known: "
+                           f"{', '.join(backend_names())})") from None
+    return factory(options, plot)
+
+
+def pacer_for(speed: float | None) -> Pacer:
+    """Wall-time pacing for a simulated time factor (None: real time, inf: no waiting)."""
+    speed = 1.0 if speed is None else speed
+    return NoPacing() if math.isinf(speed) else RealTimeFactor(speed)
+
+
+@register("headless")
+def _headless(options: RunOptions, plot: Path | None) -> BackendChoice:
+    delay = DEFAULT_DELAY_MS if options.delay is None else options.delay
+    if options.clock == "manual":
+        return BackendChoice(HeadlessBackend(manual=True), delay or DEFAULT_DELAY_MS, NoPacing())
+    return BackendChoice(HeadlessBackend(), delay, FixedDelay(delay))
+
+
+@register("sim")
+def _simulator(options: RunOptions, plot: Path | None) -> BackendChoice:
+    from . import simulated
+
+    world = simulated.choose_world(options.sim_world, options.world_file)
+    backend = simulated.SimBackend(
+        world, seed=options.seed or 0, noise=options.noise or options.seed is not None,
+        plot=plot,
+    )
+    return BackendChoice(backend, simulated.STEP_MS, pacer_for(options.speed))
