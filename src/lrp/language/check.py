@@ -14,7 +14,7 @@ import difflib
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
-from .errors import Diagnostic, Span
+from .errors import Codes, Diagnostic, Span
 from .syntax import Event, Machine, Program, Spawn, State, Transition
 
 MAX_LISTED = 12
@@ -92,11 +92,12 @@ class _Checker:
 
     # -- reporting -------------------------------------------------------------------------
 
-    def report(self, severity: str, message: str, span: Span, hint: str | None = None) -> None:
+    def report(self, severity: str, message: str, span: Span, hint: str | None = None,
+               *, code: str) -> None:
         width = span.end_column - span.column if span.end_line == span.line else 1
         self.diagnostics.append(Diagnostic(
             severity, message, span.line, span.column, self.program.filename,
-            self.program.source, max(width, 1), hint,
+            self.program.source, max(width, 1), hint, code, span,
         ))
 
     @staticmethod
@@ -161,11 +162,13 @@ class _Checker:
             self.report(
                 "error", f"unknown source state '{transition.source}' in transition '{label}'",
                 transition.source_span, _states_hint(machine, transition.source),
+                code=Codes.MISSING_STATE,
             )
         if transition.target not in states:
             self.report(
                 "error", f"unknown state '{transition.target}' in transition '{label}'",
                 transition.target_span, _states_hint(machine, transition.target),
+                code=Codes.MISSING_STATE,
             )
         trigger = transition.trigger
         span = transition.trigger_span or transition.span
@@ -194,7 +197,8 @@ class _Checker:
         if owner is not None:
             hint = (f"event '{name}' is declared in machine '{owner.path}', out of scope "
                     "here: a machine sees its own events and those of the machines around it")
-        self.report("error", f"unknown event '{name}' in transition '{label}'", span, hint)
+        self.report("error", f"unknown event '{name}' in transition '{label}'", span, hint,
+                    code=Codes.MISSING_EVENT)
 
     def _timeout(self, machine: Machine, name: str, label: str, span: Span) -> None:
         """``ontime NAME``: NAME must be a variable in scope."""
@@ -212,7 +216,7 @@ class _Checker:
                     "and the globals")
         self.report(
             "error", f"unknown variable '{name}' in the timeout of transition '{label}'",
-            span, hint,
+            span, hint, code=Codes.MISSING_VARIABLE,
         )
 
     # -- spawns ----------------------------------------------------------------------------
@@ -250,11 +254,11 @@ class _Checker:
                 hint = (f"machine '{spawn.machine}' is declared in state {where} and can only "
                         "be spawned from there or from states nested in it")
             self.report("error", f"spawn of unknown machine '{spawn.machine}'",
-                        spawn.machine_span, hint)
+                        spawn.machine_span, hint, code=Codes.MISSING_MACHINE)
         elif machine.state(spawn.state) is None:
             self.report(
                 "error", f"spawn of machine '{machine.name}' in unknown state '{spawn.state}'",
-                spawn.state_span, _states_hint(machine, spawn.state),
+                spawn.state_span, _states_hint(machine, spawn.state), code=Codes.MISSING_STATE,
             )
 
     def _duplicate_spawns(self, sites: list[_SpawnSite]) -> None:
@@ -273,7 +277,7 @@ class _Checker:
                 "warning",
                 f"machine '{site.machine.name}' is already spawned {place} (at "
                 f"{earlier.span.line}:{earlier.span.column}); this spawn is ignored",
-                site.spawn.span,
+                site.spawn.span, code=Codes.DUPLICATE_SPAWN,
             )
 
     # -- reachability ----------------------------------------------------------------------
@@ -289,6 +293,7 @@ class _Checker:
                     self.report(
                         "warning", f"machine '{machine.name}' is never spawned",
                         self.name_span(machine), _spawn_hint(machine, self.places),
+                        code=Codes.UNSPAWNED_MACHINE,
                     )
                 continue  # spawned only from unreachable places: reported there
             for state in machine.states:
@@ -297,7 +302,7 @@ class _Checker:
                         "warning", f"unreachable state '{state.name}' in machine "
                         f"'{machine.name}'", self.name_span(state),
                         f"no spawn of '{machine.name}' starts in it and no transition from "
-                        "a reachable state leads to it",
+                        "a reachable state leads to it", code=Codes.UNREACHABLE_STATE,
                     )
 
     def _reached(self, sites: list[_SpawnSite]) -> set[tuple[str, str]]:
@@ -338,6 +343,7 @@ class _Checker:
                         "warning", f"unused event '{event.name}' in machine '{machine.name}'",
                         self.name_span(event),
                         "no transition of this machine or of a machine nested in it uses it",
+                        code=Codes.UNUSED_EVENT,
                     )
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..language.errors import LRPSyntaxError
+from ..language.errors import Codes, LRPSyntaxError
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,18 +68,18 @@ class Notification:
 
 
 class NotificationKind:
-    """The kinds of notification."""
+    """The kinds of notification; those the checker also finds share its `Codes`."""
 
-    MISSING_EVENT = "missing-event"
-    MISSING_STATE = "missing-state"
-    MISSING_MACHINE = "missing-machine"
-    MISSING_VARIABLE = "missing-variable"
+    MISSING_EVENT = Codes.MISSING_EVENT
+    MISSING_STATE = Codes.MISSING_STATE
+    MISSING_MACHINE = Codes.MISSING_MACHINE
+    MISSING_VARIABLE = Codes.MISSING_VARIABLE
     UNKNOWN_NAME = "unknown-name"
     EXCEPTION = "exception"
     NOT_BOOLEAN = "not-boolean"
     BAD_TIMEOUT = "bad-timeout"
     SLOW_BLOCK = "slow-block"
-    DUPLICATE_SPAWN = "duplicate-spawn"
+    DUPLICATE_SPAWN = Codes.DUPLICATE_SPAWN
     RECURSIVE_SPAWN = "recursive-spawn"
     SUBSCRIBER = "subscriber-error"
 
