@@ -22,6 +22,7 @@ from ..language.parser import parse
 from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
 from .clock import Clock, MonotonicClock
 from .evaluator import Evaluator, Helper, locate
+from .holdings import Holdings
 from .index import ProgramIndex
 from .inspection import Inspection
 from .instances import Instance, lexical_owners, recursion_problem
@@ -77,6 +78,7 @@ class Interpreter(Inspection):
         self._triggers = Triggers(self._index, self._run_block, self._notices, self.time,
                                   self._evaluator.globals)
         self.roots: list[Instance] = []
+        self._holdings = Holdings()
         for subscriber in subscribers:  # before the start, so they see its records too
             self.subscribe(subscriber)
         self._start()
@@ -140,6 +142,21 @@ class Interpreter(Inspection):
         (hand the record to a queue). Returns a function that unsubscribes.
         """
         return self._notices.subscribe(callback)
+
+    def on_release(self, types: tuple[type, ...],
+                   listener: Callable[[Any], None]) -> Callable[[], None]:
+        """Call `listener(value)` on the interpreter's thread, after a step, update or
+        restart, for each value of `types` that no variable holds any more (a publisher
+        dropped by an edit is a handle to close). Returns a function that stops it."""
+        with self._lock:
+            return self._holdings.listen(types, listener, self._scopes())
+
+    def _scopes(self) -> list[dict[str, Any]]:
+        return [self._globals, *(i.variables for i in self.instances())]
+
+    def _released(self) -> None:
+        if self._holdings.active:
+            self._holdings.check(self._scopes())
 
     def _emit(self, record: Record | Notification | UpdateResult) -> None:
         self._notices.emit(record)
@@ -322,6 +339,7 @@ class Interpreter(Inspection):
             finally:
                 self._notices.step_records = None
                 self._busy = False
+            self._released()
             self.step_count += 1
             return StepRecord(self.step_count, self.time(), tuple(records))
 
@@ -398,6 +416,7 @@ class Interpreter(Inspection):
                 self._restart("restart requested")
             finally:
                 self._busy = False
+            self._released()
 
     # -- live update ---------------------------------------------------------------------
 
@@ -412,6 +431,7 @@ class Interpreter(Inspection):
                 self._emit(result)
             finally:
                 self._busy = False
+            self._released()
             return result
 
     # -- inspection (the queries are in `Inspection`) -------------------------------------
