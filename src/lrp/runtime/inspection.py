@@ -1,15 +1,21 @@
 """Read-only views of a run, plus `set_variable`: what UIs, bridges and tests ask.
 
-A mixin of `Interpreter`, apart because it is a concept of its own: queries take the
-interpreter's lock and return copies or paths, never a handle into a running step.
+A mixin of `Interpreter`, apart because it is a concept of its own. Queries never wait for a
+step: between steps (or from inside one, on the interpreter's own thread) they read the live
+run; from another thread while a step runs (a block in ``lrp.sleep(2)``) they read the view
+published at the end of the last step. They return copies or paths, never a handle into a
+running step (except `instances`, which hands out the live objects).
 """
 
 from __future__ import annotations
 
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from .instances import Instance
+from .view import RunView
 
 
 class Inspection:
@@ -19,10 +25,34 @@ class Inspection:
     _lock: threading.RLock
     _globals: dict[str, Any]
 
+    def _publish(self) -> None:
+        raise NotImplementedError  # the Interpreter's
+
+    def view(self) -> RunView:
+        raise NotImplementedError  # the Interpreter's
+
+    @contextmanager
+    def _reading(self) -> Iterator[bool]:
+        """True (the lock held) when the live run may be read now without waiting, False
+        when a step holds it on another thread: read the published view instead."""
+        free = self._lock.acquire(blocking=False)
+        try:
+            yield free
+        finally:
+            if free:
+                self._lock.release()
+
+    def _current_view(self) -> RunView:
+        """The run now if no step is running on another thread, else the last view."""
+        with self._reading() as free:
+            if free:
+                self._publish()
+            return self.view()
+
     def instances(self) -> list[Instance]:
-        """Every live instance, parents before children, in spawn order."""
-        with self._lock:
-            return [instance for root in self.roots for instance in root.walk()]
+        """Every live instance, parents before children, in spawn order (the live objects;
+        during a step on another thread, as far as that step has got)."""
+        return [instance for root in tuple(self.roots) for instance in root.walk()]
 
     def instance(self, path: str) -> Instance:
         """The live instance at `path` (KeyError naming the live ones if there is none)."""
@@ -35,17 +65,23 @@ class Inspection:
 
     def active_states(self) -> list[str]:
         """Paths of the active states, outer before inner: ``["follower/looking", ...]``."""
-        return [instance.state_path for instance in self.instances()]
+        with self._reading() as free:
+            if free:
+                return [instance.state_path for instance in self.instances()]
+            return self.view().active_states()
 
     def variables(self, instance: str | None = None) -> dict[str, Any]:
         """The globals, or the variables of one instance (its own, not inherited)."""
-        with self._lock:
+        with self._reading() as free:
+            if not free:
+                return self.view().variables(instance)
             if instance is None:
                 return dict(self._globals)
             return dict(self.instance(instance).variables)
 
     def set_variable(self, name: str, value: Any, *, instance: str | None = None) -> None:
-        """Set a global (or, with `instance`, a machine variable) between steps."""
+        """Set a global (or, with `instance`, a machine variable) between steps (from
+        another thread, this waits for the running step to end)."""
         with self._lock:
             if instance is None:
                 scope = self._globals
@@ -56,8 +92,11 @@ class Inspection:
                 known = ", ".join(scope) or "none"
                 raise KeyError(f"no {where} '{name}' (known: {known})")
             scope[name] = value
+            self._publish()
 
     def last_transition(self, instance: str) -> str | None:
         """The label of the last transition that fired in an instance, or None."""
-        with self._lock:
-            return self.instance(instance).last_transition
+        with self._reading() as free:
+            if free:
+                return self.instance(instance).last_transition
+            return self.view().instance(instance).last_transition

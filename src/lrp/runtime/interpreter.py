@@ -31,6 +31,7 @@ from .records import Notification, NotificationKind, Record, StepRecord, UpdateR
 from .time_control import TimeControl, milliseconds
 from .triggers import Triggers
 from .values import describe_exception
+from .view import RunView, build_view
 
 Kind = NotificationKind
 MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawning itself)
@@ -41,9 +42,12 @@ class Interpreter(Inspection):
 
     `subscribers` are subscribed before the start, so they receive its records as well.
 
-    Public methods are safe to call from any thread: they are applied between steps. From
-    inside a step (a block or a subscriber), `step`, `update` and `restart` raise
-    `RuntimeError`: they cannot be applied in the middle of a step.
+    Public methods are safe to call from any thread. Changes (`step`, `update`, `restart`,
+    `set_variable`) are applied between steps, so from another thread they wait for the
+    step that is running. Queries never wait: from another thread while a step runs, they
+    answer from the view published after the last step (`view()`). From inside a step (a
+    block or a subscriber), `step`, `update` and `restart` raise `RuntimeError`: they cannot
+    be applied in the middle of a step.
     """
 
     def __init__(
@@ -68,6 +72,7 @@ class Interpreter(Inspection):
         self._stopping = threading.Event()
         self._looping = False
         self.step_count = 0
+        self.program_version = 1  # grows with every update that changes the program
         self._evaluator = Evaluator({}, timer, slow_block_ms, program.filename)
         self._globals = self._evaluator.globals
         self.helper = Helper(self._evaluator, self.clock, self.time)
@@ -81,7 +86,9 @@ class Interpreter(Inspection):
         self._holdings = Holdings()
         for subscriber in subscribers:  # before the start, so they see its records too
             self.subscribe(subscriber)
+        self._view: RunView | None = None
         self._start()
+        self._publish()
 
     # -- program and time ----------------------------------------------------------------
 
@@ -97,6 +104,7 @@ class Interpreter(Inspection):
         self._index = self._triggers.index = ProgramIndex(program)
         self._evaluator.filename = program.filename
         if changed:
+            self.program_version += 1
             self._notices.forget()
 
     def time(self) -> float:
@@ -339,8 +347,9 @@ class Interpreter(Inspection):
             finally:
                 self._notices.step_records = None
                 self._busy = False
+                self.step_count += 1
+                self._publish()
             self._released()
-            self.step_count += 1
             return StepRecord(self.step_count, self.time(), tuple(records))
 
     def _process(self, instance: Instance) -> None:
@@ -402,10 +411,12 @@ class Interpreter(Inspection):
         """Stop stepping in `run()`; interpreter time stands still while paused."""
         with self._lock:
             self._times.pause()
+            self._publish()
 
     def resume(self) -> None:
         with self._lock:
             self._times.resume()
+            self._publish()
 
     def restart(self) -> None:
         """Start the program from scratch: instances discarded without exit actions."""
@@ -416,6 +427,7 @@ class Interpreter(Inspection):
                 self._restart("restart requested")
             finally:
                 self._busy = False
+                self._publish()
             self._released()
 
     # -- live update ---------------------------------------------------------------------
@@ -428,6 +440,7 @@ class Interpreter(Inspection):
             self._claim("update()")
             try:
                 result = apply_update(self, source)
+                self._publish()
                 self._emit(result)
             finally:
                 self._busy = False
@@ -436,10 +449,23 @@ class Interpreter(Inspection):
 
     # -- inspection (the queries are in `Inspection`) -------------------------------------
 
-    def snapshot(self) -> dict[str, Any]:
-        """The full runtime state as JSON-ready data, for UIs."""
+    def _publish(self) -> None:
+        """Build the view of the run as it is now and make it the one readers get."""
+        self._view = build_view(self.step_count, self.time(), self.paused, self._program,
+                                self.program_version, self.roots, self._globals, self._index)
+
+    def view(self) -> RunView:
+        """The run as of the end of the last step (or update, restart, variable change):
+        an immutable value, returned at once from any thread, even while a step runs."""
+        view = self._view
+        assert view is not None
+        return view
+
+    def snapshot(self, *, structure: bool = True) -> dict[str, Any]:
+        """The runtime state as JSON-ready data, for UIs; without the program's `machines`
+        when `structure` is false (compare `program_version` to know when it changed).
+        Never waits for a step: during one, it shows the run as of the last step's end."""
         from .snapshot import take_snapshot
 
-        with self._lock:
-            return take_snapshot(self)
+        return take_snapshot(self, self._current_view(), structure)
 

@@ -6,8 +6,8 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from ..language.syntax import Block, Machine, Transition
-from .instances import Instance
 from .values import short_repr
+from .view import InstanceView, RunView
 
 if TYPE_CHECKING:
     from .interpreter import Interpreter
@@ -65,28 +65,38 @@ def _machine(machine: Machine) -> dict[str, Any]:
     }
 
 
-def _instance(instance: Instance, now: float) -> dict[str, Any]:
+def _instance(instance: InstanceView, now: float) -> dict[str, Any]:
     return {
-        "path": instance.path, "machine": instance.machine.path, "state": instance.state.name,
-        "active_for_ms": now - instance.entered_at,
+        "path": instance.path, "machine": instance.machine, "state": instance.state,
+        "active_for_ms": now - instance.entered_ms,
         "last_transition": instance.last_transition,
         "variables": {name: to_json(value) for name, value in instance.variables.items()},
-        "children": [_instance(child, now) for child in instance.children],
+        "children": [],
     }
 
 
-def take_snapshot(interpreter: Interpreter) -> dict[str, Any]:
-    now = interpreter.time()
-    program = interpreter.program
-    return {
+def take_snapshot(interpreter: Interpreter, view: RunView, structure: bool) -> dict[str, Any]:
+    """The snapshot of `view` (nested instances rebuilt from their parents)."""
+    now = view.time_ms
+    program = view.program
+    roots: list[dict[str, Any]] = []
+    by_path: dict[str, dict[str, Any]] = {}
+    for instance in view.instances:
+        data = by_path[instance.path] = _instance(instance, now)
+        parent = by_path.get(instance.parent) if instance.parent is not None else None
+        (parent["children"] if parent is not None else roots).append(data)
+    snapshot = {
         "time": now,
-        "step": interpreter.step_count,
-        "paused": interpreter.paused,
+        "step": view.step,
+        "paused": view.paused,
         "delay_ms": interpreter.delay_ms,
         "filename": program.filename,
-        "globals": {k: to_json(v) for k, v in interpreter.variables().items()},
-        "active_states": interpreter.active_states(),
-        "instances": [_instance(root, now) for root in interpreter.roots],
-        "machines": [_machine(m) for m in program.all_machines()],
+        "program_version": view.program_version,
+        "globals": {k: to_json(v) for k, v in view.globals.items()},
+        "active_states": view.active_states(),
+        "instances": roots,
         "notifications": [n.to_dict() for n in interpreter.notifications[-RECENT_NOTIFICATIONS:]],
     }
+    if structure:
+        snapshot["machines"] = [_machine(m) for m in program.all_machines()]
+    return snapshot
