@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: all install test lint typecheck demo bench clean
+.PHONY: all install test lint typecheck demo bench clean frontend frontend-check browser
 
 all: test
 
@@ -22,8 +22,34 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-test: lint typecheck
+test: lint typecheck frontend-check browser
 	$(BIN)/python -m pytest -q
+
+# The page of `lrp edit` (frontend/). Node is needed only to rebuild it: the built bundle is
+# committed in src/lrp/ui/static/, so pip install and make demo need no Node.
+NPM_STAMP := frontend/node_modules/.installed
+
+$(NPM_STAMP): frontend/package-lock.json
+	cd frontend && npm ci --no-audit --no-fund
+	touch $(NPM_STAMP)
+
+# Rebuild the committed bundle from the sources (then commit src/lrp/ui/static/).
+frontend: $(NPM_STAMP)
+	cd frontend && npm run --silent typecheck && npm run --silent build
+
+# Fail when the committed bundle is not what the sources build.
+frontend-check: $(NPM_STAMP)
+	cd frontend && npm run --silent typecheck
+	rm -rf out/frontend-check
+	cd frontend && node build.mjs --outdir ../out/frontend-check
+	diff -r out/frontend-check src/lrp/ui/static > /dev/null || { \
+		echo "src/lrp/ui/static/ differs from what frontend/ builds: run 'make frontend' and commit it" >&2; \
+		diff -rq out/frontend-check src/lrp/ui/static >&2; exit 1; }
+
+# Debian's Chromium for the page's end-to-end tests (tests/ui); never `playwright install`.
+browser:
+	test -x /usr/bin/chromium || flock /tmp/lrp-apt.lock sh -c \
+		'test -x /usr/bin/chromium || { apt-get update -qq && apt-get install -y -qq chromium; }'
 
 demo: $(STAMP)
 	mkdir -p out

@@ -1,0 +1,307 @@
+/** The machine diagram (SVG): states as nodes, transitions as edges styled by kind, the active
+ * state, the last fired transition fading over a second, ontime progress, pan and zoom.
+ * Structure changes re-draw; live changes (active state, fired, timers) touch only what changed. */
+import type { Box } from "./layout";
+import { WILDCARD, diagramNodes } from "./layout";
+import type { Fired, InstanceView, MachineDef, TransitionDef } from "./protocol";
+
+const NS = "http://www.w3.org/2000/svg";
+const FADE_MS = 1000;
+
+function el<K extends keyof SVGElementTagNameMap>(tag: K, attrs: Record<string, string | number> = {}, parent?: Element): SVGElementTagNameMap[K] {
+  const node = document.createElementNS(NS, tag);
+  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, String(v));
+  if (parent) parent.appendChild(node);
+  return node;
+}
+
+export type EdgeKind = "event" | "inline" | "ontime" | "eps" | "wildcard";
+
+export function edgeKind(t: TransitionDef): EdgeKind {
+  if (t.kind === "wildcard") return "wildcard";
+  if (t.kind === "eps") return "eps";
+  if (t.kind === "ontime") return "ontime";
+  const inline = t.inline ?? (typeof t.trigger === "string" && t.trigger.startsWith("["));
+  return inline ? "inline" : "event";
+}
+
+function shorten(text: string, max = 28): string {
+  const flat = text.replace(/\s+/g, " ");
+  return flat.length > max ? flat.slice(0, max - 1) + "…" : flat;
+}
+
+export function edgeLabel(t: TransitionDef, values: (name: string) => unknown): string {
+  switch (edgeKind(t)) {
+    case "eps": return "ε";
+    case "ontime": {
+      const v = t.ontime ?? t.trigger;
+      if (typeof v === "string") {
+        const now = values(v);
+        return `⏱ ${v}${typeof now === "number" ? ` = ${now} ms` : ""}`;
+      }
+      return `⏱ ${v} ms`;
+    }
+    case "inline": return shorten(String(t.trigger ?? ""));
+    default: return String(t.trigger ?? t.label);
+  }
+}
+
+interface EdgeView { t: TransitionDef; group: SVGGElement; glow: SVGPathElement; bar: SVGRectElement | null; barWidth: number; label: SVGTextElement | null }
+
+export interface DiagramHooks {
+  /** A state node was clicked (after a drag, not called). */
+  onState(state: string, def: MachineDef): void;
+}
+
+export class Diagram {
+  readonly svg: SVGSVGElement;
+  private root: SVGGElement;
+  private view = { x: 0, y: 0, k: 1 };
+  private nodes = new Map<string, SVGGElement>();
+  private edges: EdgeView[] = [];
+  private active: string | null = null;
+  private def: MachineDef | null = null;
+  private instancePath = "";
+  private key = "";
+  private boxes = new Map<string, Box>();
+  private timersShown = new Set<number>();
+
+  constructor(private readonly host: HTMLElement, private readonly hooks: DiagramHooks) {
+    this.svg = el("svg", { class: "lrp-diagram-svg" });
+    this.svg.innerHTML = `<defs>${(["event", "inline", "ontime", "eps", "wildcard"] as const)
+      .map((k) => `<marker id="arrow-${k}" class="lrp-arrow-${k}" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z"/></marker>`)
+      .join("")}</defs>`;
+    this.root = el("g", {}, this.svg);
+    host.appendChild(this.svg);
+    this.enablePanZoom();
+  }
+
+  get machinePath(): string | null {
+    return this.def?.path ?? null;
+  }
+
+  /** Draws `def` as the machine of instance `instancePath`. `fit` re-centres the view. */
+  render(def: MachineDef, instancePath: string, boxes: Map<string, Box>, values: (name: string) => unknown, fit: boolean): void {
+    this.def = def;
+    this.instancePath = instancePath;
+    this.boxes = boxes;
+    this.key = `${instancePath}|${def.path}`;
+    this.root.textContent = "";
+    this.nodes.clear();
+    this.edges = [];
+    this.active = null;
+    this.timersShown.clear();
+    const gEdges = el("g", { class: "lrp-edges" }, this.root);
+    const gNodes = el("g", { class: "lrp-nodes" }, this.root);
+    this.drawEdges(def, boxes, gEdges, values);
+    const spawning = new Map(def.states.map((s) => [s.name, s.machines.length > 0 || (s.spawns ?? []).length > 0]));
+    for (const name of diagramNodes(def)) {
+      const b = boxes.get(name);
+      if (!b) continue;
+      if (name === WILDCARD) {
+        const g = el("g", { class: "lrp-wildcard-node" }, gNodes);
+        el("circle", { cx: b.x + b.w / 2, cy: b.y + b.h / 2, r: b.w / 2 }, g);
+        const t = el("text", { x: b.x + b.w / 2, y: b.y + b.h / 2 + 6, "text-anchor": "middle" }, g);
+        t.textContent = "∗";
+        el("title", {}, g).textContent = "every state (wildcard transitions start here)";
+        continue;
+      }
+      const spawns = spawning.get(name) ?? false;
+      const g = el("g", {
+        class: "lrp-node" + (spawns ? " lrp-spawns" : ""),
+        "data-lrp-state": `${instancePath}/${name}`,
+        "data-active": "false",
+        transform: `translate(${b.x},${b.y})`,
+      }, gNodes);
+      el("rect", { width: b.w, height: b.h, rx: 9 }, g);
+      if (spawns) {
+        el("rect", { class: "lrp-spawn-inner", x: 3, y: 3, width: b.w - 6, height: b.h - 6, rx: 7 }, g);
+        const icon = el("text", { class: "lrp-spawn-icon", x: b.w - 18, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
+        icon.textContent = "⊞";
+      }
+      const label = el("text", { x: spawns ? (b.w - 16) / 2 : b.w / 2, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
+      label.textContent = name;
+      const state = def.states.find((s) => s.name === name);
+      el("title", {}, g).textContent = spawns
+        ? `state ${name} (line ${state?.line}): spawns ${(state?.machines ?? []).map((m) => m.split("/").pop()).join(", ")}; click to open`
+        : `state ${name} (line ${state?.line})`;
+      g.addEventListener("click", (ev) => {
+        if ((ev as MouseEvent).detail >= 0 && !this.dragged) this.hooks.onState(name, def);
+      });
+      this.nodes.set(name, g);
+    }
+    if (fit) this.fit();
+    else this.applyView();
+  }
+
+  /** Same structure and instance as drawn now? Then only `update` is needed. */
+  shows(def: MachineDef, instancePath: string): boolean {
+    return this.key === `${instancePath}|${def.path}` && this.def === def;
+  }
+
+  private drawEdges(def: MachineDef, boxes: Map<string, Box>, parent: SVGGElement, values: (name: string) => unknown): void {
+    const pairs = new Map<string, number>();
+    const index = new Map<TransitionDef, number>();
+    const count = (a: string, b: string) => `${a}\u0000${b}`;
+    for (const t of def.transitions) {
+      const s = t.kind === "wildcard" ? WILDCARD : t.source ?? WILDCARD;
+      const k = count(s, t.target);
+      index.set(t, pairs.get(k) ?? 0);
+      pairs.set(k, (pairs.get(k) ?? 0) + 1);
+    }
+    for (const t of def.transitions) {
+      const s = t.kind === "wildcard" ? WILDCARD : t.source ?? WILDCARD;
+      const a = boxes.get(s), b = boxes.get(t.target);
+      if (!a || !b) continue;
+      const kind = edgeKind(t);
+      const n = pairs.get(count(s, t.target)) ?? 1;
+      const reverse = s !== t.target && pairs.has(count(t.target, s));
+      const i = index.get(t) ?? 0;
+      const geometry = s === t.target ? selfLoop(a, i) : curve(a, b, (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0));
+      const group = el("g", { class: `lrp-edge lrp-edge-${kind}`, "data-lrp-transition": t.label, "data-kind": kind }, parent);
+      const glow = el("path", { class: "lrp-edge-glow", d: geometry.d }, group);
+      el("path", { class: "lrp-edge-line", d: geometry.d, "marker-end": `url(#arrow-${kind})` }, group);
+      const text = edgeLabel(t, values);
+      let label: SVGTextElement | null = null;
+      let bar: SVGRectElement | null = null;
+      let barWidth = 0;
+      if (text) {
+        const w = text.length * 6.6 + 8;
+        el("rect", { class: "lrp-edge-label-bg", x: geometry.lx - w / 2, y: geometry.ly - 10, width: w, height: 15, rx: 3 }, group);
+        label = el("text", { class: "lrp-edge-label", x: geometry.lx, y: geometry.ly + 1, "text-anchor": "middle" }, group);
+        label.textContent = text;
+        if (kind === "ontime") {
+          barWidth = w;
+          bar = el("rect", { class: "lrp-timer-bar", x: geometry.lx - w / 2, y: geometry.ly + 6, width: 0, height: 3 }, group);
+        }
+      }
+      el("title", {}, group).textContent = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line})`;
+      this.edges.push({ t, group, glow, bar, barWidth, label });
+    }
+  }
+
+  /** Live part: the active state, transitions fired since the last update, ontime progress. */
+  update(instance: InstanceView | null, fired: Fired[]): void {
+    const active = instance?.state ?? null;
+    if (active !== this.active) {
+      if (this.active) this.nodes.get(this.active)?.setAttribute("data-active", "false");
+      if (active) this.nodes.get(active)?.setAttribute("data-active", "true");
+      this.active = active;
+    }
+    for (const f of fired) {
+      if (f.instance !== this.instancePath) continue;
+      const edge = this.edges.find((e) => e.t.label === f.label && (e.t.kind === "wildcard" || e.t.source === f.from || f.from == null))
+        ?? this.edges.find((e) => e.t.label === f.label);
+      if (edge) {
+        edge.group.parentNode?.appendChild(edge.group); // on top
+        edge.glow.animate([{ opacity: 1 }, { opacity: 0 }], { duration: FADE_MS, easing: "ease-in" });
+      }
+    }
+    const timers = new Map((instance?.timers ?? []).map((t) => [t.id, t]));
+    for (const id of this.timersShown) {
+      if (!timers.has(id)) {
+        const e = this.edges.find((x) => x.t.id === id);
+        e?.bar?.setAttribute("width", "0");
+      }
+    }
+    this.timersShown.clear();
+    for (const [id, timer] of timers) {
+      const e = this.edges.find((x) => x.t.id === id);
+      if (!e?.bar || timer.total_ms == null || timer.total_ms <= 0) continue;
+      const frac = Math.max(0, Math.min(1, timer.elapsed_ms / timer.total_ms));
+      e.bar.setAttribute("width", String(e.barWidth * frac));
+      this.timersShown.add(id);
+    }
+  }
+
+  clear(message: string): void {
+    this.def = null;
+    this.key = "";
+    this.nodes.clear();
+    this.edges = [];
+    this.root.textContent = "";
+    const t = el("text", { x: 20, y: 30, class: "lrp-diagram-empty" }, this.root);
+    t.textContent = message;
+    this.view = { x: 0, y: 0, k: 1 };
+    this.applyView();
+  }
+
+  fit(): void {
+    const boxes = [...this.boxes.values()];
+    if (!boxes.length) return;
+    const x0 = Math.min(...boxes.map((b) => b.x)) - 30, y0 = Math.min(...boxes.map((b) => b.y)) - 40;
+    const x1 = Math.max(...boxes.map((b) => b.x + b.w)) + 30, y1 = Math.max(...boxes.map((b) => b.y + b.h)) + 40;
+    const W = this.host.clientWidth || 600, H = this.host.clientHeight || 400;
+    const k = Math.min(1.4, W / (x1 - x0), H / (y1 - y0));
+    this.view = { k, x: (W - (x1 - x0) * k) / 2 - x0 * k, y: (H - (y1 - y0) * k) / 2 - y0 * k };
+    this.applyView();
+  }
+
+  private applyView(): void {
+    this.root.setAttribute("transform", `translate(${this.view.x},${this.view.y}) scale(${this.view.k})`);
+  }
+
+  private dragged = false;
+
+  private enablePanZoom(): void {
+    let start: { x: number; y: number; vx: number; vy: number } | null = null;
+    this.svg.addEventListener("pointerdown", (ev) => {
+      start = { x: ev.clientX, y: ev.clientY, vx: this.view.x, vy: this.view.y };
+      this.dragged = false;
+    });
+    window.addEventListener("pointermove", (ev) => {
+      if (!start) return;
+      const dx = ev.clientX - start.x, dy = ev.clientY - start.y;
+      if (Math.abs(dx) + Math.abs(dy) > 4) this.dragged = true;
+      if (this.dragged) {
+        this.view.x = start.vx + dx;
+        this.view.y = start.vy + dy;
+        this.applyView();
+      }
+    });
+    window.addEventListener("pointerup", () => { start = null; });
+    this.svg.addEventListener("wheel", (ev) => {
+      ev.preventDefault();
+      const r = this.svg.getBoundingClientRect();
+      const px = ev.clientX - r.left, py = ev.clientY - r.top;
+      const f = Math.exp(-ev.deltaY * 0.0015);
+      const k = Math.max(0.05, Math.min(4, this.view.k * f));
+      const g = k / this.view.k;
+      this.view = { k, x: px - (px - this.view.x) * g, y: py - (py - this.view.y) * g };
+      this.applyView();
+    }, { passive: false });
+  }
+}
+
+interface Geometry { d: string; lx: number; ly: number }
+
+function centre(b: Box): [number, number] { return [b.x + b.w / 2, b.y + b.h / 2]; }
+
+/** Where the ray from the centre of `b` towards (tx, ty) leaves the box. */
+function clip(b: Box, tx: number, ty: number): [number, number] {
+  const [cx, cy] = centre(b);
+  const dx = tx - cx, dy = ty - cy;
+  if (dx === 0 && dy === 0) return [cx, cy];
+  const sx = dx !== 0 ? (b.w / 2 + 2) / Math.abs(dx) : Infinity;
+  const sy = dy !== 0 ? (b.h / 2 + 2) / Math.abs(dy) : Infinity;
+  const s = Math.min(sx, sy);
+  return [cx + dx * s, cy + dy * s];
+}
+
+function curve(a: Box, b: Box, bend: number): Geometry {
+  const [ax, ay] = centre(a), [bx, by] = centre(b);
+  const mx = (ax + bx) / 2, my = (ay + by) / 2;
+  const len = Math.hypot(bx - ax, by - ay) || 1;
+  const nx = -(by - ay) / len, ny = (bx - ax) / len;
+  const cx = mx + nx * bend * 2, cy = my + ny * bend * 2;
+  const [sx, sy] = clip(a, cx, cy);
+  const [ex, ey] = clip(b, cx, cy);
+  const lx = 0.25 * sx + 0.5 * cx + 0.25 * ex, ly = 0.25 * sy + 0.5 * cy + 0.25 * ey;
+  return { d: `M${sx.toFixed(1)},${sy.toFixed(1)} Q${cx.toFixed(1)},${cy.toFixed(1)} ${ex.toFixed(1)},${ey.toFixed(1)}`, lx, ly };
+}
+
+function selfLoop(b: Box, i: number): Geometry {
+  const r = 16 + i * 10;
+  const x0 = b.x + b.w * 0.3, x1 = b.x + b.w * 0.7, y = b.y;
+  return { d: `M${x0},${y} C${x0 - r},${y - 2.5 * r} ${x1 + r},${y - 2.5 * r} ${x1},${y}`, lx: (x0 + x1) / 2, ly: y - 1.9 * r - 4 };
+}

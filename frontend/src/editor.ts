@@ -1,0 +1,177 @@
+/** The program editor: CodeMirror 6 with LRP + Python highlighting, bracket matching, syntax
+ * errors from the server's `check` replies underlined, runtime notifications as gutter markers.
+ * Every change is sent (first at once, then at most every EDIT_DEBOUNCE_MS); the server applies
+ * it to the running interpreter when it parses. */
+import { EditorState, StateEffect, StateField, RangeSet, Annotation, Transaction } from "@codemirror/state";
+import {
+  EditorView, keymap, lineNumbers, highlightActiveLine, highlightActiveLineGutter, drawSelection,
+  gutter, GutterMarker, highlightSpecialChars,
+} from "@codemirror/view";
+import { defaultKeymap, history, historyKeymap, indentWithTab } from "@codemirror/commands";
+import { bracketMatching, indentOnInput } from "@codemirror/language";
+import { setDiagnostics, type Diagnostic as CmDiagnostic } from "@codemirror/lint";
+import { searchKeymap, highlightSelectionMatches } from "@codemirror/search";
+import { lrp } from "./lrp-lang";
+import type { Diagnostic, Notification } from "./protocol";
+
+export const EDIT_DEBOUNCE_MS = 40;
+
+/** Marks transactions that come from the server (another page, the disk), not the user. */
+const remote = Annotation.define<boolean>();
+
+class NoticeMarker extends GutterMarker {
+  constructor(readonly severity: string, readonly title: string) { super(); }
+  eq(other: NoticeMarker): boolean { return other.severity === this.severity && other.title === this.title; }
+  toDOM(): Node {
+    const el = document.createElement("span");
+    el.className = `lrp-notice-marker lrp-sev-${this.severity}`;
+    el.textContent = this.severity === "error" ? "●" : "▲";
+    el.title = this.title;
+    return el;
+  }
+}
+
+const setNotices = StateEffect.define<{ line: number; severity: string; title: string }[]>();
+
+const noticeField = StateField.define<RangeSet<GutterMarker>>({
+  create: () => RangeSet.empty,
+  update(value, tr) {
+    value = value.map(tr.changes);
+    for (const effect of tr.effects) {
+      if (effect.is(setNotices)) {
+        const doc = tr.state.doc;
+        const ranges = effect.value
+          .filter((n) => n.line >= 1 && n.line <= doc.lines)
+          .map((n) => new NoticeMarker(n.severity, n.title).range(doc.line(n.line).from))
+          .sort((a, b) => a.from - b.from);
+        value = RangeSet.of(ranges, true);
+      }
+    }
+    return value;
+  },
+});
+
+export interface EditorHooks {
+  /** Called with the whole text after the user changed it (debounced). */
+  onEdit(text: string): void;
+}
+
+export class ProgramEditor {
+  readonly view: EditorView;
+  private timer: number | null = null;
+  private lastSent = 0;
+  private notices = new Map<number, { severity: string; title: string }>();
+
+  constructor(parent: HTMLElement, private readonly hooks: EditorHooks) {
+    this.view = new EditorView({
+      parent,
+      state: EditorState.create({
+        doc: "",
+        extensions: [
+          lineNumbers(),
+          highlightActiveLineGutter(),
+          gutter({ class: "lrp-notice-gutter", markers: (v) => v.state.field(noticeField) }),
+          noticeField,
+          highlightSpecialChars(),
+          history(),
+          drawSelection(),
+          indentOnInput(),
+          bracketMatching(),
+          highlightActiveLine(),
+          highlightSelectionMatches(),
+          keymap.of([...defaultKeymap, ...historyKeymap, ...searchKeymap, indentWithTab]),
+          lrp(),
+          EditorView.updateListener.of((update) => {
+            if (!update.docChanged) return;
+            if (update.transactions.some((tr) => tr.annotation(remote))) return;
+            this.schedule();
+          }),
+          EditorView.theme({
+            "&": { height: "100%", fontSize: "13px" },
+            ".cm-scroller": { fontFamily: "ui-monospace, 'DejaVu Sans Mono', monospace" },
+          }),
+        ],
+      }),
+    });
+  }
+
+  get text(): string {
+    return this.view.state.doc.toString();
+  }
+
+  /** First change goes out at once; changes that follow within the window are coalesced. */
+  private schedule(): void {
+    if (this.timer !== null) return;
+    const wait = Math.max(0, this.lastSent + EDIT_DEBOUNCE_MS - performance.now());
+    const fire = () => {
+      this.timer = null;
+      this.lastSent = performance.now();
+      this.hooks.onEdit(this.text);
+    };
+    if (wait === 0) {
+      this.timer = window.setTimeout(fire, 0);
+    } else {
+      this.timer = window.setTimeout(fire, wait);
+    }
+  }
+
+  /** True while a change of the user has not been sent yet. */
+  get pending(): boolean {
+    return this.timer !== null;
+  }
+
+  /** Replace the text with the server's (another page or the disk); keeps the cursor line. */
+  setText(text: string): void {
+    if (text === this.text) return;
+    const head = Math.min(this.view.state.selection.main.head, text.length);
+    this.view.dispatch({
+      changes: { from: 0, to: this.view.state.doc.length, insert: text },
+      selection: { anchor: head },
+      annotations: [remote.of(true), Transaction.addToHistory.of(false)],
+    });
+  }
+
+  showDiagnostics(diagnostics: Diagnostic[]): void {
+    const doc = this.view.state.doc;
+    const at = (line: number, column: number) => {
+      const l = doc.line(Math.max(1, Math.min(line, doc.lines)));
+      return Math.min(l.from + Math.max(0, column - 1), l.to);
+    };
+    const cm: CmDiagnostic[] = diagnostics.map((d) => {
+      const from = at(d.line, d.column);
+      let to = d.end_line != null && d.end_column != null ? at(d.end_line, d.end_column) : from;
+      if (to <= from) to = Math.min(from + 1, doc.length);
+      let start = from;
+      if (start === to && start > 0) start = to - 1; // at the very end: mark the last character
+      return { from: start, to, severity: d.severity, message: d.message, source: "lrp" };
+    });
+    this.view.dispatch(setDiagnostics(this.view.state, cm));
+  }
+
+  /** Gutter markers for runtime notifications (the newest per line). */
+  addNotices(items: Notification[]): void {
+    for (const n of items) {
+      if (n.line == null || n.severity === "info") continue;
+      this.notices.set(n.line, { severity: n.severity, title: n.message });
+    }
+    this.flushNotices();
+  }
+
+  clearNotices(): void {
+    this.notices.clear();
+    this.flushNotices();
+  }
+
+  private flushNotices(): void {
+    const list = [...this.notices].map(([line, n]) => ({ line, ...n }));
+    this.view.dispatch({ effects: setNotices.of(list) });
+  }
+
+  goTo(line: number, column = 1): void {
+    const doc = this.view.state.doc;
+    const l = doc.line(Math.max(1, Math.min(line, doc.lines)));
+    const pos = Math.min(l.from + Math.max(0, column - 1), l.to);
+    this.view.dispatch({ selection: { anchor: pos }, effects: EditorView.scrollIntoView(pos, { y: "center" }) });
+    this.view.focus();
+  }
+}

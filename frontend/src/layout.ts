@@ -1,0 +1,137 @@
+/** Node positions for machine diagrams: elkjs (in its Web Worker) lays a machine out the first
+ * time; afterwards known nodes keep their positions and new ones are placed next to a
+ * neighbour in free space, so an edit never moves what was there. */
+import ELK from "elkjs/lib/elk-api.js";
+import type { MachineDef } from "./protocol";
+
+export interface Box { x: number; y: number; w: number; h: number }
+
+/** The pseudo-node that wildcard transitions (`*->`) start from. */
+export const WILDCARD = "*";
+
+const NODE_H = 34;
+const GAP = 40;
+
+const elk = new ELK({ workerUrl: "/static/elk-worker.js" });
+
+let measureCtx: CanvasRenderingContext2D | null = null;
+export function textWidth(text: string, font = "13px sans-serif"): number {
+  if (!measureCtx) measureCtx = document.createElement("canvas").getContext("2d");
+  if (!measureCtx) return text.length * 7.5;
+  measureCtx.font = font;
+  return measureCtx.measureText(text).width;
+}
+
+export function nodeSize(name: string, spawns: boolean): { w: number; h: number } {
+  if (name === WILDCARD) return { w: 30, h: 30 };
+  return { w: Math.max(70, Math.ceil(textWidth(name, "600 13px sans-serif")) + (spawns ? 44 : 28)), h: NODE_H };
+}
+
+/** Node names of a machine's diagram: its states, and `*` when it has wildcards. */
+export function diagramNodes(def: MachineDef): string[] {
+  const names = def.states.map((s) => s.name);
+  if (def.transitions.some((t) => t.kind === "wildcard")) names.push(WILDCARD);
+  return names;
+}
+
+function overlaps(a: Box, b: Box, margin: number): boolean {
+  return a.x < b.x + b.w + margin && b.x < a.x + a.w + margin && a.y < b.y + b.h + margin && b.y < a.y + a.h + margin;
+}
+
+/** Layouts per machine path, kept for the whole page life (across edits and reconnects). */
+export class LayoutStore {
+  private positions = new Map<string, Map<string, Box>>();
+  private running = new Map<string, Promise<Map<string, Box>>>();
+
+  known(path: string): Map<string, Box> | undefined {
+    return this.positions.get(path);
+  }
+
+  /** Positions for every node of `def`. Synchronous when only a few nodes are new. */
+  layout(def: MachineDef): Map<string, Box> | Promise<Map<string, Box>> {
+    const nodes = diagramNodes(def);
+    const spawning = new Set(def.states.filter((s) => s.machines.length || (s.spawns ?? []).length).map((s) => s.name));
+    const old = this.positions.get(def.path);
+    const keep = old ? nodes.filter((n) => old.has(n)) : [];
+    if (!old || keep.length === 0) {
+      const busy = this.running.get(def.path);
+      if (busy) return busy.then(() => this.layout(def));
+      const p = this.elkLayout(def, nodes, spawning).then((boxes) => {
+        this.positions.set(def.path, boxes);
+        this.running.delete(def.path);
+        return boxes;
+      });
+      this.running.set(def.path, p);
+      return p;
+    }
+    const boxes = new Map<string, Box>();
+    for (const n of keep) {
+      const b = old.get(n)!;
+      const size = nodeSize(n, spawning.has(n));
+      // a renamed label may change the width; the position (top left) stays
+      boxes.set(n, { x: b.x, y: b.y, w: size.w, h: size.h });
+    }
+    for (const n of nodes) {
+      if (!boxes.has(n)) boxes.set(n, this.place(def, n, boxes, spawning.has(n)));
+    }
+    // forgotten nodes stay remembered: undoing a deletion brings a state back where it was
+    const merged = new Map(old);
+    for (const [n, b] of boxes) merged.set(n, b);
+    this.positions.set(def.path, merged);
+    return boxes;
+  }
+
+  /** A free spot for a new node: right of (then below) a connected known node, else right of
+   * everything. Never overlaps a placed node. */
+  private place(def: MachineDef, name: string, placed: Map<string, Box>, spawns: boolean): Box {
+    const size = nodeSize(name, spawns);
+    const neighbours: Box[] = [];
+    for (const t of def.transitions) {
+      const source = t.kind === "wildcard" ? WILDCARD : t.source;
+      if (t.target === name && source && placed.has(source)) neighbours.push(placed.get(source)!);
+      if (source === name && placed.has(t.target)) neighbours.push(placed.get(t.target)!);
+    }
+    const all = [...placed.values()];
+    const free = (b: Box) => !all.some((o) => overlaps(b, o, 16));
+    const candidates: Box[] = [];
+    for (const n of neighbours) {
+      for (let k = 0; k < 12; k++) {
+        candidates.push({ x: n.x + n.w + GAP, y: n.y + k * (NODE_H + 20), ...size });
+        candidates.push({ x: n.x, y: n.y + (k + 1) * (NODE_H + GAP), ...size });
+      }
+    }
+    for (const c of candidates) if (free(c)) return c;
+    const right = all.length ? Math.max(...all.map((b) => b.x + b.w)) + GAP : 0;
+    const top = all.length ? Math.min(...all.map((b) => b.y)) : 0;
+    for (let k = 0; ; k++) {
+      const c = { x: right, y: top + k * (NODE_H + 20), ...size };
+      if (free(c)) return c;
+    }
+  }
+
+  private async elkLayout(def: MachineDef, nodes: string[], spawning: Set<string>): Promise<Map<string, Box>> {
+    const names = new Set(nodes);
+    const edges = def.transitions
+      .map((t, i) => ({ id: `e${i}`, sources: [t.kind === "wildcard" ? WILDCARD : (t.source ?? "")], targets: [t.target] }))
+      .filter((e) => names.has(e.sources[0]) && names.has(e.targets[0]) && e.sources[0] !== e.targets[0]);
+    const graph = {
+      id: "root",
+      layoutOptions: {
+        "elk.algorithm": "layered",
+        "elk.direction": "RIGHT",
+        "elk.spacing.nodeNode": "30",
+        "elk.layered.spacing.nodeNodeBetweenLayers": "90",
+        "elk.randomSeed": "1",
+        "elk.separateConnectedComponents": "true",
+      },
+      children: nodes.map((n) => ({ id: n, width: nodeSize(n, spawning.has(n)).w, height: nodeSize(n, spawning.has(n)).h })),
+      edges,
+    };
+    const out = await elk.layout(graph);
+    const boxes = new Map<string, Box>();
+    for (const c of out.children ?? []) {
+      boxes.set(c.id, { x: c.x ?? 0, y: c.y ?? 0, w: c.width ?? 80, h: c.height ?? NODE_H });
+    }
+    return boxes;
+  }
+}

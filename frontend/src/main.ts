@@ -1,0 +1,319 @@
+/** The page of `lrp edit`: connects to the server (docs/protocol.md) and wires the panes. */
+import "./app.css";
+import { Connection } from "./connection";
+import { Controls } from "./controls";
+import { Diagram } from "./diagram";
+import { ProgramEditor } from "./editor";
+import { LayoutStore, type Box } from "./layout";
+import { Notifier } from "./notify";
+import { enableSplitters } from "./panes";
+import type { CheckMsg, Fired, HelloMsg, InstanceView, MachineDef, ServerMsg, StateMsg, UpdateMsg } from "./protocol";
+import { SimView } from "./sim";
+import { MachineTree } from "./tree";
+import { VariablesPane } from "./variables";
+
+const $ = (id: string) => document.getElementById(id)!;
+
+interface Page {
+  clientId: string | null;
+  textVersion: number;
+  lastEditSeq: number;
+  machines: Map<string, MachineDef>;
+  instances: InstanceView[];
+  selected: string | null;
+  /** Machine path of the selection, kept while its instance is gone (e.g. not spawned now). */
+  selectedMachine: string | null;
+  fired: Fired[];
+  status: StateMsg | null;
+  structureDirty: boolean;
+  fit: boolean;
+  sim: boolean;
+}
+
+const page: Page = {
+  clientId: null, textVersion: 0, lastEditSeq: 0, machines: new Map(), instances: [], selected: null,
+  selectedMachine: null, fired: [], status: null, structureDirty: true, fit: true, sim: false,
+};
+
+/** Measurements for tests and benchmarks (read through `window.lrpPage`). */
+const probe = { diagramRenders: 0, lastDiagramRender: 0, editSent: 0, frames: [] as number[] };
+(window as unknown as { lrpPage: unknown }).lrpPage = probe;
+
+const conn = new Connection(receive, (open) => {
+  if (!open) controls.disconnected();
+});
+
+const editor = new ProgramEditor($("lrp-editor"), {
+  onEdit(text) {
+    probe.editSent = performance.now();
+    const seq = conn.send({ type: "edit", text, base_version: page.textVersion });
+    if (seq) page.lastEditSeq = seq;
+  },
+});
+
+const notifier = new Notifier($("lrp-toasts"), $("lrp-log"), (line, column) => editor.goTo(line, column));
+const layouts = new LayoutStore();
+const diagram = new Diagram($("lrp-diagram"), {
+  onState(state, def) {
+    const s = def.states.find((x) => x.name === state);
+    if (!s) return;
+    const child = s.machines[0] ?? null;
+    if (child) {
+      const path = `${currentInstance()}/${state}/${child.split("/").pop()}`;
+      const live = page.instances.find((i) => i.parent === currentInstance() && s.machines.includes(i.machine));
+      select(live ? live.path : path, live ? live.machine : child);
+    } else {
+      editor.goTo(s.line);
+    }
+  },
+});
+const tree = new MachineTree($("lrp-tree"), (path) => select(path, null));
+const pendingSets = new Map<number, { done: (e: string | null) => void; timer: number }>();
+const variables = new VariablesPane($("lrp-vars"), {
+  set(scope, name, literal, done) {
+    const seq = conn.send({ type: "set_variable", scope, name, literal });
+    if (!seq) return done("not connected");
+    // The server answers only errors; no error within a moment means it was taken.
+    const timer = window.setTimeout(() => { pendingSets.delete(seq); done(null); }, 700);
+    pendingSets.set(seq, { done, timer });
+  },
+});
+const controls = new Controls($("lrp-controls"), {
+  command: (action) => conn.send({ type: "command", action }),
+  delay: (ms) => conn.send({ type: "delay", ms }),
+  speed: (factor) => conn.send({ type: "speed", factor }),
+});
+const sim = new SimView($("lrp-sim"));
+$("lrp-fit").addEventListener("click", () => diagram.fit());
+enableSplitters(document.body);
+
+function currentInstance(): string {
+  return page.selected ?? "";
+}
+
+function select(path: string, machine: string | null): void {
+  const live = page.instances.find((i) => i.path === path);
+  page.selected = path;
+  page.selectedMachine = live?.machine ?? machine ?? page.selectedMachine;
+  page.structureDirty = true;
+  page.fit = true;
+  schedule();
+}
+
+/** Keep a selection that still makes sense; otherwise the first root machine. */
+function fixSelection(): void {
+  const live = page.selected ? page.instances.find((i) => i.path === page.selected) : undefined;
+  if (live) {
+    if (live.machine !== page.selectedMachine) {
+      page.selectedMachine = live.machine;
+      page.structureDirty = true;
+    }
+    return;
+  }
+  if (page.selected && page.selectedMachine && page.machines.has(page.selectedMachine)) return;
+  const root = page.instances.find((i) => i.parent === null);
+  const next = root?.path ?? null;
+  if (next !== page.selected) {
+    page.selected = next;
+    page.selectedMachine = root?.machine ?? null;
+    page.structureDirty = true;
+    page.fit = true;
+  }
+}
+
+let frameQueued = false;
+function schedule(): void {
+  if (frameQueued) return;
+  frameQueued = true;
+  requestAnimationFrame(render);
+}
+
+function values(name: string): unknown {
+  return variables.lookup(page.selected, page.instances, name);
+}
+
+function render(): void {
+  frameQueued = false;
+  fixSelection();
+  const def = page.selectedMachine ? page.machines.get(page.selectedMachine) : undefined;
+  const instance = page.instances.find((i) => i.path === page.selected) ?? null;
+  if (page.structureDirty) {
+    page.structureDirty = false;
+    if (!def || page.selected === null) {
+      diagram.clear(page.machines.size ? "no machine instance is running" : "nothing runs yet: the program has not parsed");
+    } else {
+      const laid = layouts.layout(def);
+      const draw = (boxes: Map<string, Box>) => {
+        diagram.render(def, page.selected!, boxes, values, page.fit);
+        page.fit = false;
+        diagram.update(instance, []);
+        probe.diagramRenders++;
+        probe.lastDiagramRender = performance.now();
+      };
+      if (laid instanceof Promise) {
+        const want = def;
+        laid.then((boxes) => {
+          if (page.machines.get(want.path) === want && page.selectedMachine === want.path) draw(boxes);
+        });
+      } else draw(laid);
+    }
+    renderCrumbs();
+  }
+  diagram.update(instance, page.fired);
+  page.fired = [];
+  tree.render(page.instances, page.selected);
+  variables.render(page.selected, page.instances);
+  $("lrp-var-scope").textContent = page.selected ? `in scope of ${page.selected}` : "";
+}
+
+function renderCrumbs(): void {
+  const host = $("lrp-crumbs");
+  host.textContent = "";
+  if (!page.selected) return;
+  const segs = page.selected.split("/");
+  for (let i = 0; i < segs.length; i += 2) {
+    const path = segs.slice(0, i + 1).join("/");
+    if (i > 0) {
+      const sep = document.createElement("span");
+      sep.className = "lrp-crumb-sep";
+      sep.textContent = ` › ${segs[i - 1]} › `;
+      host.appendChild(sep);
+    }
+    const a = document.createElement("button");
+    a.className = "lrp-crumb";
+    a.textContent = segs[i];
+    a.addEventListener("click", () => select(path, null));
+    host.appendChild(a);
+  }
+}
+
+function showCheck(c: CheckMsg): void {
+  editor.showDiagnostics(c.diagnostics);
+  const banner = $("lrp-banner");
+  const err = c.diagnostics.find((d) => d.severity === "error");
+  if (!c.ok && err) {
+    banner.hidden = false;
+    banner.className = "lrp-banner error";
+    banner.textContent = `Syntax error at ${err.line}:${err.column}: ${err.message}. ` +
+      (page.machines.size ? "The last good program keeps running." : "Nothing runs until the program parses.");
+    banner.onclick = () => editor.goTo(err.line, err.column);
+  } else {
+    banner.hidden = true;
+  }
+}
+
+function showUpdate(u: UpdateMsg, toast: boolean): void {
+  controls.showUpdate(u);
+  if (u.applied) editor.clearNotices();
+  if (toast && (u.applied || u.reason)) {
+    const detail = [...u.added.map((a) => `+ ${a}`), ...u.removed.map((r) => `− ${r}`), ...u.changed.map((c) => `~ ${c}`)];
+    notifier.add([{
+      kind: u.restarted ? "restarted" : u.applied ? "update" : "update-refused",
+      severity: u.restarted || !u.applied ? "warning" : "info",
+      message: [u.summary, u.reason, detail.slice(0, 4).join(", ")].filter(Boolean).join(" — "),
+      file: null, line: null, column: null,
+    }], true);
+  }
+}
+
+function applyState(s: StateMsg): void {
+  if (s.full) variables.reset();
+  if (s.instances) {
+    page.instances = s.instances;
+    variables.dropScopesExcept(new Set(s.instances.map((i) => i.path)));
+  } else if (page.status) {
+    // instances unchanged: timers advance with interpreter time
+    const dt = s.time_ms - page.status.time_ms;
+    if (dt > 0) for (const i of page.instances) for (const t of i.timers) t.elapsed_ms += dt;
+  }
+  if (s.variables) variables.apply(s.variables, s.full);
+  else variables.apply({}, false);
+  if (s.fired) page.fired.push(...s.fired);
+  page.status = s;
+  controls.showState(s, (line) => { if (line != null) editor.goTo(line); });
+  schedule();
+}
+
+function receive(msg: ServerMsg): void {
+  switch (msg.type) {
+    case "hello": return hello(msg);
+    case "text":
+      if (msg.client_id !== page.clientId || msg.origin === "disk") {
+        page.textVersion = msg.text_version;
+        editor.setText(msg.text);
+      }
+      return;
+    case "check":
+      page.textVersion = Math.max(page.textVersion, msg.text_version);
+      if (msg.in_reply_to === null ? !editor.pending : msg.in_reply_to === page.lastEditSeq) showCheck(msg);
+      return;
+    case "program":
+      page.machines = new Map(msg.machines.map((m) => [m.path, m]));
+      page.structureDirty = true;
+      schedule();
+      return;
+    case "state": return applyState(msg);
+    case "notifications":
+      notifier.add(msg.items, true);
+      editor.addNotices(msg.items);
+      return;
+    case "update": return showUpdate(msg, true);
+    case "sim": sim.push(msg); return;
+    case "saved": {
+      const el = $("lrp-save");
+      el.className = "lrp-save " + (msg.ok ? "ok" : "failed");
+      el.textContent = msg.ok ? "saved" : `not saved: ${msg.error ?? "error"}`;
+      el.title = msg.path ?? "";
+      if (!msg.ok) notifier.add([{ kind: "write-failed", severity: "error", message: `could not save ${msg.path}: ${msg.error}`, file: null, line: null }], false);
+      if (msg.conflict_file) notifier.add([{ kind: "conflict", severity: "warning", message: `the file changed on disk too: the disk version is kept, this page's text was saved as ${msg.conflict_file}`, file: null, line: null }], false);
+      return;
+    }
+    case "error": {
+      const pending = msg.in_reply_to != null ? pendingSets.get(msg.in_reply_to) : undefined;
+      if (pending) {
+        window.clearTimeout(pending.timer);
+        pendingSets.delete(msg.in_reply_to!);
+        pending.done(msg.message);
+        return;
+      }
+      if (msg.code === "stale") return; // the newer text is on its way
+      notifier.add([{ kind: msg.code, severity: "warning", message: msg.message, file: null, line: null }], true);
+      return;
+    }
+    default:
+      return;
+  }
+}
+
+function hello(h: HelloMsg): void {
+  page.clientId = h.client_id;
+  page.textVersion = h.text_version;
+  $("lrp-file").textContent = h.file;
+  document.title = `${h.file.split("/").pop()} · lrp edit`;
+  editor.setText(h.text);
+  page.machines = new Map((h.program?.machines ?? []).map((m) => [m.path, m]));
+  page.structureDirty = true;
+  if (h.check) showCheck(h.check);
+  applyState(h.state);
+  page.sim = h.sim !== null;
+  controls.enableSim(page.sim);
+  $("lrp-sim-pane").hidden = !page.sim;
+  sim.setWorld(h.sim?.world ?? null, h.sim?.frame ?? null);
+  notifier.add(h.notifications, false);
+  editor.addNotices(h.notifications);
+  if (h.last_update) showUpdate(h.last_update, false);
+  if (h.save) receive(h.save);
+  schedule();
+}
+
+// frame times, for the page benchmark (bench/page_bench.py)
+let lastFrame = performance.now();
+const frameLoop = (now: number) => {
+  probe.frames.push(now - lastFrame);
+  if (probe.frames.length > 2000) probe.frames.splice(0, 1000);
+  lastFrame = now;
+  requestAnimationFrame(frameLoop);
+};
+requestAnimationFrame(frameLoop);
+
+conn.connect();

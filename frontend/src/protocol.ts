@@ -1,0 +1,209 @@
+/** The messages of docs/protocol.md (version 1), as the page sees them. */
+
+export const PROTOCOL_VERSION = 1;
+
+export interface Diagnostic {
+  line: number;
+  column: number;
+  end_line: number | null;
+  end_column: number | null;
+  severity: "error" | "warning";
+  message: string;
+  code: string | null;
+}
+
+export interface CheckMsg {
+  type: "check";
+  text_version: number;
+  in_reply_to: number | null;
+  ok: boolean;
+  applied: boolean;
+  diagnostics: Diagnostic[];
+}
+
+export interface StateDef {
+  name: string;
+  line: number;
+  machines: string[];
+  spawns?: string[];
+}
+
+export interface TransitionDef {
+  id: number;
+  kind: "on" | "wildcard" | "eps" | "ontime";
+  name: string | null;
+  label: string;
+  source: string | null;
+  target: string;
+  inline?: boolean;
+  trigger: string | number | null;
+  ontime?: string | number | null;
+  line: number;
+}
+
+export interface MachineDef {
+  path: string;
+  name: string;
+  line: number;
+  parent?: string | null;
+  states: StateDef[];
+  variables: string[];
+  events: string[];
+  transitions: TransitionDef[];
+}
+
+export interface ProgramMsg {
+  type: "program";
+  program_version: number;
+  filename: string;
+  machines: MachineDef[];
+}
+
+export interface Timer {
+  id: number;
+  label: string;
+  total_ms: number | null;
+  elapsed_ms: number;
+}
+
+export interface InstanceView {
+  path: string;
+  machine: string;
+  state: string;
+  parent: string | null;
+  entered_ms: number;
+  last_transition: string | null;
+  last_transition_ms: number | null;
+  timers: Timer[];
+}
+
+export interface Fired {
+  instance: string;
+  label: string;
+  from: string | null;
+  to: string;
+  time_ms: number;
+}
+
+export interface Stuck {
+  where: string;
+  line: number | null;
+  column: number | null;
+  for_ms: number;
+}
+
+export interface StateMsg {
+  type: "state";
+  full: boolean;
+  step: number;
+  time_ms: number;
+  status: "running" | "paused" | "stopped";
+  steps_per_s: number;
+  delay_ms: number;
+  speed: number | string | null;
+  program_version: number;
+  text_version: number;
+  instances?: InstanceView[];
+  variables?: Record<string, Record<string, unknown>>;
+  fired?: Fired[];
+  stuck: Stuck | null;
+}
+
+export interface Notification {
+  kind: string;
+  severity: "error" | "warning" | "info";
+  message: string;
+  instance?: string | null;
+  file?: string | null;
+  line?: number | null;
+  column?: number | null;
+  time_ms?: number | null;
+}
+
+export interface UpdateMsg {
+  type: "update";
+  program_version: number;
+  text_version: number;
+  applied: boolean;
+  restarted: boolean;
+  reason: string | null;
+  added: string[];
+  removed: string[];
+  changed: string[];
+  summary: string;
+}
+
+export interface SavedMsg {
+  type: "saved";
+  text_version: number;
+  ok: boolean;
+  path: string;
+  error: string | null;
+  conflict_file: string | null;
+}
+
+export interface World {
+  name?: string;
+  size: [number, number];
+  lines: { points: [number, number][]; width: number; closed?: boolean }[];
+  boxes: { center: [number, number]; size: [number, number]; angle?: number }[];
+  walls?: { points: [number, number][]; thickness: number }[];
+  border?: boolean;
+  white?: number;
+  dark?: number;
+  robot?: { body_radius?: number; light_offset?: number; light_radius?: number; range_max?: number };
+}
+
+export interface SimFrame {
+  type?: "sim";
+  time_ms: number;
+  pose: { x: number; y: number; theta: number };
+  trail: [number, number][];
+  sensors: { light?: number; bumper?: boolean; range_mm?: number };
+  moving?: boolean;
+  speed?: number | string;
+}
+
+export interface HelloMsg {
+  type: "hello";
+  protocol: number;
+  client_id: string;
+  file: string;
+  text: string;
+  text_version: number;
+  check: CheckMsg | null;
+  program: ProgramMsg | null;
+  state: StateMsg;
+  sim: { world: World; frame: SimFrame | null } | null;
+  notifications: Notification[];
+  last_update: UpdateMsg | null;
+  save: SavedMsg | null;
+}
+
+export interface TextMsg {
+  type: "text";
+  text: string;
+  text_version: number;
+  origin: "page" | "disk";
+  client_id: string | null;
+}
+
+export interface ErrorMsg {
+  type: "error";
+  code: string;
+  message: string;
+  in_reply_to: number | null;
+}
+
+export type ServerMsg =
+  | HelloMsg
+  | TextMsg
+  | CheckMsg
+  | ProgramMsg
+  | StateMsg
+  | ({ type: "notifications"; items: Notification[]; dropped?: number })
+  | UpdateMsg
+  | (SimFrame & { type: "sim" })
+  | SavedMsg
+  | ErrorMsg
+  | { type: "pong"; in_reply_to: number };
