@@ -10,8 +10,9 @@ import pytest
 import lrp
 from lrp.cli import backends, run_command
 from lrp.cli.run_command import RunOptions
-from lrp.cli.runner import NoPacing
+from lrp.cli.runner import no_pacing
 from lrp.runtime.backend import BackendError, HeadlessBackend
+from lrp.runtime.pacing import Pacing
 
 from .helpers import BLINK, invoke
 
@@ -22,7 +23,7 @@ def test_the_registry_holds_the_headless_interpreter_and_the_simulator():
     assert RunOptions(file="x.lrp", sim_world="line").backend == "sim"
     choice = backends.choose("headless", RunOptions(file="x.lrp", clock="manual"), None)
     assert isinstance(choice.backend, HeadlessBackend)
-    assert isinstance(choice.pacer, NoPacing)
+    assert isinstance(choice.pacer, Pacing) and choice.pacer.pace(0.0) == 0.0
 
 
 def test_an_unknown_backend_name_lists_the_known_ones():
@@ -73,7 +74,7 @@ class Unreachable:
 
 def test_a_failed_setup_is_one_line_exit_status_2_and_still_closes(write, monkeypatch):
     robot = Unreachable()
-    monkeypatch.setattr(run_command, "make_backend", lambda *args: (robot, 10.0, NoPacing()))
+    monkeypatch.setattr(run_command, "make_backend", lambda *args: (robot, 10.0, no_pacing()))
     result = invoke("run", write(BLINK), "--ticks", "2")
     assert result.exit_code == 2
     assert result.stderr == "error: robot 'r2' is not reachable: start it first\n"

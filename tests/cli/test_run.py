@@ -9,7 +9,7 @@ import pytest
 import lrp
 from lrp.cli import run_command
 from lrp.cli.report import Trace
-from lrp.cli.runner import NoPacing
+from lrp.cli.runner import no_pacing
 
 from .helpers import BLINK, invoke
 
@@ -207,7 +207,7 @@ class FakeRobot:
 @pytest.mark.parametrize("interrupt", [False, True])
 def test_the_backend_lifecycle(write, monkeypatch, interrupt):
     robot = FakeRobot()
-    monkeypatch.setattr(run_command, "make_backend", lambda *args: (robot, 10.0, NoPacing()))
+    monkeypatch.setattr(run_command, "make_backend", lambda *args: (robot, 10.0, no_pacing()))
     stop = "raise KeyboardInterrupt" if interrupt else "pass"
     program = f"""
 (machine m

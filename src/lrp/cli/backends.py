@@ -8,14 +8,14 @@ simulator, ROS) are imported only inside their factory.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..runtime.backend import BackendError, HeadlessBackend, RobotBackend
-from .runner import FixedDelay, NoPacing, Pacer, RealTimeFactor
+from ..runtime.pacing import Pacer
+from .runner import fixed_delay, no_pacing, real_time_factor
 
 if TYPE_CHECKING:
     from .run_command import RunOptions
@@ -67,15 +67,15 @@ def choose(name: str, options: RunOptions, plot: Path | None) -> BackendChoice:
 def pacer_for(speed: float | None) -> Pacer:
     """Wall-time pacing for a simulated time factor (None: real time, inf: no waiting)."""
     speed = 1.0 if speed is None else speed
-    return NoPacing() if math.isinf(speed) else RealTimeFactor(speed)
+    return real_time_factor(speed)
 
 
 @register("headless")
 def _headless(options: RunOptions, plot: Path | None) -> BackendChoice:
     delay = DEFAULT_DELAY_MS if options.delay is None else options.delay
     if options.clock == "manual":
-        return BackendChoice(HeadlessBackend(manual=True), delay or DEFAULT_DELAY_MS, NoPacing())
-    return BackendChoice(HeadlessBackend(), delay, FixedDelay(delay))
+        return BackendChoice(HeadlessBackend(manual=True), delay or DEFAULT_DELAY_MS, no_pacing())
+    return BackendChoice(HeadlessBackend(), delay, fixed_delay(delay))
 
 
 @register("sim")

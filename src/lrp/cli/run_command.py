@@ -19,10 +19,12 @@ from ..language import LRPSyntaxError, Program, parse
 from ..language.check import did_you_mean
 from ..runtime import Interpreter
 from ..runtime.backend import BackendError, RobotBackend
+from ..runtime.pacing import Pacer
+from ..runtime.runner import Runner
 from . import backends
 from .backends import DEFAULT_DELAY_MS
 from .report import NORMAL, QUIET, VERBOSE, Log, Tally, Trace
-from .runner import Limits, Pacer, Runner, start_interpreter
+from .runner import Limits, make_runner
 from .source import fail, read_or_exit
 
 if TYPE_CHECKING:
@@ -193,7 +195,6 @@ class Session:
         if self.trace is not None:
             self.tracer = Trace(self.trace)
             observers.append(self.tracer)
-        self.interpreter = start_interpreter(self.program, self.backend, observers)
         if self.options.watch:
             from .watch import FileWatcher
 
@@ -204,12 +205,15 @@ class Session:
         options = self.options
         limits = Limits(options.ticks, None if options.duration is None
                         else options.duration * 1000.0)
-        self.runner = Runner(
-            self.interpreter, self.backend, step_ms=step_ms, pacer=pacer, limits=limits,
-            tally=self.tally, edits=self.watcher.edits if self.watcher else None,
-            say=self.log.write,
+        self.runner = make_runner(
+            self.program, self.backend, observers, step_ms=step_ms, pacer=pacer,
+            limits=limits, tally=self.tally,
+            edits=self.watcher.edits if self.watcher else None, say=self.log.write,
         )
-        return self.runner.run()
+        try:
+            return self.runner.run()
+        finally:
+            self.interpreter = self.runner.interpreter
 
     def _close(self) -> int:
         if self.watcher is not None:

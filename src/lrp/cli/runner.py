@@ -1,21 +1,23 @@
-"""The run loop of `lrp run`: step the interpreter, let the backend's world move on, pace
-wall time, apply saved edits, and stop when a limit is reached.
+"""How `lrp run` drives the one run loop (`lrp.runtime.runner.Runner`): its stop limits,
+the saved edits of ``--watch``, and the pacing its options ask for.
 
-This loop (through its pacers) is the only part of the command line that sleeps; the
-interpreter, the backend and live updates are all driven from the thread that calls `run`.
+The loop itself (stepping, the backend's world moving on, pacing wall time) lives in the
+runtime, shared with `lrp edit`; this module only says when `lrp run` stops and what it does
+between steps. `run` is called on the main thread, so Ctrl-C reaches it.
 """
 
 from __future__ import annotations
 
+import math
 import queue
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any
 
 from ..language import Program
-from ..runtime import Interpreter
 from ..runtime.backend import RobotBackend
+from ..runtime.pacing import Pacer, Pacing
+from ..runtime.runner import Runner
 from .report import Tally
 
 if TYPE_CHECKING:
@@ -23,53 +25,20 @@ if TYPE_CHECKING:
 
 Observer = Callable[[Any], None]
 
-#: Falling further behind real time than this (ms of wall time) resets the pacing, rather
-#: than rushing through the backlog.
-MAX_LAG_MS = 1000.0
 
-
-class Pacer(Protocol):
-    """Spends wall time between steps; `now_ms` is the backend's clock after the step."""
-
-    def pace(self, now_ms: float) -> None: ...
-
-
-class NoPacing:
+def no_pacing() -> Pacing:
     """As fast as possible: manual clocks and ``--speed max``."""
-
-    def pace(self, now_ms: float) -> None:
-        pass
+    return Pacing()
 
 
-class FixedDelay:
+def fixed_delay(delay_ms: float) -> Pacing:
     """The paper's delay between two steps, in real time."""
-
-    def __init__(self, delay_ms: float) -> None:
-        self.delay_ms = delay_ms
-
-    def pace(self, now_ms: float) -> None:
-        if self.delay_ms > 0:
-            time.sleep(self.delay_ms / 1000.0)
+    return Pacing(delay_ms=delay_ms)
 
 
-class RealTimeFactor:
-    """Simulated time runs `speed` times as fast as wall time (``--speed``)."""
-
-    def __init__(self, speed: float, now_ms: float = 0.0) -> None:
-        self.speed = speed
-        self._reset(now_ms)
-
-    def _reset(self, now_ms: float) -> None:
-        self._wall_origin = time.perf_counter()
-        self._clock_origin = now_ms
-
-    def pace(self, now_ms: float) -> None:
-        target = self._wall_origin + (now_ms - self._clock_origin) / self.speed / 1000.0
-        ahead = target - time.perf_counter()
-        if ahead > 0:
-            time.sleep(ahead)
-        elif -ahead * 1000.0 > MAX_LAG_MS:
-            self._reset(now_ms)
+def real_time_factor(speed: float) -> Pacing:
+    """Simulated time runs `speed` times as fast as wall time (``--speed``; inf: max)."""
+    return Pacing(speed=speed) if not math.isinf(speed) else Pacing()
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,70 +50,44 @@ class Limits:
     duration_ms: float | None = None
 
 
-def start_interpreter(
-    program: Program, backend: RobotBackend, observers: Sequence[Observer]
-) -> Interpreter:
-    """The interpreter for `program`, with `observers` subscribed before the program starts."""
-    return Interpreter(program, backend.bindings(), backend.clock, subscribers=observers)
+def make_runner(
+    program: Program,
+    backend: RobotBackend,
+    observers: Sequence[Observer],
+    *,
+    step_ms: float,
+    pacer: Pacer,
+    limits: Limits,
+    tally: Tally,
+    edits: queue.Queue[Edit] | None = None,
+    say: Callable[[str], None] = print,
+) -> Runner:
+    """The runner of one `lrp run`: `observers` subscribed before the program starts."""
 
-
-class Runner:
-    """Steps `interpreter` until a limit; each step is `step_ms` of backend time."""
-
-    def __init__(
-        self,
-        interpreter: Interpreter,
-        backend: RobotBackend,
-        *,
-        step_ms: float,
-        pacer: Pacer,
-        limits: Limits,
-        tally: Tally,
-        edits: queue.Queue[Edit] | None = None,
-        say: Callable[[str], None] = print,
-    ) -> None:
-        self.interpreter = interpreter
-        self.backend = backend
-        self.step_ms = step_ms
-        self.pacer = pacer
-        self.limits = limits
-        self.tally = tally
-        self.edits = edits
-        self.say = say
-        self.steps = 0
-
-    def run(self) -> str:
-        """Step until a limit is reached; returns why it stopped. Ctrl-C propagates."""
-        while True:
-            self.apply_edits()
-            reason = self.stop_reason()
-            if reason is not None:
-                return reason
-            self.interpreter.step()
-            self.steps += 1
-            self.backend.after_step(self.step_ms)
-            self.pacer.pace(self.backend.clock.now())
-
-    def stop_reason(self) -> str | None:
-        limits = self.limits
-        if self.tally.reached:
-            return f"{self.tally.until} became active"
-        if limits.ticks is not None and self.steps >= limits.ticks:
+    def stop_reason(runner: Runner) -> str | None:
+        if tally.reached:
+            return f"{tally.until} became active"
+        if limits.ticks is not None and runner.steps >= limits.ticks:
             return f"--ticks {limits.ticks} reached"
-        if limits.duration_ms is not None and self.interpreter.time() >= limits.duration_ms:
+        interpreter = runner.interpreter
+        if (limits.duration_ms is not None and interpreter is not None
+                and interpreter.time() >= limits.duration_ms):
             return f"--duration {limits.duration_ms / 1000.0:g} s reached"
         return None
 
-    def apply_edits(self) -> None:
+    def apply_edits(runner: Runner) -> None:
         """Apply saved versions of the file as live updates (the log shows what they did)."""
-        if self.edits is None:
+        if edits is None or runner.interpreter is None:
             return
         while True:
             try:
-                edit = self.edits.get_nowait()
+                edit = edits.get_nowait()
             except queue.Empty:
                 return
             if edit.text is not None:
-                self.interpreter.update(edit.text)
+                runner.interpreter.update(edit.text)
             elif edit.problem is not None:
-                self.say(edit.problem)
+                say(edit.problem)
+
+    return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
+                  should_stop=stop_reason, between_steps=apply_edits)

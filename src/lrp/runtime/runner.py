@@ -1,0 +1,373 @@
+"""The owner of a run: one loop that steps the interpreter, applies commands between steps,
+moves the robot backend on, paces wall time, and publishes an immutable view.
+
+Every way of running a program uses this loop (`lrp run`, `--watch`, `lrp edit`'s server),
+so there is one run loop. Only the runner's thread touches the interpreter and the backend;
+other threads send commands (edit, pause, resume, step, restart, set a variable, delay,
+speed) through a queue and get a `concurrent.futures.Future` for each, and read `view()`,
+which never waits. `interrupt()` is the exception: it must reach a block that does not
+return, so it goes straight to `Interpreter.interrupt()`. The shape follows Sismic's
+`AsyncRunner`: an interpreter, a clock, a pacing policy and a thread of its own.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+from ..language import LRPSyntaxError, Program, parse
+from .backend import RobotBackend, RunEvent
+from .feed import Feed
+from .interpreter import Interpreter
+from .notices import Observer
+from .pacing import Pacer, Pacing
+from .records import StepRecord, UpdateResult
+from .view import RunView
+
+T = TypeVar("T")
+
+#: How often (s) an idle loop (paused, or nothing runs yet) looks at its stop conditions.
+IDLE_WAKE_S = 0.05
+#: The window (s of wall time) over which steps per second are measured.
+RATE_WINDOW_S = 1.0
+
+RUNNING, PAUSED, STOPPED = "running", "paused", "stopped"
+
+
+@dataclass(frozen=True, slots=True)
+class RunnerView:
+    """The run as the runner last published it: `status` is ``running``, ``paused`` or
+    ``stopped`` (no program started yet, or the loop has ended); `run` is the
+    interpreter's view (None before a program started)."""
+
+    status: str
+    run: RunView | None
+    steps: int
+    steps_per_s: float
+    delay_ms: float
+    speed: float
+    stop_reason: str | None = None
+
+
+Make = Callable[[Program, Sequence[Observer]], Interpreter]
+
+
+class Runner:
+    """Runs `program` (or, when None, the first program an `update` gives) on `backend`.
+
+    Each step is `step_ms` of backend time (`backend.after_step`). `pacing` decides the wall
+    time between steps. `should_stop` is asked before every step (a reason ends the loop);
+    `between_steps` runs on the loop's thread between steps. Everything the interpreter
+    tells its subscribers also goes to `feed` and to `observers`.
+    """
+
+    def __init__(
+        self,
+        backend: RobotBackend,
+        program: Program | None = None,
+        *,
+        step_ms: float = 10.0,
+        pacing: Pacer | None = None,
+        observers: Sequence[Observer] = (),
+        should_stop: Callable[[Runner], str | None] | None = None,
+        between_steps: Callable[[Runner], None] | None = None,
+        make: Make | None = None,
+        feed: Feed[RunEvent] | None = None,
+        wall: Callable[[], float] = time.perf_counter,
+    ) -> None:
+        self.backend = backend
+        self.step_ms = step_ms
+        self.pacing: Pacer = pacing if pacing is not None else Pacing()
+        self.feed: Feed[RunEvent] = feed if feed is not None else Feed()
+        self.observers: tuple[Observer, ...] = (self.feed, *observers)
+        self.should_stop = should_stop
+        self.between_steps = between_steps
+        self.interpreter: Interpreter | None = None
+        self.steps = 0
+        self._program = program
+        self._make: Make = make if make is not None else self._default_make
+        self._wall = wall
+        self._commands: queue.SimpleQueue[Callable[[bool], bool]] = queue.SimpleQueue()
+        self._paused = False
+        self._stop_reason: str | None = None
+        self._stopping = False
+        self._ended = threading.Event()
+        self._step_started: float | None = None
+        self._rates: deque[tuple[float, int]] = deque()
+        self._thread: threading.Thread | None = None
+        self._view = RunnerView(STOPPED, None, 0, 0.0, self._delay(), self._speed())
+
+    # -- reading, from any thread ---------------------------------------------------------
+
+    def view(self) -> RunnerView:
+        """The last published view; never waits."""
+        return self._view
+
+    def busy_for_s(self) -> float | None:
+        """How long the step running now has been running (wall s), or None between steps."""
+        started = self._step_started
+        return None if started is None else self._wall() - started
+
+    def running_block(self) -> Any:
+        """What the interpreter says is running now (its `running_block()`), or None."""
+        interpreter = self.interpreter
+        if interpreter is None:
+            return None
+        return getattr(interpreter, "running_block", lambda: None)()
+
+    # -- commands, from any thread --------------------------------------------------------
+
+    def submit(self, action: Callable[[], T], *, wake: bool = False) -> Future[T]:
+        """Run `action` on the loop's thread between steps; its result or exception goes
+        to the returned future. `wake` ends a wait between steps early (new pacing)."""
+        future: Future[T] = Future()
+
+        def command(cancelled: bool) -> bool:
+            if cancelled:
+                future.set_exception(RuntimeError("the run has ended"))
+            elif future.set_running_or_notify_cancel():
+                try:
+                    future.set_result(action())
+                except Exception as error:  # reported to the caller, the run goes on
+                    future.set_exception(error)
+                self._publish()
+            return wake
+
+        if self._ended.is_set():
+            future.set_exception(RuntimeError("the run has ended"))
+        else:
+            self._commands.put(command)
+        return future
+
+    def update(self, source: str | Program, filename: str = "<program>") -> Future[UpdateResult]:
+        """Apply a new version of the program (the first one starts it)."""
+        return self.submit(lambda: self._update(source, filename))
+
+    def pause(self) -> Future[None]:
+        return self.submit(self._pause, wake=True)
+
+    def resume(self) -> Future[None]:
+        return self.submit(self._resume, wake=True)
+
+    def step(self) -> Future[StepRecord]:
+        """One step while paused (RuntimeError while running or before a program runs)."""
+        return self.submit(self._step_paused)
+
+    def restart(self) -> Future[None]:
+        return self.submit(lambda: self._require().restart())
+
+    def set_variable(self, name: str, value: Any, instance: str | None = None) -> Future[None]:
+        """Set a global (`instance` None) or a machine instance's variable (KeyError if
+        there is no such variable)."""
+        return self.submit(lambda: self._require().set_variable(name, value, instance=instance))
+
+    def set_delay(self, delay_ms: float) -> Future[None]:
+        return self.submit(lambda: self._set_pacing("delay_ms", delay_ms), wake=True)
+
+    def set_speed(self, speed: float) -> Future[None]:
+        return self.submit(lambda: self._set_pacing("speed", speed), wake=True)
+
+    def interrupt(self) -> Any:
+        """Make the block running now fail with a notification (not queued: it is meant
+        for a block that does not return). Returns what was interrupted, or None."""
+        interpreter = self.interpreter
+        if interpreter is None:
+            return None
+        return getattr(interpreter, "interrupt")()  # noqa: B009 (lands with issue 9)
+
+    def stop(self, reason: str = "stopped") -> None:
+        """End the loop after the current step (from any thread)."""
+        def command(cancelled: bool) -> bool:
+            self._stopping = True
+            if self._stop_reason is None:
+                self._stop_reason = reason
+            return True
+
+        self._commands.put(command)
+
+    # -- the loop -------------------------------------------------------------------------
+
+    def start(self, name: str = "lrp-run") -> threading.Thread:
+        """Run the loop on a thread of its own (daemon); `join()` waits for it."""
+        self._thread = threading.Thread(target=self._run_quietly, name=name, daemon=True)
+        self._thread.start()
+        return self._thread
+
+    def join(self, timeout_s: float | None = None) -> bool:
+        """Wait for the loop to end; True if it has."""
+        return self._ended.wait(timeout_s)
+
+    def _run_quietly(self) -> None:
+        try:
+            self.run()
+        except Exception as error:  # a bug: end the run, say so in the view
+            self._stop_reason = f"the run stopped on an internal error: {error!r}"
+            self._publish()
+
+    def run(self) -> str:
+        """Step until a stop condition or `stop()`; returns why it stopped. Runs on the
+        calling thread; KeyboardInterrupt propagates (after the view says stopped)."""
+        try:
+            if self._program is not None and self.interpreter is None:
+                self.interpreter = self._make(self._program, self.observers)
+                self._publish()
+            while True:
+                self._apply_commands()
+                reason = self._stop_reason if self._stopping else self._ask_stop()
+                if reason is not None:
+                    self._stop_reason = reason
+                    return reason
+                interpreter = self.interpreter
+                if interpreter is None or self._paused:
+                    self._publish()
+                    self._wait(IDLE_WAKE_S)
+                    continue
+                self._take_step(interpreter)
+                wait = self.pacing.pace(self.backend.clock.now())
+                if wait > 0:
+                    self._wait(wait)
+        finally:
+            self._stopping = True
+            self._ended.set()
+            self._publish()
+            self._fail_pending()
+
+    def _ask_stop(self) -> str | None:
+        return self.should_stop(self) if self.should_stop is not None else None
+
+    def _take_step(self, interpreter: Interpreter) -> StepRecord:
+        self._step_started = self._wall()
+        try:
+            record = interpreter.step()
+        finally:
+            self._step_started = None
+        self.steps += 1
+        self.backend.after_step(self.step_ms)
+        if self.between_steps is not None:
+            self.between_steps(self)
+        self._publish()
+        return record
+
+    def _apply_commands(self) -> bool:
+        """Apply every queued command; True if one asked to end a wait."""
+        woken = False
+        while True:
+            try:
+                command = self._commands.get_nowait()
+            except queue.Empty:
+                return woken
+            woken = command(False) or woken
+
+    def _wait(self, seconds: float) -> None:
+        """Wait up to `seconds`, applying commands as they come; a pacing or pause
+        command ends the wait (so a long delay never holds a new one back)."""
+        deadline = self._wall() + seconds
+        while not self._stopping:
+            left = deadline - self._wall()
+            if left <= 0:
+                return
+            try:
+                command = self._commands.get(timeout=left)
+            except queue.Empty:
+                return
+            if command(False):
+                return
+
+    def _fail_pending(self) -> None:
+        while True:
+            try:
+                command = self._commands.get_nowait()
+            except queue.Empty:
+                return
+            command(True)  # commands that came too late: their futures fail
+
+    # -- commands, on the loop's thread ---------------------------------------------------
+
+    def _default_make(self, program: Program, observers: Sequence[Observer]) -> Interpreter:
+        return Interpreter(program, self.backend.bindings(), self.backend.clock,
+                           subscribers=observers)
+
+    def _require(self) -> Interpreter:
+        if self.interpreter is None:
+            raise RuntimeError("no program runs yet: the text has never parsed")
+        return self.interpreter
+
+    def _update(self, source: str | Program, filename: str) -> UpdateResult:
+        interpreter = self.interpreter
+        if interpreter is not None:
+            result = interpreter.update(source)
+        else:
+            try:
+                program = source if isinstance(source, Program) else parse(source, filename)
+            except LRPSyntaxError as error:
+                return UpdateResult(False, False, "syntax error", error)
+            self.interpreter = self._make(program, self.observers)
+            result = UpdateResult(True, True, "the program started", None,
+                                  time=self.interpreter.time())
+        self._publish()
+        return result
+
+    def _pause(self) -> None:
+        self._paused = True
+        self._rates.clear()
+        if self.interpreter is not None:
+            self.interpreter.pause()
+        self._publish()
+
+    def _resume(self) -> None:
+        self._paused = False
+        self._rates.clear()
+        if self.interpreter is not None:
+            self.interpreter.resume()
+        rebase = getattr(self.pacing, "rebase", None)
+        if rebase is not None:
+            rebase()
+        self._publish()
+
+    def _step_paused(self) -> StepRecord:
+        interpreter = self._require()
+        if not self._paused:
+            raise RuntimeError("step needs the run paused: pause it first")
+        return self._take_step(interpreter)
+
+    def _set_pacing(self, name: str, value: float) -> None:
+        if not hasattr(self.pacing, name):
+            raise ValueError(f"this run's pacing has no {name.replace('_', ' ')}")
+        setattr(self.pacing, name, value)
+        self._publish()
+
+    # -- publishing -----------------------------------------------------------------------
+
+    def _delay(self) -> float:
+        return float(getattr(self.pacing, "delay_ms", 0.0))
+
+    def _speed(self) -> float:
+        return float(getattr(self.pacing, "speed", float("inf")))
+
+    def _rate(self) -> float:
+        now = self._wall()
+        rates = self._rates
+        if not rates or now - rates[-1][0] >= RATE_WINDOW_S / 4:
+            rates.append((now, self.steps))
+            while len(rates) > 1 and now - rates[0][0] > RATE_WINDOW_S:
+                rates.popleft()
+        then, steps = rates[0]
+        return (self.steps - steps) / (now - then) if now > then else 0.0
+
+    def _publish(self) -> None:
+        interpreter = self.interpreter
+        if self._ended.is_set() or interpreter is None:
+            status = STOPPED
+        else:
+            status = PAUSED if self._paused else RUNNING
+        self._view = RunnerView(
+            status, interpreter.view() if interpreter is not None else None, self.steps,
+            0.0 if status != RUNNING else self._rate(), self._delay(), self._speed(),
+            self._stop_reason,
+        )

@@ -1,0 +1,162 @@
+"""The one run loop: commands between steps, a published view, pacing, stopping."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+
+from lrp.runtime.backend import HeadlessBackend
+from lrp.runtime.pacing import Pacing
+from lrp.runtime.runner import PAUSED, RUNNING, STOPPED, Runner
+
+WAIT_S = 5.0  # the most a test waits for a thread; it normally takes milliseconds
+
+PROGRAM = """
+(var count := [0])
+(machine m
+  (var n := [0])
+  (state a (running [n = n + 1; count = count + 1; hold()]))
+  (state b)
+  (on go a -> b)
+  (event go [n >= limit]))
+(spawn m a)
+"""
+
+
+class Backend(HeadlessBackend):
+    """A manual clock, and `hold` and `limit` for the program."""
+
+    def __init__(self) -> None:
+        super().__init__(manual=True)
+        self.gate: threading.Event | None = None
+        self.inside = threading.Event()
+        self.limit = 10**9
+
+    def hold(self) -> None:
+        if self.gate is not None:
+            self.inside.set()
+            self.gate.wait(WAIT_S)
+
+    def bindings(self) -> dict[str, object]:
+        return {"hold": self.hold, "limit": self.limit}
+
+
+def until(condition, what: str) -> None:
+    deadline = time.monotonic() + WAIT_S
+    while not condition():
+        assert time.monotonic() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.002)
+
+
+@pytest.fixture
+def runner():
+    from lrp import parse
+
+    made = Runner(Backend(), parse(PROGRAM), step_ms=10.0, pacing=Pacing())
+    made.start()
+    yield made
+    made.stop()
+    assert made.join(WAIT_S)
+
+
+def test_it_steps_on_its_own_thread_and_publishes_a_view(runner):
+    until(lambda: runner.view().steps > 20, "steps")
+    view = runner.view()
+    assert view.status == RUNNING and view.run is not None
+    assert view.run.active_states() == ["m/a"] and view.run.step >= 20
+    assert runner.interpreter is not None
+
+
+def test_pause_step_resume_are_applied_between_steps(runner):
+    runner.pause().result(WAIT_S)
+    paused = runner.view()
+    assert paused.status == PAUSED
+    time.sleep(0.05)
+    assert runner.view().steps == paused.steps  # nothing steps while paused
+    record = runner.step().result(WAIT_S)
+    assert record.index == paused.run.step + 1 and runner.view().steps == paused.steps + 1
+    runner.resume().result(WAIT_S)
+    with pytest.raises(RuntimeError, match="paused"):
+        runner.step().result(WAIT_S)
+    until(lambda: runner.view().steps > paused.steps + 5, "steps after resuming")
+
+
+def test_set_variable_and_its_errors_come_back_through_the_future(runner):
+    runner.pause().result(WAIT_S)
+    runner.set_variable("n", 1000, "m").result(WAIT_S)
+    assert runner.view().run.instance("m").variables["n"] == 1000
+    with pytest.raises(KeyError, match="no variable of instance 'm' 'nope'"):
+        runner.set_variable("nope", 1, "m").result(WAIT_S)
+
+
+def test_updates_go_through_the_queue_and_bump_the_program_version(runner):
+    result = runner.update(PROGRAM.replace("(state b)", "(state b) (state c)")).result(WAIT_S)
+    assert result.applied and not result.restarted and result.added == ("state m/c",)
+    assert runner.view().run.program_version == 2
+    broken = runner.update("(machine").result(WAIT_S)
+    assert not broken.applied and runner.view().run.program_version == 2
+
+
+def test_a_runner_without_a_program_waits_for_one_that_parses():
+    empty = Runner(Backend(), None, pacing=Pacing())
+    empty.start()
+    try:
+        assert empty.view().status == STOPPED
+        assert not empty.update("(machine", "x.lrp").result(WAIT_S).applied
+        assert empty.view().status == STOPPED and empty.interpreter is None
+        with pytest.raises(RuntimeError, match="never parsed"):
+            empty.restart().result(WAIT_S)
+        started = empty.update(PROGRAM, "x.lrp").result(WAIT_S)
+        assert started.applied and started.reason == "the program started"
+        until(lambda: empty.view().steps > 3, "steps of the first good program")
+        assert empty.view().status == RUNNING
+    finally:
+        empty.stop()
+        assert empty.join(WAIT_S)
+    assert empty.view().status == STOPPED
+    with pytest.raises(RuntimeError, match="ended"):
+        empty.pause().result(WAIT_S)
+
+
+def test_the_view_and_commands_answer_while_a_step_is_stuck(runner):
+    backend = runner.backend
+    backend.gate = threading.Event()
+    try:
+        assert backend.inside.wait(WAIT_S)
+        stuck = runner.view()
+        assert stuck.status == RUNNING and runner.busy_for_s() is not None
+        paused = runner.pause()  # queued: applied once the step ends
+        assert not paused.done()
+    finally:
+        backend.gate.set()
+    paused.result(WAIT_S)
+    assert runner.view().status == PAUSED and runner.busy_for_s() is None
+
+
+def test_a_new_delay_ends_a_long_wait_at_once():
+    from lrp import parse
+
+    slow = Runner(Backend(), parse(PROGRAM), pacing=Pacing(delay_ms=60_000))
+    slow.start()
+    try:
+        until(lambda: slow.view().steps == 1, "the first step")
+        slow.set_delay(0.0).result(WAIT_S)
+        until(lambda: slow.view().steps > 10, "steps at the new delay")
+        assert slow.view().delay_ms == 0.0
+    finally:
+        slow.stop()
+        assert slow.join(WAIT_S)
+
+
+def test_stop_conditions_and_hooks_run_on_the_loop():
+    from lrp import parse
+
+    seen: list[int] = []
+    runner = Runner(Backend(), parse(PROGRAM), pacing=Pacing(),
+                    should_stop=lambda r: "enough" if r.steps >= 5 else None,
+                    between_steps=lambda r: seen.append(r.steps))
+    assert runner.run() == "enough"
+    assert seen == [1, 2, 3, 4, 5] and runner.view().stop_reason == "enough"
+    assert runner.feed.last > 0  # the records of the start went to the feed
