@@ -3,8 +3,10 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all install test lint typecheck demo bench clean frontend frontend-check browser
+.PHONY: graphviz diagrams
 
 all: test
 
@@ -22,7 +24,15 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-test: lint typecheck frontend-check browser
+# lrp graph's svg/png tests need Graphviz's dot; install it only when it is missing.
+graphviz:
+	@command -v dot >/dev/null || flock /tmp/lrp-apt.lock $(SUDO) sh -c \
+		'apt-get install -y graphviz || (apt-get update && apt-get install -y graphviz)'
+
+diagrams: $(STAMP)
+	for f in examples/*.lrp; do $(BIN)/lrp graph $$f -o docs/diagrams/$$(basename $$f .lrp).png; done
+
+test: lint typecheck frontend-check browser graphviz
 	$(BIN)/python -m pytest -q
 
 # The page of `lrp edit` (frontend/). Node is needed only to rebuild it: the built bundle is

@@ -14,6 +14,7 @@ import click
 from .. import __version__
 from ..language import LRPSyntaxError, parse
 from ..language.check import check
+from .graph_command import graph
 from .run_command import run
 from .source import read_or_exit
 
@@ -25,6 +26,7 @@ def main() -> None:
 
 
 main.add_command(run)
+main.add_command(graph)
 
 
 @main.command(name="check")
