@@ -69,6 +69,7 @@ demo: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/interpreter_bench.py
 	$(BIN)/python bench/sim_bench.py
+	$(BIN)/python bench/check_bench.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

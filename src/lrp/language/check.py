@@ -10,41 +10,26 @@ gives one diagnostic rather than an error plus an unreachable state or an unused
 
 from __future__ import annotations
 
-import difflib
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 from .errors import Codes, Diagnostic, Span
+from .suggest import MAX_LISTED, Names, closest, did_you_mean, listing
 from .syntax import Event, Machine, Program, Spawn, State, Transition
 
-MAX_LISTED = 12
+__all__ = ["MAX_LISTED", "check", "closest", "did_you_mean", "listing"]
 
 
 def check(program: Program) -> list[Diagnostic]:
-    """Every static problem of `program`, ordered by position in the text."""
+    """Every static problem of `program`, ordered by position in the text.
+
+    It runs in time linear in the size of the program: names are indexed once, the
+    reachability walk follows each transition once, and suggestions are looked for only for
+    names that are missing (see `lrp.language.suggest`).
+    """
     checker = _Checker(program)
     checker.run()
     return sorted(checker.diagnostics, key=lambda d: (d.line, d.column, d.message))
-
-
-def closest(wanted: str, names: Sequence[str]) -> str | None:
-    """The one of `names` that `wanted` is most likely a misspelling of, if any."""
-    close = difflib.get_close_matches(wanted, list(names), n=1, cutoff=0.6)
-    return close[0] if close else None
-
-
-def did_you_mean(wanted: str, names: Sequence[str]) -> str:
-    """`` (did you mean 'x'?)`` for the closest of `names`, or an empty string."""
-    close = closest(wanted, names)
-    return f" (did you mean '{close}'?)" if close else ""
-
-
-def listing(names: Sequence[str]) -> str:
-    """Names for a hint, in declaration order: ``a, b, c`` (shortened when very long)."""
-    shown = list(dict.fromkeys(names))
-    if len(shown) > MAX_LISTED:
-        return ", ".join(shown[:MAX_LISTED]) + f", ... ({len(shown) - MAX_LISTED} more)"
-    return ", ".join(shown)
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,19 +53,38 @@ class _SpawnSite:
     start: str | None = None
 
 
+def _first_by_name(machines: tuple[Machine, ...] | list[Machine]) -> dict[str, Machine]:
+    found: dict[str, Machine] = {}
+    for machine in machines:
+        found.setdefault(machine.name, machine)
+    return found
+
+
 @dataclass(slots=True)
 class _Checker:
-    """One pass over a program, collecting diagnostics (see `check`)."""
+    """One pass over a program, collecting diagnostics (see `check`). Every index is built
+    once, up front or on first use, so no step rescans the program."""
 
     program: Program
     diagnostics: list[Diagnostic] = field(default_factory=list)
     places: dict[str, _Place | None] = field(default_factory=dict)
+    machines: list[Machine] = field(default_factory=list)
+    states: dict[str, Names] = field(default_factory=dict)
+    events: dict[str, dict[str, Event]] = field(default_factory=dict)
+    variables: dict[str, frozenset[str]] = field(default_factory=dict)
+    scoped_events: dict[str, Names] = field(default_factory=dict)
+    scoped_variables: dict[str, Names] = field(default_factory=dict)
+    nested: dict[tuple[str, str], dict[str, Machine]] = field(default_factory=dict)
+    spawnable_names: dict[tuple[str, str] | None, Names] = field(default_factory=dict)
+    top: dict[str, Machine] = field(default_factory=dict)
+    by_name: dict[str, Machine] = field(default_factory=dict)
+    event_owner: dict[str, Machine] = field(default_factory=dict)
+    variable_owner: dict[str, Machine] = field(default_factory=dict)
 
     def run(self) -> None:
-        for machine in self.program.machines:
-            self._place(machine, None)
+        self._index()
         used: set[tuple[str, str]] = set()
-        for machine in self.program.all_machines():
+        for machine in self.machines:
             for transition in machine.transitions:
                 self._transition(machine, transition, used)
         sites = list(self._spawn_sites())
@@ -89,6 +93,26 @@ class _Checker:
         self._duplicate_spawns(sites)
         self._reachability(sites)
         self._unused_events(used)
+
+    def _index(self) -> None:
+        for machine in self.program.machines:
+            self._place(machine, None)
+        self.machines = self.program.all_machines()
+        self.top = _first_by_name(self.program.machines)
+        self.by_name = _first_by_name(self.machines)
+        for machine in self.machines:
+            self.states[machine.path] = Names(state.name for state in machine.states)
+            events: dict[str, Event] = {}
+            for event in machine.events:
+                events.setdefault(event.name, event)
+                self.event_owner.setdefault(event.name, machine)
+            self.events[machine.path] = events
+            self.variables[machine.path] = frozenset(var.name for var in machine.variables)
+            for var in machine.variables:
+                self.variable_owner.setdefault(var.name, machine)
+            for state in machine.states:
+                self.nested.setdefault(
+                    (machine.path, state.name), _first_by_name(state.machines))
 
     # -- reporting -------------------------------------------------------------------------
 
@@ -106,6 +130,13 @@ class _Checker:
         if node.name_span is not None:
             return node.name_span
         return Span.point(node.span.line, node.span.column)
+
+    def states_hint(self, machine: Machine, wanted: str) -> str:
+        names = self.states[machine.path]
+        if not names:
+            return f"machine '{machine.name}' has no states"
+        return (f"machine '{machine.name}' has states: "
+                f"{names.listing()}{names.did_you_mean(wanted)}")
 
     # -- lexical scope ---------------------------------------------------------------------
 
@@ -126,48 +157,71 @@ class _Checker:
 
     def resolve_event(self, machine: Machine, name: str) -> tuple[Machine, Event] | None:
         for candidate in self.chain(machine):
-            event = candidate.event(name)
+            event = self.events[candidate.path].get(name)
             if event is not None:
                 return candidate, event
         return None
 
-    def variables_in_scope(self, machine: Machine) -> list[str]:
-        names = [var.name for scope in self.chain(machine) for var in scope.variables]
-        return names + [var.name for var in self.program.variables]
+    def events_in_scope(self, machine: Machine) -> Names:
+        found = self.scoped_events.get(machine.path)
+        if found is None:
+            found = Names(event.name for scope in self.chain(machine) for event in scope.events)
+            self.scoped_events[machine.path] = found
+        return found
 
-    def declared_in(self, name: str, names: Callable[[Machine], list[str]]) -> Machine | None:
-        """The first machine, in textual order, that declares `name` (per `names`)."""
-        return next((m for m in self.program.all_machines() if name in names(m)), None)
+    def variables_in_scope(self, machine: Machine) -> Names:
+        found = self.scoped_variables.get(machine.path)
+        if found is None:
+            names = [var.name for scope in self.chain(machine) for var in scope.variables]
+            found = Names(names + [var.name for var in self.program.variables])
+            self.scoped_variables[machine.path] = found
+        return found
 
-    def spawnable(self, owner: tuple[Machine, State] | None) -> list[Machine]:
-        """The machines a spawn in `owner`'s onentry can name, innermost first: nested in the
-        state, nested in an enclosing state, then the top-level machines."""
-        found: list[Machine] = []
+    def _owners(self, owner: tuple[Machine, State] | None) -> Iterator[tuple[str, str]]:
+        """The states around a spawn in `owner`'s onentry, innermost first."""
         while owner is not None:
             machine, state = owner
-            found.extend(state.machines)
+            yield machine.path, state.name
             place = self.places.get(machine.path)
             owner = (place.machine, place.state) if place is not None else None
-        return found + list(self.program.machines)
+
+    def spawnable(self, owner: tuple[Machine, State] | None, name: str) -> Machine | None:
+        """The machine `name` means in a spawn in `owner`'s onentry: nested in the state,
+        nested in an enclosing state, then a top-level machine (innermost wins)."""
+        for key in self._owners(owner):
+            found = self.nested[key].get(name)
+            if found is not None:
+                return found
+        return self.top.get(name)
+
+    def spawnable_in(self, owner: tuple[Machine, State] | None) -> Names:
+        """The names of the machines a spawn in `owner`'s onentry can name, innermost first."""
+        key = None if owner is None else (owner[0].path, owner[1].name)
+        found = self.spawnable_names.get(key)
+        if found is None:
+            names = [name for place in self._owners(owner) for name in self.nested[place]]
+            found = Names(names + [machine.name for machine in self.program.machines])
+            self.spawnable_names[key] = found
+        return found
 
     # -- transitions -----------------------------------------------------------------------
 
     def _transition(
         self, machine: Machine, transition: Transition, used: set[tuple[str, str]]
     ) -> None:
-        states = [state.name for state in machine.states]
+        states = self.states[machine.path]
         label = transition.label()
         if transition.source is not None and transition.source not in states:
             assert transition.source_span is not None
             self.report(
                 "error", f"unknown source state '{transition.source}' in transition '{label}'",
-                transition.source_span, _states_hint(machine, transition.source),
+                transition.source_span, self.states_hint(machine, transition.source),
                 code=Codes.MISSING_STATE,
             )
         if transition.target not in states:
             self.report(
                 "error", f"unknown state '{transition.target}' in transition '{label}'",
-                transition.target_span, _states_hint(machine, transition.target),
+                transition.target_span, self.states_hint(machine, transition.target),
                 code=Codes.MISSING_STATE,
             )
         trigger = transition.trigger
@@ -184,16 +238,16 @@ class _Checker:
         if resolved is not None:
             used.add((resolved[0].path, name))
             return
-        names = [event.name for scope in self.chain(machine) for event in scope.events]
-        guess = closest(name, names)
+        names = self.events_in_scope(machine)
+        guess = names.closest(name)
         meant = self.resolve_event(machine, guess) if guess is not None else None
         if meant is not None:
             used.add((meant[0].path, meant[1].name))
         hint = (
-            f"events in scope: {listing(names)}{did_you_mean(name, names)}" if names
+            f"events in scope: {names.listing()}{names.did_you_mean(name)}" if names
             else f"no events are declared in machine '{machine.name}' or around it"
         )
-        owner = self.declared_in(name, lambda m: [e.name for e in m.events])
+        owner = self.event_owner.get(name)
         if owner is not None:
             hint = (f"event '{name}' is declared in machine '{owner.path}', out of scope "
                     "here: a machine sees its own events and those of the machines around it")
@@ -206,10 +260,10 @@ class _Checker:
         if name in names:
             return
         hint = (
-            f"variables in scope: {listing(names)}{did_you_mean(name, names)}" if names
+            f"variables in scope: {names.listing()}{names.did_you_mean(name)}" if names
             else "no variables are in scope; declare one with (var NAME := [ms])"
         )
-        owner = self.declared_in(name, lambda m: [v.name for v in m.variables])
+        owner = self.variable_owner.get(name)
         if owner is not None:
             hint = (f"variable '{name}' is declared in machine '{owner.path}', out of scope "
                     "here: a machine sees its own variables, those of the machines around it "
@@ -224,41 +278,42 @@ class _Checker:
     def _spawn_sites(self) -> Iterator[_SpawnSite]:
         for spawn in self.program.spawns:
             yield self._site(spawn, None)
-        for machine in self.program.all_machines():
+        for machine in self.machines:
             for state in machine.states:
                 for item in state.onentry:
                     if isinstance(item, Spawn):
                         yield self._site(item, (machine, state))
 
     def _site(self, spawn: Spawn, owner: tuple[Machine, State] | None) -> _SpawnSite:
-        in_scope = {m.name: m for m in reversed(self.spawnable(owner))}  # innermost wins
-        found = in_scope.get(spawn.machine)
-        guess = closest(spawn.machine, list(in_scope))
-        intended = found or (in_scope[guess] if guess is not None else None)
+        found = self.spawnable(owner, spawn.machine)
+        intended = found
+        if intended is None:
+            guess = self.spawnable_in(owner).closest(spawn.machine)
+            intended = self.spawnable(owner, guess) if guess is not None else None
         start = None
         if intended is not None:
-            states = [state.name for state in intended.states]
-            start = spawn.state if spawn.state in states else closest(spawn.state, states)
+            start = self.states[intended.path].closest(spawn.state)
         return _SpawnSite(spawn, owner, found, intended, start)
 
     def _spawn(self, site: _SpawnSite) -> None:
         spawn, machine = site.spawn, site.machine
         if machine is None:
-            names = [m.name for m in self.spawnable(site.owner)]
-            hint = f"machines in scope: {listing(names)}" if names else "no machines are in scope"
-            hint += did_you_mean(spawn.machine, names)
-            elsewhere = [m for m in self.program.all_machines() if m.name == spawn.machine]
-            if elsewhere:
-                place = self.places.get(elsewhere[0].path)
+            names = self.spawnable_in(site.owner)
+            hint = f"machines in scope: {names.listing()}" if names else "no machines are in scope"
+            hint += names.did_you_mean(spawn.machine)
+            elsewhere = self.by_name.get(spawn.machine)
+            if elsewhere is not None:
+                place = self.places.get(elsewhere.path)
                 where = f"'{place.machine.path}/{place.state.name}'" if place else "top level"
                 hint = (f"machine '{spawn.machine}' is declared in state {where} and can only "
                         "be spawned from there or from states nested in it")
             self.report("error", f"spawn of unknown machine '{spawn.machine}'",
                         spawn.machine_span, hint, code=Codes.MISSING_MACHINE)
-        elif machine.state(spawn.state) is None:
+        elif spawn.state not in self.states[machine.path]:
             self.report(
                 "error", f"spawn of machine '{machine.name}' in unknown state '{spawn.state}'",
-                spawn.state_span, _states_hint(machine, spawn.state), code=Codes.MISSING_STATE,
+                spawn.state_span, self.states_hint(machine, spawn.state),
+                code=Codes.MISSING_STATE,
             )
 
     def _duplicate_spawns(self, sites: list[_SpawnSite]) -> None:
@@ -285,7 +340,7 @@ class _Checker:
     def _reachability(self, sites: list[_SpawnSite]) -> None:
         reached = self._reached(sites)
         spawned = {site.intended.path for site in sites if site.intended is not None}
-        for machine in self.program.all_machines():
+        for machine in self.machines:
             if not machine.states:
                 continue
             if not any((machine.path, state.name) in reached for state in machine.states):
@@ -308,13 +363,15 @@ class _Checker:
     def _reached(self, sites: list[_SpawnSite]) -> set[tuple[str, str]]:
         """(machine path, state) pairs reachable from the top-level spawns: spawns start
         machines, transitions from reached states reach their targets, wildcards reach
-        theirs from any reached state, and a reached state's onentry spawns run."""
+        theirs from any reached state, and a reached state's onentry spawns run. Each
+        transition is followed once: they are indexed by source state up front."""
         inner: dict[tuple[str, str], list[_SpawnSite]] = {}
         for site in sites:
             if site.owner is not None:
                 inner.setdefault((site.owner[0].path, site.owner[1].name), []).append(site)
-        machines = {machine.path: machine for machine in self.program.all_machines()}
+        edges, wildcards = self._edges()
         reached: set[tuple[str, str]] = set()
+        entered: set[str] = set()
         pending = [site for site in sites if site.owner is None]
         work: list[tuple[str, str]] = []
         while pending or work:
@@ -328,15 +385,34 @@ class _Checker:
                     continue
                 reached.add(key)
                 pending.extend(inner.get(key, ()))
-                machine = machines[key[0]]
-                for transition in machine.transitions:
-                    source, target = _intended_ends(machine, transition)
-                    if target is not None and (transition.kind == "wildcard" or source == key[1]):
-                        work.append((machine.path, target))
+                path = key[0]
+                work.extend((path, target) for target in edges.get(key, ()))
+                if path not in entered:
+                    entered.add(path)
+                    work.extend((path, target) for target in wildcards.get(path, ()))
         return reached
 
+    def _edges(self) -> tuple[dict[tuple[str, str], list[str]], dict[str, list[str]]]:
+        """The targets each (machine path, state) leads to, and each machine's wildcard
+        targets; misspelt ends read as their suggestion, ends with none are left out."""
+        edges: dict[tuple[str, str], list[str]] = {}
+        wildcards: dict[str, list[str]] = {}
+        for machine in self.machines:
+            names = self.states[machine.path]
+            for transition in machine.transitions:
+                target = names.closest(transition.target)
+                if target is None:
+                    continue
+                if transition.kind == "wildcard":
+                    wildcards.setdefault(machine.path, []).append(target)
+                    continue
+                source = None if transition.source is None else names.closest(transition.source)
+                if source is not None:
+                    edges.setdefault((machine.path, source), []).append(target)
+        return edges, wildcards
+
     def _unused_events(self, used: set[tuple[str, str]]) -> None:
-        for machine in self.program.all_machines():
+        for machine in self.machines:
             for event in machine.events:
                 if (machine.path, event.name) not in used:
                     self.report(
@@ -345,25 +421,6 @@ class _Checker:
                         "no transition of this machine or of a machine nested in it uses it",
                         code=Codes.UNUSED_EVENT,
                     )
-
-
-def _intended_ends(machine: Machine, transition: Transition) -> tuple[str | None, str | None]:
-    """The source and target states a transition most likely means (misspellings read as
-    their suggestion; None where nothing is close)."""
-    names = [state.name for state in machine.states]
-
-    def meant(name: str) -> str | None:
-        return name if name in names else closest(name, names)
-
-    source = None if transition.source is None else meant(transition.source)
-    return source, meant(transition.target)
-
-
-def _states_hint(machine: Machine, wanted: str) -> str:
-    names = [state.name for state in machine.states]
-    if not names:
-        return f"machine '{machine.name}' has no states"
-    return f"machine '{machine.name}' has states: {listing(names)}{did_you_mean(wanted, names)}"
 
 
 def _spawn_hint(machine: Machine, places: dict[str, _Place | None]) -> str:
