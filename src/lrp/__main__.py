@@ -1,6 +1,6 @@
 """``python -m lrp``: the same command line as the ``lrp`` script."""
 
-from lrp.cli import main
+from lrp.cli import entry
 
 if __name__ == "__main__":
-    main(prog_name="lrp")
+    entry()

@@ -79,8 +79,10 @@ def test_an_unwritable_trace_or_plot(write, tmp_path):
     result = invoke("run", program, "--ticks", "1", "--trace", missing)
     assert result.exit_code == 2
     assert result.stderr == (
-        f"error: cannot write trace '{missing}': no directory '{missing.parent}'\n"
+        f"error: Invalid value for '--trace': cannot write '{missing}': there is no folder "
+        f"'{missing.parent}' (see 'main run --help')\n"
     )
     result = invoke("run", program, "--ticks", "1", "--trace", tmp_path)
     assert result.exit_code == 2
-    assert result.stderr == f"error: cannot write trace '{tmp_path}': it is a directory\n"
+    assert result.stderr == (f"error: Invalid value for '--trace': '{tmp_path}' is a directory: "
+                             "give a file name in it (see 'main run --help')\n")

@@ -164,8 +164,10 @@ def test_ctrl_c_in_a_block_stops_cleanly_with_status_0(write):
     (["--sim", "line", "--world", "w.toml"], "--sim and --world exclude each other"),
     (["--sim", "line", "--delay", "5"], "--delay does not apply with the simulator"),
     (["--sim", "line", "--clock", "manual"], "--clock does not apply with the simulator"),
-    (["--sim", "line", "--speed", "fast"], "expected a positive number or 'max', got 'fast'"),
-    (["--sim", "line", "--speed", "0"], "expected a positive number or 'max', got '0'"),
+    (["--sim", "line", "--speed", "fast"], "expected a number from 0.001 to 1e+06, or 'max', "
+                                           "got 'fast'"),
+    (["--sim", "line", "--speed", "0"], "expected a number from 0.001 to 1e+06, or 'max', "
+                                        "got '0'"),
     (["--ticks", "-1"], "--ticks"),
 ])
 def test_conflicting_or_bad_options_are_usage_errors(write, args, message):
@@ -242,7 +244,8 @@ def test_a_trace_that_cannot_be_written_stops_without_stopping_the_run():
         def flush(self) -> None:
             pass
 
-    trace = Trace(Full())  # type: ignore[arg-type]
+    trace = Trace(Full(), "out.jsonl")  # type: ignore[arg-type]
     trace(lrp.Record("enter", 0.0, "m", state="a"))
     trace(lrp.Record("exit", 1.0, "m", state="a"))
-    assert trace.problem == "error: the trace stopped: No space left on device"
+    assert trace.problem == ("error: cannot write trace 'out.jsonl': no space left on device; "
+                             "the trace stopped there")

@@ -66,7 +66,8 @@ def test_the_line_follower_reaches_the_end_and_plots_its_trajectory(tmp_path):
     (["--world", "{tmp}/latin1.toml"],
      "error: cannot read '{tmp}/latin1.toml': not UTF-8 text (byte 0xe9 at line 1, column 12)"),
     (["--sim", "line", "--plot", "{tmp}/no/plot.png"],
-     "error: cannot write plot '{tmp}/no/plot.png': no directory '{tmp}/no'"),
+     "error: Invalid value for '--plot': cannot write '{tmp}/no/plot.png': there is no folder "
+     "'{tmp}/no'"),
 ])
 def test_unusable_worlds_and_outputs_give_one_line_and_status_2(write, tmp_path, args, line):
     write("name = 'bad'\n[arena\n", "bad.toml")

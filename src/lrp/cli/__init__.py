@@ -15,11 +15,13 @@ from .. import __version__
 from ..language import LRPSyntaxError, parse
 from ..language.check import check
 from .graph_command import graph
+from .guard import LRPGroup
 from .run_command import run
+from .signals import ignore_from_now_on, own_process
 from .source import read_or_exit
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=LRPGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="lrp")
 def main() -> None:
     """Live Robot Programming: run and check LRP programs (nested state machines)."""
@@ -61,8 +63,17 @@ def check_command(file: str, strict: bool) -> None:
     raise SystemExit(1 if failing else 0)
 
 
+def entry() -> None:
+    """The ``lrp`` script and ``python -m lrp``: `main`, owning the process's signals."""
+    own_process()
+    try:
+        main(prog_name="lrp")
+    finally:
+        ignore_from_now_on()
+
+
 def _plural(count: int, noun: str) -> str:
     return "" if count == 0 else f"{count} {noun}{'' if count == 1 else 's'}"
 
 
-__all__ = ["main"]
+__all__ = ["entry", "main"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 
@@ -14,7 +15,7 @@ def same_file(a: str | Path, b: str | Path) -> bool:
         if Path(a).resolve() == Path(b).resolve():
             return True
         return os.path.samefile(a, b)
-    except OSError:
+    except (OSError, RuntimeError):  # RuntimeError: a symbolic link loop
         return False
 
 
@@ -49,6 +50,28 @@ def write_atomically(path: str | Path, data: bytes) -> None:
             os.unlink(temporary)
         except OSError:
             pass
+        raise
+
+
+def replace_atomically(path: str | Path, write: Callable[[Path], object]) -> None:
+    """Like `write_atomically`, for a writer that needs a path (matplotlib's ``savefig``):
+    `write(temporary)` next to `path`, keeping its extension, then fsync and rename."""
+    target = Path(path)
+    handle, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix,
+                                    dir=target.parent or ".")
+    os.close(handle)
+    temporary = Path(name)
+    try:
+        os.chmod(temporary, _mode_for(target))
+        write(temporary)
+        descriptor = os.open(temporary, os.O_RDONLY)
+        try:
+            os.fsync(descriptor)
+        finally:
+            os.close(descriptor)
+        os.replace(temporary, target)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
         raise
 
 

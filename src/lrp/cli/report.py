@@ -4,9 +4,11 @@ interpreter's records (`Record`, `Notification`, `UpdateResult`) through `subscr
 from __future__ import annotations
 
 import json
+import sys
 from typing import Any, TextIO
 
 from ..runtime import Notification, Record, UpdateResult
+from .guard import describe_os_error, silence
 
 QUIET, NORMAL, VERBOSE = 0, 1, 2
 
@@ -25,6 +27,7 @@ class Log:
         self.stream = stream
         self.filename = filename
         self.verbosity = verbosity
+        self.failed: OSError | None = None  # the stream could not be written: log no more
 
     def __call__(self, record: Any) -> None:
         if isinstance(record, Notification):
@@ -66,7 +69,14 @@ class Log:
                 self.write(f"    {sign} {name}")
 
     def write(self, line: str) -> None:
-        print(line, file=self.stream, flush=True)
+        if self.failed is not None:
+            return
+        try:
+            print(line, file=self.stream, flush=True)
+        except OSError as error:  # stderr on a full disk or a closed pipe: the robot goes on
+            self.failed = error
+            if self.stream is sys.stderr:
+                silence("stderr")
 
 
 class Trace:
@@ -76,8 +86,9 @@ class Trace:
     the robot keeps running.
     """
 
-    def __init__(self, stream: TextIO) -> None:
+    def __init__(self, stream: TextIO, name: str = "-") -> None:
         self.stream = stream
+        self.name = name
         self.problem: str | None = None
 
     def __call__(self, record: Any) -> None:
@@ -88,7 +99,29 @@ class Trace:
             self.stream.write(json.dumps(to_dict(), default=repr) + "\n")
             self.stream.flush()
         except OSError as error:
-            self.problem = f"error: the trace stopped: {error.strerror or error}"
+            self.stopped(error)
+
+    def stopped(self, error: OSError) -> None:
+        """Writing failed with `error`: write no more, and say why in `problem`."""
+        if self.problem is None:
+            self.problem = (f"error: cannot write trace '{self.name}': "
+                            f"{describe_os_error(error)}; the trace stopped there")
+        if self.stream is sys.stdout:
+            silence("stdout")
+
+    def close(self) -> None:
+        """Close the trace file (not stdout); a failure to write its end sets `problem`."""
+        try:
+            if self.stream is sys.stdout:
+                self.stream.flush()
+            else:
+                self.stream.close()
+        except OSError as error:
+            self.stopped(error)
+            try:
+                self.stream.close()
+            except OSError:
+                pass  # the data was already lost; nothing more to close
 
 
 class Tally:

@@ -7,7 +7,6 @@ whatever happened, and ends with a summary on stderr.
 
 from __future__ import annotations
 
-import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,8 +22,12 @@ from ..runtime.pacing import Pacer
 from ..runtime.runner import Runner
 from . import backends
 from .backends import DEFAULT_DELAY_MS
+from .guard import describe_os_error
+from .option_types import MAX_DELAY_MS, MAX_DURATION_S, FiniteFloat, parse_speed
+from .outputs import Input, Output, check_outputs
 from .report import NORMAL, QUIET, VERBOSE, Log, Tally, Trace
 from .runner import Limits, make_runner
+from .signals import StopSignals, stop_reason
 from .source import fail, read_or_exit
 
 if TYPE_CHECKING:
@@ -89,27 +92,13 @@ class RunOptions:
                                    "or --world PATH.toml")
 
 
-def parse_speed(ctx: click.Context, param: click.Parameter, value: str | None) -> float | None:
-    """``--speed``: a positive real-time factor, or ``max`` (no pacing, as infinity)."""
-    if value is None:
-        return None
-    if value.lower() == "max":
-        return math.inf
-    try:
-        speed = float(value)
-    except ValueError:
-        speed = math.nan
-    if not 0 < speed < math.inf:
-        raise click.BadParameter(f"expected a positive number or 'max', got {value!r}")
-    return speed
-
-
 @click.command()
 @click.argument("file", metavar="FILE")
-@click.option("--delay", type=click.FloatRange(min=0), metavar="MS",
+@click.option("--delay", type=FiniteFloat(min=0, max=MAX_DELAY_MS), metavar="MS",
               help=f"Delay between two steps, ms [default: {DEFAULT_DELAY_MS:g}].")
 @click.option("--ticks", type=click.IntRange(min=0), metavar="N", help="Stop after N steps.")
-@click.option("--duration", type=click.FloatRange(min=0, min_open=True), metavar="S",
+@click.option("--duration", type=FiniteFloat(min=0, min_open=True, max=MAX_DURATION_S),
+              metavar="S",
               help="Stop once S seconds of interpreter time have passed.")
 @click.option("--until", metavar="STATE",
               help="Stop once this state path becomes active, e.g. follower/end.")
@@ -130,7 +119,7 @@ def parse_speed(ctx: click.Context, param: click.Parameter, value: str | None) -
 @click.option("--plot", metavar="PNG", help="With the simulator: draw the trajectory to PNG.")
 @click.option("--noise", is_flag=True,
               help="With the simulator: Gaussian sensor noise (off by default).")
-@click.option("--seed", type=int, metavar="N",
+@click.option("--seed", type=click.IntRange(min=0), metavar="N",
               help="With the simulator: seed of the sensor noise; implies --noise [0].")
 def run(**given: Any) -> None:
     """Run FILE on the bare interpreter, logging transitions and notifications to stderr.
@@ -149,11 +138,17 @@ def run(**given: Any) -> None:
             raise click.BadParameter(problem, param_hint="'--until'")
         if problem is not None:  # the state may be added by a later save
             click.echo(f"warning: --until: {problem}", err=True)
-    plot = _output_path(options.plot, "plot") if options.plot is not None else None
-    backend, step_ms, pacer = make_backend(options, plot)
-    trace = _open_trace(options.trace) if options.trace is not None else None
-    session = Session(options, program, backend, trace)
-    raise SystemExit(session.run(text, step_ms, pacer))
+    check_outputs(run_outputs(options), run_inputs(options))
+    plot = Path(options.plot) if options.plot is not None else None
+    with StopSignals() as signals:
+        try:
+            backend, step_ms, pacer = make_backend(options, plot)
+        except KeyboardInterrupt as stop:
+            fail(f"summary: {stop_reason(stop)} while starting; nothing ran", 0)
+        trace = _open_trace(options.trace) if options.trace is not None else None
+        session = Session(options, program, backend, trace)
+        status = session.run(text, step_ms, pacer, signals)
+    raise SystemExit(status)
 
 
 class Session:
@@ -170,31 +165,39 @@ class Session:
         self.interpreter: Interpreter | None = None
         self.runner: Runner | None = None
         self.watcher: FileWatcher | None = None
-        self.tracer: Trace | None = None
+        self.tracer = Trace(trace, options.trace or "-") if trace is not None else None
 
-    def run(self, text: str, step_ms: float, pacer: Pacer) -> int:
-        """Run to a limit or Ctrl-C; the exit status (2 if the backend failed to close)."""
+    def run(self, text: str, step_ms: float, pacer: Pacer,
+            signals: StopSignals | None = None) -> int:
+        """Run to a limit, Ctrl-C or SIGTERM, then shut down (`signals` cannot interrupt
+        that); the exit status: 0, or 2 if the backend or an output failed."""
+        signals = signals if signals is not None else StopSignals()
         try:
-            reason = self._loop(text, step_ms, pacer)
+            try:
+                reason = self._loop(text, step_ms, pacer)
+            except KeyboardInterrupt as stop:
+                reason = stop_reason(stop)
         except BackendError as error:  # setup() failed: say what is missing, no summary
+            signals.shutting_down()
             self.log.write(str(error))
             self._close()
             return 2
-        except KeyboardInterrupt:
-            reason = "interrupted (Ctrl-C)"
         except BaseException:
+            signals.shutting_down()
             self._close()
             raise
+        signals.shutting_down()
         status = self._close()
         self._summarize(reason)
-        return status
+        return 2 if self.log.failed is not None else status
 
     def _loop(self, text: str, step_ms: float, pacer: Pacer) -> str:
         self.backend.setup()
-        observers: list[Any] = [self.backend.on_record, self.tally, self.log]
-        if self.trace is not None:
-            self.tracer = Trace(self.trace)
+        # The trace before the log: whatever a signal interrupts, a printed record is traced.
+        observers: list[Any] = [self.backend.on_record, self.tally]
+        if self.tracer is not None:
             observers.append(self.tracer)
+        observers.append(self.log)
         if self.options.watch:
             from .watch import FileWatcher
 
@@ -219,11 +222,12 @@ class Session:
         if self.watcher is not None:
             self.watcher.close()
         status = 0
-        if self.tracer is not None and self.tracer.problem is not None:
-            self.log.write(self.tracer.problem)
-            status = 2
-        if self.trace is not None and self.trace is not sys.stdout:
-            self.trace.close()
+        tracer = self.tracer
+        if tracer is not None:
+            tracer.close()
+            if tracer.problem is not None:
+                self.log.write(tracer.problem)
+                status = 2
         try:
             self.backend.close()
         except BackendError as error:
@@ -285,20 +289,30 @@ def _parse_or_exit(text: str, file: str) -> Program:
         fail(str(error), 1)
 
 
-def _output_path(value: str, what: str) -> Path:
-    path = Path(value)
-    if path.is_dir():
-        fail(f"error: cannot write {what} '{value}': it is a directory", 2)
-    if not path.parent.is_dir():
-        fail(f"error: cannot write {what} '{value}': no directory '{path.parent}'", 2)
-    return path
+def run_inputs(options: RunOptions) -> list[Input]:
+    """The files a run reads, which no output may overwrite."""
+    inputs = [Input("the program", options.file)]
+    if options.world_file is not None:
+        inputs.append(Input("the world file", options.world_file))
+    return inputs
+
+
+def run_outputs(options: RunOptions) -> list[Output]:
+    """The files a run writes (``--trace -`` is standard output, not a file)."""
+    outputs = []
+    if options.trace is not None and options.trace != "-":
+        outputs.append(Output("--trace", options.trace))
+    if options.plot is not None and options.simulated:
+        from .simulated import plot_formats
+
+        outputs.append(Output("--plot", options.plot, plot_formats()))
+    return outputs
 
 
 def _open_trace(value: str) -> TextIO:
     if value == "-":
         return sys.stdout
-    path = _output_path(value, "trace")
     try:
-        return path.open("w", encoding="utf-8")
+        return open(value, "w", encoding="utf-8")  # noqa: SIM115 (closed by the session)
     except OSError as error:
-        fail(f"error: cannot write trace '{value}': {(error.strerror or '').lower()}", 2)
+        fail(f"error: cannot write trace '{value}': {describe_os_error(error)}", 2)

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any
 from ..language.check import did_you_mean
 from ..runtime import Clock, Record
 from ..runtime.backend import BackendError, RunEvent
+from .guard import describe_os_error
+from .outfile import replace_atomically
 from .source import InputError, read_text
 
 if TYPE_CHECKING:
@@ -20,6 +22,13 @@ if TYPE_CHECKING:
 
 #: Simulated time per interpretation step, ms (fixed, whatever the pacing).
 STEP_MS = 10.0
+
+
+def plot_formats() -> list[str]:
+    """The file extensions ``--plot`` can write: matplotlib's formats (``png``, ``svg``...)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    return sorted(FigureCanvasAgg.get_supported_filetypes())
 
 
 def choose_world(sim_world: str | None, world_file: str | None) -> World:
@@ -137,7 +146,11 @@ class SimBackend:
             return
         from ..sim.plot import plot_trajectory
 
+        world, samples = self.simulation.world, self.simulation.trajectory()
         try:
-            plot_trajectory(self.simulation.world, self.simulation.trajectory(), self.plot)
-        except (OSError, ValueError) as error:
+            replace_atomically(self.plot, lambda path: plot_trajectory(world, samples, path))
+        except OSError as error:
+            raise BackendError(f"error: cannot write plot '{self.plot}': "
+                               f"{describe_os_error(error)}") from None
+        except ValueError as error:
             raise BackendError(f"error: cannot write plot '{self.plot}': {error}") from None
