@@ -12,7 +12,7 @@ import pytest
 
 import lrp
 from lrp.cli import run_command
-from lrp.cli.runner import NoPacing
+from lrp.cli.runner import no_pacing
 from lrp.cli.signals import Stop, StopSignals
 
 from .helpers import BLINK, invoke
@@ -47,6 +47,9 @@ class SlowRobot:
         self.clock = lrp.ManualClock()
         self.closed = False
 
+    def setup(self) -> None:
+        pass
+
     def bindings(self) -> dict[str, object]:
         return {}
 
@@ -67,7 +70,7 @@ class SlowRobot:
 
 def test_signals_during_the_shutdown_do_not_abort_it(write, tmp_path, monkeypatch, capfd):
     robot = SlowRobot()
-    monkeypatch.setattr(run_command, "make_backend", lambda *args: (robot, 10.0, NoPacing()))
+    monkeypatch.setattr(run_command, "make_backend", lambda *args: (robot, 10.0, no_pacing()))
     trace = tmp_path / "trace.jsonl"
     program = write("(machine m (state a (running [__import__('os').kill("
                     "__import__('os').getpid(), 2)])))\n(spawn m a)\n")
