@@ -76,3 +76,18 @@ def test_check_in_a_real_process(write):
     assert done.returncode == 1
     assert done.stdout.startswith(f"{path}:1:32: error: unknown state 'c' in transition 'a->c'\n")
     assert "Traceback" not in done.stderr
+
+
+def test_lrp_check_and_lrp_parse_agree_on_a_block_s_syntax_error_column(write):
+    """The file exists on disk: CPython must not re-read its line to place the column."""
+    import lrp
+
+    text = "(machine m\n  (state b)\n\t(state a (running [x = 1;\ty = motors.forward(]))\n" \
+           "  (eps a -> b))\n(spawn m a)\n"
+    path = write(text)
+    column = text.split("\n")[2].index("(]") + 1
+    assert invoke("check", path).stdout.startswith(
+        f"{path}:3:{column}: error: Python SyntaxError in block: '(' was never closed")
+    with pytest.raises(lrp.LRPSyntaxError) as caught:
+        lrp.parse(text, str(path))
+    assert (caught.value.line, caught.value.column) == (3, column)

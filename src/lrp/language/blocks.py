@@ -73,21 +73,68 @@ def assigned_names(*codes: CodeType | None) -> frozenset[str] | None:
     return frozenset(found)
 
 
+# Blocks are compiled under a file name no file can have: for a syntax error CPython re-reads
+# the offending line from the file it is told the code came from (and converts the offset with
+# that line), which for a real .lrp file is line k of the program, not line k of the block.
+# The code objects get the program's file name afterwards (`_relocate`).
+_UNOPENABLE = ""
+
+
 @lru_cache(maxsize=8192)
-def _compile_at_line_one(dedented: str, filename: str) -> tuple[CodeType | None, CodeType | None]:
+def _compile_at_line_one(dedented: str) -> tuple[CodeType | None, CodeType | None]:
     """Compile dedented block text as if it started on line 1 (cached: edits recompile little)."""
-    tree = ast.parse(dedented, filename=filename, mode="exec")
+    tree = ast.parse(dedented, filename=_UNOPENABLE, mode="exec")
     body_statements = list(tree.body)
     tail: CodeType | None = None
     if body_statements and isinstance(body_statements[-1], ast.Expr):
         last = body_statements.pop()
         assert isinstance(last, ast.Expr)
         expression = ast.Expression(last.value)
-        tail = compile(expression, filename, "eval")
+        tail = compile(expression, _UNOPENABLE, "eval")
     body: CodeType | None = None
     if body_statements:
-        body = compile(ast.Module(body_statements, type_ignores=[]), filename, "exec")
+        body = compile(ast.Module(body_statements, type_ignores=[]), _UNOPENABLE, "exec")
     return body, tail
+
+
+def _relocate(code: CodeType, delta: int, filename: str) -> CodeType:
+    """The code object, nested code included, moved by `delta` lines into file `filename`."""
+    consts = tuple(
+        _relocate(const, delta, filename) if isinstance(const, CodeType) else const
+        for const in code.co_consts
+    )
+    return code.replace(co_firstlineno=code.co_firstlineno + delta, co_consts=consts,
+                        co_filename=filename)
+
+
+def _nth_line(text: str, number: int) -> str:
+    """Line `number` (1-based) of `text`, or an empty string past its end."""
+    lines = text.split("\n")
+    return lines[number - 1] if 0 < number <= len(lines) else ""
+
+
+def _block_column(error: SyntaxError, dedented: str) -> int:
+    """The 0-based character column of `error` in its line of the dedented block text."""
+    line = _nth_line(dedented, error.lineno or 1)
+    if isinstance(error, IndentationError) and line.strip():
+        return len(line) - len(line.lstrip())  # the statement that is mis-indented
+    offset = max((error.offset or 1) - 1, 0)
+    if error.text is None:  # raised by the compiler: the offset counts UTF-8 bytes
+        offset = len(line.encode("utf-8")[:offset].decode("utf-8", "ignore"))
+    return offset
+
+
+def source_column(source: str, line: int, expanded: int) -> int:
+    """The 1-based character column, in `line` of `source`, of 0-based column `expanded`
+    counted with tabs expanded to 8 (as dedenting counts): what editors call the column."""
+    text = _nth_line(source, line)
+    width = 0
+    for index, char in enumerate(text):
+        following = (width // 8 + 1) * 8 if char == "\t" else width + 1
+        if following > expanded:
+            return index + 1
+        width = following
+    return len(text) + 1 + max(expanded - width, 0)
 
 
 def compile_block(
@@ -95,14 +142,15 @@ def compile_block(
 ) -> Code:
     """Compile a block whose text starts at 1-based `line`, 0-based `first_column`.
 
-    Raises `LRPSyntaxError` at the real position in the file for Python syntax errors.
+    Raises `LRPSyntaxError` at the real position in the file for Python syntax errors: the
+    character column in the `.lrp` line, computed from the block's own text.
     """
     dedented, removed = dedent_block(text, first_column)
     try:
-        body, tail = _compile_at_line_one(dedented, filename)
+        body, tail = _compile_at_line_one(dedented)
     except SyntaxError as error:
         error_line = (error.lineno or 1) + line - 1
-        error_column = (error.offset or 1) + removed
+        error_column = source_column(source, error_line, _block_column(error, dedented) + removed)
         kind = type(error).__name__
         message = f"Python {kind} in block: {error.msg}"
         hint = None
@@ -126,8 +174,8 @@ def compile_block(
         ) from None
     shift = line - 1
     return Code(
-        body=shift_code_lines(body, shift) if body is not None else None,
-        tail=shift_code_lines(tail, shift) if tail is not None else None,
+        body=_relocate(body, shift, filename) if body is not None else None,
+        tail=_relocate(tail, shift, filename) if tail is not None else None,
         column_offset=removed,
         normalized=_normalize(dedented),
         assigns=assigned_names(body, tail),
