@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all install test lint typecheck demo bench clean frontend frontend-check browser
-.PHONY: graphviz diagrams
+.PHONY: graphviz diagrams vscode vscode-check
 
 all: test
 
@@ -29,10 +29,20 @@ graphviz:
 	@command -v dot >/dev/null || flock /tmp/lrp-apt.lock $(SUDO) sh -c \
 		'apt-get install -y graphviz || (apt-get update && apt-get install -y graphviz)'
 
+# The VS Code extension (editors/vscode): npm ci from its lockfile, bundle, grammar test.
+VSCODE_STAMP := editors/vscode/node_modules/.installed
+
+$(VSCODE_STAMP): editors/vscode/package-lock.json
+	cd editors/vscode && npm ci --no-audit --no-fund
+	touch $(VSCODE_STAMP)
+
+vscode vscode-check: $(VSCODE_STAMP)
+	cd editors/vscode && npm run --silent build && npm test --silent
+
 diagrams: $(STAMP)
 	for f in examples/*.lrp; do $(BIN)/lrp graph $$f -o docs/diagrams/$$(basename $$f .lrp).png; done
 
-test: lint typecheck frontend-check browser graphviz
+test: lint typecheck frontend-check browser graphviz vscode-check
 	$(BIN)/python -m pytest -q
 
 # The page of `lrp edit` (frontend/). Node is needed only to rebuild it: the built bundle is
