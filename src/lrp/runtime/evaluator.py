@@ -11,12 +11,14 @@ from __future__ import annotations
 import builtins
 import math
 import numbers
+import threading
 from collections.abc import Callable, Mapping
 from types import TracebackType
 from typing import Any
 
 from ..language.syntax import Block
 from .clock import Clock
+from .interrupts import BlockGuard, BlockInterrupted, RunningBlock
 
 _MISSING = object()
 Scope = dict[str, Any]
@@ -67,6 +69,7 @@ class Evaluator:
         self.slow_block_ms = slow_block_ms
         self.filename = filename
         self.slept_ms = 0.0  # real time spent in lrp.sleep, excluded from the slow-block budget
+        self.guard = BlockGuard()  # the window in which Interpreter.interrupt() can strike
 
     def namespace(self, scopes: list[Scope]) -> dict[str, Any]:
         namespace = self.base.copy()
@@ -75,23 +78,37 @@ class Evaluator:
             namespace.update(scope)
         return namespace
 
-    def run(self, block: Block, scopes: list[Scope]) -> tuple[Any, BaseException | None, float]:
+    def run(
+        self, block: Block, scopes: list[Scope], where: str = "", path: str = ""
+    ) -> tuple[Any, BaseException | None, float]:
         """Run `block`; returns (value, exception or None, real ms spent outside lrp.sleep).
 
         `scopes` holds the variable dicts of the instance and its lexical chain, innermost
-        first. Exceptions other than `Exception` (KeyboardInterrupt, SystemExit) propagate.
+        first; `where` and `path` name the block for `Interpreter.interrupt()`. A block that
+        is interrupted fails with `BlockInterrupted`. Exceptions other than `Exception`
+        (KeyboardInterrupt, SystemExit) propagate.
         """
         code = block.code
         namespace = self.namespace(scopes)
         started = self.timer()
         slept_before = self.slept_ms
         value: Any = None
-        failure: Exception | None = None
+        failure: BaseException | None = None
+        guard = self.guard
         try:
-            if code.body is not None:
-                exec(code.body, namespace)
-            if code.tail is not None:
-                value = eval(code.tail, namespace)
+            try:
+                guard.open(RunningBlock(where, path, block.span.line, started,
+                                        threading.get_ident()))
+                if code.body is not None:
+                    exec(code.body, namespace)
+                if code.tail is not None:
+                    value = eval(code.tail, namespace)
+            finally:
+                if guard.close():
+                    failure = BlockInterrupted()
+        except BlockInterrupted as error:
+            guard.close()  # it may have struck before the window was closed
+            failure = error
         except Exception as error:
             failure = error
         finally:
@@ -100,7 +117,7 @@ class Evaluator:
             elif code.assigns:
                 self._write_back_names(namespace, scopes, code.assigns)
         spent = (self.timer() - started) * 1000.0 - (self.slept_ms - slept_before)
-        return value, failure, spent
+        return (None if failure is not None else value), failure, spent
 
     def _write_back_names(
         self, namespace: dict[str, Any], scopes: list[Scope], names: frozenset[str]

@@ -26,6 +26,7 @@ from .holdings import Holdings
 from .index import ProgramIndex
 from .inspection import Inspection
 from .instances import Instance, lexical_owners, recursion_problem
+from .interrupts import BlockInterrupted, RunningBlock
 from .notices import Notices, Observer
 from .records import Notification, NotificationKind, Record, StepRecord, UpdateResult
 from .time_control import TimeControl, milliseconds
@@ -190,8 +191,8 @@ class Interpreter(Inspection):
     def _run_block(self, block: Block, instance: Instance | None, where: str) -> tuple[bool, Any]:
         """Run a block in an instance's scope (globals only for None); report failures."""
         scopes = instance.scopes if instance is not None else []
-        value, failure, spent = self._evaluator.run(block, scopes)
         path = instance.path if instance is not None else ""
+        value, failure, spent = self._evaluator.run(block, scopes, where, path)
         site = block.span
         if spent > self._evaluator.slow_block_ms:
             self._notify(
@@ -203,6 +204,12 @@ class Interpreter(Inspection):
         if failure is None:
             return True, value
         line, column = locate(failure, block, self._program.filename)
+        if isinstance(failure, BlockInterrupted):
+            self._notices.notify(
+                Kind.INTERRUPTED, f"interrupted: {where} (line {line}) was stopped: "
+                f"{self._evaluator.guard.reason}", path, site, line, column, repeat=True,
+            )
+            return False, None
         kind = Kind.UNKNOWN_NAME if isinstance(failure, NameError) else Kind.EXCEPTION
         message = f"{describe_exception(failure)} (in {where})"
         self._notify(kind, message, path, site, line, column)
@@ -446,6 +453,22 @@ class Interpreter(Inspection):
                 self._busy = False
             self._released()
             return result
+
+    # -- runaway blocks ------------------------------------------------------------------
+
+    def interrupt(self, reason: str = "interrupt requested") -> RunningBlock | None:
+        """From any thread: make the block running now fail (E2), reported as an
+        `interrupted` notification naming the block and its line; the program goes on.
+
+        Returns the block interrupted, or None when no block was running. Never waits for
+        the step. Code blocked inside C (`time.sleep`) is interrupted only when it returns
+        to Python; see docs/debugging.md.
+        """
+        return self._evaluator.guard.interrupt(reason)
+
+    def running_block(self) -> RunningBlock | None:
+        """The block running now (`where`, `path`, `line`, `started` on the timer), or None."""
+        return self._evaluator.guard.running
 
     # -- inspection (the queries are in `Inspection`) -------------------------------------
 

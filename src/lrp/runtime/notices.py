@@ -60,15 +60,22 @@ class Notices:
     def notify(
         self, kind: str, message: str, path: str, site: object,
         line: int | None = None, column: int | None = None, severity: str = "error",
+        *, repeat: bool = False,
     ) -> None:
-        """Report a problem at `site` in instance `path`, unless already reported."""
+        """Report a problem at `site` in instance `path`, unless already reported; a
+        `repeat` one (the answer to a request, such as an interrupt) always is."""
+        if repeat:
+            self._add(Notification(kind, message, path, line, column, self._now(), severity))
+            return
         if severity == "error":
             self._failing.setdefault(site, set()).add(path)
         kinds = self._reported.setdefault(site, set())
         if kind in kinds:
             return
         kinds.add(kind)
-        notification = Notification(kind, message, path, line, column, self._now(), severity)
+        self._add(Notification(kind, message, path, line, column, self._now(), severity))
+
+    def _add(self, notification: Notification) -> None:
         self.notifications.append(notification)
         if len(self.notifications) > MAX_NOTIFICATIONS:
             del self.notifications[: len(self.notifications) - MAX_NOTIFICATIONS]

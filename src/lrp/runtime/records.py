@@ -79,6 +79,7 @@ class NotificationKind:
     NOT_BOOLEAN = "not-boolean"
     BAD_TIMEOUT = "bad-timeout"
     SLOW_BLOCK = "slow-block"
+    INTERRUPTED = "interrupted"
     DUPLICATE_SPAWN = Codes.DUPLICATE_SPAWN
     RECURSIVE_SPAWN = "recursive-spawn"
     SUBSCRIBER = "subscriber-error"

@@ -1,0 +1,170 @@
+"""Interpreter.interrupt(): a runaway block fails with an `interrupted` notification (E2)."""
+
+from __future__ import annotations
+
+import sys
+import threading
+
+import pytest
+
+import lrp
+from lrp.runtime.interrupts import BlockInterrupted
+
+SPIN = """
+(var count := [0])
+(machine spinner
+  (state spinning (running [
+count = count + 1
+while True:
+    pass]))
+  (on go spinning -> done t-done)
+  (event go [count >= 2])
+  (state done))
+(spawn spinner spinning)
+"""
+
+RECURSION = """
+(machine deep
+  (state diving (running [
+def down(n):
+    if n < 400:
+        return down(n + 1)
+    bottom.set()
+    while True:
+        pass
+down(0)]))
+  (state done))
+(spawn deep diving)
+"""
+
+
+def wait_for_block(it: lrp.Interpreter, thread: threading.Thread) -> None:
+    """Wait until the interpreter's thread is inside a block (without any time limit that a
+    slow machine could hit: the thread is alive until the block is interrupted)."""
+    while it.running_block() is None:
+        assert thread.is_alive(), "the step ended without running the block"
+        threading.Event().wait(0.001)
+
+
+def step_in_thread(it: lrp.Interpreter, results: list[lrp.StepRecord]) -> threading.Thread:
+    thread = threading.Thread(target=lambda: results.append(it.step()), daemon=True)
+    thread.start()
+    return thread
+
+
+def interrupted(it: lrp.Interpreter) -> list[lrp.Notification]:
+    return [n for n in it.notifications if n.kind == "interrupted"]
+
+
+def test_interrupt_stops_while_true_pass_and_the_program_goes_on():
+    it = lrp.Interpreter(SPIN, clock=lrp.ManualClock())
+    for expected in (1, 2):
+        results: list[lrp.StepRecord] = []
+        thread = step_in_thread(it, results)
+        wait_for_block(it, thread)
+        running = it.running_block()
+        assert running is not None and running.where == "running of state 'spinning'"
+        assert it.interrupt() is not None
+        thread.join(30)
+        assert not thread.is_alive()
+        assert it.variables()["count"] == expected
+        notes = interrupted(it)
+        assert len(notes) == expected  # reported every time: each answers a request
+        note = notes[-1]
+        assert note.path == "spinner" and note.line in (6, 7)  # inside the loop
+        assert "running of state 'spinning'" in note.message
+        assert results[0].records[-1] == note
+    assert it.running_block() is None
+    assert it.interrupt() is None  # nothing runs between steps
+    record = it.step()  # count >= 2: the program went on and the event fires
+    assert [r.name for r in record.fired] == ["t-done"]
+
+
+def test_interrupt_stops_a_deep_recursion_at_its_innermost_line():
+    bottom = threading.Event()
+    it = lrp.Interpreter(RECURSION, {"bottom": bottom}, clock=lrp.ManualClock())
+    results: list[lrp.StepRecord] = []
+    thread = step_in_thread(it, results)
+    while not bottom.wait(0.01):
+        assert thread.is_alive()
+    assert it.interrupt() is not None
+    thread.join(30)
+    assert not thread.is_alive()
+    (note,) = interrupted(it)
+    assert note.path == "deep"
+    assert note.line in (8, 9)  # the loop 400 frames down, not the block's first line
+    assert it.active_states() == ["deep/diving"]
+
+
+def test_interrupt_reason_is_in_the_message():
+    it = lrp.Interpreter(SPIN, clock=lrp.ManualClock())
+    results: list[lrp.StepRecord] = []
+    thread = step_in_thread(it, results)
+    wait_for_block(it, thread)
+    it.interrupt("stop button")
+    thread.join(30)
+    assert "stop button" in interrupted(it)[0].message
+
+
+def test_a_block_catching_exception_does_not_swallow_the_interrupt():
+    program = """
+(var tries := [0])
+(machine m (state s (running [
+while True:
+    try:
+        tries = tries + 1
+    except Exception:
+        pass])))
+(spawn m s)
+"""
+    it = lrp.Interpreter(program, clock=lrp.ManualClock())
+    results: list[lrp.StepRecord] = []
+    thread = step_in_thread(it, results)
+    wait_for_block(it, thread)
+    it.interrupt()
+    thread.join(30)
+    assert not thread.is_alive() and len(interrupted(it)) == 1
+
+
+def test_interrupts_fired_at_random_never_escape_a_block():
+    """Hammer interrupt() from another thread while many short blocks run: no exception
+    ever surfaces outside a block, and every interrupt that hit is reported exactly once."""
+    program = """
+(var n := [0])
+(machine m
+  (state s (onentry [n = n + 1]) (running [
+n = n + 1
+for _ in range(n % 300):
+    pass]))
+  (on e s -> s)
+  (event e [n % 7 == 0]))
+(spawn m s)
+"""
+    it = lrp.Interpreter(program, clock=lrp.ManualClock())
+    hits: list[object] = []
+    done = threading.Event()
+
+    def hammer() -> None:
+        while not done.is_set():
+            if it.interrupt() is not None:
+                hits.append(1)
+
+    thread = threading.Thread(target=hammer, daemon=True)
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)  # switch threads as often as possible: many interleavings
+    thread.start()
+    try:
+        for _ in range(3000):
+            it.step()  # a BlockInterrupted escaping would fail the test here
+    except BlockInterrupted:  # pragma: no cover - the failure this test is for
+        pytest.fail("an interrupt escaped a block")
+    finally:
+        done.set()
+        thread.join(30)
+        sys.setswitchinterval(interval)
+    print(f"{len(hits)} interrupts hit a block")
+    assert len(interrupted(it)) == len(hits)
+    # the interpreter is still healthy: a further step runs its block
+    before = it.variables()["n"]
+    it.step()
+    assert it.variables()["n"] >= before
