@@ -1,10 +1,12 @@
-"""The command line: ``lrp run`` (the bare interpreter, optionally on the simulator) and
-``lrp check`` (syntax and static problems).
+"""The command line: ``lrp run`` (the bare interpreter, optionally on the simulator),
+``lrp edit`` (the live environment in the browser) and ``lrp check`` (syntax and static
+problems).
 
 It composes the layers: `lrp.language` parses and checks, `lrp.runtime` runs, and `lrp.sim` is
 reached only through `lrp.cli.simulated`, imported when a simulated run is asked for. Exit
 status: 0 success (Ctrl-C included), 1 problems in the program, 2 unusable input or options.
-Nothing here reads stdin or opens a window, so it is safe under ``CI=true``.
+Nothing here reads stdin or opens a window (``lrp edit`` opens a browser only with a
+display and never under ``CI=true``), so it is safe under ``CI=true``.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import click
 from .. import __version__
 from ..language import LRPSyntaxError, parse
 from ..language.check import check
+from .edit_command import edit
 from .graph_command import graph
 from .guard import LRPGroup
 from .run_command import run
@@ -29,6 +32,7 @@ def main() -> None:
 
 main.add_command(run)
 main.add_command(graph)
+main.add_command(edit)
 
 
 @main.command(name="check")

@@ -1,0 +1,261 @@
+"""The program text shared by every page and the file on disk: versions, edits, checks,
+saving shortly after each change, picking up changes made on disk, and conflicts.
+
+Runs on the server's event loop. Each accepted text gets the next `text_version`; a text
+that parses is handed to the runner as a live update (the last good program keeps running
+otherwise). Saves are atomic (`lrp.ui.files`), so nothing is lost: when the disk and a page
+both changed, the disk version stays in FILE and the page's text goes beside it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections import deque
+from collections.abc import Awaitable, Callable
+from pathlib import Path
+from typing import Any
+
+import watchfiles
+
+from ..language import LRPSyntaxError, Program, parse
+from ..language.check import check
+from ..runtime.runner import Runner
+from .files import SaveError, atomic_write, conflict_path, newline_of, to_editor
+from .protocol import diagnostic_json, program_message, update_message
+
+SAVE_AFTER_S = 0.3  # after the last change...
+SAVE_WITHIN_S = 1.0  # ...but never later than this after the first unsaved one
+#: (message, to: only this page, exclude: every page but this one); None: every page.
+Send = Callable[[dict[str, Any], str | None, str | None], None]
+Notify = Callable[[str, str, str], None]  # (kind, severity, message)
+
+
+class Stale(Exception):
+    """An edit based on a text someone else has replaced since."""
+
+
+class Document:
+    """FILE's text as the pages and the run see it."""
+
+    def __init__(self, path: Path, shown_name: str, runner: Runner, send: Send,
+                 notify: Notify, *, raw_text: str) -> None:
+        self.path = path
+        self.shown_name = shown_name
+        self.runner = runner
+        self._send = send
+        self._notify = notify
+        self.newline = newline_of(raw_text)
+        self.text = to_editor(raw_text)
+        self.disk_text: str | None = self.text  # what FILE holds, as far as we know
+        self.text_version = 1
+        self._authors: deque[tuple[int, str | None]] = deque(maxlen=1000)
+        self.check: dict[str, Any] = {}
+        self.program_version_sent = 0
+        self.last_update: dict[str, Any] | None = None
+        self.last_save: dict[str, Any] | None = None
+        self._save_handle: asyncio.TimerHandle | None = None
+        self._saving: asyncio.Task[None] | None = None
+        self._tasks: set[asyncio.Task[Any]] = set()
+        self._stop_watch = asyncio.Event()
+        self._writing: str | None = None  # the text a save is writing now
+        self._unsaved_since = 0.0
+
+    # -- texts --------------------------------------------------------------------------
+
+    async def start(self) -> None:
+        """Check and run the text FILE held at the start; start watching FILE."""
+        self._apply(self.text, None, None)
+        self._spawn(self._watch())
+
+    def edit(self, client: str, seq: int, text: str, base_version: int) -> None:
+        """A page's new text (Stale if another writer replaced the text after
+        `base_version`)."""
+        if base_version > self.text_version:
+            raise Stale(f"base_version {base_version} is newer than the text "
+                        f"({self.text_version})")
+        others = [who for version, who in self._authors if version > base_version
+                  and who != client]
+        if others or base_version < self._oldest_known_version() - 1:
+            raise Stale(f"the text changed since version {base_version} (now "
+                        f"{self.text_version}, by another page or on disk)")
+        if text == self.text:
+            self._send(dict(self.check, in_reply_to=seq), client, None)
+            return
+        self._accept(text, client)
+        self._send({"type": "text", "text": text, "text_version": self.text_version,
+                    "origin": "page", "client_id": client}, None, client)
+        self._apply(text, seq, client)
+        self._schedule_save()
+
+    def _oldest_known_version(self) -> int:
+        return self._authors[0][0] if self._authors else self.text_version
+
+    def _accept(self, text: str, author: str | None) -> None:
+        self.text = text
+        self.text_version += 1
+        self._authors.append((self.text_version, author))
+
+    def _apply(self, text: str, seq: int | None, author: str | None) -> None:
+        """Check `text`; when it parses, hand it to the run. Replies at once with `check`
+        (to the author, with `in_reply_to`, and to everyone else without)."""
+        program: Program | None = None
+        try:
+            program = parse(text, self.shown_name)
+        except LRPSyntaxError as error:
+            diagnostics = [diagnostic_json(error.diagnostic)]
+        except RecursionError:
+            diagnostics = [{"line": 1, "column": 1, "end_line": 1, "end_column": 2,
+                            "severity": "error", "code": "syntax-error",
+                            "message": "the program nests too deeply to be parsed"}]
+        else:
+            diagnostics = [diagnostic_json(d) for d in check(program)]
+        version = self.text_version
+        self.check = {"type": "check", "text_version": version, "in_reply_to": None,
+                      "ok": program is not None, "applied": program is not None,
+                      "diagnostics": diagnostics}
+        if author is not None:
+            self._send(dict(self.check, in_reply_to=seq), author, None)
+        self._send(self.check, None, author)
+        if program is not None:
+            future = self.runner.update(program)
+            self._spawn(self._updated(asyncio.wrap_future(future), version))
+
+    async def _updated(self, done: Awaitable[Any], text_version: int) -> None:
+        try:
+            result = await done
+        except RuntimeError:  # the run has ended
+            return
+        view = self.runner.view().run
+        program_version = view.program_version if view is not None else 0
+        self.last_update = update_message(result, program_version, text_version)
+        self._send(self.last_update, None, None)
+        self.send_program()
+
+    def send_program(self) -> None:
+        """Send `program` to every page when the running program changed."""
+        view = self.runner.view().run
+        if view is not None and view.program_version != self.program_version_sent:
+            self.program_version_sent = view.program_version
+            self._send(program_message(view.program, view.program_version), None, None)
+
+    def program(self) -> dict[str, Any] | None:
+        """The `program` message of the running program (None before one runs)."""
+        view = self.runner.view().run
+        return None if view is None else program_message(view.program, view.program_version)
+
+    # -- saving ---------------------------------------------------------------------------
+
+    def _schedule_save(self) -> None:
+        loop = asyncio.get_running_loop()
+        now = loop.time()
+        if self._save_handle is not None and not self._save_handle.cancelled():
+            if now - self._unsaved_since >= SAVE_WITHIN_S - SAVE_AFTER_S:
+                return  # typing goes on: let the pending save happen
+            self._save_handle.cancel()
+        else:
+            self._unsaved_since = now
+        self._save_handle = loop.call_later(SAVE_AFTER_S, self._save_due)
+
+    def _save_due(self) -> None:
+        self._save_handle = None
+        self._spawn(self.save())
+
+    async def save(self) -> bool:
+        """Write the text to FILE if it differs from what FILE holds; True if FILE holds
+        the text afterwards."""
+        while self._saving is not None and not self._saving.done():
+            await asyncio.shield(self._saving)
+        if self.text == self.disk_text:
+            return True
+        task = asyncio.ensure_future(self._write(self.text, self.text_version))
+        self._saving = task
+        await task
+        return self.text == self.disk_text
+
+    async def _write(self, text: str, version: int) -> None:
+        self._writing = text
+        try:
+            await asyncio.to_thread(atomic_write, self.path, text, self.newline)
+        except SaveError as error:
+            self.last_save = {"type": "saved", "text_version": version, "ok": False,
+                              "path": self.shown_name, "error": str(error),
+                              "conflict_file": None}
+            self._notify("write-failed", "error", f"cannot save {self.shown_name}: {error}; "
+                         "the text stays in the page")
+        else:
+            self.disk_text = text
+            self.last_save = {"type": "saved", "text_version": version, "ok": True,
+                              "path": self.shown_name, "error": None, "conflict_file": None}
+        finally:
+            self._writing = None
+        self._send(self.last_save, None, None)
+
+    async def close(self) -> bool:
+        """Stop watching and save what is unsaved; True if FILE holds the text."""
+        self._stop_watch.set()
+        if self._save_handle is not None:
+            self._save_handle.cancel()
+        saved = await self.save()
+        for task in list(self._tasks):
+            task.cancel()
+        return saved
+
+    # -- the file on disk ---------------------------------------------------------------
+
+    async def _watch(self) -> None:
+        target = self.path.resolve()
+
+        def matches(change: watchfiles.Change, path: str) -> bool:
+            return Path(path).resolve() == target
+
+        try:
+            async for _changes in watchfiles.awatch(
+                target.parent, watch_filter=matches, stop_event=self._stop_watch,
+                step=50, recursive=False, rust_timeout=500, yield_on_timeout=False,
+            ):
+                await self.disk_changed()
+        except Exception as error:  # the watch failing must not take the server down
+            self._notify("disk-change", "warning",
+                         f"watching {self.shown_name} stopped: {error}")
+
+    async def disk_changed(self) -> None:
+        """FILE changed on disk: take its text (keeping the page's as a conflict copy
+        when the page had unsaved changes)."""
+        try:
+            raw = await asyncio.to_thread(self.path.read_bytes)
+            disk = to_editor(raw.decode("utf-8-sig"))
+        except (OSError, UnicodeDecodeError):
+            return  # gone or half-written: the next change tells more
+        if disk in (self.disk_text, self._writing) or not disk.strip():
+            return  # our own save, or an editor that truncates before writing
+        conflict: str | None = None
+        if self.text != self.disk_text and self.text != disk:
+            copy = conflict_path(self.path, time.time())
+            try:
+                await asyncio.to_thread(atomic_write, copy, self.text, self.newline)
+                conflict = str(copy)
+            except SaveError as error:
+                self._notify("conflict", "error", f"{self.shown_name} changed on disk and in "
+                             f"the page; the page's text could not be kept: {error}")
+        self.disk_text = disk
+        self.newline = newline_of(raw.decode("utf-8-sig", "replace"))
+        self._accept(disk, None)
+        self._send({"type": "text", "text": disk, "text_version": self.text_version,
+                    "origin": "disk", "client_id": None}, None, None)
+        if conflict is not None:
+            self.last_save = {"type": "saved", "text_version": self.text_version, "ok": True,
+                              "path": self.shown_name, "error": None,
+                              "conflict_file": conflict}
+            self._send(self.last_save, None, None)
+            self._notify("conflict", "warning", f"{self.shown_name} changed on disk while the "
+                         f"page had unsaved edits: the disk version is kept, the page's text "
+                         f"is saved as {conflict}")
+        else:
+            self._notify("disk-change", "info", f"{self.shown_name} changed on disk: applied")
+        self._apply(disk, None, None)
+
+    def _spawn(self, coroutine: Any) -> None:
+        task = asyncio.ensure_future(coroutine)
+        self._tasks.add(task)
+        task.add_done_callback(self._tasks.discard)

@@ -1,0 +1,227 @@
+"""The wire format of docs/protocol.md: JSON for the program's structure, the live state
+and notifications, and validation of what pages send.
+
+Pure functions of runtime values (no I/O, no threads), so every message a page can get is
+testable without a server. `PROTOCOL_VERSION` is the number in the spec.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from ..language import Program
+from ..language.errors import Diagnostic
+from ..language.syntax import Block, Machine, Spawn, Transition
+from ..runtime.records import Notification, UpdateResult
+from ..runtime.snapshot import to_json
+from ..runtime.view import InstanceView, RunView
+from . import PROTOCOL_VERSION
+
+MAX_MESSAGE_BYTES = 1024 * 1024
+MAX_DELAY_MS = 10_000.0
+ACTIONS = ("pause", "resume", "step", "restart", "interrupt")
+
+
+class ProtocolError(Exception):
+    """A page's message that cannot be used: `code` and a one-line `message` for the reply."""
+
+    def __init__(self, code: str, message: str) -> None:
+        super().__init__(message)
+        self.code = code
+        self.message = message
+
+
+def encode(message: dict[str, Any]) -> str:
+    return json.dumps(message, separators=(",", ":"), allow_nan=False)
+
+
+# -- structure -----------------------------------------------------------------------------
+
+
+def _transition(position: int, transition: Transition) -> dict[str, Any]:
+    trigger = transition.trigger
+    inline = isinstance(trigger, Block)
+    return {
+        "id": position, "kind": transition.kind, "name": transition.name,
+        "label": transition.label(), "source": transition.source, "target": transition.target,
+        "inline": inline,
+        "trigger": f"[{trigger.text}]" if isinstance(trigger, Block) else trigger,
+        "ontime": trigger if transition.kind == "ontime" else None,
+        "line": transition.span.line,
+    }
+
+
+def _machine(machine: Machine) -> dict[str, Any]:
+    parts = machine.path.split("/")
+    parent = "/".join(parts[:-2]) or None  # machine paths alternate machine/state/machine
+    return {
+        "path": machine.path, "name": machine.name, "line": machine.span.line,
+        "parent": parent,
+        "states": [
+            {"name": s.name, "line": s.span.line, "machines": [m.path for m in s.machines],
+             "spawns": [item.machine for item in s.onentry if isinstance(item, Spawn)]}
+            for s in machine.states
+        ],
+        "variables": [v.name for v in machine.variables],
+        "events": [e.name for e in machine.events],
+        "transitions": [_transition(i, t) for i, t in enumerate(machine.transitions)],
+    }
+
+
+def program_message(program: Program, version: int) -> dict[str, Any]:
+    return {"type": "program", "program_version": version, "filename": program.filename,
+            "machines": [_machine(m) for m in program.all_machines()]}
+
+
+def diagnostic_json(diagnostic: Diagnostic) -> dict[str, Any]:
+    region = diagnostic.region
+    return {"line": region.line, "column": region.column, "end_line": region.end_line,
+            "end_column": region.end_column, "severity": diagnostic.severity,
+            "message": diagnostic.message, "code": diagnostic.code or None}
+
+
+# -- live state ----------------------------------------------------------------------------
+
+
+def _instance(instance: InstanceView) -> dict[str, Any]:
+    return {
+        "path": instance.path, "machine": instance.machine, "state": instance.state,
+        "parent": instance.parent, "entered_ms": instance.entered_ms,
+        "last_transition": instance.last_transition,
+        "last_transition_ms": instance.last_transition_ms,
+        "timers": [{"id": t.transition_id, "label": t.label, "total_ms": _finite(t.total_ms),
+                    "elapsed_ms": None} for t in instance.timers],
+    }
+
+
+def _finite(value: float | None) -> float | None:
+    return value if value is None or math.isfinite(value) else None
+
+
+@dataclass(frozen=True, slots=True)
+class Frame:
+    """The JSON of one published view, built once and diffed per page."""
+
+    time_ms: float
+    step: int
+    program_version: int
+    instances: tuple[dict[str, Any], ...]
+    instance_keys: tuple[tuple[Any, ...], ...]
+    variables: dict[str, dict[str, Any]]
+
+
+def build_frame(view: RunView) -> Frame:
+    instances = tuple(_instance(i) for i in view.instances)
+    for data in instances:
+        for timer in data["timers"]:
+            timer["elapsed_ms"] = view.time_ms - data["entered_ms"]
+    keys = tuple((i.path, i.state, i.entered_ms, i.last_transition, i.timers)
+                 for i in view.instances)
+    variables = {"": {k: to_json(v) for k, v in view.globals.items()}}
+    for instance in view.instances:
+        variables[instance.path] = {k: to_json(v) for k, v in instance.variables.items()}
+    return Frame(view.time_ms, view.step, view.program_version, instances, keys, variables)
+
+
+def variable_changes(before: dict[str, dict[str, Any]] | None,
+                     after: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """The values of `after` that differ from `before` (all of them when None)."""
+    if before is None:
+        return {scope: dict(values) for scope, values in after.items()}
+    changes: dict[str, dict[str, Any]] = {}
+    for scope, values in after.items():
+        old = before.get(scope, {})
+        changed = {k: v for k, v in values.items() if k not in old or old[k] != v
+                   or type(old[k]) is not type(v)}
+        if changed:
+            changes[scope] = changed
+    return changes
+
+
+def notification_json(item: Notification, filename: str) -> dict[str, Any]:
+    return {"kind": item.kind, "severity": item.severity, "message": item.message,
+            "instance": item.path, "file": filename, "line": item.line,
+            "column": item.column, "time_ms": item.time}
+
+
+def server_notification(kind: str, message: str, filename: str, severity: str = "info",
+                        time_ms: float | None = None) -> dict[str, Any]:
+    return {"kind": kind, "severity": severity, "message": message, "instance": "",
+            "file": filename, "line": None, "column": None, "time_ms": time_ms}
+
+
+def update_message(result: UpdateResult, program_version: int,
+                   text_version: int) -> dict[str, Any]:
+    reason = result.reason
+    if result.error is not None:
+        reason = result.error.diagnostic.headline()
+    return {"type": "update", "program_version": program_version,
+            "text_version": text_version, "applied": result.applied,
+            "restarted": result.restarted, "reason": reason, "added": list(result.added),
+            "removed": list(result.removed), "changed": list(result.changed),
+            "summary": result.summary()}
+
+
+# -- what pages send -----------------------------------------------------------------------
+
+
+def decode(raw: str | bytes | None) -> dict[str, Any]:
+    """A page's frame as a message object with a `type`; ProtocolError otherwise."""
+    if raw is None or isinstance(raw, bytes):
+        raise ProtocolError("binary", "messages are JSON text frames, not binary ones")
+    if len(raw) > MAX_MESSAGE_BYTES or len(raw.encode("utf-8", "surrogatepass")) > \
+            MAX_MESSAGE_BYTES:
+        raise ProtocolError("too-large", f"message larger than {MAX_MESSAGE_BYTES} bytes")
+    try:
+        message = json.loads(raw)
+    except (ValueError, RecursionError) as error:
+        raise ProtocolError("bad-json", f"not JSON: {str(error)[:120]}") from None
+    if not isinstance(message, dict):
+        raise ProtocolError("bad-message", "a message is a JSON object with a 'type'")
+    try:
+        json.dumps(message, ensure_ascii=False).encode("utf-8")
+    except (UnicodeEncodeError, RecursionError):
+        raise ProtocolError("bad-json", "not valid text: a lone surrogate (\\ud800) or "
+                            "nesting too deep") from None
+    if not isinstance(message.get("type"), str):
+        raise ProtocolError("bad-message", "a message needs a 'type' string")
+    return message
+
+
+def field(message: dict[str, Any], name: str, kind: type | tuple[type, ...]) -> Any:
+    """`message[name]`, which must be of `kind` (booleans are never numbers)."""
+    value = message.get(name)
+    wrong = value is None or isinstance(value, bool) and kind is not bool
+    if wrong or not isinstance(value, kind):
+        shown = kind.__name__ if isinstance(kind, type) else " or ".join(k.__name__ for k in kind)
+        raise ProtocolError("bad-message",
+                            f"'{message.get('type')}' needs '{name}' as {shown}")
+    return value
+
+
+def literal(text: str) -> Any:
+    """A Python literal, by `ast.literal_eval` (never `eval`); ProtocolError otherwise."""
+    if len(text) > 100_000:
+        raise ProtocolError("bad-literal", "value too long (at most 100000 characters)")
+    try:
+        return ast.literal_eval(text.strip())
+    except (ValueError, SyntaxError, TypeError, MemoryError, RecursionError) as error:
+        detail = error.msg if isinstance(error, SyntaxError) else str(error)
+        raise ProtocolError(
+            "bad-literal", f"not a Python literal ({detail}): write a number, a string in "
+            "quotes, True/False/None, or a list, tuple, dict or set of those") from None
+
+
+def delay_ms(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or \
+            not 0 <= value <= MAX_DELAY_MS:
+        raise ProtocolError("bad-message", f"'delay' needs 'ms' from 0 to {MAX_DELAY_MS:g}")
+    return float(value)
+
+
+def hello_message(**fields: Any) -> dict[str, Any]:
+    return {"type": "hello", "protocol": PROTOCOL_VERSION, **fields}

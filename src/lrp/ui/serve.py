@@ -1,0 +1,102 @@
+"""Serving one run: bind the socket, print the URL, run uvicorn until Ctrl-C or SIGTERM,
+then save the program and stop the run.
+
+The runner is given (the command line builds it with its backend) and runs on its own
+thread; the server's event loop runs on the calling (main) thread, so signals reach it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import signal
+import socket
+from collections.abc import Callable, Generator
+from dataclasses import dataclass
+from pathlib import Path
+
+import uvicorn
+
+from ..runtime.runner import Runner
+from .app import Pages, make_app
+from .document import Document
+from .hub import Hub, SimSource
+from .security import Access
+
+WS_MAX_BYTES = 16 * 1024 * 1024  # frames above this close the connection; above 1 MiB: error
+
+
+@dataclass
+class Served:
+    """How a served run ended: whether FILE holds the final text."""
+
+    saved: bool
+    save_error: str | None
+
+
+class _Server(uvicorn.Server):
+    """uvicorn, with our own signal handling: the first Ctrl-C or SIGTERM shuts down
+    gracefully (and is not re-raised afterwards), a second one forces it."""
+
+    @contextlib.contextmanager
+    def capture_signals(self) -> Generator[None, None, None]:
+        yield
+
+
+def bind(host: str, port: int) -> socket.socket:
+    """A listening socket (`port` 0: a free one); OSError if it cannot be had."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+        sock.listen(128)
+    except OSError:
+        sock.close()
+        raise
+    sock.set_inheritable(True)
+    return sock
+
+
+def serve(runner: Runner, path: Path, shown_name: str, raw_text: str, *,
+          sock: socket.socket, access: Access, sim: SimSource | None = None,
+          on_ready: Callable[[], None] | None = None) -> Served:
+    """Serve the run until a signal; the runner is started here and stopped at the end."""
+    return asyncio.run(_main(runner, path, shown_name, raw_text, sock, access, sim, on_ready))
+
+
+async def _main(runner: Runner, path: Path, shown_name: str, raw_text: str,
+                sock: socket.socket, access: Access, sim: SimSource | None,
+                on_ready: Callable[[], None] | None) -> Served:
+    hub = Hub(runner, shown_name, sim)
+    document = Document(path, shown_name, runner, hub.send, hub.notify, raw_text=raw_text)
+    config = uvicorn.Config(make_app(Pages(hub, document), access), log_level="warning",
+                            lifespan="off", ws="websockets-sansio", ws_max_size=WS_MAX_BYTES,
+                            access_log=False, timeout_graceful_shutdown=2)
+    server = _Server(config)
+    loop = asyncio.get_running_loop()
+
+    def on_signal() -> None:
+        if server.should_exit:
+            server.force_exit = True
+        server.should_exit = True
+
+    for number in (signal.SIGINT, signal.SIGTERM):
+        with contextlib.suppress(NotImplementedError, RuntimeError, ValueError):
+            loop.add_signal_handler(number, on_signal)
+    runner.start()
+    try:
+        await document.start()
+        hub.start()
+        if on_ready is not None:
+            loop.call_soon(on_ready)
+        await server.serve(sockets=[sock])
+    finally:
+        saved = await document.close()
+        await hub.stop()
+        runner.stop("the server stopped")
+        if runner.busy_for_s() is not None:
+            runner.interrupt()  # a block that never returns must not hold the exit
+        await asyncio.to_thread(runner.join, 5.0)
+    error = document.last_save.get("error") if document.last_save and not saved else None
+    return Served(saved, error)

@@ -1,0 +1,172 @@
+"""The document in-process: saving keeps line endings, conflicts keep both texts, a file
+that cannot be written is reported and the text kept."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+from pathlib import Path
+
+import pytest
+
+from lrp import parse
+from lrp.runtime.backend import HeadlessBackend
+from lrp.runtime.pacing import Pacing
+from lrp.runtime.runner import Runner
+from lrp.ui import document as document_module
+from lrp.ui.document import Document, Stale
+
+from .conftest import COUNTER
+
+WAIT_S = 10.0
+
+
+class Sent:
+    def __init__(self) -> None:
+        self.messages: list[tuple[dict, str | None, str | None]] = []
+        self.notes: list[tuple[str, str, str]] = []
+
+    def send(self, message, to=None, exclude=None) -> None:
+        self.messages.append((message, to, exclude))
+
+    def notify(self, kind, severity, message) -> None:
+        self.notes.append((kind, severity, message))
+
+    def of(self, kind: str) -> list[dict]:
+        return [m for m, _, _ in self.messages if m["type"] == kind]
+
+
+def scenario(path: Path, body, raw: str | None = None):
+    """Run `body(document, sent)` on an event loop with a running runner."""
+    raw = path.read_bytes().decode() if raw is None else raw
+    runner = Runner(HeadlessBackend(manual=True), parse(raw.replace("\r\n", "\n")),
+                    pacing=Pacing(delay_ms=1))
+    runner.start()
+    sent = Sent()
+
+    async def main():
+        document = Document(path, path.name, runner, sent.send, sent.notify, raw_text=raw)
+        await document.start()
+        try:
+            return await asyncio.wait_for(body(document, sent), WAIT_S)
+        finally:
+            await document.close()
+
+    try:
+        return asyncio.run(main())
+    finally:
+        runner.stop()
+        runner.join(WAIT_S)
+
+
+async def until(condition, what: str) -> None:
+    for _ in range(int(WAIT_S / 0.01)):
+        if condition():
+            return
+        await asyncio.sleep(0.01)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def test_a_save_keeps_crlf_line_endings(tmp_path, monkeypatch):
+    monkeypatch.setattr(document_module, "SAVE_AFTER_S", 0.01)
+    path = tmp_path / "crlf.lrp"
+    path.write_bytes(COUNTER.replace("\n", "\r\n").encode())
+
+    async def body(document, sent):
+        assert "\r" not in document.text
+        document.edit("p1", 1, document.text.replace("[5]", "[7]"), document.text_version)
+        await until(lambda: sent.of("saved"), "a save")
+        assert sent.of("saved")[-1]["ok"]
+
+    scenario(path, body)
+    data = path.read_bytes()
+    assert b"[7]" in data and data.count(b"\r\n") == COUNTER.count("\n")
+    assert b"\n" not in data.replace(b"\r\n", b"")
+    assert [p.name for p in tmp_path.iterdir()] == ["crlf.lrp"]  # no temporary left
+
+
+def test_disk_and_page_both_changed_keep_the_disk_and_copy_the_page(tmp_path, monkeypatch):
+    monkeypatch.setattr(document_module, "SAVE_AFTER_S", 60.0)  # the page's edit stays unsaved
+    path = tmp_path / "both.lrp"
+    path.write_text(COUNTER)
+    page_text = COUNTER.replace("[5]", "[8]")
+    disk_text = COUNTER.replace("[5]", "[9]")
+
+    async def body(document, sent):
+        document.edit("p1", 1, page_text, document.text_version)
+        path.write_text(disk_text)
+        await document.disk_changed()
+        return document
+
+    document = scenario(path, body)
+    assert path.read_text() == disk_text and document.text == disk_text
+    copies = sorted(tmp_path.glob("both.lrp.conflict-*.lrp"))
+    assert len(copies) == 1 and copies[0].read_text() == page_text
+
+
+def test_an_edit_on_top_of_a_disk_change_is_stale(tmp_path):
+    path = tmp_path / "stale.lrp"
+    path.write_text(COUNTER)
+
+    async def body(document, sent):
+        version = document.text_version
+        document.edit("p1", 1, COUNTER.replace("[5]", "[1]"), version)
+        document.edit("p1", 2, COUNTER.replace("[5]", "[2]"), version)  # own: not stale
+        path.write_text(COUNTER.replace("[5]", "[3]"))
+        await document.disk_changed()
+        with pytest.raises(Stale):
+            document.edit("p1", 3, COUNTER.replace("[5]", "[4]"), version + 2)
+        document.edit("p1", 4, COUNTER.replace("[5]", "[4]"), document.text_version)
+
+    scenario(path, body)
+
+
+def test_a_file_that_cannot_be_written_is_reported_and_the_text_kept(tmp_path, monkeypatch):
+    from lrp.ui import files
+
+    monkeypatch.setattr(document_module, "SAVE_AFTER_S", 0.01)
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    path = folder / "locked.lrp"
+    path.write_text(COUNTER)
+    folder.chmod(0o500)
+    if os.geteuid() == 0:  # root writes read-only folders anyway: refuse as the kernel would
+        def refuse(*args, **kwargs):
+            raise PermissionError(13, "Permission denied")
+
+        monkeypatch.setattr(files.tempfile, "mkstemp", refuse)
+    try:
+        async def body(document, sent):
+            document.edit("p1", 1, COUNTER.replace("[5]", "[6]"), document.text_version)
+            await until(lambda: sent.of("saved"), "a save attempt")
+            assert not sent.of("saved")[-1]["ok"]
+            assert sent.of("saved")[-1]["error"] == "permission denied"
+            assert sent.notes[-1][0] == "write-failed"
+            return document.text
+
+        assert "[6]" in scenario(path, body)
+    finally:
+        folder.chmod(0o700)
+    assert path.read_text() == COUNTER
+
+
+def test_a_save_to_a_full_disk_is_reported(tmp_path, monkeypatch):
+    from lrp.ui import files
+
+    def full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(document_module, "SAVE_AFTER_S", 0.01)
+    monkeypatch.setattr(files.os, "write", full)
+    path = tmp_path / "full.lrp"
+    path.write_text(COUNTER)
+
+    async def body(document, sent):
+        document.edit("p1", 1, COUNTER.replace("[5]", "[6]"), document.text_version)
+        await until(lambda: sent.of("saved"), "a save attempt")
+        return sent.of("saved")[-1]
+
+    saved = scenario(path, body)
+    assert not saved["ok"] and saved["error"] == "no space left on the device"
+    assert path.read_text() == COUNTER
+    assert [p.name for p in tmp_path.iterdir()] == ["full.lrp"]

@@ -1,0 +1,162 @@
+"""The protocol against a real server: bad messages get errors while the run steps on,
+commands, variables, edits seen by every page, saving."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import pytest
+
+from .conftest import COUNTER
+from .helpers import WAIT_S
+
+
+def errors_for(page, sent: int) -> list[dict]:
+    """Read until `sent` error replies have arrived."""
+    found: list[dict] = []
+    while len(found) < sent:
+        found.append(page.of("error"))
+    return found
+
+
+def test_garbage_huge_and_out_of_order_messages_get_errors_while_the_run_steps(shared_server):
+    page = shared_server.page()
+    before = page.step_now()
+    bad = [
+        "not json", "[1, 2]", "{}", '{"type": 5}', json.dumps({"type": "edit", "seq": 1}),
+        json.dumps({"type": "nonsense", "seq": 2}), "\u0000\u00ff", "9" * 5000,
+        '{"type": "edit", "seq": 1, "text": "\\ud800", "base_version": 1}',
+        json.dumps({"type": "command", "seq": 3, "action": "explode"}),
+        json.dumps({"type": "delay", "seq": 4, "ms": -1}),
+        json.dumps({"type": "speed", "seq": 5, "factor": 2}),
+        json.dumps({"type": "set_variable", "seq": 6, "scope": "", "name": "count",
+                    "literal": "__import__('os').system('touch /tmp/pwned')"}),
+        json.dumps({"type": "ping", "seq": 6}),  # out of order: seq not growing
+        json.dumps({"type": "ping"}),  # no seq
+        json.dumps({"type": "ping", "seq": True}),
+        "{" * 100_000,  # deep nesting
+        json.dumps({"type": "edit", "seq": 7, "text": "x" * (1024 * 1024 + 10),
+                    "base_version": 1}),  # over 1 MiB
+    ]
+    for frame in bad:
+        page.raw(frame)
+    page.raw(b"\x00\x01binary")
+    replies = errors_for(page, len(bad) + 1)
+    codes = [reply["code"] for reply in replies]
+    assert codes == ["bad-json", "bad-message", "bad-message", "bad-message", "bad-message",
+                     "bad-message", "bad-json", "bad-json", "bad-json", "bad-message",
+                     "bad-message",
+                     "no-sim", "bad-literal", "out-of-order", "out-of-order", "out-of-order",
+                     "bad-json", "too-large", "binary"], codes
+    assert all(isinstance(reply["message"], str) and reply["message"] for reply in replies)
+    page.seq = 100  # past the numbers the raw frames used
+    page.send("ping")
+    assert page.of("pong")["in_reply_to"] == page.seq  # the connection still works
+    after = page.step_now()
+    assert after > before  # the interpreter kept stepping
+    page.close()
+    assert shared_server.process.poll() is None
+
+
+def test_set_variable_parses_a_literal_and_refuses_bad_input(shared_server):
+    page = shared_server.page()
+    seq = page.send("set_variable", scope="", name="limit", literal="[1, 2.5, 'x']")
+    page.until(lambda m: m["type"] == "state" and m["variables"].get("", {}).get("limit")
+               == [1, 2.5, "x"], "the new value")
+    seq = page.send("set_variable", scope="", name="limit", literal="1 +")
+    error = page.of("error", in_reply_to=seq)
+    assert error["code"] == "bad-literal" and "literal" in error["message"]
+    seq = page.send("set_variable", scope="counter", name="nope", literal="1")
+    error = page.of("error", in_reply_to=seq)
+    assert error["code"] == "unknown-variable" and "nope" in error["message"]
+    seq = page.send("set_variable", scope="counter", name="n", literal="-1000000")
+    page.until(lambda m: m["type"] == "state" and
+               m["variables"].get("counter", {}).get("n", 0) < 0, "the machine variable")
+    page.close()
+
+
+def test_pause_step_resume_and_the_status(server):
+    page = server.page()
+    page.send("command", action="pause")
+    paused = page.until(lambda m: m["type"] == "state" and m["status"] == "paused", "paused")
+    page.send("command", action="step")
+    stepped = page.until(lambda m: m["type"] == "state" and m["step"] > paused["step"],
+                         "one step")
+    assert stepped["step"] == paused["step"] + 1 and stepped["status"] == "paused"
+    page.send("command", action="resume")
+    page.until(lambda m: m["type"] == "state" and m["status"] == "running"
+               and m["step"] > stepped["step"] + 5, "running again")
+    seq = page.send("command", action="step")
+    assert page.of("error", in_reply_to=seq)["code"] == "not-paused"
+    page.close()
+
+
+def test_an_edit_is_checked_applied_saved_and_seen_by_the_other_page(server):
+    first, second = server.page(), server.page()
+    version = first.hello["text_version"]
+    text = COUNTER.replace("(state other)", "(state other) (state third)")
+    seq = first.send("edit", text=text, base_version=version)
+    check = first.of("check", in_reply_to=seq)
+    assert check["ok"] and check["applied"] and check["text_version"] == version + 1
+    update = first.of("update")
+    assert update["applied"] and not update["restarted"]
+    assert update["added"] == ["state counter/third"]
+    program = first.of("program")
+    assert "third" in [s["name"] for s in program["machines"][0]["states"]]
+    seen = second.of("text")
+    assert seen["text"] == text and seen["origin"] == "page"
+    assert seen["client_id"] == first.hello["client_id"]
+    first.of("saved", ok=True)
+    assert server.file.read_text() == text
+    # the second page's edit based on the old version is stale; on the new one it is fine
+    seq = second.send("edit", text=COUNTER, base_version=version)
+    assert second.of("error", in_reply_to=seq)["code"] == "stale"
+    broken = text.replace("(state third)", "(state third")
+    seq = second.send("edit", text=broken, base_version=seen["text_version"])
+    check = second.of("check", in_reply_to=seq)
+    assert not check["ok"] and not check["applied"]
+    assert check["diagnostics"][0]["severity"] == "error"
+    assert first.of("text")["text"] == broken
+    assert second.step_now() < second.step_now()  # the last good program keeps running
+    first.close()
+    second.close()
+
+
+def test_a_reopened_page_gets_the_current_text_and_state(server):
+    page = server.page()
+    text = COUNTER.replace("(var limit := [5])", "(var limit := [6])")
+    page.send("edit", text=text, base_version=page.hello["text_version"])
+    page.of("update")
+    page.close()
+    again = server.page()
+    hello = again.hello
+    assert hello["text"] == text and hello["check"]["ok"]
+    assert hello["state"]["full"] and hello["state"]["variables"][""]["limit"] == 6
+    assert [i["path"] for i in hello["state"]["instances"]] == ["counter"]
+    assert hello["program"]["machines"][0]["path"] == "counter"
+    again.close()
+
+
+def test_a_change_on_disk_reaches_the_pages(server):
+    page = server.page()
+    changed = COUNTER.replace("(state other)", "(state fromdisk)").replace(
+        "counting -> other", "counting -> fromdisk")
+    time.sleep(0.2)
+    server.file.write_text(changed)
+    seen = page.until(lambda m: m["type"] == "text" and m["origin"] == "disk", "disk text")
+    assert seen["text"] == changed
+    update = page.of("update")
+    assert update["applied"]
+    page.close()
+
+
+@pytest.mark.parametrize("literal", ["-5", "'text'", "{'a': (1, 2)}", "None", "1e3"])
+def test_literals_of_every_kind_are_accepted(shared_server, literal):
+    page = shared_server.page()
+    seq = page.send("set_variable", scope="", name="limit", literal=literal)
+    page.send("ping")
+    reply = page.until(lambda m: m["type"] in ("pong", "error"), "the answer")
+    assert reply["type"] == "pong" or reply["in_reply_to"] != seq
+    page.close()
+    assert WAIT_S
