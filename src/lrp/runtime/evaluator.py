@@ -19,6 +19,7 @@ from typing import Any
 from ..language.syntax import Block
 from .clock import Clock
 from .interrupts import BlockGuard, BlockInterrupted, RunningBlock
+from .values import short_repr, timeout_ms
 
 _MISSING = object()
 Scope = dict[str, Any]
@@ -145,6 +146,11 @@ class Evaluator:
             scope.update(updates)
 
 
+#: The longest `lrp.sleep`, s, whatever the clock: longer ones are refused, since a real
+#: clock cannot sleep for 1e300 s and a manual one would jump to 300-digit timestamps.
+MAX_SLEEP_S = 86_400.0
+
+
 class Helper:
     """The `lrp` object every block sees: `lrp.sleep(seconds)` and `lrp.now()` (ms)."""
 
@@ -159,17 +165,20 @@ class Helper:
         The interpreter's clock sleeps (a ManualClock just advances); the real time this
         takes does not count towards the slow-block budget.
         """
-        if (
-            isinstance(seconds, bool) or not isinstance(seconds, numbers.Real)
-            or not math.isfinite(seconds) or seconds < 0
-        ):
-            raise ValueError(
-                f"lrp.sleep() needs a finite non-negative number of seconds, got {seconds!r}"
-            )
+        number = timeout_ms(seconds)  # a float, or None for a non-number, NaN or < 0
+        if (number is None and isinstance(seconds, numbers.Integral)
+                and not isinstance(seconds, bool) and seconds > 0):
+            number = MAX_SLEEP_S * 2  # an int too large for a float: too long as well
+        if number is not None and MAX_SLEEP_S < number < math.inf:
+            raise ValueError(f"lrp.sleep() sleeps at most {MAX_SLEEP_S:g} seconds (a day), "
+                             f"got {short_repr(seconds)}")
+        if number is None or not math.isfinite(number):
+            raise ValueError("lrp.sleep() needs a finite non-negative number of seconds, "
+                             f"got {short_repr(seconds)}")
         evaluator = self._evaluator
         started = evaluator.timer()
         try:
-            self._clock.sleep(float(seconds) * 1000.0)
+            self._clock.sleep(number * 1000.0)
         finally:
             evaluator.slept_ms += (evaluator.timer() - started) * 1000.0
 
