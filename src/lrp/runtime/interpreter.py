@@ -254,6 +254,7 @@ class Interpreter(Inspection):
             self._notify(
                 Kind.DUPLICATE_SPAWN, f"machine '{spawn.machine}' is already spawned at top "
                 "level; this second spawn is ignored", "", site, spawn.span.line, spawn.span.column,
+                severity="warning",  # ignored, nothing failed: as `lrp check` says
             )
             return
         self._spawn(spawn, machine, None, site)
@@ -311,7 +312,7 @@ class Interpreter(Inspection):
             self._notify(
                 Kind.DUPLICATE_SPAWN, f"machine '{spawn.machine}' already runs in state "
                 f"'{state.name}'; this spawn is ignored", instance.path, spawn.span,
-                spawn.span.line, spawn.span.column,
+                spawn.span.line, spawn.span.column, severity="warning",
             )
         else:
             self._spawn(spawn, machine, instance, spawn.span)
