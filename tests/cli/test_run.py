@@ -231,7 +231,7 @@ def test_with_watch_an_until_state_that_is_missing_only_warns(write):
                     "--until", "blink/later")
     assert result.exit_code == 0
     assert result.stderr.startswith(
-        "warning: --until: machine 'blink' has no state 'later'\n"
+        "warning: --until: machine 'blink' has no state 'later'; its states: on, off, done\n"
     )
     assert "summary: --ticks 2 reached" in result.stderr
 

@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING, Any, TextIO
 import click
 
 from ..language import LRPSyntaxError, Program, parse
-from ..language.check import did_you_mean
 from ..runtime import Interpreter
 from ..runtime.backend import BackendError, RobotBackend
 from ..runtime.pacing import Pacer
@@ -29,6 +28,7 @@ from .report import NORMAL, QUIET, VERBOSE, Log, Tally, Trace
 from .runner import Limits, make_runner
 from .signals import StopSignals, stop_reason
 from .source import fail, read_or_exit
+from .until import until_problem
 
 if TYPE_CHECKING:
     from .watch import FileWatcher
@@ -252,25 +252,6 @@ class Session:
         width = max(len(key) for key, _ in items)
         for key, value in items:
             self.log.write(f"  {key:<{width}}  {value}")
-
-
-def until_problem(program: Program, path: str) -> str | None:
-    """Why state path `path` (``machine/state``, nested ones ``.../machine/state``) can never
-    become active in `program`, or None."""
-    parts = path.split("/")
-    if len(parts) < 2 or len(parts) % 2 or not all(parts):
-        return (f"'{path}' is not a state path: expected machine/state, e.g. follower/end, "
-                "or machine/state/machine/state for a nested machine")
-    machine_name, state_name = parts[-2], parts[-1]
-    machines = [m for m in program.all_machines() if m.name == machine_name]
-    if not machines:
-        names = [m.name for m in program.all_machines()]
-        return f"no machine '{machine_name}' in the program{did_you_mean(machine_name, names)}"
-    states = [s.name for m in machines for s in m.states]
-    if state_name not in states:
-        return (f"machine '{machine_name}' has no state '{state_name}'"
-                f"{did_you_mean(state_name, states)}")
-    return None
 
 
 def make_backend(options: RunOptions, plot: Path | None) -> tuple[RobotBackend, float, Pacer]:
