@@ -35,6 +35,16 @@ main.add_command(graph)
 main.add_command(edit)
 
 
+@main.command(name="lsp")
+def lsp_command() -> None:
+    """Run the LRP language server on stdin/stdout (Language Server Protocol), for VS Code,
+    Neovim, Emacs and other editors: diagnostics, symbols, definition, references, rename,
+    hover, completion. See docs/editors.md."""
+    from ..editor.server import main as serve
+
+    serve()
+
+
 @main.command(name="check")
 @click.argument("file", metavar="FILE")
 @click.option("--strict", is_flag=True, help="Fail (exit status 1) on warnings too.")
