@@ -5,8 +5,8 @@ problems).
 It composes the layers: `lrp.language` parses and checks, `lrp.runtime` runs, and `lrp.sim` is
 reached only through `lrp.cli.simulated`, imported when a simulated run is asked for. Exit
 status: 0 success (Ctrl-C included), 1 problems in the program, 2 unusable input or options.
-Nothing here reads stdin or opens a window (``lrp edit`` opens a browser only with a
-display and never under ``CI=true``), so it is safe under ``CI=true``.
+Only ``lrp run --break`` reads stdin, and nothing opens a window (``lrp edit`` opens a
+browser only with a display and never under ``CI=true``), so it is safe under ``CI=true``.
 """
 
 from __future__ import annotations

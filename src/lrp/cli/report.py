@@ -43,6 +43,8 @@ class Log:
         kind = record.kind
         if kind == "restart":
             return f"restart: {record.message}"
+        if kind == "breakpoint":
+            return f"breakpoint {record.name}: {record.message} (step {record.step}); paused"
         if self.verbosity == QUIET:
             return None
         if kind == "transition":

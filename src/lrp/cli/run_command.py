@@ -55,6 +55,7 @@ class RunOptions:
     plot: str | None = None
     noise: bool = False
     seed: int | None = None
+    breaks: tuple[str, ...] = ()
 
     @property
     def simulated(self) -> bool:
@@ -121,6 +122,10 @@ class RunOptions:
               help="With the simulator: Gaussian sensor noise (off by default).")
 @click.option("--seed", type=click.IntRange(min=0), metavar="N",
               help="With the simulator: seed of the sensor noise; implies --noise [0].")
+@click.option("--break", "breaks", multiple=True, metavar="WHERE",
+              help="Pause at a breakpoint and prompt on the terminal (c, s, p NAME, q): a "
+                   "state (follower/looking), a transition (t-bumpturn, looking->moving) or "
+                   "notification:KIND. Repeatable.")
 def run(**given: Any) -> None:
     """Run FILE on the bare interpreter, logging transitions and notifications to stderr.
 
@@ -138,6 +143,10 @@ def run(**given: Any) -> None:
             raise click.BadParameter(problem, param_hint="'--until'")
         if problem is not None:  # the state may be added by a later save
             click.echo(f"warning: --until: {problem}", err=True)
+    for spec in options.breaks:
+        problem = break_problem(program, spec)
+        if problem is not None:
+            raise click.BadParameter(problem, param_hint="'--break'")
     check_outputs(run_outputs(options), run_inputs(options))
     plot = Path(options.plot) if options.plot is not None else None
     with StopSignals() as signals:
@@ -198,6 +207,12 @@ class Session:
         if self.tracer is not None:
             observers.append(self.tracer)
         observers.append(self.log)
+        prompt = None
+        if self.options.breaks:
+            from .breakprompt import BreakPrompt
+
+            prompt = BreakPrompt(sys.stdin, self.log.write, self._prompt)
+            observers.append(prompt)
         if self.options.watch:
             from .watch import FileWatcher
 
@@ -212,11 +227,21 @@ class Session:
             self.program, self.backend, observers, step_ms=step_ms, pacer=pacer,
             limits=limits, tally=self.tally,
             edits=self.watcher.edits if self.watcher else None, say=self.log.write,
+            breakpoints=options.breaks,
         )
+        if prompt is not None:
+            prompt.start(self.runner)
         try:
             return self.runner.run()
         finally:
             self.interpreter = self.runner.interpreter
+
+    def _prompt(self) -> None:
+        try:
+            sys.stderr.write("(lrp) ")
+            sys.stderr.flush()
+        except OSError:
+            pass  # the log says so on its next line
 
     def _close(self) -> int:
         if self.watcher is not None:
@@ -252,6 +277,16 @@ class Session:
         width = max(len(key) for key, _ in items)
         for key, value in items:
             self.log.write(f"  {key:<{width}}  {value}")
+
+
+def break_problem(program: Program, spec: str) -> str | None:
+    """Why `spec` is not a breakpoint `program` can hit, or None."""
+    from ..runtime.breakpoints import Breakpoint, problem
+
+    try:
+        return problem(program, Breakpoint.parse(spec))
+    except ValueError as error:
+        return str(error)
 
 
 def make_backend(options: RunOptions, plot: Path | None) -> tuple[RobotBackend, float, Pacer]:

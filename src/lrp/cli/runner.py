@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..language import Program
+from ..runtime import Interpreter
 from ..runtime.backend import RobotBackend
 from ..runtime.pacing import Pacer, Pacing
 from ..runtime.runner import Runner
@@ -61,6 +62,7 @@ def make_runner(
     tally: Tally,
     edits: queue.Queue[Edit] | None = None,
     say: Callable[[str], None] = print,
+    breakpoints: Sequence[str] = (),
 ) -> Runner:
     """The runner of one `lrp run`: `observers` subscribed before the program starts."""
 
@@ -89,5 +91,9 @@ def make_runner(
             elif edit.problem is not None:
                 say(edit.problem)
 
+    def make(program: Program, subscribers: Sequence[Observer]) -> Interpreter:
+        return Interpreter(program, backend.bindings(), backend.clock,
+                           subscribers=subscribers, breakpoints=breakpoints)
+
     return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
-                  should_stop=stop_reason, between_steps=apply_edits)
+                  should_stop=stop_reason, between_steps=apply_edits, make=make)

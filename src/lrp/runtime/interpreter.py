@@ -20,6 +20,7 @@ from typing import Any
 from ..language.diff import Content, Element
 from ..language.parser import parse
 from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
+from .breakpoints import Breakpoints
 from .clock import Clock, MonotonicClock
 from .evaluator import Evaluator, Helper, locate
 from .holdings import Holdings
@@ -41,7 +42,8 @@ MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawnin
 class Interpreter(Inspection):
     """Runs an LRP program; constructing one starts it (initialises globals, runs spawns).
 
-    `subscribers` are subscribed before the start, so they receive its records as well.
+    `subscribers` are subscribed before the start, so they receive its records as well;
+    `breakpoints` (texts, see `it.breakpoints`) are set before it, so a start can pause.
 
     Public methods are safe to call from any thread. Changes (`step`, `update`, `restart`,
     `set_variable`) are applied between steps, so from another thread they wait for the
@@ -61,6 +63,7 @@ class Interpreter(Inspection):
         slow_block_ms: float = 500.0,
         timer: Callable[[], float] = _time.perf_counter,
         subscribers: Iterable[Observer] = (),
+        breakpoints: Iterable[str] = (),
     ) -> None:
         if isinstance(program, str):
             program = parse(program, filename)
@@ -85,10 +88,16 @@ class Interpreter(Inspection):
                                   self._evaluator.globals)
         self.roots: list[Instance] = []
         self._holdings = Holdings()
+        self.breakpoints = Breakpoints(lambda: self._program)
+        self._notices.subscribe(self.breakpoints.observe)
+        for spec in breakpoints:  # before the start too: a start state can be hit
+            self.breakpoints.add(spec)
         for subscriber in subscribers:  # before the start, so they see its records too
             self.subscribe(subscriber)
         self._view: RunView | None = None
         self._start()
+        if self.breakpoints.hits:
+            self._break()
         self._publish()
 
     # -- program and time ----------------------------------------------------------------
@@ -353,9 +362,11 @@ class Interpreter(Inspection):
                     for root in tuple(self.roots):
                         self._process(root)
             finally:
+                self.step_count += 1
+                if self.breakpoints.hits:
+                    self._break()
                 self._notices.step_records = None
                 self._busy = False
-                self.step_count += 1
                 self._publish()
             self._released()
             return StepRecord(self.step_count, self.time(), tuple(records))
@@ -433,6 +444,8 @@ class Interpreter(Inspection):
             try:
                 self._notices.forget()
                 self._restart("restart requested")
+                if self.breakpoints.hits:
+                    self._break()
             finally:
                 self._busy = False
                 self._publish()
@@ -448,12 +461,32 @@ class Interpreter(Inspection):
             self._claim("update()")
             try:
                 result = apply_update(self, source)
+                if result.applied:
+                    self._drop_breakpoints()
+                if self.breakpoints.hits:
+                    self._break()
                 self._publish()
                 self._emit(result)
             finally:
                 self._busy = False
             self._released()
             return result
+
+    # -- breakpoints (`self.breakpoints`) -------------------------------------------------
+
+    def _break(self) -> None:
+        """Breakpoints were hit: one `breakpoint` record each, then pause (see
+        breakpoints.py); `resume()` and `step()` go on."""
+        for hit in self.breakpoints.take():
+            self._emit(Record("breakpoint", self.time(), hit.path, name=str(hit.breakpoint),
+                              message=hit.what, step=self.step_count))
+        self._times.pause()
+
+    def _drop_breakpoints(self) -> None:
+        for breakpoint, why in self.breakpoints.revalidate(self._program):
+            self._notices.notify(Kind.BREAKPOINT_DROPPED, f"breakpoint {breakpoint} dropped: "
+                                 f"{why}", "", ("breakpoint", str(breakpoint)),
+                                 severity="warning", repeat=True)
 
     # -- runaway blocks ------------------------------------------------------------------
 

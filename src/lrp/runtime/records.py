@@ -17,10 +17,12 @@ class Record:
     """A transition fired, or a state entered or exited, in instance `path` at `time` (ms).
 
     For ``transition``: `name` is its label, `source` and `target` the states. For ``enter``
-    and ``exit``: `state` is the state. ``restart`` and ``start`` say why in `message`.
+    and ``exit``: `state` is the state. ``restart`` and ``start`` say why in `message`. For
+    ``breakpoint`` (the run paused at the end of step `step`): `name` is the breakpoint,
+    `message` what hit it.
     """
 
-    kind: str  # "transition", "enter", "exit", "spawn", "stop", "restart"
+    kind: str  # "transition", "enter", "exit", "spawn", "stop", "restart", "breakpoint"
     time: float
     path: str
     name: str | None = None
@@ -28,10 +30,11 @@ class Record:
     target: str | None = None
     state: str | None = None
     message: str | None = None
+    step: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
         data: dict[str, Any] = {"time": self.time, "kind": self.kind, "instance": self.path}
-        for key in ("name", "source", "target", "state", "message"):
+        for key in ("name", "source", "target", "state", "message", "step"):
             value = getattr(self, key)
             if value is not None:
                 data["from" if key == "source" else "to" if key == "target" else key] = value
@@ -80,6 +83,7 @@ class NotificationKind:
     BAD_TIMEOUT = "bad-timeout"
     SLOW_BLOCK = "slow-block"
     INTERRUPTED = "interrupted"
+    BREAKPOINT_DROPPED = "breakpoint-dropped"
     DUPLICATE_SPAWN = Codes.DUPLICATE_SPAWN
     RECURSIVE_SPAWN = "recursive-spawn"
     SUBSCRIBER = "subscriber-error"

@@ -216,6 +216,7 @@ class Runner:
         try:
             if self._program is not None and self.interpreter is None:
                 self.interpreter = self._make(self._program, self.observers)
+                self._follow_pause(self.interpreter)
                 self._publish()
             while True:
                 self._apply_commands()
@@ -238,6 +239,12 @@ class Runner:
             self._publish()
             self._fail_pending()
 
+    def _follow_pause(self, interpreter: Interpreter) -> None:
+        """The interpreter paused itself (a breakpoint was hit): the run is paused."""
+        if interpreter.paused and not self._paused:
+            self._paused = True
+            self._rates.clear()
+
     def _ask_stop(self) -> str | None:
         return self.should_stop(self) if self.should_stop is not None else None
 
@@ -247,6 +254,7 @@ class Runner:
             record = interpreter.step()
         finally:
             self._step_started = None
+        self._follow_pause(interpreter)
         self.steps += 1
         self.backend.after_step(self.step_ms)
         if self.between_steps is not None:
@@ -310,6 +318,8 @@ class Runner:
             self.interpreter = self._make(program, self.observers)
             result = UpdateResult(True, True, "the program started", None,
                                   time=self.interpreter.time())
+        if self.interpreter is not None:
+            self._follow_pause(self.interpreter)
         self._publish()
         return result
 
