@@ -160,3 +160,48 @@ def test_literals_of_every_kind_are_accepted(shared_server, literal):
     assert reply["type"] == "pong" or reply["in_reply_to"] != seq
     page.close()
     assert WAIT_S
+
+
+RUNAWAY = """\
+(var n := [0])
+(machine m
+  (state idle (running [n = n + 1]))
+  (state spin (onentry [while True: pass]))
+  (state after)
+  (on go idle -> spin)
+  (event go [n > 3])
+  (eps spin -> after))
+(spawn m idle)
+"""
+
+
+def test_a_runaway_block_shows_as_stuck_and_is_interrupted_from_the_page(tmp_path):
+    from .helpers import start_server
+
+    path = tmp_path / "runaway.lrp"
+    path.write_text(RUNAWAY)
+    server = start_server(path)
+    try:
+        page = server.page()
+        stuck = page.until(lambda m: m["type"] == "state" and m["stuck"], "stuck")["stuck"]
+        assert "onentry of state 'spin'" in stuck["where"] and stuck["line"] == 4
+        page.send("command", action="interrupt")
+        seen: dict[str, dict] = {}
+
+        def both(message: dict) -> bool:
+            if message["type"] == "notifications":
+                for item in message["items"]:
+                    if item["kind"] == "interrupted":
+                        seen["note"] = item
+            if (message["type"] == "state" and "instances" in message
+                    and message["instances"][0]["state"] == "after"):
+                seen["after"] = message
+            return len(seen) == 2
+
+        page.until(both, "the interrupt notification and the program going on")
+        item, after = seen["note"], seen["after"]
+        assert item["line"] == 4 and item["instance"] == "m"
+        assert after["stuck"] is None
+        page.close()
+    finally:
+        assert server.stop() == 0

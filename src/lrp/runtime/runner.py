@@ -25,6 +25,7 @@ from ..language import LRPSyntaxError, Program, parse
 from .backend import RobotBackend, RunEvent
 from .feed import Feed
 from .interpreter import Interpreter
+from .interrupts import RunningBlock
 from .notices import Observer
 from .pacing import Pacer, Pacing
 from .records import StepRecord, UpdateResult
@@ -114,12 +115,10 @@ class Runner:
         started = self._step_started
         return None if started is None else self._wall() - started
 
-    def running_block(self) -> Any:
-        """What the interpreter says is running now (its `running_block()`), or None."""
+    def running_block(self) -> RunningBlock | None:
+        """The block running now (`Interpreter.running_block()`), or None."""
         interpreter = self.interpreter
-        if interpreter is None:
-            return None
-        return getattr(interpreter, "running_block", lambda: None)()
+        return None if interpreter is None else interpreter.running_block()
 
     # -- commands, from any thread --------------------------------------------------------
 
@@ -173,13 +172,12 @@ class Runner:
     def set_speed(self, speed: float) -> Future[None]:
         return self.submit(lambda: self._set_pacing("speed", speed), wake=True)
 
-    def interrupt(self) -> Any:
-        """Make the block running now fail with a notification (not queued: it is meant
-        for a block that does not return). Returns what was interrupted, or None."""
+    def interrupt(self, reason: str = "interrupted from the page") -> RunningBlock | None:
+        """Make the block running now fail with a notification, straight through
+        `Interpreter.interrupt()` (not queued: it is meant for a block that does not
+        return). Returns the block interrupted, or None when none was running."""
         interpreter = self.interpreter
-        if interpreter is None:
-            return None
-        return getattr(interpreter, "interrupt")()  # noqa: B009 (lands with issue 9)
+        return None if interpreter is None else interpreter.interrupt(reason)
 
     def stop(self, reason: str = "stopped") -> None:
         """End the loop after the current step (from any thread)."""

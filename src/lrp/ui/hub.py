@@ -175,12 +175,12 @@ class Hub:
         if busy is None or busy < STUCK_AFTER_S:
             return None
         block = self.runner.running_block()
-        where = getattr(block, "where", None) or "a block"
-        path = getattr(block, "path", "")
-        if path:
-            where = f"{where} in {path}"
-        return {"where": where, "line": getattr(block, "line", None),
-                "column": getattr(block, "column", None), "for_ms": round(busy * 1000.0)}
+        if block is None:  # between blocks (a subscriber, the robot backend)
+            return {"where": "the step (outside any block)", "line": None, "column": None,
+                    "for_ms": round(busy * 1000.0)}
+        where = f"{block.where} in {block.path}" if block.path else block.where
+        return {"where": where, "line": block.line, "column": None,
+                "for_ms": round(busy * 1000.0)}
 
     def state_message(self, client: Client, full: bool) -> dict[str, Any] | None:
         """What `client` has not seen of the run, or None when nothing changed."""
