@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all install test lint typecheck demo bench clean frontend frontend-check browser
+.PHONY: all install test lint typecheck demo demo-headless bench clean frontend frontend-check browser
 .PHONY: graphviz diagrams vscode vscode-check
 
 all: test
@@ -71,13 +71,19 @@ browser:
 	test -x /usr/bin/chromium || flock /tmp/lrp-apt.lock sh -c \
 		'test -x /usr/bin/chromium || { apt-get update -qq && apt-get install -y -qq chromium; }'
 
+# The paper's experience: edit the line follower in the browser while it runs (Ctrl-C stops).
 demo: $(STAMP)
+	$(BIN)/lrp edit examples/line_follower.lrp --sim line
+
+# One headless run of the same robot on the simulator, plotted to out/.
+demo-headless: $(STAMP)
 	mkdir -p out
 	$(BIN)/lrp run examples/line_follower.lrp --sim line --speed max --duration 600 \
 		--until follower/end --plot out/demo-trajectory.png
 
 bench: $(STAMP)
 	$(BIN)/python bench/interpreter_bench.py
+	$(BIN)/python bench/server_bench.py
 	$(BIN)/python bench/sim_bench.py
 	$(BIN)/python bench/check_bench.py
 

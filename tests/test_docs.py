@@ -31,4 +31,4 @@ def test_readme_starts_with_the_two_commands():
     first_block = re.search(r"```sh\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
     assert first_block is not None
     commands = [line.split("#")[0].strip() for line in first_block.group(1).splitlines()]
-    assert commands == ["make demo", "make test"]
+    assert commands == ["make demo", "make demo-headless", "make test"]
