@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 from ..language.syntax import Block, Machine, Transition
-from .values import short_repr
+from .values import json_value
 from .view import InstanceView, RunView
 
 if TYPE_CHECKING:
@@ -15,31 +14,9 @@ if TYPE_CHECKING:
 RECENT_NOTIFICATIONS = 20
 
 
-def to_json(value: Any, depth: int = 0) -> Any:
-    """A JSON-serialisable rendering of a variable's value (repr for anything exotic)."""
-    if value is None or isinstance(value, bool | int | str):
-        return value
-    if isinstance(value, float):
-        return value if math.isfinite(value) else repr(value)
-    if depth < 3 and isinstance(value, list | tuple) and len(value) <= 100:
-        return [to_json(item, depth + 1) for item in value]
-    if depth < 3 and isinstance(value, dict) and len(value) <= 100:
-        return {_key(key): to_json(item, depth + 1) for key, item in value.items()}
-    if type(value).__module__ == "numpy":  # numpy scalars and one-element arrays
-        try:
-            return to_json(value.item(), depth + 1)
-        except Exception:
-            pass
-    return short_repr(value, 200)
-
-
-def _key(key: Any) -> str:
-    if isinstance(key, str):
-        return key
-    try:
-        return str(key)
-    except Exception:
-        return short_repr(key)
+def to_json(value: Any) -> Any:
+    """A JSON-serialisable rendering of a variable's value, whatever it is (see `json_value`)."""
+    return json_value(value)
 
 
 def _transition(transition: Transition) -> dict[str, Any]:
