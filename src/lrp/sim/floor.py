@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import functools
 import math
+from array import array
+from typing import Any
 
 import numpy as np
 import shapely
@@ -17,6 +19,11 @@ from .world import FloorLine, Point, Pose, World
 #: Grid spacing of the precomputed distance field, mm. Distance to a straight edge is linear,
 #: so bilinear interpolation of it is exact away from the centreline.
 RESOLUTION_MM = 2.0
+#: Cells per side of a tile of the grid (tiles exist only near lines): a power of two.
+_TILE_BITS = 5
+TILE = 1 << _TILE_BITS
+_TILE_MASK = TILE - 1
+_TILE_NODES = TILE + 1  # nodes per side of a tile: neighbours share their border nodes
 
 
 def spot_coverage(distance: np.ndarray, line_width: float, spot_radius: float) -> np.ndarray:
@@ -55,6 +62,12 @@ class FloorMap:
     (negative inside the line) and that line's width. A reading interpolates the edge
     distance and turns it into spot coverage with the straight-stroke formula. Outside the
     arena the floor is white; where lines cross, the one covering more of the spot wins.
+
+    The grid is stored in square tiles of `TILE` cells, and only the tiles that some line's
+    band reaches exist: memory follows the length of the lines, not the arena's area (a
+    missing tile is plain white floor). Tiles share their border nodes, so a cell's four
+    corners are always in one tile and a reading is one dictionary lookup plus the same
+    bilinear interpolation, on the same node values, as a dense grid would give.
     """
 
     def __init__(self, world: World, spot_radius: float, resolution: float = RESOLUTION_MM):
@@ -65,35 +78,72 @@ class FloorMap:
         width, height = world.size
         self._columns = int(math.ceil(width / resolution)) + 1
         self._rows = int(math.ceil(height / resolution)) + 1
-        self._edge, self._width = self._compute(world)
-        self._edge_item = self._edge.item
-        self._width_item = self._width.item
+        self._stride = self._columns // TILE + 1
+        # Per tile key: its edge-distance and line-width nodes, row after row (`array` rather
+        # than numpy: indexing one is several times cheaper than ndarray.item).
+        self._edges: dict[int, array[float]] = {}
+        self._widths: dict[int, array[float]] = {}
+        self._compute(world)
 
-    def _compute(self, world: World) -> tuple[np.ndarray, np.ndarray]:
-        xs = np.arange(self._columns) * self.resolution
-        ys = np.arange(self._rows) * self.resolution
-        grid_x, grid_y = np.meshgrid(xs, ys)
-        flat_x, flat_y = grid_x.ravel(), grid_y.ravel()
+    @property
+    def tiles(self) -> int:
+        """How many tiles the map holds (each (TILE+1)² nodes of two float64)."""
+        return len(self._edges)
+
+    def _compute(self, world: World) -> None:
         # Beyond the spot radius an edge no longer matters; this "far" value reads as white
         # and interpolates correctly against the computed band around each line.
         far = self.spot_radius + 2 * self.resolution
-        edge = np.full(flat_x.shape, far)
-        line_width = np.ones(flat_x.shape)
-        coverage = np.zeros(flat_x.shape)
+        bands = []
         for line in world.lines:
             centreline = shapely.LineString(line.path())
             band = centreline.buffer(line.width / 2 + far)
             shapely.prepare(band)
-            near = np.flatnonzero(shapely.contains_xy(band, flat_x, flat_y))
-            distance = shapely.distance(centreline, shapely.points(flat_x[near], flat_y[near]))
-            covered = spot_coverage(distance, line.width, self.spot_radius)
-            wins = covered >= coverage[near]
-            chosen = near[wins]
-            coverage[chosen] = covered[wins]
-            edge[chosen] = np.minimum(distance[wins] - line.width / 2, far)
-            line_width[chosen] = line.width
-        shape = (self._rows, self._columns)
-        return edge.reshape(shape), line_width.reshape(shape)
+            bands.append((line, centreline, band, line.width / 2 + far))
+        offsets = np.arange(TILE + 1) * self.resolution
+        for key in sorted(self._touched(bands)):
+            tile_row, tile_column = divmod(key, self._stride)
+            grid_x, grid_y = np.meshgrid(offsets + tile_column * TILE * self.resolution,
+                                         offsets + tile_row * TILE * self.resolution)
+            flat_x, flat_y = grid_x.ravel(), grid_y.ravel()
+            edge = np.full(flat_x.shape, far)
+            line_width = np.ones(flat_x.shape)
+            coverage = np.zeros(flat_x.shape)
+            touched = False
+            for line, centreline, band, _ in bands:
+                near = np.flatnonzero(shapely.contains_xy(band, flat_x, flat_y))
+                if not len(near):
+                    continue
+                touched = True
+                distance = shapely.distance(centreline, shapely.points(flat_x[near], flat_y[near]))
+                covered = spot_coverage(distance, line.width, self.spot_radius)
+                wins = covered >= coverage[near]
+                chosen = near[wins]
+                coverage[chosen] = covered[wins]
+                edge[chosen] = np.minimum(distance[wins] - line.width / 2, far)
+                line_width[chosen] = line.width
+            if touched:
+                self._edges[key] = array("d", edge.tobytes())
+                self._widths[key] = array("d", line_width.tobytes())
+
+    def _touched(self, bands: list[tuple[FloorLine, Any, Any, float]]) -> set[int]:
+        """Keys of the tiles (inside the arena) that a line's band may reach: the tiles
+        around points sampled along each centreline at half a tile's spacing."""
+        tile_mm = TILE * self.resolution
+        last_row, last_column = (self._rows - 2) // TILE, (self._columns - 2) // TILE
+        found: set[int] = set()
+        for _, centreline, _, band_reach in bands:
+            reach = band_reach + tile_mm / 2
+            samples = shapely.get_coordinates(shapely.segmentize(centreline, tile_mm / 2))
+            for x, y in samples:
+                low_column = max(int((x - reach) // tile_mm), 0)
+                high_column = min(int((x + reach) // tile_mm), last_column)
+                low_row = max(int((y - reach) // tile_mm), 0)
+                high_row = min(int((y + reach) // tile_mm), last_row)
+                for row in range(low_row, high_row + 1):
+                    found.update(range(row * self._stride + low_column,
+                                       row * self._stride + high_column + 1))
+        return found
 
     def brightness(self, x: float, y: float) -> float:
         """The reading for a spot centred on floor point (`x`, `y`) mm, before rounding."""
@@ -105,14 +155,19 @@ class FloorMap:
             return self.white
         fu = u - column
         fv = v - row
-        item = self._edge_item
-        bottom = item(row, column) * (1 - fu) + item(row, column + 1) * fu
-        top = item(row + 1, column) * (1 - fu) + item(row + 1, column + 1) * fu
+        key = (row >> _TILE_BITS) * self._stride + (column >> _TILE_BITS)
+        item = self._edges.get(key)
+        if item is None:
+            return self.white
+        index = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
+        above = index + _TILE_NODES
+        bottom = item[index] * (1 - fu) + item[index + 1] * fu
+        top = item[above] * (1 - fu) + item[above + 1] * fu
         edge = bottom * (1 - fv) + top * fv
         radius = self.spot_radius
         if edge >= radius:
             return self.white
-        width = self._width_item(row + round(fv), column + round(fu))
+        width = self._widths[key][index + round(fv) * _TILE_NODES + round(fu)]
         covered = _disc_fraction(-edge / radius) - _disc_fraction((-edge - width) / radius)
         return self.white + (self.dark - self.white) * covered
 

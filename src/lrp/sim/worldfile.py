@@ -24,6 +24,15 @@ from .world import Box, FloorLine, Point, Pose, RobotSpec, Wall, World, rounded
 
 T = TypeVar("T")
 
+# Limits on what a world may hold, so that an absurd file is refused with a message instead
+# of exhausting memory: the floor map grows with the lines' length and width (about 0.6 MB per
+# metre of a 20 mm line, 1.5 MB per metre of a 200 mm one) and the arena is bounded for the
+# sake of every map built over it.
+MAX_ARENA_MM = 1_000_000.0  # 1 km a side
+MAX_LINE_WIDTH_MM = 200.0
+MAX_LINES_LENGTH_MM = 100_000.0  # 100 m of line in all
+MAX_LIGHT_RADIUS_MM = 100.0
+
 
 class WorldError(Exception):
     """A world file could not be loaded; `file`, `field` (dotted path) and `line`/`column`
@@ -135,10 +144,16 @@ def _world(data: dict[str, Any], default_name: str) -> World:
     size = _point(_get(arena, "arena", "size"), "arena.size")
     for index, extent in enumerate(size):
         _positive(extent, f"arena.size[{index}]")
+        _at_most(extent, f"arena.size[{index}]", MAX_ARENA_MM, " (1 km)")
     floor = _table(data, "floor")
     _keys(floor, "floor", ("white", "dark"))
     robot = _table(data, "robot", required=True)
     _keys(robot, "robot", _ROBOT)
+    lines = tuple(_items(data, "lines", _line))
+    length = sum(shapely.LineString(line.path()).length for line in lines)
+    if length > MAX_LINES_LENGTH_MM:
+        raise _Invalid("lines", f"{length / 1000:g} m of line in all is more than the limit "
+                                f"of {MAX_LINES_LENGTH_MM / 1000:g} m")
     return World(
         name=_opt(data, "", "name", _string, default_name),
         description=_opt(data, "", "description", _string, ""),
@@ -146,7 +161,7 @@ def _world(data: dict[str, Any], default_name: str) -> World:
         border=_opt(arena, "arena", "border", _boolean, True),
         white=_opt(floor, "floor", "white", _brightness, 230.0),
         dark=_opt(floor, "floor", "dark", _brightness, 20.0),
-        lines=tuple(_items(data, "lines", _line)),
+        lines=lines,
         boxes=tuple(_items(data, "boxes", _box)),
         walls=tuple(_items(data, "walls", _wall)),
         start=_start(_get(robot, "robot", "start"), "robot.start"),
@@ -161,7 +176,8 @@ def _line(table: dict[str, Any], path: str) -> FloorLine:
     width = _opt(table, path, "width", _number, 20.0)
     if _opt(table, path, "smooth", _boolean, False):
         points = rounded(points, closed)
-    return FloorLine(points, _positive(width, f"{path}.width"), closed)
+    _at_most(_positive(width, f"{path}.width"), f"{path}.width", MAX_LINE_WIDTH_MM)
+    return FloorLine(points, width, closed)
 
 
 def _box(table: dict[str, Any], path: str) -> Box:
@@ -197,6 +213,7 @@ def _robot_spec(table: dict[str, Any]) -> RobotSpec:
     for key in _ROBOT[1:]:
         value = _opt(table, "robot", key, _number, getattr(defaults, key))
         values[key] = _positive(value, f"robot.{key}")
+    _at_most(values["light_radius"], "robot.light_radius", MAX_LIGHT_RADIUS_MM)
     spec = RobotSpec(**values)
     if spec.light_offset + spec.light_radius > spec.body_radius:
         raise _Invalid("robot.light_offset", "the light spot must lie under the body")
@@ -290,6 +307,12 @@ def _number(value: object, path: str) -> float:
 def _positive(value: float, path: str) -> float:
     if value <= 0:
         raise _Invalid(path, f"must be positive, got {value:g}")
+    return value
+
+
+def _at_most(value: float, path: str, limit: float, note: str = "") -> float:
+    if value > limit:
+        raise _Invalid(path, f"{value:g} mm is more than the limit of {limit:.0f} mm{note}")
     return value
 
 
