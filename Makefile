@@ -86,6 +86,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/server_bench.py
 	$(BIN)/python bench/sim_bench.py
 	$(BIN)/python bench/check_bench.py
+	$(BIN)/python bench/world_memory_bench.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
