@@ -99,13 +99,13 @@ Make = Callable[..., lrp.Interpreter]
 def make(clock: lrp.ManualClock) -> Make:
     """``make(source, **bindings)``: an interpreter on the test's ManualClock.
 
-    The keywords `slow_block_ms`, `timer` and `filename` go to the interpreter; every other
-    keyword is a host binding.
+    The keywords `slow_block_ms`, `timer`, `filename` and `update_policy` go to the
+    interpreter; every other keyword is a host binding.
     """
 
     def build(source: str, **bindings: Any) -> lrp.Interpreter:
         options: dict[str, Any] = {}
-        for option in ("slow_block_ms", "timer", "filename"):
+        for option in ("slow_block_ms", "timer", "filename", "update_policy"):
             if option in bindings:
                 options[option] = bindings.pop(option)
         return lrp.Interpreter(source, bindings=bindings, clock=clock, **options)

@@ -118,9 +118,16 @@ def test_ctrl_c_stops_a_run_with_status_0_and_a_summary(write):
     assert not any("Traceback" in line for line in process.seen)
 
 
-def test_watch_applies_saved_edits_and_keeps_the_last_good_program(write):
+WATCH_RESTARTS = {
+    "paper": ("restarted: the onentry of active state 'm/b' changed", "m/a"),
+    "local": ("reentered m: the onentry of active state 'm/b' changed", "m/b"),
+}
+
+
+@pytest.mark.parametrize("policy", ["paper", "local"])
+def test_watch_applies_saved_edits_and_keeps_the_last_good_program(write, policy):
     path = write("(machine m\n  (state a))\n(spawn m a)\n")
-    process = Process("run", path, "--watch", "--delay", "5")
+    process = Process("run", path, "--watch", "--delay", "5", "--update-policy", policy)
     try:
         process.expect(f"watching {path} for changes")
         rewrite(path, "(machine m\n  (state a)\n  (state b)\n  (eps a -> b go))\n(spawn m a)\n")
@@ -134,14 +141,13 @@ def test_watch_applies_saved_edits_and_keeps_the_last_good_program(write):
         )
         process.expect("(still running the last good program)")
         rewrite(path, "(machine m\n  (state a)\n  (state b (onentry [x = 1])))\n(spawn m a)\n")
-        assert process.expect("update applied:").endswith(
-            "update applied: +0 -1 ~1, restarted: the onentry of active state 'm/b' changed"
-        )
+        restart, active = WATCH_RESTARTS[policy]
+        assert process.expect("update applied:").endswith(f"update applied: +0 -1 ~1, {restart}")
         assert process.interrupt() == 0
     finally:
         process.close()
     assert "summary: interrupted (Ctrl-C)" in process.seen
-    assert "  active states      m/a" in process.seen
+    assert f"  active states      {active}" in process.seen
     assert not any("Traceback" in line for line in process.seen)
 
 

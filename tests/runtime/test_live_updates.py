@@ -95,9 +95,9 @@ def test_U2_a_renamed_state_is_a_removal_plus_an_addition(make):
 # -- U3 ------------------------------------------------------------------------------------
 
 
-def test_U3_restarts_when_an_active_state_is_removed(make):
+def test_U3_paper_restarts_the_program_when_an_active_state_is_removed(make):
     log: list[str] = []
-    it = make(TWO_STATES, log=log)
+    it = make(TWO_STATES, log=log, update_policy="paper")
     steps(it, 2)
     it.set_variable("g", 5)
     result = it.update(edit(TWO_STATES, "(state a (running [n = n + 1]) "
@@ -105,14 +105,15 @@ def test_U3_restarts_when_an_active_state_is_removed(make):
                        .replace("a -> b", "c -> b").replace("(spawn m a)", "(spawn m c)"))
     assert result.applied and result.restarted
     assert result.reason == "active state 'm/a' was removed"
+    assert result.restarts == [("", "program", "active state 'm/a' was removed")]
     assert log == []  # discarded without exit actions
     assert it.active_states() == ["m/c"]
     assert it.variables() == {"g": 0, "go": False}
 
 
-def test_U3_restarts_when_the_onentry_of_an_active_state_changes(make):
+def test_U3_paper_restarts_the_program_when_the_onentry_of_an_active_state_changes(make):
     log: list[str] = []
-    it = make(TWO_STATES, log=log)
+    it = make(TWO_STATES, log=log, update_policy="paper")
     steps(it, 2)
     result = it.update(edit(TWO_STATES, "(state a", '(state a (onentry [log.append("new")])'))
     assert result.restarted
@@ -121,11 +122,11 @@ def test_U3_restarts_when_the_onentry_of_an_active_state_changes(make):
     assert it.variables("m") == {"n": 0}
 
 
-def test_U3_restarts_when_the_machine_of_a_live_instance_is_removed(make):
+def test_U3_paper_restarts_the_program_when_the_machine_of_a_live_instance_is_removed(make):
     source = """
         (machine m (state s (machine inner (state i)) (onentry (spawn inner i))) (state t))
         (spawn m s)"""
-    it = make(source)
+    it = make(source, update_policy="paper")
     result = it.update(source.replace("(machine inner (state i))", ""))
     assert result.restarted
     # the spawn in the active state's onentry did not change; the machine it names is gone
@@ -134,11 +135,11 @@ def test_U3_restarts_when_the_machine_of_a_live_instance_is_removed(make):
     assert kinds(it) == [Kind.MISSING_MACHINE]
 
 
-def test_U3_restarts_when_the_onentry_of_an_active_nested_state_changes(make):
+def test_U3_paper_restarts_when_the_onentry_of_an_active_nested_state_changes(make):
     source = """
         (machine m (state s (machine inner (state i) (state j)) (onentry (spawn inner i))))
         (spawn m s)"""
-    it = make(source)
+    it = make(source, update_policy="paper")
     result = it.update(source.replace("(state i)", "(state i (onentry [x = 1]))"))
     assert result.restarted
     assert result.reason == "the onentry of active state 'm/s/inner/i' changed"
@@ -366,7 +367,7 @@ def test_U4_problems_are_reported_again_after_the_program_changes(make):
 
 def test_U5_every_update_reports_what_it_did_to_subscribers_too(make):
     received: list[object] = []
-    it = make(TWO_STATES, log=[])
+    it = make(TWO_STATES, log=[], update_policy="paper")
     it.subscribe(received.append)
     result = it.update(edit(TWO_STATES, "(state b)", "(state b) (state c)"))
     assert received == [result]
@@ -378,13 +379,15 @@ def test_U5_every_update_reports_what_it_did_to_subscribers_too(make):
     restart = it.update(TWO_STATES.replace("(state a", "(state z").replace("a -> b", "z -> b"))
     assert restart.summary().endswith("restarted: active state 'm/a' was removed")
     assert restart.to_dict()["reason"] == "active state 'm/a' was removed"
+    assert restart.to_dict()["restarts"] == [
+        {"instance": "", "action": "program", "reason": "active state 'm/a' was removed"}]
     broken = it.update("(machine")
     assert broken.to_dict()["error"].startswith("<program>:1:")
 
 
 def test_U5_a_restart_is_recorded_for_subscribers(make):
     records: list[object] = []
-    it = make(TWO_STATES, log=[])
+    it = make(TWO_STATES, log=[], update_policy="paper")
     it.subscribe(records.append)
     it.update(TWO_STATES.replace("(state a", "(state z").replace("a -> b", "z -> b"))
     restarts = [r for r in records if isinstance(r, lrp.Record) and r.kind == "restart"]
@@ -403,3 +406,18 @@ def test_U6_a_2000_state_program_takes_an_edit_without_restarting(make):
     result = it.update(source.replace("(state s1999)", "(state s1999) (state extra)"))
     assert not result.restarted and result.added == ("state big/extra",)
     assert it.active_states() == ["big/s5"]
+
+
+def test_U4_a_reinitialised_variable_sees_only_the_variables_declared_before_it(make):
+    source = ("(var a := [1]) (var b := [2])"
+              " (machine m (var x := [10]) (var y := [20]) (state s)) (spawn m s)")
+    it = make(source)
+    it.update(source.replace("(var a := [1])", "(var a := [b + 1])")
+                    .replace("(var x := [10])", "(var x := [y + 1])"))
+    assert it.variables() == {"a": None, "b": 2}  # R1: b is declared after a
+    assert it.variables("m") == {"x": None, "y": 20}
+    assert kinds(it) == [Kind.UNKNOWN_NAME, Kind.UNKNOWN_NAME]
+    it.update(source.replace("(var b := [2])", "(var b := [a + 5])")
+                    .replace("(var y := [20])", "(var y := [x + 5])"))
+    assert it.variables() == {"a": 1, "b": 6}
+    assert it.variables("m") == {"x": 10, "y": 15}

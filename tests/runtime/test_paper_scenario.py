@@ -2,11 +2,15 @@
 
 The line follower runs against a scripted robot while its `lookalgo` machine is written edit
 by edit, as the paper tells it. After each edit the test asserts whether the interpreter
-restarted and which states are active. As in the paper's story, the robot starts in `moving`
-(``(spawn follower moving)``): it goes forward until it leaves the line.
+restarted and which states are active, under both update policies: `paper` restarts the
+program at edit 3, `local` re-enters the active state only. As in the paper's story, the
+robot starts in `moving` (``(spawn follower moving)``): it goes forward until it leaves the
+line.
 """
 
 from __future__ import annotations
+
+import pytest
 
 from lrp import NotificationKind as Kind
 
@@ -78,9 +82,10 @@ def program(*, machine: bool = False, left: bool = False, spawn: bool = False,
 LOOKALGO = "follower/looking/lookalgo"
 
 
-def test_paper_section_3_scenario(make, robot, clock):
+@pytest.mark.parametrize("policy", ["paper", "local"])
+def test_paper_section_3_scenario(make, robot, clock, policy):
     light = robot.light
-    it = make(program(), **robot.bindings())
+    it = make(program(), update_policy=policy, **robot.bindings())
 
     # The robot starts on the line and goes forward until it leaves it; looking does nothing.
     assert it.active_states() == ["follower/moving"]
@@ -110,13 +115,18 @@ def test_paper_section_3_scenario(make, robot, clock):
     assert "var follower/looking/lookalgo:time" in result.added
     assert it.active_states() == ["follower/looking"]  # lookalgo is not spawned yet
 
-    # 3. The spawn in looking's onentry changes the active state: the interpreter restarts.
+    # 3. The spawn in looking's onentry changes the active state. The paper restarts the
+    # interpreter; the local policy re-enters `looking` only, which spawns lookalgo at once.
     result = it.update(program(machine=True, left=True, spawn=True))
     assert result.restarted
     assert result.reason == "the onentry of active state 'follower/looking' changed"
     assert result.changed == ("state follower/looking",)
-    assert it.active_states() == ["follower/moving"]
-    it.step()  # still out of the line: moving briefly, then looking, sweeping left
+    if policy == "paper":
+        assert result.restarts == [("", "program", result.reason)]
+        assert it.active_states() == ["follower/moving"]
+        it.step()  # still out of the line: moving briefly, then looking, sweeping left
+    else:
+        assert result.restarts == [("follower", "reentered", result.reason)]
     assert it.active_states() == ["follower/looking", f"{LOOKALGO}/lookleft"]
     it.step()
     assert robot.take_commands() == [("rightmotor", "forward", 1)]

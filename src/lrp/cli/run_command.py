@@ -56,6 +56,7 @@ class RunOptions:
     noise: bool = False
     seed: int | None = None
     breaks: tuple[str, ...] = ()
+    update_policy: str = "local"
 
     @property
     def simulated(self) -> bool:
@@ -106,6 +107,11 @@ class RunOptions:
 @click.option("--trace", metavar="OUT.jsonl",
               help="Write every record as one JSON object per line ('-' for stdout).")
 @click.option("--watch", is_flag=True, help="Apply every save of FILE as a live update.")
+@click.option("--update-policy", type=click.Choice(["local", "paper"]), default="local",
+              show_default=True,
+              help="What a live edit that leaves a running part undefined restarts: local, "
+                   "only that state or instance (renames keep running); paper, the whole "
+                   "program, as in the LRP paper.")
 @click.option("--clock", type=click.Choice(["real", "manual"]),
               help="real: the monotonic clock [default]; manual: each step advances time by "
                    "the delay and nothing waits (for tests and quick experiments).")
@@ -228,6 +234,7 @@ class Session:
             limits=limits, tally=self.tally,
             edits=self.watcher.edits if self.watcher else None, say=self.log.write,
             breakpoints=options.breaks,
+            update_policy=self.options.update_policy,
         )
         if prompt is not None:
             prompt.start(self.runner)

@@ -63,8 +63,10 @@ def make_runner(
     edits: queue.Queue[Edit] | None = None,
     say: Callable[[str], None] = print,
     breakpoints: Sequence[str] = (),
+    update_policy: str = "local",
 ) -> Runner:
-    """The runner of one `lrp run`: `observers` subscribed before the program starts."""
+    """The runner of one `lrp run`: `observers` subscribed before the program starts;
+    `update_policy` is the interpreter's (``local`` or ``paper``)."""
 
     def stop_reason(runner: Runner) -> str | None:
         if tally.reached:
@@ -93,7 +95,8 @@ def make_runner(
 
     def make(program: Program, subscribers: Sequence[Observer]) -> Interpreter:
         return Interpreter(program, backend.bindings(), backend.clock,
-                           subscribers=subscribers, breakpoints=breakpoints)
+                           subscribers=subscribers, breakpoints=breakpoints,
+                           update_policy=update_policy)
 
     return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
                   should_stop=stop_reason, between_steps=apply_edits, make=make)

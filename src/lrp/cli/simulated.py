@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..language.check import did_you_mean
-from ..runtime import Clock, Record
+from ..runtime import Clock, Record, UpdateResult
 from ..runtime.backend import BackendError, RunEvent
 from .guard import describe_os_error
 from .outfile import replace_atomically
@@ -106,11 +106,14 @@ class SimBackend:
         """Label the trajectory with the active states of the root instances, from the
         moment a transition is taken (so a blocking ``lrp.sleep`` in the target's onentry
         counts for the target)."""
+        if isinstance(record, UpdateResult):
+            self._rename(record.renamed)
+            return
         if not isinstance(record, Record) or "/" in record.path:
             return
-        if record.kind == "restart":  # every instance discarded; the spawns follow
+        if record.kind == "restart" and not record.path:  # all discarded; the spawns follow
             self._root_states.clear()
-        elif record.kind == "spawn":
+        elif record.kind in ("spawn", "enter"):  # enter: a root restarted or re-entered
             self._root_states[record.path] = record.state or ""
         elif record.kind == "transition":
             self._root_states[record.path] = record.target or ""
@@ -119,6 +122,22 @@ class SimBackend:
         else:
             return
         label = ", ".join(f"{path}/{state}" for path, state in self._root_states.items())
+        self.simulation.set_label(label or None)
+
+    def _rename(self, renamed: list[tuple[str, str, str]]) -> None:
+        """Renamed root machines and states of roots keep their label, under the new name."""
+        if not renamed:
+            return
+        states = self._root_states
+        for kind, old, new in renamed:
+            if kind == "machine" and old in states:
+                states = {new if path == old else path: state for path, state in states.items()}
+            elif kind == "state" and old.count("/") == 1:
+                machine, state = old.split("/")
+                if states.get(machine) == state:
+                    states[machine] = new.split("/")[1]
+        self._root_states = states
+        label = ", ".join(f"{path}/{state}" for path, state in states.items())
         self.simulation.set_label(label or None)
 
     def after_step(self, dt_ms: float) -> None:

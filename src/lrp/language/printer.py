@@ -21,6 +21,11 @@ def format_program(program: Program) -> str:
     return "".join(_item(item, 0) + "\n" for item in items)
 
 
+def format_item(item: Var | Machine | Spawn | State | Event | Transition, depth: int = 0) -> str:
+    """One item (a machine with everything in it, a state, a var...) in the canonical layout."""
+    return _item(item, depth)
+
+
 def format_block(block: Block, indent: str) -> str:
     """A block on a line indented by `indent`: inline when it is one line without a comment,
     else starting on the line after ``[``, one level deeper than that line."""

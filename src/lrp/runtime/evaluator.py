@@ -72,25 +72,27 @@ class Evaluator:
         self.slept_ms = 0.0  # real time spent in lrp.sleep, excluded from the slow-block budget
         self.guard = BlockGuard()  # the window in which Interpreter.interrupt() can strike
 
-    def namespace(self, scopes: list[Scope]) -> dict[str, Any]:
+    def namespace(self, scopes: list[Scope], globals_: Scope | None = None) -> dict[str, Any]:
         namespace = self.base.copy()
-        namespace.update(self.globals)
+        namespace.update(self.globals if globals_ is None else globals_)
         for scope in reversed(scopes):
             namespace.update(scope)
         return namespace
 
     def run(
-        self, block: Block, scopes: list[Scope], where: str = "", path: str = ""
+        self, block: Block, scopes: list[Scope], where: str = "", path: str = "",
+        globals_: Scope | None = None,
     ) -> tuple[Any, BaseException | None, float]:
         """Run `block`; returns (value, exception or None, real ms spent outside lrp.sleep).
 
         `scopes` holds the variable dicts of the instance and its lexical chain, innermost
-        first; `where` and `path` name the block for `Interpreter.interrupt()`. A block that
+        first; `globals_` replaces the globals (an update re-initialising one sees fewer);
+        `where` and `path` name the block for `Interpreter.interrupt()`. A block that
         is interrupted fails with `BlockInterrupted`. Exceptions other than `Exception`
         (KeyboardInterrupt, SystemExit) propagate.
         """
         code = block.code
-        namespace = self.namespace(scopes)
+        namespace = self.namespace(scopes, globals_)
         started = self.timer()
         slept_before = self.slept_ms
         value: Any = None
@@ -113,28 +115,31 @@ class Evaluator:
         except Exception as error:
             failure = error
         finally:
+            globals_ = self.globals if globals_ is None else globals_
             if code.assigns is None:
-                self._write_back(namespace, scopes)
+                self._write_back(namespace, scopes, globals_)
             elif code.assigns:
-                self._write_back_names(namespace, scopes, code.assigns)
+                self._write_back_names(namespace, scopes, code.assigns, globals_)
         spent = (self.timer() - started) * 1000.0 - (self.slept_ms - slept_before)
         return (None if failure is not None else value), failure, spent
 
     def _write_back_names(
-        self, namespace: dict[str, Any], scopes: list[Scope], names: frozenset[str]
+        self, namespace: dict[str, Any], scopes: list[Scope], names: frozenset[str],
+        globals_: Scope,
     ) -> None:
         """Write back the names the block may have bound, each to its innermost scope."""
         for name in names:
-            for scope in (*scopes, self.globals):
+            for scope in (*scopes, globals_):
                 if name in scope:
                     new = namespace.get(name, _MISSING)
                     if new is not _MISSING and new is not scope[name]:
                         scope[name] = new
                     break
 
-    def _write_back(self, namespace: dict[str, Any], scopes: list[Scope]) -> None:
+    def _write_back(self, namespace: dict[str, Any], scopes: list[Scope], globals_: Scope
+                    ) -> None:
         seen: set[str] = set()
-        for scope in (*scopes, self.globals):
+        for scope in (*scopes, globals_):
             updates = []
             for name, old in scope.items():
                 if name in seen:

@@ -17,7 +17,6 @@ import time as _time
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
-from ..language.diff import Content, Element
 from ..language.parser import parse
 from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
 from .breakpoints import Breakpoints
@@ -28,22 +27,29 @@ from .index import ProgramIndex
 from .inspection import Inspection
 from .instances import Instance, lexical_owners, recursion_problem
 from .interrupts import BlockInterrupted, RunningBlock
+from .live import LiveUpdates
 from .notices import Notices, Observer
+from .planner import POLICIES
 from .records import Notification, NotificationKind, Record, StepRecord, UpdateResult
 from .time_control import TimeControl, milliseconds
 from .triggers import Triggers
 from .values import describe_exception
+from .version import ProgramVersion
 from .view import RunView, build_view
 
 Kind = NotificationKind
 MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawning itself)
 
 
-class Interpreter(Inspection):
+class Interpreter(Inspection, LiveUpdates):
     """Runs an LRP program; constructing one starts it (initialises globals, runs spawns).
 
     `subscribers` are subscribed before the start, so they receive its records as well;
     `breakpoints` (texts, see `it.breakpoints`) are set before it, so a start can pause.
+    `update_policy` says what a live update that leaves a live instance undefined does:
+    ``"local"`` (the default) keeps renamed elements running and restarts only the state or
+    instance concerned; ``"paper"`` restarts the whole program, as the paper does (see
+    docs/live-updates.md).
 
     Public methods are safe to call from any thread. Changes (`step`, `update`, `restart`,
     `set_variable`) are applied between steps, so from another thread they wait for the
@@ -64,7 +70,12 @@ class Interpreter(Inspection):
         timer: Callable[[], float] = _time.perf_counter,
         subscribers: Iterable[Observer] = (),
         breakpoints: Iterable[str] = (),
+        update_policy: str = "local",
     ) -> None:
+        if update_policy not in POLICIES:
+            raise ValueError(f"update_policy must be one of {', '.join(map(repr, POLICIES))}, "
+                             f"got {update_policy!r}")
+        self.update_policy = update_policy
         if isinstance(program, str):
             program = parse(program, filename)
         self.clock: Clock = clock if clock is not None else MonotonicClock()
@@ -81,14 +92,12 @@ class Interpreter(Inspection):
         self._globals = self._evaluator.globals
         self.helper = Helper(self._evaluator, self.clock, self.time)
         self._evaluator.base.update({"lrp": self.helper, **(bindings or {})})
-        self._program = program
-        self._elements: dict[Element, Content] | None = None  # for diffs, computed on demand
-        self._index = ProgramIndex(program)
-        self._triggers = Triggers(self._index, self._run_block, self._notices, self.time,
-                                  self._evaluator.globals)
+        self._version = ProgramVersion.of(program)  # program, index, elements: swapped whole
+        self._triggers = Triggers(lambda: self._version.index, self._run_block, self._notices,
+                                  self.time, self._evaluator.globals)
         self.roots: list[Instance] = []
         self._holdings = Holdings()
-        self.breakpoints = Breakpoints(lambda: self._program)
+        self.breakpoints = Breakpoints(lambda: self.program)
         self._notices.subscribe(self.breakpoints.observe)
         for spec in breakpoints:  # before the start too: a start state can be hit
             self.breakpoints.add(spec)
@@ -104,15 +113,17 @@ class Interpreter(Inspection):
 
     @property
     def program(self) -> Program:
-        return self._program
+        return self._version.program
 
-    def _set_program(self, program: Program, *, changed: bool = True) -> None:
-        """Run `program` from now on; a `changed` one (a non-empty diff) lets every problem
+    @property
+    def _index(self) -> ProgramIndex:
+        return self._version.index
+
+    def _swap(self, version: ProgramVersion, *, changed: bool = True) -> None:
+        """Run `version` from now on; a `changed` one (a non-empty diff) lets every problem
         be reported again (E4)."""
-        self._program = program
-        self._elements = None
-        self._index = self._triggers.index = ProgramIndex(program)
-        self._evaluator.filename = program.filename
+        self._version = version
+        self._evaluator.filename = version.program.filename
         if changed:
             self.program_version += 1
             self._notices.forget()
@@ -197,11 +208,16 @@ class Interpreter(Inspection):
 
     # -- running blocks ------------------------------------------------------------------
 
-    def _run_block(self, block: Block, instance: Instance | None, where: str) -> tuple[bool, Any]:
-        """Run a block in an instance's scope (globals only for None); report failures."""
-        scopes = instance.scopes if instance is not None else []
+    def _run_block(self, block: Block, instance: Instance | None, where: str,
+                   scopes: list[dict[str, Any]] | None = None,
+                   globals_: dict[str, Any] | None = None) -> tuple[bool, Any]:
+        """Run a block in an instance's scope (globals only for None); report failures.
+
+        `scopes` and `globals_` replace the instance's scopes and the globals (R1)."""
+        if scopes is None:
+            scopes = instance.scopes if instance is not None else []
         path = instance.path if instance is not None else ""
-        value, failure, spent = self._evaluator.run(block, scopes, where, path)
+        value, failure, spent = self._evaluator.run(block, scopes, where, path, globals_)
         site = block.span
         if spent > self._evaluator.slow_block_ms:
             self._notify(
@@ -212,7 +228,7 @@ class Interpreter(Inspection):
             )
         if failure is None:
             return True, value
-        line, column = locate(failure, block, self._program.filename)
+        line, column = locate(failure, block, self.program.filename)
         if isinstance(failure, BlockInterrupted):
             self._notices.notify(
                 Kind.INTERRUPTED, f"interrupted: {where} (line {line}) was stopped: "
@@ -231,23 +247,51 @@ class Interpreter(Inspection):
             self._notices.succeeded(block.span, instance.path)
 
     def _init_variables(self, variables: tuple[Var, ...], instance: Instance | None,
-                        target: dict[str, Any], where: str) -> None:
-        """Initialise `variables` in textual order into `target` (E2: None on failure)."""
+                        target: dict[str, Any], where: str,
+                        declared: tuple[Var, ...] | None = None) -> None:
+        """Initialise `variables` in textual order into `target` (E2: None on failure).
+
+        With `declared` (the scope's variables, when some are re-initialised by an update),
+        an initialiser sees only the variables declared before it in that scope (R1).
+        """
         for var in variables:
             where_var = f"initialiser of var '{var.name}'{where}"
-            ok, value = self._run_block(var.init, instance, where_var)
+            if declared is None:
+                ok, value = self._run_block(var.init, instance, where_var)
+            else:
+                ok, value = self._run_hiding_later(var, declared, instance, target, where_var)
             target[var.name] = value
             if ok:
                 self._notices.succeeded(var.init.span, instance.path if instance else "")
+
+    def _run_hiding_later(self, var: Var, declared: tuple[Var, ...], instance: Instance | None,
+                          target: dict[str, Any], where: str) -> tuple[bool, Any]:
+        """Run `var`'s initialiser seeing, of its scope, only the variables declared before it
+        (R1); what it assigns to those is written back."""
+        earlier: list[str] = []
+        for other in declared:
+            if other.name == var.name:
+                break
+            earlier.append(other.name)
+        visible = {name: target[name] for name in earlier if name in target}
+        if instance is None:
+            result = self._run_block(var.init, None, where, globals_=visible)
+        else:
+            result = self._run_block(var.init, instance, where,
+                                     scopes=[visible, *instance.scopes[1:]])
+        for name, value in visible.items():
+            if target.get(name) is not value:
+                target[name] = value
+        return result
 
     # -- lifecycle -----------------------------------------------------------------------
 
     def _start(self) -> None:
         """R5: initialise globals, then run each top-level spawn in order."""
         self._evaluator.globals.clear()
-        self._init_variables(self._program.variables, None, self._evaluator.globals, "")
+        self._init_variables(self.program.variables, None, self._evaluator.globals, "")
         self.roots = []
-        for spawn in self._program.spawns:
+        for spawn in self.program.spawns:
             self._spawn_root(spawn)
 
     def _spawn_root(self, spawn: Spawn) -> None:
@@ -451,27 +495,6 @@ class Interpreter(Inspection):
                 self._publish()
             self._released()
 
-    # -- live update ---------------------------------------------------------------------
-
-    def update(self, source: str | Program) -> UpdateResult:
-        """Replace the program while it runs, between steps; see docs/live-updates.md."""
-        from .live import apply_update
-
-        with self._lock:
-            self._claim("update()")
-            try:
-                result = apply_update(self, source)
-                if result.applied:
-                    self._drop_breakpoints()
-                if self.breakpoints.hits:
-                    self._break()
-                self._publish()
-                self._emit(result)
-            finally:
-                self._busy = False
-            self._released()
-            return result
-
     # -- breakpoints (`self.breakpoints`) -------------------------------------------------
 
     def _break(self) -> None:
@@ -483,7 +506,7 @@ class Interpreter(Inspection):
         self._times.pause()
 
     def _drop_breakpoints(self) -> None:
-        for breakpoint, why in self.breakpoints.revalidate(self._program):
+        for breakpoint, why in self.breakpoints.revalidate(self.program):
             self._notices.notify(Kind.BREAKPOINT_DROPPED, f"breakpoint {breakpoint} dropped: "
                                  f"{why}", "", ("breakpoint", str(breakpoint)),
                                  severity="warning", repeat=True)
@@ -508,7 +531,7 @@ class Interpreter(Inspection):
 
     def _publish(self) -> None:
         """Build the view of the run as it is now and make it the one readers get."""
-        self._view = build_view(self.step_count, self.time(), self.paused, self._program,
+        self._view = build_view(self.step_count, self.time(), self.paused, self.program,
                                 self.program_version, self.roots, self._globals, self._index)
 
     def view(self) -> RunView:

@@ -1,115 +1,248 @@
-"""Live program updates (paper section 4.1, rules U1-U5): diff, decide, migrate the run.
+"""Applying a live update (paper section 4.1, rules U1-U5): parse, plan, swap, migrate.
 
-An update restarts the run only when a state active in a live instance is removed or its
-onentry changed, or the machine of a live instance is removed. Otherwise the run continues:
-active states, timers and variable values are kept; new and changed variables are
-(re)initialised in every live instance; added top-level spawns start (as do those that
-failed to start before and now can), removed ones stop.
-Unlike the paper, a changed `running` or `onexit` of an active state is hot-swapped.
+`LiveUpdates` is the part of `Interpreter` that applies an `UpdatePlan` (see `planner`):
+the decision is made there, purely; here the plan's effects happen on the run, in order:
+the new program version is swapped in (one assignment), live instances move onto it under
+their new paths, removed instances are discarded, variables are dropped, renamed and
+(re)initialised, local restarts happen, removed top-level spawns stop and missing ones start.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from ..language.diff import Element, ProgramDiff, StateContent, diff_elements, elements
+from ..language.diff import Element
 from ..language.errors import LRPSyntaxError
 from ..language.incremental import reparse
-from ..language.syntax import Program
-from .records import UpdateResult
+from ..language.syntax import Program, Spawn, State, Var
+from .instances import Instance
+from .planner import LiveInstance, UpdatePlan, plan_update
+from .records import Notification, NotificationKind, Record, UpdateResult
+from .version import ProgramVersion
 
 if TYPE_CHECKING:
-    from .interpreter import Interpreter
+    import threading
+
+    from .breakpoints import Breakpoints
 
 
-def restart_reason(interpreter: Interpreter, changes: ProgramDiff) -> str | None:
-    """Why this change needs a restart (U3), naming the element; None to continue."""
-    removed = set(changes.removed)
-    changed = set(changes.changed)
-    for instance in interpreter.instances():
-        machine = Element("machine", instance.machine.path)
-        if machine in removed:
-            return (
-                f"machine '{instance.machine.path}' of live instance '{instance.path}' was removed"
-            )
-        state = Element("state", f"{instance.machine.path}/{instance.state.name}")
-        if state in removed:
-            return f"active state '{instance.state_path}' was removed"
-        if state in changed:
-            before, after = changes.old[state], changes.new[state]
-            assert isinstance(before, StateContent) and isinstance(after, StateContent)
-            if before.onentry != after.onentry:
-                return f"the onentry of active state '{instance.state_path}' changed"
-    return None
+class LiveUpdates:
+    """The live-update half of `Interpreter` (a mixin: it acts on the interpreter's own run)."""
 
+    update_policy: str
+    breakpoints: Breakpoints
+    roots: list[Instance]
+    _version: ProgramVersion
+    _globals: dict[str, Any]
+    _lock: threading.RLock
+    _busy: bool
 
-def apply_update(interpreter: Interpreter, source: str | Program) -> UpdateResult:
-    """Replace the interpreter's program, between steps; never raises for bad programs."""
-    now = interpreter.time()
-    old = interpreter.program
-    try:
-        new = source if isinstance(source, Program) else reparse(old, source)
-    except LRPSyntaxError as error:
-        return UpdateResult(False, False, "syntax error", error, time=now)
-    except RecursionError:  # nesting deeper than the parser's recursion can follow
-        too_deep = LRPSyntaxError("the program nests too deeply to be parsed", 1, 1,
-                                  filename=old.filename, source=str(source))
-        return UpdateResult(False, False, "syntax error", too_deep, time=now)
-    if interpreter._elements is None:
-        interpreter._elements = elements(old)
-    new_elements = elements(new)
-    changes = diff_elements(interpreter._elements, new_elements)
-    names = (
-        tuple(map(str, changes.added)),
-        tuple(map(str, changes.removed)),
-        tuple(map(str, changes.changed)),
-    )
-    reason = restart_reason(interpreter, changes)
-    interpreter._set_program(new, changed=not changes.empty)
-    interpreter._elements = new_elements
-    if reason is not None:
-        interpreter._restart(reason)
-        return UpdateResult(True, True, reason, None, *names, time=now)
-    _migrate(interpreter, changes)
-    return UpdateResult(True, False, None, None, *names, time=now)
+    if TYPE_CHECKING:  # provided by Interpreter
+        def time(self) -> float: ...
+        def instances(self) -> list[Instance]: ...
+        def _claim(self, what: str) -> None: ...
+        def _publish(self) -> None: ...
+        def _drop_breakpoints(self) -> None: ...
+        def _break(self) -> None: ...
+        def _released(self) -> None: ...
+        def _emit(self, record: Record | Notification | UpdateResult) -> None: ...
+        def _swap(self, version: ProgramVersion, *, changed: bool) -> None: ...
+        def _restart(self, reason: str) -> None: ...
+        def _enter(self, instance: Instance, state: State) -> None: ...
+        def _exit(self, instance: Instance) -> None: ...
+        def _spawn_root(self, spawn: Spawn) -> None: ...
+        def _stop_root(self, root: Instance) -> None: ...
+        def _notify(self, kind: str, message: str, path: str, site: object,
+                    line: int | None = None, column: int | None = None,
+                    severity: str = "error") -> None: ...
+        def _init_variables(self, variables: tuple[Var, ...], instance: Instance | None,
+                            target: dict[str, Any], where: str,
+                            declared: tuple[Var, ...] | None = None) -> None: ...
 
+    def update(self, source: str | Program) -> UpdateResult:
+        """Replace the program while it runs, between steps; see docs/live-updates.md.
 
-def _migrate(interpreter: Interpreter, changes: ProgramDiff) -> None:
-    """U4: carry the run over to the new program without restarting it."""
-    program = interpreter.program
-    index = interpreter._index
-    fresh = set(changes.added) | set(changes.changed)
-    gone = set(changes.removed)
-    globals_ = interpreter._evaluator.globals
-    for element in gone:
-        if element.kind == "var" and ":" not in element.key:
-            globals_.pop(element.key, None)
-    live = interpreter.instances()
-    # First move every instance onto the new program, running no user code, so the run is
-    # consistent even if an initialiser below raises KeyboardInterrupt.
-    for instance in live:
-        machine = index.machines[instance.machine.path]
-        instance.machine = machine
-        instance.state = index.states[machine.path][instance.state.name]
-        prefix = f"{machine.path}:"
-        for name in list(instance.variables):
-            if Element("var", prefix + name) in gone:
-                del instance.variables[name]
-    renewed = tuple(var for var in program.variables if Element("var", var.name) in fresh)
-    interpreter._init_variables(renewed, None, globals_, "")
-    for instance in live:
+        Never raises for a bad program: a syntax error leaves everything as it was and is
+        reported in the result.
+        """
+        with self._lock:
+            self._claim("update()")
+            try:
+                result = self._update(source)
+                if result.applied:
+                    self._drop_breakpoints()
+                if self.breakpoints.hits:
+                    self._break()
+                self._publish()
+                self._emit(result)
+            finally:
+                self._busy = False
+            self._released()
+            return result
+
+    def _update(self, source: str | Program) -> UpdateResult:
+        now = self.time()
+        old = self._version
+        try:
+            program = source if isinstance(source, Program) else reparse(old.program, source)
+        except LRPSyntaxError as error:
+            return UpdateResult(False, error, time=now)
+        except RecursionError:  # nesting deeper than the parser's recursion can follow
+            too_deep = LRPSyntaxError("the program nests too deeply to be parsed", 1, 1,
+                                      filename=old.program.filename, source=str(source))
+            return UpdateResult(False, too_deep, time=now)
+        new = ProgramVersion.of(program)
+        live = [
+            LiveInstance(i.path, i.machine.path, i.state.name,
+                         i.owner.path if i.owner is not None else None)
+            for i in self.instances()
+        ]
+        plan = plan_update(old, new, live, self.update_policy)
+        self._apply(plan, new)
+        changes = plan.changes
+        return UpdateResult(
+            True, None, tuple(map(str, changes.added)), tuple(map(str, changes.removed)),
+            tuple(map(str, changes.changed)), list(plan.renamed),
+            [restart.entry() for restart in plan.restarts], time=now,
+        )
+
+    # -- applying a plan -------------------------------------------------------------------
+
+    def _apply(self, plan: UpdatePlan, new: ProgramVersion) -> None:
+        self._swap(new, changed=not plan.changes.empty)
+        if plan.restarts_program:
+            self._restart(plan.restarts[0].reason)
+            return
+        by_path = {instance.path: instance for instance in self.instances()}
+        # First move every instance onto the new program, running no user code, so the run is
+        # consistent even if an initialiser below raises KeyboardInterrupt.
+        for move in plan.moves:
+            instance = by_path[move.path]
+            machine = new.index.machines.get(move.machine)
+            if machine is not None:
+                instance.machine = machine
+                if move.state is not None:
+                    instance.state = new.index.states[move.machine][move.state]
+        _relabel(by_path, plan)
+        acted = {restart.path: restart for restart in plan.restarts}
+        for restart in plan.restarts:
+            if restart.action == "stopped":
+                self._discard(by_path[restart.path], restart.new_path, restart.reason)
+        for root in self.roots:
+            _rename_paths(root)
+        self._migrate_variables(plan, [by_path[p] for p in acted if p in by_path])
+        for restart in plan.restarts:
+            instance = by_path[restart.path]
+            if restart.action == "reentered":
+                self._prune(instance, new)
+                self._exit(instance)
+                self._enter(instance, instance.state)
+            elif restart.action == "restarted":
+                assert restart.start is not None
+                self._restart_instance(instance, restart.start, restart.reason)
+        for machine_path in plan.stop_roots:
+            for root in tuple(self.roots):
+                if root.machine.path == machine_path:
+                    self._stop_root(root)
+        if plan.start_roots:
+            # Added top-level spawns start now; so does one that could not start before (its
+            # machine or start state was missing) and now may: only restarts re-run the others.
+            for spawn in new.program.spawns:
+                if all(root.machine.path != spawn.machine for root in self.roots):
+                    self._spawn_root(spawn)
+
+    def _discard(self, instance: Instance, path: str, reason: str) -> None:
+        """Remove an instance without exit actions: its text is gone."""
+        siblings = instance.owner.children if instance.owner is not None else self.roots
+        if instance in siblings:
+            siblings.remove(instance)
+        self._emit(Record("stop", self.time(), path, message=reason))
+        self._notify(NotificationKind.INSTANCE_STOPPED, f"instance '{path}' stopped: {reason}",
+                     path, ("stopped", path), severity="warning")
+
+    def _prune(self, instance: Instance, new: ProgramVersion) -> None:
+        """Discard, without exit actions, the instances below `instance` whose machine or
+        active state the new program lacks: their onexit text is gone."""
+        kept = []
+        for child in instance.children:
+            states = new.index.states.get(child.machine.path, {})
+            if new.index.machines.get(child.machine.path) is not child.machine or (
+                states.get(child.state.name) is not child.state
+            ):
+                self._emit(Record("stop", self.time(), child.path))
+            else:
+                self._prune(child, new)
+                kept.append(child)
+        instance.children = kept
+
+    def _restart_instance(self, instance: Instance, start: Spawn, reason: str) -> None:
+        """Discard the children, initialise the variables afresh, enter the start state."""
+        instance.children = []
+        instance.variables.clear()
+        instance.last_transition = None
+        self._emit(Record("restart", self.time(), instance.path, message=reason))
         machine = instance.machine
-        prefix = f"{machine.path}:"
-        renewed = tuple(v for v in machine.variables if Element("var", prefix + v.name) in fresh)
-        interpreter._init_variables(renewed, instance, instance.variables,
-                                    f" of machine '{machine.name}'")
-    for element in gone:
-        if element.kind == "spawn":
-            for root in tuple(interpreter.roots):
-                if root.machine.path == element.key:
-                    interpreter._stop_root(root)
-    # Added top-level spawns start now; so does one that could not start before (its
-    # machine or start state was missing) and now may: only restarts re-run the others.
-    for spawn in program.spawns:
-        if all(root.machine.path != spawn.machine for root in interpreter.roots):
-            interpreter._spawn_root(spawn)
+        self._init_variables(machine.variables, instance, instance.variables,
+                             f" of machine '{machine.name}'")
+        self._enter(instance, self._version.index.states[machine.path][start.state])
+
+    def _migrate_variables(self, plan: UpdatePlan, skipped: list[Instance]) -> None:
+        """Drop removed variables, carry renamed ones, then (re)initialise new and changed
+        ones: globals once, then in every live instance that goes on, in textual order."""
+        skip = {id(instance) for root in skipped for instance in root.walk()}
+        live = [i for i in self.instances() if id(i) not in skip]
+        for element in plan.drop_variables:
+            if not element.machine:
+                self._globals.pop(element.name, None)
+            for instance in live:
+                if instance.machine.path == element.machine:
+                    instance.variables.pop(element.name, None)
+        for element, old_name in plan.rename_variables:
+            scopes = [self._globals] if not element.machine else [
+                i.variables for i in live if i.machine.path == element.machine
+            ]
+            for scope in scopes:
+                if old_name in scope:
+                    scope[element.name] = scope.pop(old_name)
+        fresh = plan.init_variables
+        if not fresh:
+            return
+        program = self._version.program
+        renewed = tuple(v for v in program.variables if _var(v, "") in fresh)
+        self._init_variables(renewed, None, self._globals, "", program.variables)
+        for instance in live:
+            machine = instance.machine
+            renewed = tuple(v for v in machine.variables if _var(v, machine.path) in fresh)
+            if renewed:
+                self._init_variables(renewed, instance, instance.variables,
+                                     f" of machine '{machine.name}'", machine.variables)
+
+
+def _var(var: Var, machine: str) -> Element:
+    return Element("var", machine, var.name)
+
+
+def _relabel(by_path: dict[str, Instance], plan: UpdatePlan) -> None:
+    """An unnamed last transition (``source->target``) names renamed states anew."""
+    renamed: dict[tuple[str, str], str] = {}
+    for kind, old, new in plan.renamed:
+        if kind == "state":
+            machine, _, name = new.rpartition("/")
+            renamed[(machine, old.rpartition("/")[2])] = name
+    if not renamed:
+        return
+    for instance in by_path.values():
+        label = instance.last_transition
+        if label is not None and "->" in label:
+            machine = instance.machine.path
+            instance.last_transition = "->".join(
+                renamed.get((machine, name), name) for name in label.split("->", 1))
+
+
+def _rename_paths(instance: Instance) -> None:
+    """Recompute instance paths from the (possibly renamed) machines and states."""
+    owner = instance.owner
+    instance.path = (f"{owner.state_path}/{instance.machine.name}" if owner is not None
+                     else instance.machine.name)
+    for child in instance.children:
+        _rename_paths(child)

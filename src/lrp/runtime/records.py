@@ -87,22 +87,41 @@ class NotificationKind:
     DUPLICATE_SPAWN = Codes.DUPLICATE_SPAWN
     RECURSIVE_SPAWN = "recursive-spawn"
     SUBSCRIBER = "subscriber-error"
+    INSTANCE_STOPPED = "instance-stopped"  # a live update left an instance nothing to run
 
 
 @dataclass(frozen=True, slots=True)
 class UpdateResult:
-    """What a live update did: applied or not, restarted or not and why, and the elements
-    added, removed and changed (as strings such as ``state follower/looking``)."""
+    """What a live update did: applied or not; the elements added, removed and changed (as
+    strings such as ``state follower/looking``); the renames it recognised, as
+    ``(kind, old path, new path)``; and the restarts it made, as ``(instance path, action,
+    reason)`` with action ``program`` (the whole program: the `paper` policy),
+    ``restarted``, ``reentered`` or ``stopped``."""
 
     applied: bool
-    restarted: bool
-    reason: str | None
-    error: LRPSyntaxError | None
+    error: LRPSyntaxError | None = None
     added: tuple[str, ...] = ()
     removed: tuple[str, ...] = ()
     changed: tuple[str, ...] = ()
+    renamed: list[tuple[str, str, str]] = field(default_factory=list)
+    restarts: list[tuple[str, str, str]] = field(default_factory=list)
     time: float = 0.0
     kind: str = field(default="update", init=False)
+
+    @property
+    def restarted(self) -> bool:
+        """Whether anything restarted (the program, or an instance or state of it)."""
+        return bool(self.restarts)
+
+    @property
+    def reason(self) -> str | None:
+        """Why it restarted (every restart's reason, joined by ``; ``), or why it was not
+        applied; None when it continued."""
+        if not self.applied:
+            return "syntax error"
+        if not self.restarts:
+            return None
+        return "; ".join(reason for _, _, reason in self.restarts)
 
     def summary(self) -> str:
         """One line for a terminal."""
@@ -112,9 +131,11 @@ class UpdateResult:
         parts = [f"+{len(self.added)} -{len(self.removed)} ~{len(self.changed)}"]
         if not (self.added or self.removed or self.changed):
             parts = ["no change"]
-        if self.restarted:
-            parts.append(f"restarted: {self.reason}")
-        else:
+        parts += [f"renamed {kind} {old} -> {new}" for kind, old, new in self.renamed]
+        for path, action, reason in self.restarts:
+            parts.append(f"restarted: {reason}" if action == "program"
+                         else f"{action} {path}: {reason}")
+        if not self.restarts:
             parts.append("continued")
         return "update applied: " + ", ".join(parts)
 
@@ -125,6 +146,11 @@ class UpdateResult:
             "error": str(self.error.diagnostic.headline()) if self.error else None,
             "added": list(self.added), "removed": list(self.removed),
             "changed": list(self.changed),
+            "renamed": [list(entry) for entry in self.renamed],
+            "restarts": [
+                {"instance": path, "action": action, "reason": reason}
+                for path, action, reason in self.restarts
+            ],
         }
 
 

@@ -22,16 +22,22 @@ RunBlock = Callable[[Block, Instance, str], tuple[bool, Any]]
 
 
 class Triggers:
-    """Evaluates triggers for one interpreter: `run_block` runs (and reports) a block."""
+    """Evaluates triggers for one interpreter: `run_block` runs (and reports) a block;
+    `index` gives the index of the program version running now."""
 
-    def __init__(self, index: ProgramIndex, run_block: RunBlock, notices: Notices,
-                 now: Callable[[], float], globals_: dict[str, Any]) -> None:
-        self.index = index
+    def __init__(self, index: Callable[[], ProgramIndex], run_block: RunBlock,
+                 notices: Notices, now: Callable[[], float], globals_: dict[str, Any]) -> None:
+        self._current_index = index
         self._run_block = run_block
         self._notices = notices
         self._now = now
         self._globals = globals_
         self._cache: dict[tuple[str, str], bool] = {}
+
+    @property
+    def index(self) -> ProgramIndex:
+        """The index of the program running now (swapped by live updates)."""
+        return self._current_index()
 
     def new_step(self) -> None:
         """Forget the events' values: each is evaluated at most once per instance per step."""

@@ -1,0 +1,197 @@
+"""Properties of live updates with renames (hypothesis), under both policies.
+
+Random programs (the generators of `test_properties`) take random sequences of edits that
+include renames of states, machines, variables and events, with or without their references.
+After every update each live instance has exactly one active state that exists in the
+current program; under `local`, an edit inside one machine leaves every instance outside
+that machine's subtree with its state, variables and timer as they were.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import lrp
+
+from .test_properties import (
+    EVENTS,
+    MACHINES,
+    STATES,
+    VARS,
+    Structure,
+    all_machines,
+    check_invariants,
+    mutate,
+    programs,
+    render,
+)
+
+
+def _spawns_of(program: Structure, target: Structure) -> list[Structure]:
+    """The spawns that surely start `target`: the top-level ones for a top-level machine,
+    else those in the onentry of the state it is nested in."""
+    if any(machine is target for machine in program["machines"]):
+        return list(program["spawns"])
+    for machine in all_machines(program):
+        for state in machine["states"]:
+            if any(nested is target for nested in state["machines"]):
+                return [item for item in state["onentry"] if isinstance(item, dict)]
+    return []
+
+
+def rename(data: st.DataObject, program: Structure, machine: Structure) -> None:
+    """Rename a state, the machine, a variable or an event of `machine`; sometimes its
+    references (transitions, spawns) are renamed by the same edit, sometimes not."""
+    along = data.draw(st.booleans())
+    kind = data.draw(st.sampled_from(("state", "machine", "var", "event")))
+    if kind == "state":
+        state = data.draw(st.sampled_from(machine["states"]))
+        used = {s["name"] for s in machine["states"]}
+        new = data.draw(st.sampled_from([s for s in (*STATES, state["name"] + "r")
+                                         if s not in used]))
+        old, state["name"] = state["name"], new
+        if along:
+            for transition in machine["transitions"]:
+                for end in ("source", "target"):
+                    if transition[end] == old:
+                        transition[end] = new
+            for spawn in _spawns_of(program, machine):
+                if spawn["machine"] == machine["name"] and spawn["state"] == old:
+                    spawn["state"] = new
+    elif kind == "machine":
+        old = machine["name"]
+        siblings = _siblings(program, machine)
+        new = data.draw(st.sampled_from([m for m in (*MACHINES, old + "r")
+                                         if m not in siblings]))
+        if along:
+            for spawn in _spawns_of(program, machine):
+                if spawn["machine"] == old:
+                    spawn["machine"] = new
+        machine["name"] = new
+    elif kind == "var" and machine["vars"]:
+        old = data.draw(st.sampled_from(sorted(machine["vars"])))
+        free = [v for v in (*VARS, "z") if v not in machine["vars"]]
+        machine["vars"][data.draw(st.sampled_from(free))] = machine["vars"].pop(old)
+    elif kind == "event" and machine["events"]:
+        old = data.draw(st.sampled_from(sorted(machine["events"])))
+        free = [e for e in (*EVENTS, "g") if e not in machine["events"]]
+        new = data.draw(st.sampled_from(free))
+        machine["events"][new] = machine["events"].pop(old)
+        if along:
+            for transition in machine["transitions"]:
+                if transition["trigger"] == old:
+                    transition["trigger"] = new
+
+
+def _siblings(program: Structure, target: Structure) -> set[str]:
+    """The names of the machines declared beside `target` (its own included)."""
+    if any(machine is target for machine in program["machines"]):
+        return {machine["name"] for machine in program["machines"]}
+    for machine in all_machines(program):
+        for state in machine["states"]:
+            if any(nested is target for nested in state["machines"]):
+                return {nested["name"] for nested in state["machines"]}
+    return {target["name"]}
+
+
+def machine_path_of(program: Structure, target: Structure) -> str | None:
+    """The lexical path of a machine of the structure, as the parser will name it."""
+
+    def visit(machine: Structure, prefix: str) -> str | None:
+        path = f"{prefix}{machine['name']}"
+        if machine is target:
+            return path
+        for state in machine["states"]:
+            for nested in state["machines"]:
+                found = visit(nested, f"{path}/{state['name']}/")
+                if found is not None:
+                    return found
+        return None
+
+    for machine in program["machines"]:
+        found = visit(machine, "")
+        if found is not None:
+            return found
+    return None
+
+
+def outside(it: lrp.Interpreter, machine_path: str) -> dict[str, tuple[Any, ...]]:
+    """The instances outside the subtree of the machine at `machine_path`: state, variables
+    and entry time by path."""
+    kept: dict[str, tuple[Any, ...]] = {}
+
+    def visit(instance: Any) -> None:
+        machine = instance.machine.path
+        if machine == machine_path or machine.startswith(machine_path + "/"):
+            return  # the edited machine's instances, and everything below them
+        kept[instance.path] = (instance.state.name, dict(instance.variables),
+                               instance.entered_at)
+        for child in instance.children:
+            visit(child)
+
+    for root in it.roots:
+        visit(root)
+    return kept
+
+
+@pytest.mark.parametrize("policy", ["local", "paper"])
+@settings(max_examples=50, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(initial=programs(), data=st.data())
+def test_random_edits_with_renames_keep_every_instance_in_one_existing_state(
+    policy: str, initial: Structure, data: st.DataObject
+) -> None:
+    clock = lrp.ManualClock()
+    it = lrp.Interpreter(render(initial), clock=clock, update_policy=policy)
+    program = initial
+    for _ in range(data.draw(st.integers(1, 8))):
+        if data.draw(st.booleans()):
+            rename(data, program, data.draw(st.sampled_from(all_machines(program))))
+        else:
+            mutate(data, program)
+        result = it.update(render(program))
+        assert result.applied, result.error
+        check_invariants(it)
+        clock.advance(data.draw(st.integers(0, 300)))
+        it.step()
+        check_invariants(it)
+
+
+@settings(max_examples=80, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(initial=programs(), data=st.data())
+def test_under_local_an_edit_of_one_machine_leaves_every_other_instance_as_it_was(
+    initial: Structure, data: st.DataObject
+) -> None:
+    clock = lrp.ManualClock()
+    it = lrp.Interpreter(render(initial), clock=clock)
+    program = initial
+    for _ in range(data.draw(st.integers(1, 6))):
+        clock.advance(data.draw(st.integers(0, 300)))
+        it.step()
+        machine = data.draw(st.sampled_from(all_machines(program)))
+        path = machine_path_of(program, machine)
+        assert path is not None
+        before = outside(it, path)
+        if data.draw(st.booleans()):
+            rename(data, program, machine)
+        else:
+            edit_machine(data, program, machine)
+        result = it.update(render(program))
+        assert result.applied, result.error
+        check_invariants(it)
+        after = outside(it, path)
+        for instance, (state, variables, entered) in before.items():
+            assert after.get(instance) == (state, variables, entered), (instance, result)
+
+
+def edit_machine(data: st.DataObject, program: Structure, machine: Structure) -> None:
+    """A `mutate` edit confined to one machine: no globals, no top-level spawns."""
+    scratch = {"vars": dict(program["vars"]), "machines": [machine],
+               "spawns": list(program["spawns"])}
+    mutate(data, scratch)
+    assert scratch["machines"] == [machine]
