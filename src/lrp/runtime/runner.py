@@ -312,9 +312,9 @@ class Runner:
             try:
                 program = source if isinstance(source, Program) else parse(source, filename)
             except LRPSyntaxError as error:
-                return UpdateResult(False, False, "syntax error", error)
+                return UpdateResult(False, error)
             self.interpreter = self._make(program, self.observers)
-            result = UpdateResult(True, True, "the program started", None,
+            result = UpdateResult(True, restarts=[("", "program", "the program started")],
                                   time=self.interpreter.time())
         if self.interpreter is not None:
             self._follow_pause(self.interpreter)
