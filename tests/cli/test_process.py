@@ -96,7 +96,9 @@ def test_run_until_in_a_real_process(write, tmp_path):
                        "--trace", trace)
     assert done.returncode == 0
     assert "summary: blink/done became active" in done.stderr
-    assert '"to": "done"' in trace.read_text().splitlines()[-2]
+    lines = trace.read_text().splitlines()
+    assert '"to": "done"' in lines[-3]
+    assert '"kind": "summary", "reason": "blink/done became active"' in lines[-1]
 
 
 def test_run_reports_a_syntax_error_with_its_position_and_exits_1(write):

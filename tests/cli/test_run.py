@@ -98,13 +98,19 @@ def test_trace_writes_one_json_object_per_record(write, tmp_path):
     assert transition == {"time": 30.0, "kind": "transition", "instance": "blink",
                           "name": "t-off", "from": "on", "to": "off"}
     assert [r["kind"] for r in records] == [
-        "spawn", "enter", "exit", "transition", "enter"
+        "spawn", "enter", "exit", "transition", "enter", "summary"
     ]
+    assert records[-1] == {
+        "time": 50.0, "kind": "summary", "reason": "--ticks 5 reached",
+        "items": {"interpreter time": "0.050 s", "steps": "5", "transitions fired": "1",
+                  "notifications": "0", "active states": "blink/off"},
+    }
 
 
 def test_trace_to_stdout(write):
     result = invoke("run", write(BLINK), "--clock", "manual", "--ticks", "1", "--trace", "-")
-    assert [json.loads(line)["kind"] for line in result.stdout.splitlines()] == ["spawn", "enter"]
+    assert [json.loads(line)["kind"] for line in result.stdout.splitlines()] == [
+        "spawn", "enter", "summary"]
 
 
 def test_notifications_use_the_compiler_format_and_the_trace(write, tmp_path):

@@ -82,8 +82,9 @@ def test_signals_during_the_shutdown_do_not_abort_it(write, tmp_path, monkeypatc
     notes = capfd.readouterr().err
     assert "SIGINT received: still finishing the run (trace, plot, summary)" in notes
     assert "SIGTERM received: still finishing the run" in notes
-    assert [json.loads(line)["kind"] for line in trace.read_text().splitlines()] == [
-        "spawn", "enter"]
+    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert [r["kind"] for r in records] == ["spawn", "enter", "summary"]
+    assert records[-1]["reason"] == "interrupted (Ctrl-C)"
 
 
 def test_the_handlers_are_restored_after_an_in_process_run(write):
@@ -153,4 +154,6 @@ def test_a_storm_of_signals_cannot_abort_the_shutdown(write, tmp_path):
     assert "summary: interrupted (Ctrl-C)" in process.seen
     assert not any("Traceback" in line or "Aborted" in line for line in process.seen)
     assert plot.read_bytes().startswith(b"\x89PNG")
-    assert all(record["time"] >= 0 for record in read_trace(trace))
+    records = read_trace(trace)
+    assert records[-1]["kind"] == "summary"  # the trace was finished
+    assert records[-1]["reason"] == "interrupted (Ctrl-C)"

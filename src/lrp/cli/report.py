@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any, TextIO
 
 from ..runtime import Notification, Record, UpdateResult
@@ -95,10 +97,26 @@ class Trace:
 
     def __call__(self, record: Any) -> None:
         to_dict = getattr(record, "to_dict", None)
-        if to_dict is None or self.problem is not None:
+        if to_dict is not None:
+            self.write(to_dict())
+
+    def message(self, time_ms: float, text: str) -> None:
+        """A line `lrp run` printed besides the records (a watch problem, a backend error):
+        ``{"time", "kind": "message", "severity", "message"}``."""
+        severity = next((s for s in ("error", "warning") if text.startswith(f"{s}:")), "info")
+        self.write({"time": time_ms, "kind": "message", "severity": severity,
+                    "message": text})
+
+    def summary(self, time_ms: float, reason: str, items: list[tuple[str, str]]) -> None:
+        """The summary that ends the run: ``{"time", "kind": "summary", "reason", "items"}``."""
+        self.write({"time": time_ms, "kind": "summary", "reason": reason,
+                    "items": dict(items)})
+
+    def write(self, data: dict[str, Any]) -> None:
+        if self.problem is not None:
             return
         try:
-            self.stream.write(json.dumps(to_dict(), default=repr) + "\n")
+            self.stream.write(json.dumps(data, default=repr) + "\n")
             self.stream.flush()
         except OSError as error:
             self.stopped(error)
@@ -124,6 +142,42 @@ class Trace:
                 self.stream.close()
             except OSError:
                 pass  # the data was already lost; nothing more to close
+
+
+class InOrder:
+    """Hands records to `observers` in the order they happen, also around a live update.
+
+    The interpreter reports an update (`UpdateResult`, stamped with the time it was applied)
+    after the records it caused (the spawns, entries and restarts of the new program);
+    inside `holding()` records are kept back and delivered when it ends, the update first,
+    so the log and the trace read in causal order with times that never go back.
+    """
+
+    def __init__(self, observers: list[Any]) -> None:
+        self.observers = observers
+        self._held: list[Any] | None = None
+
+    def __call__(self, record: Any) -> None:
+        if self._held is not None:
+            self._held.append(record)
+            return
+        for observer in self.observers:
+            observer(record)
+
+    @contextmanager
+    def holding(self) -> Iterator[None]:
+        """Keep records back while the body runs (a live update), then deliver them."""
+        if self._held is not None:  # already holding: the outer hold delivers
+            yield
+            return
+        self._held = []
+        try:
+            yield
+        finally:
+            held, self._held = self._held, None
+            updates = [r for r in held if isinstance(r, UpdateResult)]
+            for record in updates + [r for r in held if not isinstance(r, UpdateResult)]:
+                self(record)
 
 
 class Tally:

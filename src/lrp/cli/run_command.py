@@ -24,7 +24,7 @@ from .backends import DEFAULT_DELAY_MS
 from .guard import describe_os_error
 from .option_types import MAX_DELAY_MS, MAX_DURATION_S, FiniteFloat, parse_speed
 from .outputs import Input, Output, check_outputs
-from .report import NORMAL, QUIET, VERBOSE, Log, Tally, Trace
+from .report import NORMAL, QUIET, VERBOSE, InOrder, Log, Tally, Trace, stamp
 from .runner import Limits, make_runner
 from .signals import StopSignals, stop_reason
 from .source import fail, read_or_exit
@@ -143,12 +143,14 @@ def run(**given: Any) -> None:
     options.validate()
     text = read_or_exit(options.file)
     program = _parse_or_exit(text, options.file)
+    printed: list[str] = []  # lines printed before the trace is open, traced once it is
     if options.until is not None:
         problem = until_problem(program, options.until)
         if problem is not None and not options.watch:
             raise click.BadParameter(problem, param_hint="'--until'")
         if problem is not None:  # the state may be added by a later save
-            click.echo(f"warning: --until: {problem}", err=True)
+            printed.append(f"warning: --until: {problem}")
+            click.echo(printed[-1], err=True)
     for spec in options.breaks:
         problem = break_problem(program, spec)
         if problem is not None:
@@ -162,6 +164,8 @@ def run(**given: Any) -> None:
             fail(f"summary: {stop_reason(stop)} while starting; nothing ran", 0)
         trace = _open_trace(options.trace) if options.trace is not None else None
         session = Session(options, program, backend, trace)
+        for line in printed:
+            session.traced(line)
         status = session.run(text, step_ms, pacer, signals)
     raise SystemExit(status)
 
@@ -181,6 +185,29 @@ class Session:
         self.runner: Runner | None = None
         self.watcher: FileWatcher | None = None
         self.tracer = Trace(trace, options.trace or "-") if trace is not None else None
+        # What prints or traces records; the trace first, so a printed record is traced
+        # whatever a signal interrupts.
+        self.outputs = InOrder([self.log] if self.tracer is None else [self.tracer, self.log])
+
+    def now(self) -> float:
+        """Interpreter time (0 before the program starts)."""
+        interpreter = self.runner.interpreter if self.runner is not None else self.interpreter
+        return interpreter.time() if interpreter is not None else 0.0
+
+    def say(self, line: str) -> None:
+        """Print `line` in the log with the interpreter time, and trace it."""
+        self.traced(line)
+        self.log.write(f"{stamp(self.now())} {line}")
+
+    def announce(self, line: str) -> None:
+        """Print and trace a line about starting or ending the run (no time stamp)."""
+        self.traced(line)
+        self.log.write(line)
+
+    def traced(self, line: str) -> None:
+        """Trace a line that was (or is being) printed."""
+        if self.tracer is not None:
+            self.tracer.message(self.now(), line)
 
     def run(self, text: str, step_ms: float, pacer: Pacer,
             signals: StopSignals | None = None) -> int:
@@ -194,7 +221,7 @@ class Session:
                 reason = stop_reason(stop)
         except BackendError as error:  # setup() failed: say what is missing, no summary
             signals.shutting_down()
-            self.log.write(str(error))
+            self.announce(str(error))
             self._close()
             return 2
         except BaseException:
@@ -202,17 +229,12 @@ class Session:
             self._close()
             raise
         signals.shutting_down()
-        status = self._close()
-        self._summarize(reason)
+        status = self._close(reason)
         return 2 if self.log.failed is not None else status
 
     def _loop(self, text: str, step_ms: float, pacer: Pacer) -> str:
         self.backend.setup()
-        # The trace before the log: whatever a signal interrupts, a printed record is traced.
-        observers: list[Any] = [self.backend.on_record, self.tally]
-        if self.tracer is not None:
-            observers.append(self.tracer)
-        observers.append(self.log)
+        observers: list[Any] = [self.backend.on_record, self.tally, self.outputs]
         prompt = None
         if self.options.breaks:
             from .breakprompt import BreakPrompt
@@ -224,16 +246,16 @@ class Session:
 
             self.watcher = FileWatcher(self.options.file, text)
             ready = self.watcher.start()
-            self.log.write(f"watching {self.options.file} for changes (Ctrl-C to stop)" if ready
-                           else f"warning: watching {self.options.file} is slow to start")
+            self.announce(f"watching {self.options.file} for changes (Ctrl-C to stop)" if ready
+                          else f"warning: watching {self.options.file} is slow to start")
         options = self.options
         limits = Limits(options.ticks, None if options.duration is None
                         else options.duration * 1000.0)
         self.runner = make_runner(
             self.program, self.backend, observers, step_ms=step_ms, pacer=pacer,
             limits=limits, tally=self.tally,
-            edits=self.watcher.edits if self.watcher else None, say=self.log.write,
-            breakpoints=options.breaks,
+            edits=self.watcher.edits if self.watcher else None, say=self.say,
+            holding=self.outputs.holding, breakpoints=options.breaks,
             update_policy=self.options.update_policy,
         )
         if prompt is not None:
@@ -250,40 +272,46 @@ class Session:
         except OSError:
             pass  # the log says so on its next line
 
-    def _close(self) -> int:
+    def _close(self, reason: str | None = None) -> int:
+        """Stop watching, close the backend (the plot), end the trace with the summary,
+        then print the summary (none if `reason` is None); the exit status."""
         if self.watcher is not None:
             self.watcher.close()
         status = 0
+        try:
+            self.backend.close()
+        except BackendError as error:
+            self.announce(str(error))
+            status = 2
+        items = self._summary() if reason is not None else []
         tracer = self.tracer
         if tracer is not None:
+            if reason is not None:
+                tracer.summary(self.now(), reason, items)
             tracer.close()
             if tracer.problem is not None:
                 self.log.write(tracer.problem)
                 status = 2
-        try:
-            self.backend.close()
-        except BackendError as error:
-            self.log.write(str(error))
-            return 2
+        if reason is not None:
+            self.log.write(f"summary: {reason}")
+            width = max(len(key) for key, _ in items)
+            for key, value in items:
+                self.log.write(f"  {key:<{width}}  {value}")
         return status
 
-    def _summarize(self, reason: str) -> None:
-        items = [("steps", "0 (stopped while starting)")]
+    def _summary(self) -> list[tuple[str, str]]:
         interpreter = self.interpreter
-        if interpreter is not None:
-            active = interpreter.active_states()
-            items = [
-                ("interpreter time", f"{interpreter.time() / 1000.0:.3f} s"),
-                ("steps", str(self.runner.steps if self.runner is not None else 0)),
-                ("transitions fired", str(self.tally.transitions)),
-                ("notifications", str(self.tally.notifications)),
-                ("active states", ", ".join(active) if active else "none"),
-                *self.backend.summary(),
-            ]
-        self.log.write(f"summary: {reason}")
-        width = max(len(key) for key, _ in items)
-        for key, value in items:
-            self.log.write(f"  {key:<{width}}  {value}")
+        if interpreter is None:
+            return [("steps", "0 (stopped while starting)")]
+        active = interpreter.active_states()
+        return [
+            ("interpreter time", f"{interpreter.time() / 1000.0:.3f} s"),
+            ("steps", str(self.runner.steps if self.runner is not None else 0)),
+            ("transitions fired", str(self.tally.transitions)),
+            ("notifications", str(self.tally.notifications)),
+            ("active states", ", ".join(active) if active else "none"),
+            *self.backend.summary(),
+        ]
 
 
 def break_problem(program: Program, spec: str) -> str | None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import queue
 from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -64,9 +65,13 @@ def make_runner(
     say: Callable[[str], None] = print,
     breakpoints: Sequence[str] = (),
     update_policy: str = "local",
+    holding: Callable[[], AbstractContextManager[None]] = nullcontext,
 ) -> Runner:
     """The runner of one `lrp run`: `observers` subscribed before the program starts;
-    `update_policy` is the interpreter's (``local`` or ``paper``)."""
+    `update_policy` is the interpreter's (``local`` or ``paper``).
+
+    Each live update runs inside `holding()`, which lets the observers see the update
+    before the records it caused (`lrp.cli.report.InOrder`)."""
 
     def stop_reason(runner: Runner) -> str | None:
         if tally.reached:
@@ -89,7 +94,8 @@ def make_runner(
             except queue.Empty:
                 return
             if edit.text is not None:
-                runner.interpreter.update(edit.text)
+                with holding():
+                    runner.interpreter.update(edit.text)
             elif edit.problem is not None:
                 say(edit.problem)
 
