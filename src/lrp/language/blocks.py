@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import ast
 import dis
+import re
+import warnings
 from functools import lru_cache
 from types import CodeType
 
 from .errors import LRPSyntaxError
-from .syntax import Code
+from .syntax import Block, Code, Machine, Program, State
 
 
 def dedent_block(text: str, first_column: int) -> tuple[str, int]:
@@ -80,9 +82,47 @@ def assigned_names(*codes: CodeType | None) -> frozenset[str] | None:
 _UNOPENABLE = ""
 
 
+Warnings = tuple[tuple[str, int, int], ...]
+
+
 @lru_cache(maxsize=8192)
-def _compile_at_line_one(dedented: str) -> tuple[CodeType | None, CodeType | None]:
-    """Compile dedented block text as if it started on line 1 (cached: edits recompile little)."""
+def _compile_at_line_one(dedented: str) -> tuple[CodeType | None, CodeType | None, Warnings]:
+    """Compile dedented block text as if it started on line 1 (cached: edits recompile little).
+
+    Python's compile warnings are captured, not printed: each with its line and column in
+    the dedented text (see `_locate_warnings`).
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        body, tail = _compile_quietly(dedented)
+    if not caught:
+        return body, tail, ()
+    return body, tail, _locate_warnings(dedented, caught)
+
+
+def _locate_warnings(dedented: str, caught: list[warnings.WarningMessage]) -> Warnings:
+    """Positions for captured warnings. Python gives only a line; compiled again with just
+    that warning turned into an error, it raises it as a SyntaxError with its column."""
+    found: list[tuple[str, int, int]] = []
+    for warning in caught:
+        text = str(warning.message)
+        line = warning.lineno or 1
+        indent = _nth_line(dedented, line)
+        column = len(indent) - len(indent.lstrip())
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            warnings.filterwarnings("error", message=re.escape(text), category=warning.category)
+            try:
+                _compile_quietly(dedented)
+            except SyntaxError as error:
+                line, column = error.lineno or line, _block_column(error, dedented)
+            except Exception:  # a warning of another kind, raised as itself: no column
+                pass
+        found.append((f"{warning.category.__name__}: {text}", line, column))
+    return tuple(dict.fromkeys(found))
+
+
+def _compile_quietly(dedented: str) -> tuple[CodeType | None, CodeType | None]:
     tree = ast.parse(dedented, filename=_UNOPENABLE, mode="exec")
     body_statements = list(tree.body)
     tail: CodeType | None = None
@@ -147,7 +187,7 @@ def compile_block(
     """
     dedented, removed = dedent_block(text, first_column)
     try:
-        body, tail = _compile_at_line_one(dedented)
+        body, tail, warned = _compile_at_line_one(dedented)
     except SyntaxError as error:
         error_line = (error.lineno or 1) + line - 1
         error_column = source_column(source, error_line, _block_column(error, dedented) + removed)
@@ -179,4 +219,44 @@ def compile_block(
         column_offset=removed,
         normalized=_normalize(dedented),
         assigns=assigned_names(body, tail),
+        warnings=warned,
     )
+
+
+def block_warnings(block: Block, source: str) -> list[tuple[str, int, int]]:
+    """Python's compile warnings for a block, as (message, line, column) in the `.lrp` file
+    `source` (1-based line and character column)."""
+    found = []
+    for message, relative_line, column in block.code.warnings:
+        line = block.span.line + relative_line - 1
+        found.append((message, line,
+                      source_column(source, line, column + block.code.column_offset)))
+    return found
+
+
+def program_blocks(program: Program) -> list[Block]:
+    """Every block of the program, in no particular order."""
+    found = [var.init for var in program.variables]
+    for machine in program.all_machines():
+        found.extend(machine_blocks(machine, nested=False))
+    return found
+
+
+def machine_blocks(machine: Machine, *, nested: bool = True) -> list[Block]:
+    """The blocks of a machine (of its nested machines too, with `nested`)."""
+    found = [var.init for var in machine.variables]
+    found.extend(event.block for event in machine.events)
+    found.extend(t.trigger for t in machine.transitions if isinstance(t.trigger, Block))
+    for state in machine.states:
+        found.extend(state_blocks(state))
+        if nested:
+            for inner in state.machines:
+                found.extend(machine_blocks(inner))
+    return found
+
+
+def state_blocks(state: State) -> list[Block]:
+    """The onentry, running and onexit blocks of a state (not of its nested machines)."""
+    found = [item for item in state.onentry if isinstance(item, Block)]
+    found.extend(block for block in (state.running, state.onexit) if block is not None)
+    return found

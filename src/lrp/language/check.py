@@ -3,9 +3,10 @@
 `check(program)` is a pure function of a parsed `Program`. Names that resolve to nothing (a
 transition's states and event, an ``ontime`` variable, a spawn's machine and start state) are
 errors; unreachable states, machines never spawned, unused events and ignored duplicate spawns
-are warnings. Names resolve lexically, exactly as the interpreter resolves them. For the
-warnings, a misspelt name is taken to mean its "did you mean" suggestion, so that one typo
-gives one diagnostic rather than an error plus an unreachable state or an unused event.
+are warnings, as are Python's own compile warnings in blocks. Names resolve lexically,
+exactly as the interpreter resolves them. For the warnings, a misspelt name is taken to mean
+its "did you mean" suggestion, so that one typo gives one diagnostic rather than an error
+plus an unreachable state or an unused event.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
+from .blocks import block_warnings, program_blocks
 from .errors import Codes, Diagnostic, Span
 from .suggest import MAX_LISTED, Names, closest, did_you_mean, listing
 from .syntax import Event, Machine, Program, Spawn, State, Transition
@@ -93,6 +95,18 @@ class _Checker:
         self._duplicate_spawns(sites)
         self._reachability(sites)
         self._unused_events(used)
+        self._python_warnings()
+
+    def _python_warnings(self) -> None:
+        """Python's own compile warnings in blocks (``invalid decimal literal``), where
+        Python points."""
+        source = self.program.source
+        for block in program_blocks(self.program):
+            if block.code.warnings:
+                for message, line, column in block_warnings(block, source):
+                    self.report("warning", f"Python {message} in block",
+                                Span(line, column, line, column + 1),
+                                code=Codes.PYTHON_WARNING)
 
     def _index(self) -> None:
         for machine in self.program.machines:

@@ -50,6 +50,7 @@ class Codes:
     UNREACHABLE_STATE = "unreachable-state"
     UNSPAWNED_MACHINE = "unspawned-machine"
     UNUSED_EVENT = "unused-event"
+    PYTHON_WARNING = "python-warning"  # a compile warning of Python's in a block
 
 
 def source_line(source: str, line: int) -> str | None:

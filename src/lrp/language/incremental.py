@@ -92,7 +92,7 @@ def shift(node: Any, lines: int) -> Any:
         return Code(
             shift_code_lines(node.body, lines) if node.body is not None else None,
             shift_code_lines(node.tail, lines) if node.tail is not None else None,
-            node.column_offset, node.normalized, node.assigns,
+            node.column_offset, node.normalized, node.assigns, node.warnings,
         )
     names = _FIELDS.get(kind)
     if names is None:

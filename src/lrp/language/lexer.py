@@ -117,6 +117,9 @@ class Lexer:
                     word = match.group()
                     kind = _KINDS[group]  # type: ignore[index]
                     if kind == "name" and word.isdigit():
+                        if not word.isascii():  # e.g. '1₅5': Python's int() refuses it
+                            raise self.error(f"number {word!r} has digits other than 0-9; "
+                                             "write it with 0-9", start)
                         kind = "int"
                     found.append(Token(kind, word, Span(line, column, line, column + end - start)))
         end_line, end_column = self.position(stop)

@@ -253,6 +253,11 @@ class Parser:
         elif keyword.text == "ontime":
             token = self.peek()
             if token.kind == "int":
+                if len(token.text) > 18:  # int() refuses 4,300 digits; no robot waits 10**18 ms
+                    raise self.error(
+                        f"timeout {token.text[:20]}... is too large: at most 18 digits of ms",
+                        token.span,
+                    )
                 trigger = int(self.take().text)
             elif token.kind == "name":
                 trigger = self.take().text

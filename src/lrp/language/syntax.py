@@ -25,6 +25,8 @@ class Code:
     its column in the `.lrp` file; `normalized` is the dedented text without trailing blanks,
     what Python sees, used to compare two versions of a block. `assigns` holds the names the
     block can bind in its namespace (None: it may bind any, e.g. through ``globals()``).
+    `warnings` are the compile warnings Python gave (``invalid decimal literal``), each at its
+    1-based line in the block and 0-based column in the dedented text (see `block_warnings`).
     """
 
     body: CodeType | None
@@ -32,6 +34,7 @@ class Code:
     column_offset: int
     normalized: str
     assigns: frozenset[str] | None = None
+    warnings: tuple[tuple[str, int, int], ...] = ()  # Python's: (message, line, column)
 
 
 @dataclass(frozen=True, slots=True)

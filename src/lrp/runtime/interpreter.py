@@ -17,6 +17,7 @@ import time as _time
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
+from ..language.blocks import program_blocks
 from ..language.parser import parse
 from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
 from .breakpoints import Breakpoints
@@ -105,6 +106,7 @@ class Interpreter(Inspection, LiveUpdates):
             self.subscribe(subscriber)
         self._view: RunView | None = None
         self._start()
+        self._report_python_warnings(program_blocks(program))
         if self.breakpoints.hits:
             self._break()
         self._publish()

@@ -9,12 +9,14 @@ their new paths, removed instances are discarded, variables are dropped, renamed
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
 from typing import TYPE_CHECKING, Any
 
+from ..language.blocks import block_warnings, state_blocks
 from ..language.diff import Element
 from ..language.errors import LRPSyntaxError
 from ..language.incremental import reparse
-from ..language.syntax import Program, Spawn, State, Var
+from ..language.syntax import Block, Program, Spawn, State, Var
 from .instances import Instance
 from .planner import LiveInstance, UpdatePlan, plan_update
 from .records import Notification, NotificationKind, Record, UpdateResult
@@ -99,12 +101,24 @@ class LiveUpdates:
         ]
         plan = plan_update(old, new, live, self.update_policy)
         self._apply(plan, new)
+        self._report_python_warnings(_new_blocks(plan, new))
         changes = plan.changes
         return UpdateResult(
             True, None, tuple(map(str, changes.added)), tuple(map(str, changes.removed)),
             tuple(map(str, changes.changed)), list(plan.renamed),
             [restart.entry() for restart in plan.restarts], time=now,
         )
+
+    def _report_python_warnings(self, blocks: Iterable[Block]) -> None:
+        """Python's compile warnings in these blocks, as warnings at their line and column."""
+        source = self._version.program.source
+        found = [warning for block in blocks if block.code.warnings
+                 for warning in block_warnings(block, source)]
+        if found:
+            for message, line, column in sorted(found, key=lambda w: (w[1], w[2])):
+                self._notify(NotificationKind.PYTHON_WARNING, f"Python {message} in block",
+                             "", ("python-warning", line, column, message), line, column,
+                             severity="warning")
 
     # -- applying a plan -------------------------------------------------------------------
 
@@ -216,6 +230,26 @@ class LiveUpdates:
             if renewed:
                 self._init_variables(renewed, instance, instance.variables,
                                      f" of machine '{machine.name}'", machine.variables)
+
+
+def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> Iterator[Block]:
+    """The blocks of the elements an update added or changed."""
+    changes = plan.changes
+    for element in (*changes.added, *changes.changed):
+        machine = new.index.machines.get(element.machine)
+        if element.kind == "state" and machine is not None:
+            state = machine.state(element.name)
+            if state is not None:
+                yield from state_blocks(state)
+        elif element.kind == "var":
+            scope = machine.variables if machine is not None else new.program.variables
+            yield from (var.init for var in scope if var.name == element.name)
+        elif element.kind == "event" and machine is not None:
+            event = machine.event(element.name)
+            if event is not None:
+                yield event.block
+        elif element.kind == "transition" and machine is not None:
+            yield from (t.trigger for t in machine.transitions if isinstance(t.trigger, Block))
 
 
 def _var(var: Var, machine: str) -> Element:

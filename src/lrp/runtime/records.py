@@ -87,6 +87,7 @@ class NotificationKind:
     DUPLICATE_SPAWN = Codes.DUPLICATE_SPAWN
     RECURSIVE_SPAWN = "recursive-spawn"
     SUBSCRIBER = "subscriber-error"
+    PYTHON_WARNING = Codes.PYTHON_WARNING  # Python's compile warning in a block
     INSTANCE_STOPPED = "instance-stopped"  # a live update left an instance nothing to run
 
 
