@@ -352,4 +352,18 @@ def test_R3_a_block_only_writes_back_the_names_it_assigns(make):
               "(machine m (state a (running [poke(); seen = speed]))) (spawn m a)", poke=poke)
     holder["it"] = it
     it.step()
-    assert it.variables() == {"speed": 7, "seen": 1}
+    # speed is not written back over the host's 7; and reads are live, so seen is 7 too
+    assert it.variables() == {"speed": 7, "seen": 7}
+
+
+def test_R3_a_lambda_kept_in_a_variable_reads_current_values_when_called_later(make):
+    it = make("(var x := [1]) (var f := [lambda: x * 10])"
+              "(machine m (var n := [0]) (var g := [lambda: n + x])"
+              " (state a (running [x = x + 1; n = n + 5; seen.append((f(), g()))])))"
+              " (spawn m a)", seen=(seen := []))
+    it.step()
+    it.step()
+    assert seen == [(20, 7), (30, 13)]
+    it.set_variable("x", 100)
+    assert it.variables()["f"]() == 1000
+    assert it.variables("m")["g"]() == 110

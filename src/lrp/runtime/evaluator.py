@@ -1,9 +1,10 @@
 """Running one Python block in the scope of a machine instance (rules R2, R3, R10, E2, E5).
 
-The block runs in a fresh namespace that layers, innermost last: builtins, host bindings
-(with `lrp`), globals, then the instance's lexical chain of machine variables. After the
-block, names that resolve to declared variables are written back where they are declared;
-every other assignment stays local to that execution. `Helper` is the `lrp` object blocks see.
+The block runs in a fresh namespace (`LiveNamespace`) holding builtins and host bindings
+(with `lrp`); names of declared variables resolve, innermost first, through the instance's
+lexical chain of machine variables, then the globals, read and assigned where they are
+declared at the moment of use. Every other assignment stays local to that execution.
+`Helper` is the `lrp` object blocks see.
 """
 
 from __future__ import annotations
@@ -54,6 +55,33 @@ def locate(error: BaseException, block: Block, filename: str) -> tuple[int, int]
     return line, column + block.code.column_offset + 1
 
 
+class LiveNamespace(dict[str, Any]):
+    """The globals dict a block runs in: host bindings and the block's own names are stored
+    in it; declared variables are not copied in but read from, and assigned to, the scopes
+    that hold them (innermost first) at the moment of use. So a function the block defines
+    (a lambda kept in a variable, say) reads the variables' current values when it is called
+    later, not those of the execution that defined it."""
+
+    __slots__ = ("scopes",)
+
+    def __init__(self, base: Scope, scopes: tuple[Scope, ...]) -> None:
+        super().__init__(base)
+        self.scopes = scopes
+
+    def __getitem__(self, name: str) -> Any:
+        for scope in self.scopes:
+            if name in scope:
+                return scope[name]
+        return dict.__getitem__(self, name)
+
+    def __setitem__(self, name: str, value: Any) -> None:
+        for scope in self.scopes:
+            if name in scope:
+                scope[name] = value
+                return
+        dict.__setitem__(self, name, value)
+
+
 class Evaluator:
     """Executes blocks for one interpreter, measuring their time with `timer` (seconds)."""
 
@@ -73,11 +101,8 @@ class Evaluator:
         self.guard = BlockGuard()  # the window in which Interpreter.interrupt() can strike
 
     def namespace(self, scopes: list[Scope], globals_: Scope | None = None) -> dict[str, Any]:
-        namespace = self.base.copy()
-        namespace.update(self.globals if globals_ is None else globals_)
-        for scope in reversed(scopes):
-            namespace.update(scope)
-        return namespace
+        """The globals of one execution: the bindings, with the variables seen live."""
+        return LiveNamespace(self.base, (*scopes, self.globals if globals_ is None else globals_))
 
     def run(
         self, block: Block, scopes: list[Scope], where: str = "", path: str = "",
