@@ -26,7 +26,8 @@ def big_program(states: int = 2000) -> str:
     onentry spawns a nested machine."""
     lines = ["(var limit := [100])", "(machine big", "  (var count := [0])"]
     lines.append("  (state s0 (onentry [count = 0])"
-                 " (machine inner (state i (running [count = count + 1]))) (onentry (spawn inner i)))")
+                 " (machine inner (state i (running [count = count + 1])))"
+                 " (onentry (spawn inner i)))")
     for number in range(1, states):
         lines.append(f"  (state s{number} (running [count = count + {number % 7}]))")
     for number in range(states):
