@@ -12,15 +12,24 @@ import os
 import sys
 import threading
 import webbrowser
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import click
 
 from ..language import LRPSyntaxError, Program, parse
+from ..runtime import Interpreter
 from ..runtime.backend import BackendError, HeadlessBackend, RobotBackend
 from ..runtime.pacing import Pacing
 from ..runtime.runner import Runner
+from .option_types import (
+    BLOCK_TIMEOUT_HELP,
+    DEFAULT_BLOCK_TIMEOUT_MS,
+    MAX_DELAY_MS,
+    FiniteFloat,
+)
+from .option_types import block_timeout as block_timeout_ms
 from .source import InputError, fail, read_text
 
 DEFAULT_DELAY_MS = 10.0
@@ -92,8 +101,10 @@ def _backend(sim_world: str | None, world_file: str | None, delay: float | None
 @click.option("--delay", type=click.FloatRange(min=0, max=10_000), metavar="MS",
               help=f"Wall time between two steps, ms [default: {DEFAULT_DELAY_MS:g}, with "
                    "the simulator 0]; the page's slider changes it.")
+@click.option("--block-timeout", type=FiniteFloat(min=0, max=MAX_DELAY_MS), metavar="MS",
+              default=DEFAULT_BLOCK_TIMEOUT_MS, help=BLOCK_TIMEOUT_HELP)
 def edit(file: str, sim_world: str | None, world_file: str | None, host: str, port: int,
-         no_browser: bool, delay: float | None) -> None:
+         no_browser: bool, delay: float | None, block_timeout: float) -> None:
     """Edit FILE in the browser while it runs: the program, its machines, active states
     and variables, live (the paper's live programming environment).
 
@@ -121,8 +132,14 @@ def edit(file: str, sim_world: str | None, world_file: str | None, host: str, po
     hooks: dict[str, Any] = {}
     if frames is not None:
         hooks["between_steps"] = frames.between_steps
+    timeout = block_timeout_ms(block_timeout)
+
+    def make(program: Program, subscribers: Sequence[Any]) -> Interpreter:
+        return Interpreter(program, backend.bindings(), backend.clock,
+                           subscribers=subscribers, block_timeout_ms=timeout)
+
     runner = Runner(backend, program, step_ms=step_ms, pacing=pacing,
-                    observers=[backend.on_record], **hooks)
+                    observers=[backend.on_record], make=make, **hooks)
     access = Access(host=host, port=sock.getsockname()[1])
     if host not in LOOPBACK:
         click.echo(f"warning: listening on {host}: anyone who can reach this address and "

@@ -15,6 +15,17 @@ import click
 MAX_DELAY_MS = 86_400_000.0
 #: The longest run (``--duration``), s: about 31 years of interpreter time.
 MAX_DURATION_S = 1e9
+#: ``--block-timeout`` of ``lrp run`` and ``lrp edit``, ms (0 turns the watchdog off).
+DEFAULT_BLOCK_TIMEOUT_MS = 2000.0
+BLOCK_TIMEOUT_HELP = ("Interrupt any block busy longer than MS ms (lrp.sleep not counted); "
+                      f"0 turns it off [default: {DEFAULT_BLOCK_TIMEOUT_MS:g}].")
+
+
+def block_timeout(value: float) -> float | None:
+    """The interpreter's `block_timeout_ms` for an option value (0: off)."""
+    return None if value == 0 else value
+
+
 #: ``--speed`` bounds: a thousand times slower than real time to a million times faster.
 MIN_SPEED, MAX_SPEED = 1e-3, 1e6
 

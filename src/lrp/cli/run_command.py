@@ -22,7 +22,15 @@ from ..runtime.runner import Runner
 from . import backends
 from .backends import DEFAULT_DELAY_MS
 from .guard import describe_os_error
-from .option_types import MAX_DELAY_MS, MAX_DURATION_S, FiniteFloat, parse_speed
+from .option_types import (
+    BLOCK_TIMEOUT_HELP,
+    DEFAULT_BLOCK_TIMEOUT_MS,
+    MAX_DELAY_MS,
+    MAX_DURATION_S,
+    FiniteFloat,
+    block_timeout,
+    parse_speed,
+)
 from .outputs import Input, Output, check_outputs
 from .report import NORMAL, QUIET, VERBOSE, InOrder, Log, Tally, Trace, stamp
 from .runner import Limits, make_runner
@@ -57,6 +65,7 @@ class RunOptions:
     seed: int | None = None
     breaks: tuple[str, ...] = ()
     update_policy: str = "local"
+    block_timeout: float = DEFAULT_BLOCK_TIMEOUT_MS
 
     @property
     def simulated(self) -> bool:
@@ -132,6 +141,8 @@ class RunOptions:
               help="Pause at a breakpoint and prompt on the terminal (c, s, p NAME, q): a "
                    "state (follower/looking), a transition (t-bumpturn, looking->moving) or "
                    "notification:KIND. Repeatable.")
+@click.option("--block-timeout", type=FiniteFloat(min=0, max=MAX_DELAY_MS), metavar="MS",
+              default=DEFAULT_BLOCK_TIMEOUT_MS, help=BLOCK_TIMEOUT_HELP)
 def run(**given: Any) -> None:
     """Run FILE on the bare interpreter, logging transitions and notifications to stderr.
 
@@ -257,6 +268,7 @@ class Session:
             edits=self.watcher.edits if self.watcher else None, say=self.say,
             holding=self.outputs.holding, breakpoints=options.breaks,
             update_policy=self.options.update_policy,
+            block_timeout_ms=block_timeout(options.block_timeout),
         )
         if prompt is not None:
             prompt.start(self.runner)

@@ -66,6 +66,7 @@ def make_runner(
     breakpoints: Sequence[str] = (),
     update_policy: str = "local",
     holding: Callable[[], AbstractContextManager[None]] = nullcontext,
+    block_timeout_ms: float | None = None,
 ) -> Runner:
     """The runner of one `lrp run`: `observers` subscribed before the program starts;
     `update_policy` is the interpreter's (``local`` or ``paper``).
@@ -102,7 +103,7 @@ def make_runner(
     def make(program: Program, subscribers: Sequence[Observer]) -> Interpreter:
         return Interpreter(program, backend.bindings(), backend.clock,
                            subscribers=subscribers, breakpoints=breakpoints,
-                           update_policy=update_policy)
+                           update_policy=update_policy, block_timeout_ms=block_timeout_ms)
 
     return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
                   should_stop=stop_reason, between_steps=apply_edits, make=make)

@@ -99,6 +99,17 @@ class Evaluator:
         self.filename = filename
         self.slept_ms = 0.0  # real time spent in lrp.sleep, excluded from the slow-block budget
         self.guard = BlockGuard()  # the window in which Interpreter.interrupt() can strike
+        self.sleeping_since: float | None = None  # on the timer, while in lrp.sleep
+
+    def busy_ms(self, block: RunningBlock) -> float:
+        """How long `block` (running now) has been busy, in ms, not counting lrp.sleep;
+        for the watchdog's thread (a racing sleep only makes it read low)."""
+        now = self.timer()
+        slept = self.slept_ms - block.slept_ms
+        sleeping = self.sleeping_since
+        if sleeping is not None:
+            slept += (now - sleeping) * 1000.0
+        return (now - block.started) * 1000.0 - slept
 
     def namespace(self, scopes: list[Scope], globals_: Scope | None = None) -> dict[str, Any]:
         """The globals of one execution: the bindings, with the variables seen live."""
@@ -126,7 +137,7 @@ class Evaluator:
         try:
             try:
                 guard.open(RunningBlock(where, path, block.span.line, started,
-                                        threading.get_ident()))
+                                        threading.get_ident(), slept_before))
                 if code.body is not None:
                     exec(code.body, namespace)
                 if code.tail is not None:
@@ -207,10 +218,12 @@ class Helper:
                              f"got {short_repr(seconds)}")
         evaluator = self._evaluator
         started = evaluator.timer()
+        evaluator.sleeping_since = started
         try:
             self._clock.sleep(number * 1000.0)
         finally:
             evaluator.slept_ms += (evaluator.timer() - started) * 1000.0
+            evaluator.sleeping_since = None  # after the sum: a reader may count low, not high
 
     def now(self) -> float:
         """Interpreter time in milliseconds."""

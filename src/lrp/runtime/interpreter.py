@@ -22,12 +22,13 @@ from ..language.parser import parse
 from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
 from .breakpoints import Breakpoints
 from .clock import Clock, MonotonicClock
+from .debugging import Debugging
 from .evaluator import Evaluator, Helper, locate
 from .holdings import Holdings
 from .index import ProgramIndex
 from .inspection import Inspection
 from .instances import Instance, lexical_owners, recursion_problem
-from .interrupts import BlockInterrupted, RunningBlock
+from .interrupts import BlockInterrupted
 from .live import LiveUpdates
 from .notices import Notices, Observer
 from .planner import POLICIES
@@ -42,7 +43,7 @@ Kind = NotificationKind
 MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawning itself)
 
 
-class Interpreter(Inspection, LiveUpdates):
+class Interpreter(Inspection, LiveUpdates, Debugging):
     """Runs an LRP program; constructing one starts it (initialises globals, runs spawns).
 
     `subscribers` are subscribed before the start, so they receive its records as well;
@@ -51,6 +52,7 @@ class Interpreter(Inspection, LiveUpdates):
     ``"local"`` (the default) keeps renamed elements running and restarts only the state or
     instance concerned; ``"paper"`` restarts the whole program, as the paper does (see
     docs/live-updates.md).
+    `block_timeout_ms` (off when None) has the watchdog interrupt any block busy for longer.
 
     Public methods are safe to call from any thread. Changes (`step`, `update`, `restart`,
     `set_variable`) are applied between steps, so from another thread they wait for the
@@ -72,6 +74,7 @@ class Interpreter(Inspection, LiveUpdates):
         subscribers: Iterable[Observer] = (),
         breakpoints: Iterable[str] = (),
         update_policy: str = "local",
+        block_timeout_ms: float | None = None,
     ) -> None:
         if update_policy not in POLICIES:
             raise ValueError(f"update_policy must be one of {', '.join(map(repr, POLICIES))}, "
@@ -105,6 +108,9 @@ class Interpreter(Inspection, LiveUpdates):
         for subscriber in subscribers:  # before the start, so they see its records too
             self.subscribe(subscriber)
         self._view: RunView | None = None
+        self._unwatch: Callable[[], None] | None = None
+        self._block_timeout_ms: float | None = None
+        self.block_timeout_ms = block_timeout_ms
         self._start()
         self._report_python_warnings(program_blocks(program))
         if self.breakpoints.hits:
@@ -497,37 +503,6 @@ class Interpreter(Inspection, LiveUpdates):
                 self._publish()
             self._released()
 
-    # -- breakpoints (`self.breakpoints`) -------------------------------------------------
-
-    def _break(self) -> None:
-        """Breakpoints were hit: one `breakpoint` record each, then pause (see
-        breakpoints.py); `resume()` and `step()` go on."""
-        for hit in self.breakpoints.take():
-            self._emit(Record("breakpoint", self.time(), hit.path, name=str(hit.breakpoint),
-                              message=hit.what, step=self.step_count))
-        self._times.pause()
-
-    def _drop_breakpoints(self) -> None:
-        for breakpoint, why in self.breakpoints.revalidate(self.program):
-            self._notices.notify(Kind.BREAKPOINT_DROPPED, f"breakpoint {breakpoint} dropped: "
-                                 f"{why}", "", ("breakpoint", str(breakpoint)),
-                                 severity="warning", repeat=True)
-
-    # -- runaway blocks ------------------------------------------------------------------
-
-    def interrupt(self, reason: str = "interrupt requested") -> RunningBlock | None:
-        """From any thread: make the block running now fail (E2), reported as an
-        `interrupted` notification naming the block and its line; the program goes on.
-
-        Returns the block interrupted, or None when no block was running. Never waits for
-        the step. Code blocked inside C (`time.sleep`) is interrupted only when it returns
-        to Python; see docs/debugging.md.
-        """
-        return self._evaluator.guard.interrupt(reason)
-
-    def running_block(self) -> RunningBlock | None:
-        """The block running now (`where`, `path`, `line`, `started` on the timer), or None."""
-        return self._evaluator.guard.running
 
     # -- inspection (the queries are in `Inspection`) -------------------------------------
 

@@ -43,13 +43,15 @@ def _deliver(thread: int, exception: type[BaseException] | None) -> None:
 @dataclass(frozen=True, slots=True)
 class RunningBlock:
     """The block running now: what it is (`where`), in which instance, its `.lrp` line and
-    when it started (on the evaluator's timer, in seconds)."""
+    when it started (on the evaluator's timer, in seconds); `slept_ms` is the evaluator's
+    total time in `lrp.sleep` when it started."""
 
     where: str
     path: str
     line: int
     started: float
     thread: int
+    slept_ms: float = 0.0
 
 
 class BlockGuard:
