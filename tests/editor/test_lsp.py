@@ -173,3 +173,29 @@ def test_completion_offers_states_in_transitions_and_machines_in_spawns(client, 
         "position": position_of(text, "(spawn lookalgo lookleft", 0, 16)})
     assert {item["label"] for item in spawn["items"]} == {
         "lookleft", "returnleft", "lookright", "returnright"}
+
+
+def test_modules_symbols_definitions_and_renames_reach_across_files(client, tmp_path):
+    module = tmp_path / "moves.lrp"
+    module.write_text("(export walk)\n(var pace := [1])\n(machine walk (state going))\n")
+    main_text = "(import 'moves.lrp')\n(machine top (state a (onentry (spawn walk going))))\n" \
+                "(spawn top a)\n"
+    uri = client.open(tmp_path / "main.lrp", main_text)
+    assert client.diagnostics(uri, 1) == []
+    where = client.request("textDocument/definition", {
+        "textDocument": {"uri": uri}, "position": position_of(main_text, "spawn walk", 0, 7)})
+    assert where["uri"] == module.as_uri()
+    assert where["range"]["start"] == {"line": 2, "character": 9}
+    symbols = client.request("workspace/symbol", {"query": ""})
+    assert {(s["name"], s["location"]["uri"]) for s in symbols} >= {
+        ("walk", module.as_uri()), ("pace", module.as_uri()), ("top", uri)}
+    edit = client.request("textDocument/rename", {
+        "textDocument": {"uri": uri}, "position": position_of(main_text, "spawn walk", 0, 7),
+        "newName": "stroll"})
+    assert set(edit["changes"]) == {uri, module.as_uri()}
+    outline = client.request("textDocument/documentSymbol", {"textDocument": {"uri": uri}})
+    assert [item["name"] for item in outline] == ["top"]  # only this file's
+    broken = main_text.replace("'moves.lrp'", "'nope.lrp'")
+    client.change(uri, 2, broken)
+    [problem] = client.diagnostics(uri, 2)
+    assert problem["code"] == "missing-module" and problem["range"]["start"]["line"] == 0

@@ -13,6 +13,7 @@ import pytest
 import lrp
 from lrp.graph import UnknownMachine, to_dot, to_mermaid
 from lrp.graph.facts import trigger_label
+from lrp.language.modules import load
 
 from .helpers import dot_edges, parse_mermaid
 
@@ -33,7 +34,8 @@ GREYED = """
 
 
 def program(path: Path) -> lrp.Program:
-    return lrp.parse(path.read_text(), path.name)
+    """The example, linked with the modules it imports."""
+    return load(str(path))
 
 
 def dot_svg(text: str) -> str:

@@ -16,6 +16,7 @@ import click
 from .. import __version__
 from ..language import LRPSyntaxError, parse
 from ..language.check import check
+from ..language.modules import link
 from .edit_command import edit
 from .graph_command import graph
 from .guard import LRPGroup
@@ -58,7 +59,7 @@ def check_command(file: str, strict: bool) -> None:
     """
     text = read_or_exit(file)
     try:
-        program = parse(text, file)
+        program = link(parse(text, file))
     except LRPSyntaxError as error:
         click.echo(str(error))
         click.echo(f"{file}: 1 syntax error")

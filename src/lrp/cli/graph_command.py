@@ -11,6 +11,7 @@ import click
 
 from ..graph import UnknownMachine, to_dot, to_mermaid
 from ..language import LRPSyntaxError, parse
+from ..language.modules import link
 from .outfile import output_problem, same_file, write_atomically
 from .source import fail, read_or_exit
 
@@ -52,7 +53,7 @@ def graph(file: str, machine: str | None, format_: str | None, output: str | Non
         fail("error: --format png writes binary data: give -o OUT or pipe the output", 2)
     text = read_or_exit(file)
     try:
-        program = parse(text, file)
+        program = link(parse(text, file))
     except LRPSyntaxError as error:
         fail(str(error), 1)
     try:

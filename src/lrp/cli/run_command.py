@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 import click
 
 from ..language import LRPSyntaxError, Program, parse
+from ..language.modules import link
 from ..runtime import Interpreter
 from ..runtime.backend import BackendError, RobotBackend
 from ..runtime.pacing import Pacer
@@ -255,7 +256,8 @@ class Session:
         if self.options.watch:
             from .watch import FileWatcher
 
-            self.watcher = FileWatcher(self.options.file, text)
+            self.watcher = FileWatcher(self.options.file, text,
+                                       [module.filename for module in self.program.modules])
             ready = self.watcher.start()
             self.announce(f"watching {self.options.file} for changes (Ctrl-C to stop)" if ready
                           else f"warning: watching {self.options.file} is slow to start")
@@ -347,7 +349,7 @@ def make_backend(options: RunOptions, plot: Path | None) -> tuple[RobotBackend, 
 
 def _parse_or_exit(text: str, file: str) -> Program:
     try:
-        return parse(text, file)
+        return link(parse(text, file))
     except LRPSyntaxError as error:
         fail(str(error), 1)
 

@@ -94,7 +94,10 @@ def make_runner(
                 edit = edits.get_nowait()
             except queue.Empty:
                 return
-            if edit.text is not None:
+            if edit.program is not None:  # linked with its modules by the watcher
+                with holding():
+                    runner.interpreter.update(edit.program)
+            elif edit.text is not None:
                 with holding():
                     runner.interpreter.update(edit.text)
             elif edit.problem is not None:

@@ -1,4 +1,5 @@
-"""``lrp run --watch``: a background thread that notices saves of the program file.
+"""``lrp run --watch``: a background thread that notices saves of the program file and of
+the modules it imports.
 
 The thread only reads the file and hands its text to the runner through a queue; the
 runner applies it as a live update between two steps, on its own thread, so the
@@ -14,6 +15,8 @@ from pathlib import Path
 
 import watchfiles
 
+from ..language import LRPSyntaxError, Program, parse
+from ..language.modules import link
 from .source import InputError, read_text
 
 #: How often (ms) the watching thread wakes up without changes, to notice `close()`.
@@ -22,20 +25,24 @@ WAKE_MS = 200
 
 @dataclass(frozen=True, slots=True)
 class Edit:
-    """A new version of the program text, or `problem`: why the file could not be read."""
+    """A new version of the program text (with `program`, linked with its modules, when it
+    imports any), or `problem`: why it could not be read or linked."""
 
     text: str | None
     problem: str | None = None
+    program: Program | None = None
 
 
 class FileWatcher:
     """Watches one file (through its directory, so editors that save by renaming work) and
     puts an `Edit` on `edits` whenever its text changes."""
 
-    def __init__(self, path: str, last_text: str) -> None:
+    def __init__(self, path: str, last_text: str, modules: list[str] | None = None) -> None:
         self.path = path
         self.edits: queue.Queue[Edit] = queue.Queue()
         self._target = Path(path).resolve()
+        self._modules = {Path(m).resolve() for m in modules or []}
+        self._linked = bool(modules)
         self._last = last_text
         self._stop = threading.Event()
         self._ready = threading.Event()
@@ -51,11 +58,13 @@ class FileWatcher:
         self._thread.join(timeout=2 * WAKE_MS / 1000 + 1)
 
     def _matches(self, change: watchfiles.Change, path: str) -> bool:
-        return Path(path).resolve() == self._target
+        resolved = Path(path).resolve()
+        return resolved == self._target or resolved in self._modules
 
     def _watch(self) -> None:
+        folders = sorted({self._target.parent, *(m.parent for m in self._modules)})
         watching = watchfiles.watch(
-            self._target.parent, watch_filter=self._matches, stop_event=self._stop,
+            *folders, watch_filter=self._matches, stop_event=self._stop,
             step=50, rust_timeout=WAKE_MS, yield_on_timeout=True, recursive=False,
             raise_interrupt=False,
         )
@@ -65,13 +74,14 @@ class FileWatcher:
                     self._ready.set()
                     self._reload()  # a save between the first read and the watch
                 elif changes:
-                    self._reload()
+                    module = any(Path(p).resolve() in self._modules for _, p in changes)
+                    self._reload(module)
         except Exception as error:  # the watch failing must not take the run down
             self.edits.put(Edit(None, f"error: watching '{self.path}' stopped: {error}"))
         finally:
             self._ready.set()
 
-    def _reload(self) -> None:
+    def _reload(self, module: bool = False) -> None:
         try:
             text = read_text(self.path)
         except InputError as error:
@@ -79,6 +89,20 @@ class FileWatcher:
             return
         if not text.strip():
             return  # an editor that truncates before writing: wait for the real save
-        if text != self._last:
-            self._last = text
+        if text == self._last and not module:
+            return
+        self._last = text
+        if not (self._linked or "import" in text):
             self.edits.put(Edit(text))
+            return
+        try:  # a program with modules is linked here, so the update sees all of them
+            program = link(parse(text, self.path))
+        except LRPSyntaxError as error:
+            self.edits.put(Edit(None, f"update not applied: {error.diagnostic.headline()}"))
+            return
+        except RecursionError:
+            self.edits.put(Edit(text))  # the interpreter reports it as it does for any text
+            return
+        self._linked = bool(program.modules)
+        self._modules |= {Path(m.filename).resolve() for m in program.modules}
+        self.edits.put(Edit(text, program=program))

@@ -20,6 +20,7 @@ from ..language.check import check
 from ..language.errors import Codes, Span
 from ..language.incremental import reparse
 from ..language.lexer import Lexer
+from ..language.modules import link
 from .symbols import Index, index
 
 
@@ -30,7 +31,8 @@ class Document:
     text: str = ""
     program: Program | None = None
     diagnostics: list[Diagnostic] = field(default_factory=list)
-    checked: list[Diagnostic] = field(default_factory=list)  # check(program)
+    checked: list[Diagnostic] = field(default_factory=list)  # check(linked), this file's
+    linked: Program | None = None  # the program with its modules linked in
     _index: Index | None = None
     _blocks: list[tuple[int, int]] | None = None  # offsets of "[" and "]" in program.source
 
@@ -56,21 +58,39 @@ class Document:
             self.diagnostics = [Diagnostic("error", "the program nests too deeply to be parsed",
                                            1, 1, self.filename, code=Codes.SYNTAX_ERROR)]
             return self.diagnostics
-        if program is not self.program:
+        if program is not self.program or self.linked is None:
             self.program = program
             self._index = None
             self._blocks = None
-            self.checked = check(program)
+            try:
+                self.linked = link(program)
+            except LRPSyntaxError as error:  # a module missing, broken or in a cycle
+                self.linked = program
+                self.checked = [self._at_import(error)]
+            else:
+                self.checked = [d for d in check(self.linked) if d.filename == self.filename]
         self.diagnostics = self.checked
         return self.diagnostics
+
+    def _at_import(self, error: LRPSyntaxError) -> Diagnostic:
+        """A module's problem, shown where this document can show it: in place if it is in
+        this file, else at the first import."""
+        diagnostic = error.diagnostic
+        if diagnostic.filename == self.filename or self.program is None:
+            return diagnostic
+        clause = self.program.imports[0]
+        return dataclasses.replace(
+            diagnostic, message=f"in module {diagnostic.headline()}",
+            line=clause.path_span.line, column=clause.path_span.column,
+            filename=self.filename, span=clause.path_span, source=None)
 
     @property
     def index(self) -> Index | None:
         """The symbol index of the last program that parsed (built when first asked for)."""
         if self.program is not None and self.program.source != self.text:
             self._full(self.text)  # catch up after quick block edits
-        if self._index is None and self.program is not None:
-            self._index = index(self.program)
+        if self._index is None and self.linked is not None:
+            self._index = index(self.linked)
         return self._index
 
     # -- the quick path --------------------------------------------------------------------
@@ -136,7 +156,7 @@ def _blocks(program: Program) -> list[Block]:
         for state in machine.states:
             found.extend(item for item in state.onentry if not isinstance(item, Spawn))
             found.extend(b for b in (state.running, state.onexit) if b is not None)
-    return found
+    return [block for block in found if block.span.file is None]  # this file's own
 
 
 def _shifted(diagnostic: Diagnostic, line: int, column: int, delta: int) -> Diagnostic:

@@ -19,16 +19,18 @@ from pygments.token import (
     Number,
     Operator,
     Punctuation,
+    String,
     Text,
     Whitespace,
     _TokenType,
 )
 
 CLAUSES = ("machine", "state", "var", "event", "on", "eps", "ontime", "spawn", "onentry",
-           "running", "onexit")
+           "running", "onexit", "import", "export")
 _OUTSIDE = re.compile(
     r"(?P<comment>;[^\n]*)|(?P<space>\s+)|(?P<open>\()|(?P<close>\))|(?P<block>\[)"
-    r"|(?P<operator>\*->|->|:=)|(?P<number>\d+(?:\.\d+)?(?![\w-]))|(?P<name>(?:\w|-(?!>))+)"
+    r"|(?P<string>'[^'\n]*'|\"[^\"\n]*\")|(?P<operator>\*->|->|:=)"
+    r"|(?P<number>\d+(?:\.\d+)?(?![\w-]))|(?P<name>(?:\w|-(?!>))+)"
     r"|(?P<other>.)", re.S)
 _IN_BLOCK = re.compile(r"[\[\](){}'\"#]")
 _STRING = re.compile(r"""(?:[rRbBuUfF]{0,2})('''|\"\"\"|'|")""")
@@ -108,7 +110,8 @@ class LRPLexer(Lexer):  # type: ignore[misc]  # pygments has no type information
                 token: _TokenType = Keyword if after_open and value in CLAUSES else Name.Variable
             else:
                 token = {"comment": Comment.Single, "space": Whitespace, "open": Punctuation,
-                         "close": Punctuation, "operator": Operator, "number": Number.Integer,
+                         "close": Punctuation, "operator": Operator, "string": String.Single,
+                         "number": Number.Integer,
                          "other": Error}.get(kind or "", Text)
             if kind != "space":
                 after_open = kind == "open"

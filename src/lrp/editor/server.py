@@ -148,10 +148,14 @@ def references(ls: LRPServer, params: lsp.ReferenceParams) -> list[lsp.Location]
     if hit is None:
         return []
     found, occurrence = hit
-    symbol = found.symbols[occurrence.key]
     wanted = params.context.include_declaration
-    return [_location(ls, params.text_document.uri, symbol, o.span)
-            for o in found.references(occurrence.key) if wanted or not o.declaration]
+    uri = params.text_document.uri
+    places = []
+    for place in found.references(occurrence.key):
+        if wanted or not place.declaration:
+            target = ls.uri_of(found.program.file_of(place.span), uri)
+            places.append(lsp.Location(uri=target, range=ls.to_range(target, place.span)))
+    return places
 
 
 @server.feature(lsp.TEXT_DOCUMENT_PREPARE_RENAME)
@@ -176,7 +180,7 @@ def rename(ls: LRPServer, params: lsp.RenameParams) -> lsp.WorkspaceEdit | None:
         raise ValueError(f"'{new}' is not a valid {symbol.kind} name")
     changes: dict[str, list[lsp.TextEdit]] = {}
     for place in found.references(occurrence.key):
-        target = ls.uri_of(symbol.filename, uri)
+        target = ls.uri_of(found.program.file_of(place.span), uri)
         changes.setdefault(target, []).append(
             lsp.TextEdit(range=ls.to_range(target, place.span), new_text=new))
     return lsp.WorkspaceEdit(changes=changes)

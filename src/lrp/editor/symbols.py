@@ -52,12 +52,14 @@ class Index:
     program: Program
     symbols: dict[str, Symbol] = field(default_factory=dict)
     occurrences: list[Occurrence] = field(default_factory=list)
+    _own: list[Occurrence] = field(default_factory=list)  # in the program's own file
     _starts: list[tuple[int, int]] = field(default_factory=list)
 
     def at(self, line: int, column: int) -> Occurrence | None:
-        """The occurrence covering 1-based `line`, `column` (also just after its end)."""
+        """The occurrence in the program's own file covering 1-based `line`, `column` (also
+        just after its end)."""
         index = bisect_right(self._starts, (line, column)) - 1
-        for candidate in self.occurrences[max(index - 1, 0): index + 1][::-1]:
+        for candidate in self._own[max(index - 1, 0): index + 1][::-1]:
             span = candidate.span
             if span.line == line and span.column <= column <= span.end_column:
                 return candidate
@@ -74,8 +76,9 @@ def index(program: Program) -> Index:
     """The index of `program`."""
     found = Index(program)
     _Indexer(program, found).run()
-    found.occurrences.sort(key=lambda o: (o.span.line, o.span.column))
-    found._starts = [(o.span.line, o.span.column) for o in found.occurrences]
+    found.occurrences.sort(key=lambda o: (o.span.file or "", o.span.line, o.span.column))
+    found._own = [o for o in found.occurrences if o.span.file is None]
+    found._starts = [(o.span.line, o.span.column) for o in found._own]
     return found
 
 
@@ -102,8 +105,8 @@ class _Indexer:
                 detail: str = "") -> None:
         if span is None or key in self.found.symbols:
             return
-        self.found.symbols[key] = Symbol(key, kind, name, span, container, self.filename,
-                                         detail)
+        self.found.symbols[key] = Symbol(key, kind, name, span, container,
+                                         self.program.file_of(span), detail)
         self.found.occurrences.append(Occurrence(key, span, True))
 
     def refer(self, key: str | None, span: Span | None) -> None:

@@ -3,6 +3,8 @@ clusters inside the state that holds them, spawns marked, checker findings greye
 
 from __future__ import annotations
 
+import os
+
 from ..language.syntax import Machine, Program, State
 from .facts import Facts, facts, has_nested, trigger_label
 
@@ -55,6 +57,8 @@ def _machine(found: Facts, machine: Machine, out: list[str], edges: list[str],
     never = machine.path in found.unspawned
     color = GREY if never else MACHINE_COLOR
     title = f"<b>{html(machine.name)}</b>"
+    if machine.span.file is not None:  # from an imported module
+        title += f' <font color="#7f8c9b">({html(os.path.basename(machine.span.file))})</font>'
     if never:
         title += ' <font color="#9a9a9a">(never spawned)</font>'
     out.append(f"{pad}subgraph {quote('cluster:' + machine.path)} {{\n")

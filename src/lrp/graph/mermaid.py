@@ -7,6 +7,8 @@ subgraphs, nested machines sit in a subgraph of the state that holds them.
 
 from __future__ import annotations
 
+import os
+
 from ..language.syntax import Machine, Program, State
 from .facts import Facts, facts, has_nested, trigger_label
 
@@ -58,6 +60,8 @@ def to_mermaid(program: Program, machine: str | None = None) -> str:
 def _machine(found: Facts, machine: Machine, ids: _Ids, out: list[str], edges: list[str],
              classes: dict[str, list[str]], pad: str) -> None:
     title = machine.name
+    if machine.span.file is not None:  # from an imported module
+        title += f" ({os.path.basename(machine.span.file)})"
     if machine.path in found.unspawned:
         title += " (never spawned)"
     out.append(f"{pad}subgraph {ids('m', machine.path)} [{text(title)}]\n")

@@ -31,7 +31,9 @@ def check(program: Program) -> list[Diagnostic]:
     """
     checker = _Checker(program)
     checker.run()
-    return sorted(checker.diagnostics, key=lambda d: (d.line, d.column, d.message))
+    return sorted(checker.diagnostics,
+                  key=lambda d: (d.filename != program.filename, d.filename, d.line, d.column,
+                                 d.message))
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,9 +135,13 @@ class _Checker:
     def report(self, severity: str, message: str, span: Span, hint: str | None = None,
                *, code: str) -> None:
         width = span.end_column - span.column if span.end_line == span.line else 1
+        source: str | None = self.program.source
+        if span.file is not None:  # in an imported module
+            source = next((m.source for m in self.program.modules if m.filename == span.file),
+                          None)
         self.diagnostics.append(Diagnostic(
-            severity, message, span.line, span.column, self.program.filename,
-            self.program.source, max(width, 1), hint, code, span,
+            severity, message, span.line, span.column, self.program.file_of(span),
+            source, max(width, 1), hint, code, span,
         ))
 
     @staticmethod

@@ -18,7 +18,8 @@ ELLIPSIS = "..."
 
 
 class Span(NamedTuple):
-    """A region of program text: 1-based line and column of its start and (exclusive) end.
+    """A region of program text: 1-based line and column of its start and (exclusive) end,
+    and the file it is in when that is an imported module (`file`).
 
     A named tuple, because a parse makes tens of thousands of them.
     """
@@ -27,6 +28,7 @@ class Span(NamedTuple):
     column: int
     end_line: int
     end_column: int
+    file: str | None = None  # None: the program's own file; an imported module's path else
 
     @staticmethod
     def point(line: int, column: int) -> Span:
@@ -34,7 +36,7 @@ class Span(NamedTuple):
 
     def to(self, other: Span) -> Span:
         """The span from the start of this one to the end of `other`."""
-        return Span(self.line, self.column, other.end_line, other.end_column)
+        return Span(self.line, self.column, other.end_line, other.end_column, self.file)
 
 
 class Codes:
@@ -51,6 +53,11 @@ class Codes:
     UNSPAWNED_MACHINE = "unspawned-machine"
     UNUSED_EVENT = "unused-event"
     PYTHON_WARNING = "python-warning"  # a compile warning of Python's in a block
+    MISSING_MODULE = "missing-module"
+    IMPORT_CYCLE = "import-cycle"
+    MISSING_EXPORT = "missing-export"
+    PRIVATE_MACHINE = "private-machine"
+    DUPLICATE_NAME = "duplicate-name"
 
 
 def source_line(source: str, line: int) -> str | None:

@@ -85,7 +85,8 @@ def shift(node: Any, lines: int) -> Any:
     if lines == 0 or kind in _PLAIN:
         return node
     if kind is Span:
-        return Span(node.line + lines, node.column, node.end_line + lines, node.end_column)
+        return Span(node.line + lines, node.column, node.end_line + lines, node.end_column,
+                    node.file)
     if kind is tuple:
         return tuple([shift(item, lines) for item in node])
     if kind is Code:
@@ -145,7 +146,8 @@ class _Reparse:
 
     def program(self) -> Program:
         old = self.old
-        items: list[Any] = _in_order([*old.variables, *old.machines, *old.spawns])
+        items: list[Any] = _in_order(
+            [*old.variables, *old.machines, *old.spawns, *old.imports, *old.exports])
         touched = [i for i, item in enumerate(items) if self.touches(item)]
         if len(touched) == 1 and isinstance(items[touched[0]], Machine):
             position = touched[0]

@@ -12,7 +12,7 @@ from typing import Literal, NamedTuple
 
 from .errors import LRPSyntaxError, Span
 
-TokenKind = Literal["(", ")", "name", "int", "->", "*->", ":=", "block", "eof"]
+TokenKind = Literal["(", ")", "name", "int", "->", "*->", ":=", "block", "string", "eof"]
 
 OPENERS = "([{"
 CLOSERS = ")]}"
@@ -40,6 +40,7 @@ _TOKEN = re.compile(
       | (?P<arrow>->)
       | (?P<assign>:=)
       | (?P<name>(?:[^\W]|-(?!>))+)
+      | (?P<string>'[^'\n]*'|"[^"\n]*")
       | (?P<bad>\S)
     """,
     re.VERBOSE,
@@ -48,6 +49,7 @@ _TOKEN = re.compile(
 # brackets, parentheses at most one deep. Any other "[" goes through `Lexer.block`.
 _KINDS: dict[str, TokenKind] = {
     "open": "(", "close": ")", "stararrow": "*->", "arrow": "->", "assign": ":=", "name": "name",
+    "string": "string",
 }
 _BLOCK_STOP = re.compile(r"[\[\](){}'\"#]")
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 from .blocks import compile_block
 from .errors import LRPSyntaxError, Span
 from .lexer import Token, normalize_newlines, tokenize
-from .syntax import Block, Event, Machine, Program, Spawn, State, Transition, Var
+from .syntax import Block, Event, Export, Import, Machine, Program, Spawn, State, Transition, Var
 
-TOP_LEVEL = ("var", "machine", "spawn")
+TOP_LEVEL = ("var", "machine", "spawn", "import", "export")
 IN_MACHINE = ("state", "var", "event", "on", "eps", "ontime")
 IN_STATE = ("onentry", "running", "onexit", "machine")
 IN_ONENTRY = ("spawn",)
@@ -125,9 +125,28 @@ class Parser:
                 machine = self.machine(opener, keyword, "")
                 self.unique(seen, "machine", machine.name, machine.span, "at top level")
                 items.append(machine)
+            elif keyword.text == "import":
+                items.append(self.import_(opener))
+            elif keyword.text == "export":
+                items.append(self.export(opener))
             else:
                 items.append(self.spawn(opener))
         return items
+
+    def import_(self, opener: Token) -> Import:
+        path = self.expect("string", "a quoted file path after 'import', e.g. 'movements.lrp'")
+        end = self.close(opener, "import")
+        if len(path.text) <= 2:
+            raise self.error("empty module path in import", path.span)
+        return Import(path.text[1:-1], opener.span.to(end.span), path.span)
+
+    def export(self, opener: Token) -> Export:
+        names: list[Token] = [self.name("a machine name after 'export'")]
+        while self.peek().kind == "name":
+            names.append(self.take())
+        end = self.close(opener, "export")
+        return Export(tuple(t.text for t in names), opener.span.to(end.span),
+                      tuple(t.span for t in names))
 
     def unique(
         self, seen: dict[tuple[str, str], Span], kind: str, name: str, span: Span, scope: str
@@ -296,7 +315,7 @@ class Parser:
         )
 
 
-TopItem = Var | Machine | Spawn
+TopItem = Var | Machine | Spawn | Import | Export
 MachineItem = State | Var | Event | Transition
 
 
@@ -307,6 +326,8 @@ def build_program(items: list[TopItem], source: str, filename: str) -> Program:
         tuple(i for i in items if isinstance(i, Machine)),
         tuple(i for i in items if isinstance(i, Spawn)),
         source, filename,
+        tuple(i for i in items if isinstance(i, Import)),
+        tuple(i for i in items if isinstance(i, Export)),
     )
 
 

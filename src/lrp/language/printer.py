@@ -7,15 +7,16 @@ adding a state from a diagram, print through here.
 
 from __future__ import annotations
 
-from .syntax import Block, Event, Machine, Program, Spawn, State, Transition, Var
+from .syntax import Block, Event, Export, Import, Machine, Program, Spawn, State, Transition, Var
 
 INDENT = "  "
 
 
 def format_program(program: Program) -> str:
     """The program as text: one item per line, nested items indented by two spaces."""
-    items: list[Var | Machine | Spawn] = sorted(
-        [*program.variables, *program.machines, *program.spawns],
+    items: list[Var | Machine | Spawn | Import | Export] = sorted(
+        [*program.imports, *program.exports, *program.variables, *program.machines,
+         *program.spawns],
         key=lambda item: (item.span.line, item.span.column),
     )
     return "".join(_item(item, 0) + "\n" for item in items)
@@ -46,6 +47,11 @@ def _item(item: object, depth: int) -> str:
         return f"{prefix}(var {item.name} := {format_block(item.init, prefix)})"
     if isinstance(item, Spawn):
         return f"{prefix}(spawn {item.machine} {item.state})"
+    if isinstance(item, Import):
+        quote = '"' if "'" in item.path else "'"
+        return f"{prefix}(import {quote}{item.path}{quote})"
+    if isinstance(item, Export):
+        return f"{prefix}(export {' '.join(item.names)})"
     if isinstance(item, Event):
         return f"{prefix}(event {item.name} {format_block(item.block, prefix)})"
     if isinstance(item, Transition):

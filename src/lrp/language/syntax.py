@@ -166,14 +166,54 @@ class Machine:
 
 
 @dataclass(frozen=True, slots=True)
+class Import:
+    """``(import 'path.lrp')``: the exported machines and the globals of a module; `path` is
+    relative to the importing file."""
+
+    path: str
+    span: Span = field(compare=False)
+    path_span: Span = field(compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Export:
+    """``(export name ...)``: the machines a module offers to the programs importing it."""
+
+    names: tuple[str, ...]
+    span: Span = field(compare=False)
+    name_spans: tuple[Span, ...] = field(compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Module:
+    """A module a linked program imported (directly or not): its file, text and exports."""
+
+    filename: str
+    source: str = field(repr=False)
+    exports: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
 class Program:
-    """A whole parsed program: globals, top-level machines and top-level spawns."""
+    """A whole parsed program: globals, top-level machines and top-level spawns.
+
+    `imports` and `exports` are the program's own clauses. A program linked with its modules
+    (`lrp.language.modules.load`) also holds their exported and private machines and their
+    globals, with spans naming their files, and lists the modules in `modules`.
+    """
 
     variables: tuple[Var, ...]
     machines: tuple[Machine, ...]
     spawns: tuple[Spawn, ...]
     source: str = field(compare=False, repr=False)
     filename: str = field(compare=False, default="<program>")
+    imports: tuple[Import, ...] = ()
+    exports: tuple[Export, ...] = ()
+    modules: tuple[Module, ...] = field(compare=False, repr=False, default=())
+
+    def file_of(self, span: Span) -> str:
+        """The file a span of this program is in."""
+        return span.file or self.filename
 
     def all_machines(self) -> list[Machine]:
         """Every machine, nested ones included, outer before inner, in textual order."""

@@ -236,7 +236,7 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
             )
         if failure is None:
             return True, value
-        line, column = locate(failure, block, self.program.filename)
+        line, column = locate(failure, block, self.program.file_of(block.span))
         if isinstance(failure, BlockInterrupted):
             self._notices.notify(
                 Kind.INTERRUPTED, f"interrupted: {where} (line {line}) was stopped: "

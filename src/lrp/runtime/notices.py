@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from ..language.errors import Span
 from .records import Notification, NotificationKind, Record, UpdateResult
 from .values import describe_exception, short_repr
 
@@ -64,8 +65,10 @@ class Notices:
     ) -> None:
         """Report a problem at `site` in instance `path`, unless already reported; a
         `repeat` one (the answer to a request, such as an interrupt) always is."""
+        file = site.file if isinstance(site, Span) else None  # a module's element
         if repeat:
-            self._add(Notification(kind, message, path, line, column, self._now(), severity))
+            self._add(Notification(kind, message, path, line, column, self._now(), severity,
+                                   file))
             return
         if severity == "error":
             self._failing.setdefault(site, set()).add(path)
@@ -73,7 +76,7 @@ class Notices:
         if kind in kinds:
             return
         kinds.add(kind)
-        self._add(Notification(kind, message, path, line, column, self._now(), severity))
+        self._add(Notification(kind, message, path, line, column, self._now(), severity, file))
 
     def _add(self, notification: Notification) -> None:
         self.notifications.append(notification)

@@ -46,7 +46,8 @@ class Notification:
     """A program error the interpreter ignored, or a warning: never a stop.
 
     `kind` is one of `NotificationKind`; `path` is the instance where it happened; `line`
-    and `column` point into the `.lrp` source; `time` is interpreter time in ms.
+    and `column` point into the `.lrp` source, which is the program's file or, for a problem
+    in an imported module, `file`; `time` is interpreter time in ms.
     """
 
     kind: str
@@ -56,15 +57,20 @@ class Notification:
     column: int | None
     time: float
     severity: str = "error"
+    file: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        data = {
             "time": self.time, "kind": "notification", "notification": self.kind,
             "severity": self.severity, "instance": self.path, "message": self.message,
             "line": self.line, "column": self.column,
         }
+        if self.file is not None:
+            data["file"] = self.file
+        return data
 
     def render(self, filename: str = "<program>") -> str:
+        filename = self.file or filename
         where = f"{filename}:{self.line}:{self.column}" if self.line else filename
         inside = f" [instance {self.path}]" if self.path else ""
         return f"{where}: {self.severity}: {self.message}{inside}"
