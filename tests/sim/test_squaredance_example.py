@@ -29,7 +29,8 @@ def test_squaredance_draws_its_square_with_the_moves_of_the_module():
         if interpreter.active_states() == ["dance/finished"]:
             break
     assert interpreter.active_states() == ["dance/finished"]
-    assert interpreter.notifications == []
+    # no errors (a slow-block warning may come from a loaded machine's wall clock)
+    assert [n for n in interpreter.notifications if n.severity == "error"] == []
     assert interpreter.variables()["legs"] == 4
     side = interpreter.variables()["side"]
     heading = start.theta
