@@ -88,3 +88,23 @@ def _simulator(options: RunOptions, plot: Path | None) -> BackendChoice:
         plot=plot,
     )
     return BackendChoice(backend, simulated.STEP_MS, pacer_for(options.speed))
+
+
+def _ros(version: int) -> Factory:
+    def factory(options: RunOptions, plot: Path | None) -> BackendChoice:
+        from ..ros.backend import RosBackend, RosPacer
+        from .ros_args import sim_time_in
+
+        passed = options.ros_args if version == 2 else options.remaps
+        backend = RosBackend(
+            version, node_name=options.node_name or "lrp", namespace=options.namespace or "",
+            ros_args=passed, use_sim_time=options.use_sim_time or sim_time_in(options.ros_args),
+        )
+        delay = DEFAULT_DELAY_MS if options.delay is None else options.delay
+        return BackendChoice(backend, delay, RosPacer(backend, delay))
+
+    return factory
+
+
+register("ros2")(_ros(2))
+register("ros1")(_ros(1))

@@ -34,6 +34,7 @@ from .option_types import (
 )
 from .outputs import Input, Output, check_outputs
 from .report import NORMAL, QUIET, VERBOSE, InOrder, Log, Tally, Trace, stamp
+from .ros_args import RosArgsCommand, passed_through
 from .runner import Limits, make_runner
 from .signals import StopSignals, stop_reason
 from .source import fail, read_or_exit
@@ -67,6 +68,13 @@ class RunOptions:
     breaks: tuple[str, ...] = ()
     update_policy: str = "local"
     block_timeout: float = DEFAULT_BLOCK_TIMEOUT_MS
+    ros2: bool = False
+    ros1: bool = False
+    node_name: str | None = None
+    namespace: str | None = None
+    use_sim_time: bool = False
+    ros_args: tuple[str, ...] = ()
+    remaps: tuple[str, ...] = ()
 
     @property
     def simulated(self) -> bool:
@@ -75,6 +83,8 @@ class RunOptions:
     @property
     def backend(self) -> str:
         """The name of the backend in `lrp.cli.backends` that these options ask for."""
+        if self.ros2 or self.ros1:
+            return "ros2" if self.ros2 else "ros1"
         return "sim" if self.simulated else "headless"
 
     @property
@@ -82,6 +92,7 @@ class RunOptions:
         return QUIET if self.quiet else VERBOSE if self.verbose else NORMAL
 
     def validate(self) -> None:
+        self._validate_ros()
         if self.ticks is not None and self.duration is not None:
             raise click.UsageError("--ticks and --duration exclude each other: give one")
         if self.sim_world is not None and self.world_file is not None:
@@ -104,7 +115,34 @@ class RunOptions:
                                    "or --world PATH.toml")
 
 
-@click.command()
+    def _validate_ros(self) -> None:
+        if self.ros2 and self.ros1:
+            raise click.UsageError("--ros2 and --ros1 exclude each other: give one")
+        if self.ros2 or self.ros1:
+            flag = "--ros2" if self.ros2 else "--ros1"
+            if self.simulated:
+                raise click.UsageError(f"{flag} and --sim/--world exclude each other: to run "
+                                       "on the simulator over ROS, start `lrp sim-node`")
+            if self.clock is not None:
+                raise click.UsageError(f"--clock does not apply with {flag}: time is the ROS "
+                                       "clock (add --use-sim-time to follow /clock)")
+            if self.ros1 and self.ros_args:
+                raise click.UsageError("--ros-args is for ROS 2; ROS 1 takes remappings "
+                                       "name:=value")
+            if self.ros2 and self.remaps:
+                raise click.UsageError(f"'{self.remaps[0]}': with --ros2, pass remappings "
+                                       "after --ros-args -r")
+            return
+        given = {"--node-name": self.node_name, "--namespace": self.namespace,
+                 "--use-sim-time": self.use_sim_time or None,
+                 "--ros-args": self.ros_args or None,
+                 f"'{self.remaps[0] if self.remaps else ''}'": self.remaps or None}
+        used = [name for name, value in given.items() if value is not None]
+        if used:
+            raise click.UsageError(f"{', '.join(used)} need(s) ROS: add --ros2 or --ros1")
+
+
+@click.command(cls=RosArgsCommand)
 @click.argument("file", metavar="FILE")
 @click.option("--delay", type=FiniteFloat(min=0, max=MAX_DELAY_MS), metavar="MS",
               help=f"Delay between two steps, ms [default: {DEFAULT_DELAY_MS:g}].")
@@ -144,6 +182,13 @@ class RunOptions:
                    "notification:KIND. Repeatable.")
 @click.option("--block-timeout", type=FiniteFloat(min=0, max=MAX_DELAY_MS), metavar="MS",
               default=DEFAULT_BLOCK_TIMEOUT_MS, help=BLOCK_TIMEOUT_HELP)
+@click.option("--ros2", is_flag=True,
+              help="Run as a ROS 2 node: blocks get `ros` (see docs/ros.md).")
+@click.option("--ros1", is_flag=True, help="Run as a ROS 1 node (rospy).")
+@click.option("--node-name", metavar="NAME", help="With ROS: the node's name [lrp].")
+@click.option("--namespace", metavar="NS", help="With ROS: the node's namespace, e.g. /robot0.")
+@click.option("--use-sim-time", is_flag=True,
+              help="With ROS: follow the /clock topic (as `lrp sim-node --speed` publishes).")
 def run(**given: Any) -> None:
     """Run FILE on the bare interpreter, logging transitions and notifications to stderr.
 
@@ -151,7 +196,8 @@ def run(**given: Any) -> None:
     produce notifications, and the program keeps running. With the simulator every step is
     10 ms of simulated time. Ctrl-C stops the run (exit status 0); a summary ends it.
     """
-    options = RunOptions(**given)
+    ros_args, remaps = passed_through()
+    options = RunOptions(**given, ros_args=ros_args, remaps=remaps)
     options.validate()
     text = read_or_exit(options.file)
     program = _parse_or_exit(text, options.file)

@@ -1,0 +1,131 @@
+"""`lrp run --ros2` / `--ros1`: the interpreter as a ROS node, behind `RobotBackend`.
+
+Blocks see ``ros`` (`lrp.ros.api.Ros`) and a ``print`` that writes to the ROS log. The
+interpreter's clock is the node's ROS clock (the /clock topic under ``use_sim_time``). A
+handle that no variable holds any more (after a live edit or a restart) is closed; the node
+lives until the run ends.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from ..runtime import Interpreter
+from ..runtime.backend import BackendError, RunEvent
+from .api import Handle, Ros
+
+
+class RosClock:
+    """The node's ROS time in ms: from the start of the run, or the /clock time itself
+    under use_sim_time (so interpreter time is simulated time)."""
+
+    def __init__(self, transport: Any, simulated: bool) -> None:
+        self._transport = transport
+        self.simulated = simulated
+        self._origin = 0.0 if simulated else transport.now_seconds()
+
+    def now(self) -> float:
+        return float(self._transport.now_seconds() - self._origin) * 1000.0
+
+    def sleep(self, ms: float) -> None:
+        if ms <= 0:
+            return
+        if not self.simulated:
+            time.sleep(ms / 1000.0)
+            return
+        target = self.now() + ms
+        while self.now() < target:
+            time.sleep(0.0005)
+
+
+class RosPacer:
+    """One interpretation step per `delay_ms` of ROS time (real or simulated)."""
+
+    def __init__(self, backend: RosBackend, delay_ms: float) -> None:
+        self.backend = backend
+        self.delay_ms = delay_ms
+        self._next: float | None = None
+
+    def pace(self, now_ms: float) -> None:
+        clock = self.backend.clock
+        if self._next is None or now_ms - self._next > 1000.0:
+            self._next = now_ms
+        self._next += self.delay_ms
+        if not isinstance(clock, RosClock) or not clock.simulated:
+            ahead = self._next - now_ms
+            if ahead > 0:
+                time.sleep(ahead / 1000.0)
+            return
+        while clock.now() < self._next:
+            time.sleep(0.0005)
+
+
+class RosBackend:
+    """A ROS 2 (`version` 2) or ROS 1 node for one interpreter."""
+
+    def __init__(self, version: int, *, node_name: str = "lrp", namespace: str = "",
+                 ros_args: tuple[str, ...] = (), use_sim_time: bool = False) -> None:
+        if version not in (1, 2):
+            raise BackendError(f"error: no ROS version {version}: use --ros2 or --ros1")
+        self.version = version
+        self.node_name = node_name
+        self.namespace = namespace
+        self.ros_args = ros_args
+        self.use_sim_time = use_sim_time
+        self.transport: Any = None
+        self.ros: Ros | None = None
+        self._clock: RosClock | None = None
+        self._open_at_end = 0
+
+    def setup(self) -> None:
+        if self.version == 2:
+            from .ros2 import Ros2Node
+
+            self.transport = Ros2Node(self.node_name, self.namespace, self.ros_args,
+                                      self.use_sim_time)
+        else:
+            from .ros1 import Ros1Node
+
+            self.transport = Ros1Node(self.node_name, self.namespace, self.ros_args,
+                                      self.use_sim_time)
+        self.transport.setup()
+        if self.use_sim_time and self.version == 2 and not self.transport.wait_for_clock():
+            self.transport.log("warn", "use_sim_time: no /clock yet; time stands at 0")
+        self.ros = Ros(self.transport)
+        self._clock = RosClock(self.transport, self.use_sim_time)
+
+    @property
+    def clock(self) -> RosClock:
+        if self._clock is None:
+            raise RuntimeError("RosBackend.setup() has not been called")
+        return self._clock
+
+    def bindings(self) -> dict[str, Any]:
+        assert self.ros is not None
+        return {"ros": self.ros, "print": self.ros.print}
+
+    def attach(self, interpreter: Interpreter) -> None:
+        """Close every handle that an edit or a restart drops from the variables."""
+        interpreter.on_release((Handle,), lambda handle: handle.close())
+
+    def on_record(self, event: RunEvent) -> None:
+        pass
+
+    def after_step(self, dt_ms: float) -> None:
+        pass
+
+    def summary(self) -> list[tuple[str, str]]:
+        if self.ros is None:
+            return []
+        name = f"{self.namespace.rstrip('/')}/{self.node_name}" if self.namespace \
+            else f"/{self.node_name}"
+        return [(f"ROS {self.version} node", name),
+                ("ROS handles at the end", str(self._open_at_end))]
+
+    def close(self) -> None:
+        if self.ros is not None:
+            self._open_at_end = len(self.ros.handles)
+            self.ros.close_all()
+        if self.transport is not None:
+            self.transport.close()
