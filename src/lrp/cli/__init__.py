@@ -22,6 +22,7 @@ from .graph_command import graph
 from .guard import LRPGroup
 from .run_command import run
 from .signals import ignore_from_now_on, own_process
+from .sim_node_command import sim_node
 from .source import read_or_exit
 
 
@@ -34,6 +35,7 @@ def main() -> None:
 main.add_command(run)
 main.add_command(graph)
 main.add_command(edit)
+main.add_command(sim_node)
 
 
 @main.command(name="lsp")

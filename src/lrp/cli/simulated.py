@@ -53,6 +53,16 @@ def choose_world(sim_world: str | None, world_file: str | None) -> World:
         raise BackendError(f"error: {error}") from None
 
 
+def make_fleet(world: World, robots: int) -> Any:
+    """`robots` robots in `world` (an `lrp.sim.fleet.Fleet`), for ``lrp sim-node``."""
+    from ..sim.fleet import Fleet
+
+    try:
+        return Fleet(world, robots, dt_ms=STEP_MS)
+    except ValueError as error:
+        raise BackendError(f"error: --robots {robots}: {error}") from None
+
+
 class SimBackend:
     """One `lrp.sim.Simulation`: its devices as bindings, its clock as interpreter time.
 

@@ -220,6 +220,23 @@ class Simulation:
         """The robot's current pose."""
         return self._pose
 
+    def place(self, pose: Pose) -> bool:
+        """Move the robot to `pose` at once (another robot pushed it), kept out of obstacles;
+        False (and no move) if it would not fit there."""
+        contact = self._obstacles.push_out(pose.x, pose.y, self.spec.body_radius)
+        if contact is None:
+            return False
+        self._pose = Pose(contact.x, contact.y, pose.theta)
+        self._version += 1
+        self._stalled = None
+        self._note_contact(contact)
+        return True
+
+    def clearance(self) -> float:
+        """Distance (mm) from the body's rim to the nearest obstacle, at the current pose."""
+        x, y = self._pose.x, self._pose.y
+        return self._obstacles.nearest(x, y)[2] - self.spec.body_radius
+
     def queue_travel(self, wheel: Wheel, travel: float) -> None:
         """Queue a signed wheel travel in mm (what ``leftmotor.forward(d)`` does)."""
         self._drive.queue(wheel, travel)
