@@ -6,12 +6,17 @@ scripted. Motors record every command so tests can assert what a block did.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable
 from typing import Any
 
 import pytest
 
 import lrp
+
+# The ROS suites (tests/ros) run in their own venvs and invocations (make test-ros2 /
+# test-ros1, which set LRP_ROS_TESTS): the main suite never imports ROS.
+collect_ignore_glob = [] if os.environ.get("LRP_ROS_TESTS") else ["ros/*"]
 
 
 class ScriptedLight:

@@ -17,13 +17,13 @@ from .api import Handle, Ros
 
 
 class RosClock:
-    """The node's ROS time in ms: from the start of the run, or the /clock time itself
-    under use_sim_time (so interpreter time is simulated time)."""
+    """The node's ROS time in ms since the run started: wall time, or under use_sim_time
+    the /clock time (so ``--duration`` and ontime count simulated time)."""
 
     def __init__(self, transport: Any, simulated: bool) -> None:
         self._transport = transport
         self.simulated = simulated
-        self._origin = 0.0 if simulated else transport.now_seconds()
+        self._origin = transport.now_seconds()
 
     def now(self) -> float:
         return float(self._transport.now_seconds() - self._origin) * 1000.0
@@ -90,7 +90,7 @@ class RosBackend:
             self.transport = Ros1Node(self.node_name, self.namespace, self.ros_args,
                                       self.use_sim_time)
         self.transport.setup()
-        if self.use_sim_time and self.version == 2 and not self.transport.wait_for_clock():
+        if self.use_sim_time and not self.transport.wait_for_clock():
             self.transport.log("warn", "use_sim_time: no /clock yet; time stands at 0")
         self.ros = Ros(self.transport)
         self._clock = RosClock(self.transport, self.use_sim_time)

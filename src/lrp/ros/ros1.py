@@ -100,6 +100,17 @@ class Ros1Node:
                                           daemon=True)
         self._watchdog.start()
 
+    def wait_for_clock(self, timeout: float = 20.0) -> bool:
+        """Under use_sim_time: wait until a /clock message has set the time."""
+        import rospy
+
+        deadline = time.monotonic() + timeout
+        while rospy.get_rostime().is_zero():
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(0.01)
+        return True
+
     def _watch(self) -> None:
         uri = master_uri()
         while not self._stop.wait(0.5):

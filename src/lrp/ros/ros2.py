@@ -78,7 +78,7 @@ class Ros2Node:
         except ExternalShutdownException:
             pass
 
-    def wait_for_clock(self, timeout: float = 5.0) -> bool:
+    def wait_for_clock(self, timeout: float = 20.0) -> bool:
         """Under use_sim_time: wait until a /clock message has set the time."""
         deadline = time.monotonic() + timeout
         while self.node.get_clock().now().nanoseconds == 0:

@@ -1,0 +1,69 @@
+"""Live edits under ROS: a handle dropped from a variable is closed, in the graph too."""
+
+from __future__ import annotations
+
+import pytest
+
+from .conftest import publisher_count, subscriber_count, wait_until
+
+pytestmark = [pytest.mark.ros2, pytest.mark.ros1]
+
+PROGRAM = """
+(var cmd := [ros.publisher("/edit_a", "geometry_msgs/Twist")])
+(var sensor := [ros.subscriber("/edit_sensor", "std_msgs/Int32")])
+(machine m (state s (running [cmd.publish(linear={"x": 1.0})])))
+(spawn m s)
+"""
+
+
+def test_changing_a_publishers_topic_moves_the_traffic_and_removes_the_old_one(
+        interpreter, backend, peer):
+    old_echo = peer("echo", "/edit_a")
+    run = interpreter(PROGRAM)
+    wait_until(lambda: run.step() and old_echo.lines.qsize() > 0, what="traffic on /edit_a")
+    new_echo = peer("echo", "/edit_b")
+    result = run.update(PROGRAM.replace("/edit_a", "/edit_b"))
+    assert result.applied and not result.restarted
+    wait_until(lambda: run.step() and new_echo.lines.qsize() > 0, what="traffic on /edit_b")
+    assert new_echo.json_line()["linear"][0] == 1.0
+    wait_until(lambda: publisher_count(backend, "/edit_a") == 0,
+               what="the old publisher to leave the graph")
+    assert publisher_count(backend, "/edit_b") == 1
+
+
+def test_removing_a_subscriber_variable_unsubscribes(interpreter, backend):
+    run = interpreter(PROGRAM)
+    wait_until(lambda: subscriber_count(backend, "/edit_sensor") == 1, what="the subscription")
+    run.update(PROGRAM.replace('(var sensor := [ros.subscriber("/edit_sensor", '
+                               '"std_msgs/Int32")])\n', ""))
+    wait_until(lambda: subscriber_count(backend, "/edit_sensor") == 0,
+               what="the subscription to leave the graph")
+    assert [h.topic for h in backend.ros.handles] == ["/edit_a"]
+
+
+def test_a_thousand_edits_leave_the_publisher_and_subscription_counts_unchanged(
+        interpreter, backend):
+    run = interpreter(PROGRAM)
+    wait_until(lambda: publisher_count(backend, "/edit_a") == 1
+               and subscriber_count(backend, "/edit_sensor") == 1, what="the first handles")
+    for n in range(1000):
+        # a changed initialiser (a QoS depth) re-initialises both variables
+        depth = {2: "depth", 1: "queue_size"}[backend.version]
+        edited = PROGRAM.replace('"geometry_msgs/Twist")', f'"geometry_msgs/Twist", '
+                                 f'{depth}={10 + n % 2})')
+        edited = edited.replace('"std_msgs/Int32")', f'"std_msgs/Int32", {depth}={10 + n % 2})')
+        assert run.update(edited).applied
+        run.step()
+    assert len(backend.ros.handles) == 2
+    wait_until(lambda: publisher_count(backend, "/edit_a") == 1
+               and subscriber_count(backend, "/edit_sensor") == 1,
+               what="the counts to settle at one publisher and one subscription")
+
+
+def test_a_restart_closes_the_old_handles_and_keeps_the_node(interpreter, backend):
+    run = interpreter(PROGRAM)
+    first = list(backend.ros.handles)
+    run.restart()
+    assert all(handle.closed for handle in first)
+    assert len(backend.ros.handles) == 2
+    wait_until(lambda: publisher_count(backend, "/edit_a") == 1, what="one publisher")

@@ -1,0 +1,66 @@
+"""``lrp sim-node`` driven by ``lrp run`` over ROS, across processes: the paper's line
+follower to the first obstacle, and two robots with two interpreters in two namespaces."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from .conftest import ROOT, lrp_args, ros_flag
+
+pytestmark = [pytest.mark.ros2, pytest.mark.ros1]
+
+LINE_FOLLOWER = ROOT / "examples" / "ros" / "line_follower.lrp"
+
+
+def test_the_line_follower_drives_the_sim_node_to_the_first_obstacle_and_turns(
+        spawn, tmp_path):
+    sim = spawn(*lrp_args("sim-node", "--world", "line", ros_flag(), "--speed", "5"))
+    trace = tmp_path / "trace.jsonl"
+    run = spawn(*lrp_args("run", str(LINE_FOLLOWER), ros_flag(), "--use-sim-time",
+                          "--until", "follower/bumpturn", "--duration", "300",
+                          "--trace", str(trace), "-q"))
+    assert run.wait(timeout=240) == 0, run.stderr
+    assert "follower/bumpturn became active" in run.stderr
+    names = [r["name"] for r in map(json.loads, trace.read_text().splitlines())
+             if r["kind"] == "transition"]
+    assert names[-1] == "t-bumpturn"
+    assert "t-looking" in names and "t-moving" in names  # it followed the line there
+    bump = next(r for r in map(json.loads, trace.read_text().splitlines())
+                if r.get("name") == "t-bumpturn")
+    assert bump["time"] > 30_000  # simulated ms: it drove the line, did not bump at once
+    sim.finish()
+    x = float(re.search(r"robot: x=([\d.]+) mm", sim.stderr).group(1))
+    assert x > 1800  # the first obstacle on the way is the box at the line's far end
+
+
+DRIVE = """
+(var cmd := [ros.publisher("cmd_vel", "geometry_msgs/Twist")])
+(machine m (state go (running [cmd.publish(linear={"x": %s}, angular={"z": %s})])))
+(spawn m go)
+"""
+
+
+def test_two_interpreters_in_two_namespaces_drive_two_robots_each_its_own_way(spawn, write):
+    sim = spawn(*lrp_args("sim-node", "--world", "line", ros_flag(), "--robots", "2",
+                          "--speed", "2"))
+    straight = spawn(*lrp_args("run", write(DRIVE % (0.1, 0.0)), ros_flag(), "--namespace",
+                               "/robot0", "--node-name", "lrp0", "--use-sim-time",
+                               "--duration", "4", "-q"))
+    turning = spawn(*lrp_args("run", write(DRIVE % (0.0, 1.0)), ros_flag(), "--namespace",
+                              "/robot1", "--node-name", "lrp1", "--use-sim-time",
+                              "--duration", "4", "-q"))
+    assert straight.wait() == 0, straight.stderr
+    assert turning.wait() == 0, turning.stderr
+    sim.finish()
+    poses = dict(re.findall(r"(robot\d): (x=.*)", sim.stderr))
+    numbers = {name: [float(v) for v in re.findall(r"-?[\d.]+(?= )", text)]
+               for name, text in poses.items()}
+    x0, y0, heading0, distance0 = numbers["robot0"]
+    x1, y1, heading1, distance1 = numbers["robot1"]
+    assert x0 > 700 and abs(y0 - 346) < 5 and (heading0 < 2 or heading0 > 358)
+    assert distance0 > 200
+    assert abs(x1 - 360) < 5 and abs(y1 - 346) < 5 and distance1 < 5  # turned on the spot
+    assert 20 < heading1 < 340
