@@ -7,6 +7,7 @@ SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all install test lint typecheck demo demo-headless bench clean frontend frontend-check browser
 .PHONY: graphviz diagrams vscode vscode-check
+.PHONY: graphviz diagrams test-ros test-ros2 test-ros1 ros1-debs bench-ros
 
 all: test
 
@@ -44,6 +45,53 @@ diagrams: $(STAMP)
 
 test: lint typecheck frontend-check browser graphviz vscode-check
 	$(BIN)/python -m pytest -q
+	$(MAKE) --no-print-directory test-ros
+
+# Real ROS (docs/ros.md), each in a cached venv of its own: ROS 1 and ROS 2 message modules
+# share names. ROS 2 runs inside a private network namespace, so no DDS traffic leaves it.
+ROS2_VENV  := .venv-ros2
+ROS2_STAMP := $(ROS2_VENV)/.installed
+ROS1_VENV  := .venv-ros1
+ROS1_STAMP := $(ROS1_VENV)/.installed
+ROS1_DEBS  := python3-rosmaster python3-rospy python3-std-msgs python3-geometry-msgs \
+	python3-sensor-msgs python3-nav-msgs python3-std-srvs python3-rosgraph-msgs
+
+$(ROS2_STAMP): pyproject.toml requirements-ros2.txt
+	test -x $(ROS2_VENV)/bin/python || $(PYTHON) -m venv $(ROS2_VENV)
+	$(ROS2_VENV)/bin/python -m pip install --quiet -r requirements-ros2.txt -e '.[dev]'
+	touch $(ROS2_STAMP)
+
+# Debian's ROS 1 packages, installed only when one is missing.
+ros1-debs:
+	@installed=$$(dpkg-query -W -f='$${Status}\n' $(ROS1_DEBS) 2>/dev/null \
+		| grep -c "install ok installed"); \
+	[ "$$installed" = "$(words $(ROS1_DEBS))" ] || flock /tmp/lrp-apt.lock $(SUDO) sh -c \
+		'apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+		 --no-install-recommends $(ROS1_DEBS)'
+
+# The venv's own packages first; a .pth file APPENDS Debian's path (rospy and the messages).
+$(ROS1_STAMP): pyproject.toml | ros1-debs
+	test -x $(ROS1_VENV)/bin/python || $(PYTHON) -m venv $(ROS1_VENV)
+	$(ROS1_VENV)/bin/python -m pip install --quiet -e '.[dev]'
+	echo /usr/lib/python3/dist-packages > "$$($(ROS1_VENV)/bin/python -c \
+		'import sysconfig; print(sysconfig.get_paths()["purelib"])')/zz-debian-ros1.pth"
+	touch $(ROS1_STAMP)
+
+test-ros: test-ros2 test-ros1
+
+test-ros2: $(ROS2_STAMP)
+	unshare --net --fork bash -c 'ip link set lo up && \
+		ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$$((RANDOM % 100 + 1)) \
+		LRP_ROS_TESTS=2 $(ROS2_VENV)/bin/python -m pytest -q -p no:cacheprovider tests/ros'
+
+test-ros1: $(ROS1_STAMP)
+	LRP_ROS_TESTS=1 $(ROS1_VENV)/bin/python -m pytest -q -p no:cacheprovider tests/ros
+
+bench-ros: $(ROS2_STAMP) $(ROS1_STAMP)
+	unshare --net --fork bash -c 'ip link set lo up && \
+		ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$$((RANDOM % 100 + 1)) \
+		$(ROS2_VENV)/bin/python bench/ros_bench.py --ros2'
+	$(ROS1_VENV)/bin/python bench/ros_bench.py --ros1
 
 # The page of `lrp edit` (frontend/). Node is needed only to rebuild it: the built bundle is
 # committed in src/lrp/ui/static/, so pip install and make demo need no Node.
@@ -89,4 +137,4 @@ bench: $(STAMP)
 	$(BIN)/python bench/world_memory_bench.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) $(ROS2_VENV) $(ROS1_VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import queue
+import re
 import signal
 import subprocess
 import sys
@@ -174,4 +175,5 @@ def test_version_and_help():
     assert lrp_process("--version").stdout == "lrp, version 0.1.0\n"
     done = lrp_process("--help")
     assert done.returncode == 0
-    assert "run    Run FILE on the bare interpreter" in done.stdout
+    assert re.search(r"\n  run +Run FILE on the bare interpreter", done.stdout)
+    assert re.search(r"\n  sim-node +Run the simulator as a ROS node", done.stdout)

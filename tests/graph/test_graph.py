@@ -150,12 +150,17 @@ def test_drill_down_draws_one_machine_and_what_is_nested_in_it():
         to_dot(parsed, "nope")
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def golden_name(path: Path) -> str:
+    """examples/x.lrp is golden/x; examples/ros/x.lrp is golden/ros_x."""
+    return "_".join(path.relative_to(ROOT / "examples").with_suffix("").parts)
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[golden_name(p) for p in EXAMPLES])
 @pytest.mark.parametrize("fmt", ["dot", "mmd"])
 def test_golden_diagrams_of_the_examples(path, fmt):
     parsed = program(path)
     drawn = to_dot(parsed) if fmt == "dot" else to_mermaid(parsed)
-    golden = GOLDEN / f"{path.stem}.{fmt}"
+    golden = GOLDEN / f"{golden_name(path)}.{fmt}"
     if os.environ.get("LRP_UPDATE_GOLDEN"):
         golden.write_text(drawn)
     assert drawn == golden.read_text(), f"regenerate with LRP_UPDATE_GOLDEN=1: {golden}"

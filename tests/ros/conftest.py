@@ -31,6 +31,14 @@ ROOT = HERE.parents[1]
 TIMEOUT = 30.0  # generous: the machine is shared and slow; nothing asserts on time
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    # Warnings from inside ROS itself (seen): not ours to fix, and they are not errors here.
+    for warning in ("module 'sre_(parse|constants|compile)' is deprecated",
+                    "notifyAll\\(\\) is deprecated",
+                    "setDaemon\\(\\) is deprecated", "isAlive\\(\\) is deprecated"):
+        config.addinivalue_line("filterwarnings", f"ignore:{warning}:DeprecationWarning")
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     mine, other = (f"ros{VERSION}", "ros1" if VERSION == 2 else "ros2")
     skip = pytest.mark.skip(reason=f"this invocation runs ROS {VERSION} only")

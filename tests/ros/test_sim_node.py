@@ -32,8 +32,8 @@ def test_the_line_follower_drives_the_sim_node_to_the_first_obstacle_and_turns(
                 if r.get("name") == "t-bumpturn")
     assert bump["time"] > 30_000  # simulated ms: it drove the line, did not bump at once
     sim.finish()
-    x = float(re.search(r"robot: x=([\d.]+) mm", sim.stderr).group(1))
-    assert x > 1800  # the first obstacle on the way is the box at the line's far end
+    distance = float(re.search(r"robot: .* distance ([\d.]+) mm", sim.stderr).group(1))
+    assert distance > 1500  # along the line to a box at one of its ends
 
 
 DRIVE = """

@@ -73,7 +73,8 @@ def test_a_service_call_from_a_block_round_trips(peer, interpreter):
     call, check = SERVICE[VERSION]
     run = interpreter(f"(var answer := [None])\n(machine m (state s (onentry [answer = {call}])))"
                       "\n(spawn m s)\n")
-    assert run.notifications == []
+    # discovery can make the call take over the slow-block budget: a warning, not an error
+    assert [n for n in run.notifications if n.severity == "error"] == []
     assert check(run.variables()["answer"])
 
 
@@ -117,7 +118,7 @@ def test_an_action_goal_round_trips_against_a_fibonacci_server(peer, interpreter
 """)
     step_until(run, lambda: run.active_states() == ["m/done"], "the goal to finish")
     goal = run.variables()["goal"]
-    assert run.notifications == []
+    assert [n for n in run.notifications if n.severity == "error"] == []
     assert goal.status == "succeeded"
     assert list(goal.result.sequence) == [0, 1, 1, 2, 3, 5, 8]
     assert goal.feedback is not None and list(goal.feedback.sequence)[:3] == [0, 1, 1]

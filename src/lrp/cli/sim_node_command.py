@@ -13,8 +13,8 @@ from typing import Any
 import click
 
 from ..runtime.backend import BackendError
+from .option_types import parse_speed
 from .ros_args import RosArgsCommand, passed_through
-from .run_command import parse_speed
 from .source import fail
 
 MAX_ROBOTS = 16

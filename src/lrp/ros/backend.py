@@ -40,25 +40,25 @@ class RosClock:
 
 
 class RosPacer:
-    """One interpretation step per `delay_ms` of ROS time (real or simulated)."""
+    """One interpretation step per `delay_ms` of ROS time. On wall time it returns the wait
+    (the runner waits); under use_sim_time it waits itself until /clock has moved on, since
+    how fast simulated time runs is up to the simulator."""
 
     def __init__(self, backend: RosBackend, delay_ms: float) -> None:
         self.backend = backend
         self.delay_ms = delay_ms
         self._next: float | None = None
 
-    def pace(self, now_ms: float) -> None:
+    def pace(self, now_ms: float) -> float:
         clock = self.backend.clock
         if self._next is None or now_ms - self._next > 1000.0:
             self._next = now_ms
         self._next += self.delay_ms
-        if not isinstance(clock, RosClock) or not clock.simulated:
-            ahead = self._next - now_ms
-            if ahead > 0:
-                time.sleep(ahead / 1000.0)
-            return
+        if not clock.simulated:
+            return max(0.0, (self._next - now_ms) / 1000.0)
         while clock.now() < self._next:
             time.sleep(0.0005)
+        return 0.0
 
 
 class RosBackend:

@@ -88,10 +88,10 @@ class Ros2Node:
         return True
 
     def close(self) -> None:
-        import rclpy
-
         if self._context is None:
             return
+        import rclpy
+
         if self._context.ok():
             rclpy.shutdown(context=self._context)
         if self._thread is not None:

@@ -296,8 +296,12 @@ class Runner:
     # -- commands, on the loop's thread ---------------------------------------------------
 
     def _default_make(self, program: Program, observers: Sequence[Observer]) -> Interpreter:
-        return Interpreter(program, self.backend.bindings(), self.backend.clock,
-                           subscribers=observers)
+        interpreter = Interpreter(program, self.backend.bindings(), self.backend.clock,
+                                  subscribers=observers)
+        attach = getattr(self.backend, "attach", None)  # optional: backends holding handles
+        if attach is not None:
+            attach(interpreter)
+        return interpreter
 
     def _require(self) -> Interpreter:
         if self.interpreter is None:
