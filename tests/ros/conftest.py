@@ -37,6 +37,10 @@ def pytest_configure(config: pytest.Config) -> None:
                     "notifyAll\\(\\) is deprecated",
                     "setDaemon\\(\\) is deprecated", "isAlive\\(\\) is deprecated"):
         config.addinivalue_line("filterwarnings", f"ignore:{warning}:DeprecationWarning")
+    if VERSION == 1:  # rospy's own XML-RPC and TCPROS sockets, left for the collector
+        config.addinivalue_line("filterwarnings", "ignore:unclosed <socket:ResourceWarning")
+        config.addinivalue_line("filterwarnings",
+                                "ignore::pytest.PytestUnraisableExceptionWarning")
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
@@ -160,7 +164,8 @@ class RosMaster:
 
     def online(self) -> bool:
         try:
-            xmlrpc.client.ServerProxy(self.uri).getPid("/pytest")
+            with xmlrpc.client.ServerProxy(self.uri) as master:
+                master.getPid("/pytest")
             return True
         except OSError:
             assert self.proc is not None and self.proc.poll() is None, "rosmaster died"
@@ -177,7 +182,8 @@ class RosMaster:
             self.proc = None
 
     def system_state(self) -> Any:
-        code, _, state = xmlrpc.client.ServerProxy(self.uri).getSystemState("/pytest")
+        with xmlrpc.client.ServerProxy(self.uri) as master:
+            code, _, state = master.getSystemState("/pytest")
         assert code == 1
         return state
 

@@ -43,7 +43,8 @@ def master_pid(uri: str, timeout: float = 0.5) -> int | None:
     previous = socket.getdefaulttimeout()
     socket.setdefaulttimeout(timeout)
     try:
-        answer: Any = xmlrpc.client.ServerProxy(uri).getPid("/lrp_probe")
+        with xmlrpc.client.ServerProxy(uri) as master:
+            answer: Any = master.getPid("/lrp_probe")
         code, _, pid = answer
         return int(pid) if code == 1 else None
     except (OSError, xmlrpc.client.Error):
@@ -78,17 +79,22 @@ class Ros1Node:
         self._started = False
 
     def setup(self) -> None:
+        if self.namespace:  # rospy reads it once, when it is first imported
+            os.environ["ROS_NAMESPACE"] = self.namespace
         rospy = import_rospy()
+        wanted = "/" + self.namespace.strip("/")
+        if self.namespace and rospy.names.get_namespace().rstrip("/") != wanted.rstrip("/"):
+            raise BackendError(f"error: --namespace {self.namespace}: rospy was imported "
+                               "before; set ROS_NAMESPACE instead")
         uri = master_uri()
         pid = master_pid(uri, 2.0)
         if pid is None:
             raise BackendError(f"error: no ROS master at {uri}: start one (rosmaster --core) "
                                "or set ROS_MASTER_URI")
         if self.use_sim_time:
-            xmlrpc.client.ServerProxy(uri).setParam("/lrp", "/use_sim_time", True)
+            with xmlrpc.client.ServerProxy(uri) as master:
+                master.setParam("/lrp", "/use_sim_time", True)
         argv = ["lrp", *self.remaps]
-        if self.namespace:
-            argv.append(f"__ns:={self.namespace}")
         try:
             rospy.init_node(self.node_name, argv=argv, disable_signals=True,
                             disable_rosout=False)
@@ -198,10 +204,13 @@ class Ros1Node:
         answer: dict[str, Any] = {}
 
         def ask() -> None:
+            proxy = rospy.ServiceProxy(service, cls)
             try:
-                answer["response"] = rospy.ServiceProxy(service, cls)(request)
+                answer["response"] = proxy(request)
             except Exception as error:  # rospy.ServiceException and transport errors
                 answer["error"] = error
+            finally:
+                proxy.close()
 
         worker = threading.Thread(target=ask, daemon=True)
         started = time.monotonic()
