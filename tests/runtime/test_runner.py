@@ -65,8 +65,11 @@ def test_it_steps_on_its_own_thread_and_publishes_a_view(runner):
     until(lambda: runner.view().steps > 20, "steps")
     view = runner.view()
     assert view.status == RUNNING and view.run is not None
-    assert view.run.active_states() == ["m/a"] and view.run.step >= 20
-    assert runner.interpreter is not None
+    # while running, the interpreter's view may lag a few ms behind the last step
+    assert view.run.active_states() == ["m/a"] and view.run.step <= view.steps
+    runner.pause().result(WAIT_S)
+    paused = runner.view()  # once paused it is exact
+    assert paused.run.step == paused.steps == runner.interpreter.step_count
 
 
 def test_pause_step_resume_are_applied_between_steps(runner):

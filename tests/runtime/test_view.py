@@ -40,6 +40,7 @@ def test_queries_answer_from_the_last_view_while_a_step_is_stuck_in_a_block(cloc
     inside, release, hold = held
     it = lrp.Interpreter(PROGRAM, {"hold": lambda: None}, clock)
     it.step()
+    assert it.view().step == 1  # between steps the view is exact (and is now published)
     it._evaluator.base["hold"] = hold  # the next step blocks until released
     stepping = threading.Thread(target=it.step)
     stepping.start()

@@ -44,10 +44,7 @@ class Inspection:
 
     def _current_view(self) -> RunView:
         """The run now if no step is running on another thread, else the last view."""
-        with self._reading() as free:
-            if free:
-                self._publish()
-            return self.view()
+        return self.view()
 
     def instances(self) -> list[Instance]:
         """Every live instance, parents before children, in spawn order (the live objects;

@@ -12,6 +12,7 @@ never stop a step: they become notifications.
 
 from __future__ import annotations
 
+import math
 import threading
 import time as _time
 from collections.abc import Callable, Iterable, Mapping
@@ -40,6 +41,9 @@ from .version import ProgramVersion
 from .view import RunView, build_view
 
 Kind = NotificationKind
+#: After a step the view is rebuilt only when the last one is this old (s): at 1 kHz,
+#: 200 views a second, not 1000; `view()` between steps is always exact.
+VIEW_EVERY_S = 0.005
 MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawning itself)
 
 
@@ -111,6 +115,8 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         self._unwatch: Callable[[], None] | None = None
         self._block_timeout_ms: float | None = None
         self.block_timeout_ms = block_timeout_ms
+        self._changes = self._view_changes = 0
+        self._built_at = -math.inf
         self._start()
         self._report_python_warnings(program_blocks(program))
         if self.breakpoints.hits:
@@ -419,7 +425,7 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
                     self._break()
                 self._notices.step_records = None
                 self._busy = False
-                self._publish()
+                self._publish(every_s=VIEW_EVERY_S)
             self._released()
             return StepRecord(self.step_count, self.time(), tuple(records))
 
@@ -506,14 +512,37 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
 
     # -- inspection (the queries are in `Inspection`) -------------------------------------
 
-    def _publish(self) -> None:
-        """Build the view of the run as it is now and make it the one readers get."""
+    def _publish(self, every_s: float = 0.0) -> None:
+        """The run changed: build the view readers get (after a step, only when the last
+        one is `every_s` old; `view()` builds a newer one between steps on demand)."""
+        self._changes += 1
+        now = _time.perf_counter()
+        if now - self._built_at >= every_s:
+            self._build_view(now)
+
+    def _build_view(self, now: float) -> None:
+        self._view_changes = self._changes
+        self._built_at = now
         self._view = build_view(self.step_count, self.time(), self.paused, self.program,
                                 self.program_version, self.roots, self._globals, self._index)
 
     def view(self) -> RunView:
         """The run as of the end of the last step (or update, restart, variable change):
-        an immutable value, returned at once from any thread, even while a step runs."""
+        an immutable value, returned at once from any thread. While a step runs on another
+        thread it is the view published before it (at most a few ms older than the last
+        step's end); between steps it is exact."""
+        if self._view_changes != self._changes and self._lock.acquire(blocking=False):
+            try:
+                self._build_view(_time.perf_counter())
+            finally:
+                self._lock.release()
+        view = self._view
+        assert view is not None
+        return view
+
+    def last_view(self) -> RunView:
+        """The view last published, without building a newer one (for a loop that reads
+        it after every step)."""
         view = self._view
         assert view is not None
         return view

@@ -257,7 +257,7 @@ class Runner:
         self.backend.after_step(self.step_ms)
         if self.between_steps is not None:
             self.between_steps(self)
-        self._publish()
+        self._publish(fresh=self._paused)
         return record
 
     def _apply_commands(self) -> bool:
@@ -274,6 +274,8 @@ class Runner:
         """Wait up to `seconds`, applying commands as they come; a pacing or pause
         command ends the wait (so a long delay never holds a new one back)."""
         deadline = self._wall() + seconds
+        if seconds >= IDLE_WAKE_S / 10:
+            self._publish()  # a wait long enough to show the exact view meanwhile
         while not self._stopping:
             left = deadline - self._wall()
             if left <= 0:
@@ -372,14 +374,19 @@ class Runner:
         then, steps = rates[0]
         return (self.steps - steps) / (now - then) if now > then else 0.0
 
-    def _publish(self) -> None:
+    def _publish(self, fresh: bool = True) -> None:
+        """Publish the runner's view; `fresh` false (right after a step) takes the
+        interpreter's last published view rather than building an exact one."""
         interpreter = self.interpreter
         if self._ended.is_set() or interpreter is None:
             status = STOPPED
         else:
             status = PAUSED if self._paused else RUNNING
         self._view = RunnerView(
-            status, interpreter.view() if interpreter is not None else None, self.steps,
+            status,
+            None if interpreter is None
+            else interpreter.view() if fresh else interpreter.last_view(),
+            self.steps,
             0.0 if status != RUNNING else self._rate(), self._delay(), self._speed(),
             self._stop_reason,
         )
