@@ -151,7 +151,7 @@ def test_drill_down_draws_one_machine_and_what_is_nested_in_it():
 
 
 def golden_name(path: Path) -> str:
-    """examples/x.lrp is golden/x; examples/ros/x.lrp is golden/ros_x."""
+    """examples/x.lrp is golden/x; examples/ros/x.lrp is golden/ros_x (names repeat)."""
     return "_".join(path.relative_to(ROOT / "examples").with_suffix("").parts)
 
 
