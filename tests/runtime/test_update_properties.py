@@ -3,8 +3,9 @@
 Random programs (the generators of `test_properties`) take random sequences of edits that
 include renames of states, machines, variables and events, with or without their references.
 After every update each live instance has exactly one active state that exists in the
-current program; under `local`, an edit inside one machine leaves every instance outside
-that machine's subtree with its state, variables and timer as they were.
+current program, and the structural diff agrees with the full element sets; under `local`,
+an edit inside one machine leaves every instance outside that machine's subtree with its
+state, variables and timer as they were.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import lrp
+from lrp.language.diff import diff, diff_elements, elements
 
 from .test_properties import (
     EVENTS,
@@ -153,9 +155,15 @@ def test_random_edits_with_renames_keep_every_instance_in_one_existing_state(
             rename(data, program, data.draw(st.sampled_from(all_machines(program))))
         else:
             mutate(data, program)
+        before = it.program
         result = it.update(render(program))
         assert result.applied, result.error
         check_invariants(it)
+        # the structural diff lists exactly what comparing the full element sets lists
+        full = diff_elements(elements(before), elements(it.program))
+        fast = diff(before, it.program)
+        assert (fast.added, fast.removed, fast.changed) == (full.added, full.removed,
+                                                            full.changed)
         clock.advance(data.draw(st.integers(0, 300)))
         it.step()
         check_invariants(it)

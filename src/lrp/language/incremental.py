@@ -132,6 +132,7 @@ class _Reparse:
         last_line = self.old_lines.line_of(max(len(old.source) - suffix, prefix))
         self.start = self.old_lines.starts[first_line - 1]
         self.stop = self.old_lines.line_end(last_line)
+        self.first_line, self.last_line = first_line, last_line
         self.lexer = Lexer(text, old.filename, self.new_lines.starts)
 
     def extent(self, node: Any) -> tuple[int, int]:
@@ -140,15 +141,20 @@ class _Reparse:
         return (self.old_lines.offset(span.line, span.column),
                 self.old_lines.offset(span.end_line, span.end_column))
 
-    def touches(self, item: Any) -> bool:
-        start, stop = self.extent(item)
-        return start < self.stop and stop > self.start
+    def touched(self, items: list[Any]) -> range:
+        """The indices of the items (in textual order) that overlap the edited lines, found
+        by bisection: an item overlaps unless it ends before the first edited line or starts
+        after the last one. Empty ranges start where the edit falls between items."""
+        first = bisect_right(items, (self.first_line, 1),
+                             key=lambda item: (item.span.end_line, item.span.end_column))
+        last = bisect_right(items, self.last_line, key=lambda item: item.span.line)
+        return range(first, max(first, last))
 
     def program(self) -> Program:
         old = self.old
         items: list[Any] = _in_order(
             [*old.variables, *old.machines, *old.spawns, *old.imports, *old.exports])
-        touched = [i for i, item in enumerate(items) if self.touches(item)]
+        touched = self.touched(items)
         if len(touched) == 1 and isinstance(items[touched[0]], Machine):
             position = touched[0]
             start, stop = self.extent(items[position])
@@ -180,11 +186,11 @@ class _Reparse:
                ) -> list[Any]:
         """The items before the edit as they are, the touched ones re-read, the ones after
         it moved. `content_start`/`content_stop` bound the container's items (old text)."""
-        touched = [i for i, item in enumerate(items) if self.touches(item)]
+        touched = self.touched(items)
         if touched:
             before, after = touched[0], touched[-1] + 1
         else:
-            before = after = sum(1 for item in items if self.extent(item)[1] <= self.start)
+            before = after = touched.start
         old_start = self.extent(items[before - 1])[1] if before > 0 else content_start
         old_stop = self.extent(items[after])[0] if after < len(items) else content_stop
         tokens = self.lexer.tokens(old_start, old_stop + self.char_delta)

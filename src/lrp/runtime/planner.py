@@ -18,7 +18,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ..language.diff import Element, ProgramDiff, diff_elements
+from ..language.diff import Element, ProgramDiff, diff
 from ..language.syntax import Program, Spawn
 from .renames import Renames, find_renames, same_onentry
 from .version import ProgramVersion
@@ -94,7 +94,7 @@ def plan_update(old: ProgramVersion | Program, new: ProgramVersion | Program,
         raise ValueError(f"update_policy must be one of {', '.join(POLICIES)}, got {policy!r}")
     old = old if isinstance(old, ProgramVersion) else ProgramVersion.of(old)
     new = new if isinstance(new, ProgramVersion) else ProgramVersion.of(new)
-    changes = diff_elements(old.elements, new.elements)
+    changes = diff(old.program, new.program)
     live = tuple(live)
     if changes.empty:
         moves = tuple(Move(i.path, i.machine, i.state) for i in live)
