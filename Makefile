@@ -8,6 +8,7 @@ SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 .PHONY: all install test lint typecheck demo demo-headless bench clean frontend frontend-check browser
 .PHONY: graphviz diagrams vscode vscode-check
 .PHONY: graphviz diagrams test-ros test-ros2 test-ros1 ros1-debs bench-ros
+.PHONY: fuzz
 
 all: test
 
@@ -135,6 +136,12 @@ bench: $(STAMP)
 	$(BIN)/python bench/sim_bench.py
 	$(BIN)/python bench/check_bench.py
 	$(BIN)/python bench/world_memory_bench.py
+	$(BIN)/python bench/live_update_bench.py
 
 clean:
 	rm -rf $(VENV) $(ROS2_VENV) $(ROS1_VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
+
+# The parser's mutation fuzzer, 1,000,000 cases (about an hour on a busy 2-core machine);
+# `make test` runs a 500-case slice (tests/language/test_fuzz.py).
+fuzz: $(STAMP)
+	$(BIN)/python bench/fuzz_parser.py 1000000

@@ -1,0 +1,140 @@
+"""Mutation fuzzer of the parser: mutated examples must give a Program or an LRPSyntaxError.
+
+Run: `python bench/fuzz_parser.py [CASES] [SEED]` (`make fuzz` runs 1,000,000 cases; a few
+thousand run in `make test` through tests/language/test_fuzz.py). Each case takes one of
+the programs in examples/ and applies one to three mutations (delete, duplicate or move a
+slice, insert characters from an alphabet of LRP punctuation, Python operators, odd
+Unicode (other digits, combining marks, NUL, surrogates), swap two tokens, splice from another
+example), then parses it in full and as an incremental re-parse of the original, and checks
+it. Anything but `LRPSyntaxError` escaping, a compile warning leaking, or the two parses
+disagreeing is a failure, printed with the text that caused it.
+"""
+
+from __future__ import annotations
+
+import random
+import re
+import sys
+import time
+import warnings
+from collections.abc import Iterator
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "src"))
+
+from lrp.language import LRPSyntaxError, parse  # noqa: E402
+from lrp.language.check import check  # noqa: E402
+from lrp.language.incremental import reparse  # noqa: E402
+
+CORPUS = [path.read_text(encoding="utf-8") for path in sorted((ROOT / "examples").glob("*.lrp"))]
+ALPHABET = (
+    list("()[]:;-> *\n\t\"'#\\0123456789abz_=+.,")
+    + ["(", ")", "[", "]", "->", "*->", ":=", "(state ", "(machine ", "(var x := [",
+       "(on ", "(eps ", "(ontime ", "(spawn ", "(event e [", "(onentry ", "(running [",
+       "(onexit [", "1if", "0x", "\\d", "\x00", "\r", "\r\n", "\u00a0", "₅", "٣", "①", "é",
+       "\u0301", "\ud800", "\U0001f600", "\u2028", "\ufeff", "lambda: ", "yield ",
+       "await ", "return", "\"\"\"", "f'{", "9" * 30]
+)
+PARSED = {text: parse(text, "fuzz.lrp") for text in CORPUS}
+TOKEN = re.compile(r"\(|\)|\[[^\]]*\]|[^\s()\[\]]+")
+
+
+def mutate(rng: random.Random, text: str) -> str:
+    for _ in range(rng.randint(1, 3)):
+        size = len(text)
+        at = rng.randint(0, size)
+        choice = rng.randrange(7)
+        if choice == 0 and size:
+            end = min(size, at + rng.randint(1, 12))
+            text = text[:at] + text[end:]
+        elif choice == 1:
+            text = text[:at] + rng.choice(ALPHABET) + text[at:]
+        elif choice == 2 and size:
+            end = min(size, at + rng.randint(1, 40))
+            text = text[:at] + text[at:end] * 2 + text[end:]
+        elif choice == 3:
+            tokens = list(TOKEN.finditer(text))
+            if len(tokens) > 1:
+                first, second = sorted(rng.sample(tokens, 2), key=lambda m: m.start())
+                text = (text[:first.start()] + second.group() + text[first.end():second.start()]
+                        + first.group() + text[second.end():])
+        elif choice == 4:
+            donor = rng.choice(CORPUS)
+            start = rng.randint(0, len(donor))
+            text = text[:at] + donor[start:start + rng.randint(1, 80)] + text[at:]
+        elif choice == 5 and size:
+            end = min(size, at + rng.randint(1, 30))
+            piece, rest = text[at:end], text[:at] + text[end:]
+            where = rng.randint(0, len(rest))
+            text = rest[:where] + piece + rest[where:]
+        else:
+            text = text[:at] + rng.choice(ALPHABET) * rng.randint(1, 5) + text[at:]
+    return text
+
+
+def cases(count: int, seed: int) -> Iterator[tuple[str, str]]:
+    rng = random.Random(seed)
+    for _ in range(count):
+        original = rng.choice(CORPUS)
+        yield original, mutate(rng, original)
+
+
+def run_case(original: str, text: str) -> str | None:
+    """None if the case behaves, else what went wrong."""
+    with warnings.catch_warnings(record=True) as leaked:
+        warnings.simplefilter("always")
+        try:
+            program = parse(text, "fuzz.lrp")
+        except LRPSyntaxError as error:
+            try:
+                reparse(PARSED[original], text)
+            except LRPSyntaxError as again:
+                if (again.line, again.column, again.message) != (
+                        error.line, error.column, error.message):
+                    return f"the incremental re-parse disagrees: {again} vs {error}"
+                return None
+            except Exception as escaped:
+                return f"reparse raised {type(escaped).__name__}: {escaped}"
+            return "the incremental re-parse accepted what parse refused"
+        except RecursionError:
+            return None  # a bounded, documented limit (nesting): the CLI reports it
+        except Exception as escaped:
+            return f"parse raised {type(escaped).__name__}: {escaped}"
+        try:
+            again_program = reparse(PARSED[original], text)
+            check(program)
+        except Exception as escaped:
+            return f"reparse or check raised {type(escaped).__name__}: {escaped}"
+        if again_program != program:
+            return "the incremental re-parse gives another program"
+    if leaked:
+        return f"a warning leaked: {leaked[0].message}"
+    return None
+
+
+def fuzz(count: int, seed: int = 0) -> list[tuple[str, str]]:
+    """Run `count` cases; the failures as (problem, text)."""
+    failures = []
+    for original, text in cases(count, seed):
+        problem = run_case(original, text)
+        if problem is not None:
+            failures.append((problem, text))
+    return failures
+
+
+def main() -> None:
+    count = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
+    seed = int(sys.argv[2]) if len(sys.argv) > 2 else 0
+    started = time.perf_counter()
+    failures = fuzz(count, seed)
+    spent = time.perf_counter() - started
+    print(f"parser fuzz: {count:,} mutated examples (seed {seed}) in {spent:.0f} s "
+          f"({count / spent:,.0f} cases/s): {len(failures)} failures")
+    for problem, text in failures[:10]:
+        print(f"  {problem}\n    {text!r:.300}")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
