@@ -128,6 +128,7 @@ class Contents(Mapping[Element, Content]):
     def __init__(self, program: Program) -> None:
         self.program = program
         self._machines: dict[str, Machine] | None = None
+        self._states: dict[str, dict[str, State]] = {}
         self._all: dict[Element, Content] | None = None
 
     def _machine(self, path: str) -> Machine | None:
@@ -148,7 +149,10 @@ class Contents(Mapping[Element, Content]):
         if machine is None:
             return False, None
         if kind == "state":
-            state = machine.state(name)
+            states = self._states.get(machine.path)
+            if states is None:
+                states = self._states[machine.path] = {s.name: s for s in machine.states}
+            state = states.get(name)
             return (True, state_content(state)) if state is not None else (False, None)
         if kind == "var":
             return _named(machine.variables, name, lambda var: var.init.text)

@@ -235,10 +235,11 @@ class LiveUpdates:
 def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> Iterator[Block]:
     """The blocks of the elements an update added or changed."""
     changes = plan.changes
+    inline: set[str] = set()  # machines with added transitions: their inline events
     for element in (*changes.added, *changes.changed):
         machine = new.index.machines.get(element.machine)
-        if element.kind == "state" and machine is not None:
-            state = machine.state(element.name)
+        if element.kind == "state":
+            state = new.index.states.get(element.machine, {}).get(element.name)
             if state is not None:
                 yield from state_blocks(state)
         elif element.kind == "var":
@@ -249,7 +250,10 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> Iterator[Block]:
             if event is not None:
                 yield event.block
         elif element.kind == "transition" and machine is not None:
-            yield from (t.trigger for t in machine.transitions if isinstance(t.trigger, Block))
+            inline.add(machine.path)
+    for path in inline:
+        transitions = new.index.machines[path].transitions
+        yield from (t.trigger for t in transitions if isinstance(t.trigger, Block))
 
 
 def _var(var: Var, machine: str) -> Element:

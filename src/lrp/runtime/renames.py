@@ -70,6 +70,22 @@ def _node(version: ProgramVersion, element: Element) -> State | Machine | None:
     return index.states.get(element.machine, {}).get(element.name)
 
 
+def _same_body(old: State | Machine, new: State | Machine) -> bool:
+    """Equal but for the node's own name (and the paths it implies), by comparing the
+    trees; False may still be a rename whose blocks differ only in layout (`body_text`)."""
+    if isinstance(old, Machine) and isinstance(new, Machine):
+        return (old.variables == new.variables and old.events == new.events
+                and old.transitions == new.transitions and len(old.states) == len(new.states)
+                and all(a.name == b.name and _same_body(a, b)
+                        for a, b in zip(old.states, new.states, strict=True)))
+    if isinstance(old, State) and isinstance(new, State):
+        return (old.onentry == new.onentry and old.running == new.running
+                and old.onexit == new.onexit and len(old.machines) == len(new.machines)
+                and all(a.name == b.name and _same_body(a, b)
+                        for a, b in zip(old.machines, new.machines, strict=True)))
+    return False
+
+
 def find_renames(changes: ProgramDiff, old: ProgramVersion, new: ProgramVersion) -> Renames:
     """Every rename in `changes` (old to new), containers outer before inner."""
     renames = Renames()
@@ -96,7 +112,7 @@ def find_renames(changes: ProgramDiff, old: ProgramVersion, new: ProgramVersion)
             if len(before) == 1 and len(after) == 1:
                 old_node, new_node = _node(old, before[0]), _node(new, after[0])
                 if old_node is not None and new_node is not None and (
-                    body_text(old_node) == body_text(new_node)
+                    _same_body(old_node, new_node) or body_text(old_node) == body_text(new_node)
                 ):
                     renames.add(Rename(group[0], before[0], after[0]))
     _match_scoped(changes, renames, "var")
