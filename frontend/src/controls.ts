@@ -26,10 +26,10 @@ export class Controls {
   private speedBox: HTMLElement;
   private touchingDelay = 0;
 
-  constructor(host: HTMLElement, private readonly hooks: ControlHooks) {
+  constructor(host: HTMLElement, footer: HTMLElement, private readonly hooks: ControlHooks) {
     const bar = document.createElement("div");
     bar.className = "lrp-buttons";
-    const labels: Record<string, string> = { pause: "⏸ Pause", resume: "▶ Resume", step: "⏭ Step", restart: "⟲ Restart", interrupt: "⚡ Interrupt" };
+    const labels: Record<string, string> = { pause: "❚❚ Pause", resume: "▶ Resume", step: "▶❚ Step", restart: "⟲ Restart", interrupt: "■ Interrupt" };
     for (const action of ["pause", "resume", "step", "restart", "interrupt"]) {
       const b = document.createElement("button");
       b.setAttribute("data-lrp-action", action);
@@ -83,7 +83,8 @@ export class Controls {
     this.stuck = document.createElement("div");
     this.stuck.className = "lrp-stuck";
     this.stuck.hidden = true;
-    host.append(bar, delayBox, this.speedBox, this.status, this.stuck, this.update);
+    host.append(bar, delayBox, this.speedBox, this.status);
+    footer.append(this.stuck, this.update);
   }
 
   enableSim(on: boolean): void {
@@ -101,26 +102,31 @@ export class Controls {
     if (this.status.textContent !== text) this.status.textContent = text;
     this.status.dataset.status = s.status;
     const paused = s.status === "paused";
-    this.buttons.get("pause")!.disabled = s.status !== "running";
-    this.buttons.get("resume")!.disabled = !paused;
-    this.buttons.get("step")!.disabled = !paused;
-    this.buttons.get("restart")!.disabled = s.status === "stopped";
-    if (performance.now() - this.touchingDelay > 1500 && s.delay_ms != null) {
+    const enable = (action: string, on: boolean) => {
+      const b = this.buttons.get(action)!;
+      if (b.disabled === on) b.disabled = !on;
+    };
+    enable("pause", s.status === "running");
+    enable("resume", paused);
+    enable("step", paused);
+    enable("restart", s.status !== "stopped");
+    if (performance.now() - this.touchingDelay > 1500 && s.delay_ms != null && this.delay.value !== String(s.delay_ms)) {
       this.delay.value = String(s.delay_ms);
       this.delayOut.textContent = `${Math.round(s.delay_ms)} ms`;
     }
     if (s.speed != null && document.activeElement !== this.speed) {
       const v = s.speed === "max" || s.speed === Infinity ? "max" : String(s.speed);
-      if ([...this.speed.options].some((o) => o.value === v)) this.speed.value = v;
+      if (this.speed.value !== v && [...this.speed.options].some((o) => o.value === v)) this.speed.value = v;
     }
     const interrupt = this.buttons.get("interrupt")!;
     if (s.stuck) {
       interrupt.hidden = false;
       this.stuck.hidden = false;
       const where = s.stuck.line != null ? ` (line ${s.stuck.line})` : "";
-      this.stuck.textContent = `stuck for ${(s.stuck.for_ms / 1000).toFixed(1)} s in ${s.stuck.where}${where}`;
+      this.stuck.textContent = `stuck for ${(s.stuck.for_ms / 1000).toFixed(1)} s in ${s.stuck.where}${where}: Interrupt makes it fail`;
+      interrupt.title = `interrupt the block${where}`;
       this.stuck.onclick = () => onStuck(s.stuck?.line ?? null);
-    } else {
+    } else if (!interrupt.hidden) {
       interrupt.hidden = true;
       this.stuck.hidden = true;
     }
@@ -128,7 +134,7 @@ export class Controls {
 
   showUpdate(u: UpdateMsg): void {
     const parts = [u.summary || (u.restarted ? "restarted" : "continued")];
-    if (u.reason) parts.push(u.reason);
+    if (u.reason && !parts[0].includes(u.reason)) parts.push(u.reason);
     const detail = [
       ...u.added.map((a) => `+${a}`),
       ...u.removed.map((r) => `−${r}`),
@@ -137,5 +143,6 @@ export class Controls {
     this.update.textContent = `last update: ${parts.join(" — ")}`;
     this.update.title = detail.join("\n");
     this.update.classList.toggle("restarted", u.restarted);
+    this.update.setAttribute("data-lrp-update", !u.applied ? "refused" : u.restarted ? "restarted" : "continued");
   }
 }

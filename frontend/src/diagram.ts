@@ -37,16 +37,16 @@ export function edgeLabel(t: TransitionDef, values: (name: string) => unknown): 
       const v = t.ontime ?? t.trigger;
       if (typeof v === "string") {
         const now = values(v);
-        return `⏱ ${v}${typeof now === "number" ? ` = ${now} ms` : ""}`;
+        return `${v}${typeof now === "number" ? ` (${now} ms)` : ""}`;
       }
-      return `⏱ ${v} ms`;
+      return `${v} ms`;
     }
     case "inline": return shorten(String(t.trigger ?? ""));
     default: return String(t.trigger ?? t.label);
   }
 }
 
-interface EdgeView { t: TransitionDef; group: SVGGElement; glow: SVGPathElement; bar: SVGRectElement | null; barWidth: number; label: SVGTextElement | null }
+interface EdgeView { t: TransitionDef; group: SVGGElement; d: string; lx: number; ly: number; barWidth: number }
 
 export interface DiagramHooks {
   /** A state node was clicked (after a drag, not called). */
@@ -64,7 +64,14 @@ export class Diagram {
   private instancePath = "";
   private key = "";
   private boxes = new Map<string, Box>();
-  private timersShown = new Set<number>();
+  /** One overlay path shows the last fired transition (one element to repaint, whatever the
+   * machine's size). */
+  private overlay: SVGSVGElement;
+  private overlayRoot: SVGGElement;
+  private firedPath: SVGPathElement;
+  private activeRect: SVGRectElement;
+  private bars = new Map<number, SVGRectElement>();
+  private firedAnimation: Animation | null = null;
 
   constructor(private readonly host: HTMLElement, private readonly hooks: DiagramHooks) {
     this.svg = el("svg", { class: "lrp-diagram-svg" });
@@ -72,7 +79,22 @@ export class Diagram {
       .map((k) => `<marker id="arrow-${k}" class="lrp-arrow-${k}" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z"/></marker>`)
       .join("")}</defs>`;
     this.root = el("g", {}, this.svg);
-    host.appendChild(this.svg);
+    this.overlay = el("svg", { class: "lrp-diagram-overlay" });
+    this.overlayRoot = el("g", {}, this.overlay);
+    this.firedPath = el("path", { class: "lrp-edge-glow lrp-fired" }, this.overlayRoot);
+    this.activeRect = el("rect", { class: "lrp-active-box", rx: 9, visibility: "hidden" }, this.overlayRoot);
+    host.append(this.svg, this.overlay);
+    // A fixed pixel size, changed only when the pane really resizes: a size change makes the
+    // browser lay out every text of the SVG again (seconds for a 1,000-state machine).
+    const size = () => {
+      const w = Math.floor(host.clientWidth), h = Math.floor(host.clientHeight);
+      for (const svg of [this.svg, this.overlay]) {
+        if (svg.getAttribute("width") !== String(w)) svg.setAttribute("width", String(w));
+        if (svg.getAttribute("height") !== String(h)) svg.setAttribute("height", String(h));
+      }
+    };
+    size();
+    new ResizeObserver(size).observe(host);
     this.enablePanZoom();
   }
 
@@ -90,10 +112,15 @@ export class Diagram {
     this.nodes.clear();
     this.edges = [];
     this.active = null;
-    this.timersShown.clear();
     const gEdges = el("g", { class: "lrp-edges" }, this.root);
     const gNodes = el("g", { class: "lrp-nodes" }, this.root);
     this.drawEdges(def, boxes, gEdges, values);
+    this.firedAnimation?.cancel();
+    this.firedAnimation = null;
+    this.firedPath.setAttribute("d", "");
+    this.activeRect.setAttribute("visibility", "hidden");
+    for (const bar of this.bars.values()) bar.remove();
+    this.bars.clear();
     const spawning = new Map(def.states.map((s) => [s.name, s.machines.length > 0 || (s.spawns ?? []).length > 0]));
     for (const name of diagramNodes(def)) {
       const b = boxes.get(name);
@@ -157,60 +184,75 @@ export class Diagram {
       const n = pairs.get(count(s, t.target)) ?? 1;
       const reverse = s !== t.target && pairs.has(count(t.target, s));
       const i = index.get(t) ?? 0;
-      const geometry = s === t.target ? selfLoop(a, i) : curve(a, b, (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0));
+      const bend = (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0);
+      const geometry = s === t.target ? selfLoop(a, i) : avoiding(a, b, bend, s, t.target, boxes);
       const group = el("g", { class: `lrp-edge lrp-edge-${kind}`, "data-lrp-transition": t.label, "data-kind": kind }, parent);
-      const glow = el("path", { class: "lrp-edge-glow", d: geometry.d }, group);
       el("path", { class: "lrp-edge-line", d: geometry.d, "marker-end": `url(#arrow-${kind})` }, group);
       const text = edgeLabel(t, values);
-      let label: SVGTextElement | null = null;
-      let bar: SVGRectElement | null = null;
       let barWidth = 0;
       if (text) {
         const w = text.length * 6.6 + 8;
         el("rect", { class: "lrp-edge-label-bg", x: geometry.lx - w / 2, y: geometry.ly - 10, width: w, height: 15, rx: 3 }, group);
-        label = el("text", { class: "lrp-edge-label", x: geometry.lx, y: geometry.ly + 1, "text-anchor": "middle" }, group);
+        const label = el("text", { class: "lrp-edge-label", x: geometry.lx, y: geometry.ly + 1, "text-anchor": "middle" }, group);
         label.textContent = text;
-        if (kind === "ontime") {
-          barWidth = w;
-          bar = el("rect", { class: "lrp-timer-bar", x: geometry.lx - w / 2, y: geometry.ly + 6, width: 0, height: 3 }, group);
-        }
+        barWidth = w;
       }
       el("title", {}, group).textContent = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line})`;
-      this.edges.push({ t, group, glow, bar, barWidth, label });
+      this.edges.push({ t, group, d: geometry.d, lx: geometry.lx, ly: geometry.ly, barWidth });
     }
   }
 
-  /** Live part: the active state, transitions fired since the last update, ontime progress. */
-  update(instance: InstanceView | null, fired: Fired[]): void {
+  /** Live part: the active state, the last fired transition, ontime progress. Drawn on the
+   * overlay layer only, so the (possibly huge) static drawing is never repainted for it. */
+  update(instance: InstanceView | null, fired: Fired[], now = Infinity): void {
     const active = instance?.state ?? null;
     if (active !== this.active) {
       if (this.active) this.nodes.get(this.active)?.setAttribute("data-active", "false");
       if (active) this.nodes.get(active)?.setAttribute("data-active", "true");
       this.active = active;
+      const b = active ? this.boxes.get(active) : undefined;
+      if (b) {
+        this.activeRect.setAttribute("x", String(b.x));
+        this.activeRect.setAttribute("y", String(b.y));
+        this.activeRect.setAttribute("width", String(b.w));
+        this.activeRect.setAttribute("height", String(b.h));
+        this.activeRect.removeAttribute("visibility");
+      } else this.activeRect.setAttribute("visibility", "hidden");
     }
-    for (const f of fired) {
-      if (f.instance !== this.instancePath) continue;
+    let last: Fired | null = null;
+    for (const f of fired) if (f.instance === this.instancePath) last = f;
+    if (last) {
+      const f = last;
       const edge = this.edges.find((e) => e.t.label === f.label && (e.t.kind === "wildcard" || e.t.source === f.from || f.from == null))
         ?? this.edges.find((e) => e.t.label === f.label);
       if (edge) {
-        edge.group.parentNode?.appendChild(edge.group); // on top
-        edge.glow.animate([{ opacity: 1 }, { opacity: 0 }], { duration: FADE_MS, easing: "ease-in" });
+        this.firedAnimation?.cancel();
+        this.firedPath.setAttribute("d", edge.d);
+        this.firedPath.setAttribute("data-lrp-fired", edge.t.label);
+        const elapsed = Number.isFinite(now) ? Math.max(0, Math.min(FADE_MS, now - f.time_ms)) : 0;
+        this.firedAnimation = this.firedPath.animate([{ opacity: 1 }, { opacity: 0 }], { duration: FADE_MS, easing: "ease-in", fill: "forwards" });
+        this.firedAnimation.currentTime = elapsed;
       }
     }
-    const timers = new Map((instance?.timers ?? []).map((t) => [t.id, t]));
-    for (const id of this.timersShown) {
-      if (!timers.has(id)) {
-        const e = this.edges.find((x) => x.t.id === id);
-        e?.bar?.setAttribute("width", "0");
+    const timers = instance?.timers ?? [];
+    const seen = new Set<number>();
+    for (const timer of timers) {
+      const e = this.edges.find((x) => x.t.id === timer.id);
+      if (!e || !e.barWidth || timer.total_ms == null || timer.total_ms <= 0) continue;
+      seen.add(timer.id);
+      let bar = this.bars.get(timer.id);
+      if (!bar) {
+        bar = el("rect", { class: "lrp-timer-bar", x: e.lx - e.barWidth / 2, y: e.ly + 6, height: 3, width: 0 }, this.overlayRoot);
+        this.bars.set(timer.id, bar);
       }
-    }
-    this.timersShown.clear();
-    for (const [id, timer] of timers) {
-      const e = this.edges.find((x) => x.t.id === id);
-      if (!e?.bar || timer.total_ms == null || timer.total_ms <= 0) continue;
       const frac = Math.max(0, Math.min(1, timer.elapsed_ms / timer.total_ms));
-      e.bar.setAttribute("width", String(e.barWidth * frac));
-      this.timersShown.add(id);
+      bar.setAttribute("width", (e.barWidth * frac).toFixed(1));
+    }
+    for (const [id, bar] of this.bars) {
+      if (!seen.has(id)) {
+        bar.remove();
+        this.bars.delete(id);
+      }
     }
   }
 
@@ -238,7 +280,9 @@ export class Diagram {
   }
 
   private applyView(): void {
-    this.root.setAttribute("transform", `translate(${this.view.x},${this.view.y}) scale(${this.view.k})`);
+    const t = `translate(${this.view.x},${this.view.y}) scale(${this.view.k})`;
+    this.root.setAttribute("transform", t);
+    this.overlayRoot.setAttribute("transform", t);
   }
 
   private dragged = false;
@@ -288,7 +332,7 @@ function clip(b: Box, tx: number, ty: number): [number, number] {
   return [cx + dx * s, cy + dy * s];
 }
 
-function curve(a: Box, b: Box, bend: number): Geometry {
+function curve(a: Box, b: Box, bend: number): Geometry & { c: number[] } {
   const [ax, ay] = centre(a), [bx, by] = centre(b);
   const mx = (ax + bx) / 2, my = (ay + by) / 2;
   const len = Math.hypot(bx - ax, by - ay) || 1;
@@ -297,7 +341,47 @@ function curve(a: Box, b: Box, bend: number): Geometry {
   const [sx, sy] = clip(a, cx, cy);
   const [ex, ey] = clip(b, cx, cy);
   const lx = 0.25 * sx + 0.5 * cx + 0.25 * ex, ly = 0.25 * sy + 0.5 * cy + 0.25 * ey;
-  return { d: `M${sx.toFixed(1)},${sy.toFixed(1)} Q${cx.toFixed(1)},${cy.toFixed(1)} ${ex.toFixed(1)},${ey.toFixed(1)}`, lx, ly };
+  return { d: `M${sx.toFixed(1)},${sy.toFixed(1)} Q${cx.toFixed(1)},${cy.toFixed(1)} ${ex.toFixed(1)},${ey.toFixed(1)}`, lx, ly, c: [sx, sy, cx, cy, ex, ey] };
+}
+
+/** Boxes (other than the ends) that the quadratic curve passes through, sampled. */
+function hits(g: Geometry & { c: number[] }, others: Box[]): number {
+  const [sx, sy, cx, cy, ex, ey] = g.c;
+  let n = 0;
+  for (const o of others) {
+    for (let k = 1; k < 12; k++) {
+      const t = k / 12, u = 1 - t;
+      const x = u * u * sx + 2 * u * t * cx + t * t * ex, y = u * u * sy + 2 * u * t * cy + t * t * ey;
+      if (x > o.x - 4 && x < o.x + o.w + 4 && y > o.y - 4 && y < o.y + o.h + 4) { n++; break; }
+    }
+  }
+  return n;
+}
+
+/** The curve from a to b with the smallest extra bend that crosses no other node (checked
+ * for machines of up to 400 nodes; bigger ones keep the plain bend). */
+function avoiding(a: Box, b: Box, bend: number, from: string, to: string, boxes: Map<string, Box>): Geometry {
+  const first = curve(a, b, bend);
+  if (boxes.size > 400) return first;
+  const others: Box[] = [];
+  const [ax, ay] = centre(a), [bx, by] = centre(b);
+  const x0 = Math.min(ax, bx) - 200, x1 = Math.max(ax, bx) + 200, y0 = Math.min(ay, by) - 200, y1 = Math.max(ay, by) + 200;
+  for (const [name, o] of boxes) {
+    if (name === from || name === to) continue;
+    if (o.x + o.w < x0 || o.x > x1 || o.y + o.h < y0 || o.y > y1) continue;
+    others.push(o);
+  }
+  if (!others.length || hits(first, others) === 0) return first;
+  let best = first, bestHits = hits(first, others);
+  for (const extra of [30, 60, 90, 130, 180]) {
+    for (const sign of [1, -1]) {
+      const g = curve(a, b, bend + sign * extra);
+      const h = hits(g, others);
+      if (h === 0) return g;
+      if (h < bestHits) { best = g; bestHits = h; }
+    }
+  }
+  return best;
 }
 
 function selfLoop(b: Box, i: number): Geometry {

@@ -120,7 +120,7 @@ export class LayoutStore {
         "elk.algorithm": "layered",
         "elk.direction": "RIGHT",
         "elk.spacing.nodeNode": "30",
-        "elk.layered.spacing.nodeNodeBetweenLayers": "90",
+        "elk.layered.spacing.nodeNodeBetweenLayers": "110",
         "elk.randomSeed": "1",
         "elk.separateConnectedComponents": "true",
       },

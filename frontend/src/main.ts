@@ -36,7 +36,7 @@ const page: Page = {
 };
 
 /** Measurements for tests and benchmarks (read through `window.lrpPage`). */
-const probe = { diagramRenders: 0, lastDiagramRender: 0, editSent: 0, frames: [] as number[] };
+const probe = { diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, frames: [] as number[] };
 (window as unknown as { lrpPage: unknown }).lrpPage = probe;
 
 const conn = new Connection(receive, (open) => {
@@ -78,7 +78,7 @@ const variables = new VariablesPane($("lrp-vars"), {
     pendingSets.set(seq, { done, timer });
   },
 });
-const controls = new Controls($("lrp-controls"), {
+const controls = new Controls($("lrp-controls"), $("lrp-footer"), {
   command: (action) => conn.send({ type: "command", action }),
   delay: (ms) => conn.send({ type: "delay", ms }),
   speed: (factor) => conn.send({ type: "speed", factor }),
@@ -144,11 +144,13 @@ function render(): void {
     } else {
       const laid = layouts.layout(def);
       const draw = (boxes: Map<string, Box>) => {
+        const t0 = performance.now();
         diagram.render(def, page.selected!, boxes, values, page.fit);
         page.fit = false;
         diagram.update(instance, []);
         probe.diagramRenders++;
         probe.lastDiagramRender = performance.now();
+        probe.renderMs = probe.lastDiagramRender - t0;
       };
       if (laid instanceof Promise) {
         const want = def;
@@ -159,7 +161,7 @@ function render(): void {
     }
     renderCrumbs();
   }
-  diagram.update(instance, page.fired);
+  diagram.update(instance, page.fired, page.status?.time_ms ?? Infinity);
   page.fired = [];
   tree.render(page.instances, page.selected);
   variables.render(page.selected, page.instances);
@@ -210,7 +212,7 @@ function showUpdate(u: UpdateMsg, toast: boolean): void {
     notifier.add([{
       kind: u.restarted ? "restarted" : u.applied ? "update" : "update-refused",
       severity: u.restarted || !u.applied ? "warning" : "info",
-      message: [u.summary, u.reason, detail.slice(0, 4).join(", ")].filter(Boolean).join(" — "),
+      message: [u.summary, u.reason && !u.summary.includes(u.reason) ? u.reason : null, detail.slice(0, 4).join(", ")].filter(Boolean).join(" — "),
       file: null, line: null, column: null,
     }], true);
   }
@@ -226,8 +228,7 @@ function applyState(s: StateMsg): void {
     const dt = s.time_ms - page.status.time_ms;
     if (dt > 0) for (const i of page.instances) for (const t of i.timers) t.elapsed_ms += dt;
   }
-  if (s.variables) variables.apply(s.variables, s.full);
-  else variables.apply({}, false);
+  variables.apply(s.variables ?? {}, s.full, s.time_ms);
   if (s.fired) page.fired.push(...s.fired);
   page.status = s;
   controls.showState(s, (line) => { if (line != null) editor.goTo(line); });
@@ -248,6 +249,7 @@ function receive(msg: ServerMsg): void {
       if (msg.in_reply_to === null ? !editor.pending : msg.in_reply_to === page.lastEditSeq) showCheck(msg);
       return;
     case "program":
+      probe.programAt = performance.now();
       page.machines = new Map(msg.machines.map((m) => [m.path, m]));
       page.structureDirty = true;
       schedule();

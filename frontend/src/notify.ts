@@ -29,8 +29,8 @@ export class Notifier {
     this.log.parentElement?.scrollTo({ top: this.log.parentElement.scrollHeight });
   }
 
-  private where(n: Notification): string {
-    const file = n.file ?? "";
+  private where(n: Notification, short = false): string {
+    const file = short ? (n.file ?? "").split("/").pop() ?? "" : n.file ?? "";
     if (n.line == null) return file;
     return `${file}:${n.line}:${n.column ?? 1}`;
   }
@@ -40,7 +40,8 @@ export class Notifier {
     li.className = `lrp-log-entry lrp-sev-${n.severity}`;
     const where = document.createElement("span");
     where.className = "lrp-where";
-    where.textContent = this.where(n);
+    where.textContent = this.where(n, true);
+    where.title = this.where(n);
     const msg = document.createElement("span");
     msg.className = "lrp-msg";
     msg.textContent = `${n.kind}: ${n.message}`;
@@ -54,12 +55,16 @@ export class Notifier {
 
   /** A toast; the same message again while it shows counts up instead of piling up. */
   toast(n: Notification): void {
-    const key = `${n.severity}|${n.kind}|${n.message}|${n.line}`;
+    // one toast per kind and place: a newer message there replaces the text of the older
+    // (typing into a failing block gives a new message per keystroke)
+    const key = n.line != null ? `${n.kind}|${n.line}` : `${n.severity}|${n.kind}|${n.message}`;
     const old = this.toasts.get(key);
     if (old) {
       old.count++;
       const c = old.el.querySelector(".lrp-toast-count");
       if (c) c.textContent = `×${old.count}`;
+      const body = old.el.querySelector(".lrp-toast-body");
+      if (body) body.textContent = n.message;
       return; // the timer is not extended: a toast always closes by itself
     }
     if ((this.quiet.get(key) ?? 0) > performance.now()) return; // just shown: only in the log
@@ -68,7 +73,7 @@ export class Notifier {
     el.className = `lrp-toast lrp-sev-${n.severity}`;
     el.setAttribute("data-lrp-toast", n.kind);
     el.setAttribute("role", "status");
-    const where = this.where(n);
+    const where = this.where(n, true);
     const head = document.createElement("div");
     head.className = "lrp-toast-head";
     head.textContent = `${n.kind}${where ? ` at ${where}` : ""}`;

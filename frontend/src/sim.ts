@@ -46,6 +46,8 @@ export class SimView {
 
   push(frame: SimFrame): void {
     this.frame = frame;
+    // for tests: where the robot is (mm, radians)
+    this.host.setAttribute("data-lrp-pose", `${frame.pose.x.toFixed(2)},${frame.pose.y.toFixed(2)},${frame.pose.theta.toFixed(4)}`);
     for (const p of frame.trail) this.trail.push(p);
     if (this.trail.length > MAX_TRAIL) this.trail.splice(0, this.trail.length - MAX_TRAIL);
     this.dirty = true;
@@ -83,8 +85,8 @@ export class SimView {
     ctx.drawImage(this.background, 0, 0);
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     if (this.trail.length > 1) {
-      ctx.strokeStyle = "rgba(37, 99, 235, 0.75)";
-      ctx.lineWidth = 1.5;
+      ctx.strokeStyle = "rgba(14, 165, 233, 0.9)";
+      ctx.lineWidth = 2.5;
       ctx.beginPath();
       ctx.moveTo(X(this.trail[0][0]), Y(this.trail[0][1]));
       for (const [x, y] of this.trail) ctx.lineTo(X(x), Y(y));

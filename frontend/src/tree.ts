@@ -4,13 +4,23 @@ import type { InstanceView } from "./protocol";
 
 export class MachineTree {
   private key = "";
+  private stateSpans = new Map<string, HTMLElement>();
 
   constructor(private readonly host: HTMLElement, private readonly onSelect: (path: string) => void) {}
 
   render(instances: InstanceView[], selected: string | null): void {
-    const key = JSON.stringify([selected, instances.map((i) => [i.path, i.state, i.parent])]);
-    if (key === this.key) return;
+    // the rows are rebuilt only when the set of instances or the selection changes; active
+    // states are updated in place (so a row stays put under the pointer)
+    const key = JSON.stringify([selected, instances.map((i) => [i.path, i.parent])]);
+    if (key === this.key) {
+      for (const i of instances) {
+        const span = this.stateSpans.get(i.path);
+        if (span && span.textContent !== i.state) span.textContent = i.state;
+      }
+      return;
+    }
     this.key = key;
+    this.stateSpans.clear();
     const byParent = new Map<string | null, InstanceView[]>();
     for (const i of instances) {
       const list = byParent.get(i.parent) ?? [];
@@ -45,6 +55,7 @@ export class MachineTree {
         state.textContent = inst.state;
         state.title = `active state of ${inst.path}`;
         row.append(name, state);
+        this.stateSpans.set(inst.path, state);
         row.addEventListener("click", () => this.onSelect(inst.path));
         li.appendChild(row);
         if (byParent.has(inst.path)) {

@@ -33,7 +33,11 @@ export class VariablesPane {
     this.history.clear();
   }
 
-  apply(changes: Record<string, Record<string, unknown>>, full: boolean): void {
+  private lastTime = NaN;
+
+  /** Applies a `state` message's changes; `time` is its interpreter time (history advances
+   * only when it moves). */
+  apply(changes: Record<string, Record<string, unknown>>, full: boolean, time: number): void {
     if (full) this.values.clear();
     for (const [scope, vars] of Object.entries(changes)) {
       let m = this.values.get(scope);
@@ -41,6 +45,8 @@ export class VariablesPane {
       for (const [k, v] of Object.entries(vars)) m.set(k, v);
     }
     // one history point per state message, for every numeric value (so the line moves in time)
+    if (time === this.lastTime) return;
+    this.lastTime = time;
     for (const [scope, vars] of this.values) {
       for (const [name, v] of vars) {
         if (typeof v !== "number") continue;
@@ -99,8 +105,8 @@ export class VariablesPane {
         r.row.classList.toggle("shadowed", seen.has(name));
         seen.add(name);
         const h = this.history.get(id);
-        if (h && h.length > 1) r.spark.setAttribute("points", sparkPoints(h));
-        else r.spark.setAttribute("points", "");
+        const points = h && h.length > 1 ? sparkPoints(h) : "";
+        if (r.spark.getAttribute("points") !== points) r.spark.setAttribute("points", points);
       }
     }
   }

@@ -1,0 +1,167 @@
+"""Speed of the page of `lrp edit`, measured in a real browser (Debian's Chromium).
+
+(a) keystroke to updated diagram: each keystroke renames a state (so every one changes the
+machine's structure); the time runs from the key's `keydown` in the page to the diagram
+drawn with the new node (page clock), median and p95, for the line follower and for a
+300-state machine (target: median under 50 ms). (b) frames of a 1,000-state machine whose
+active state changes 100 times a second: frame times measured in the page (target 30 fps).
+Run: ``python bench/page_bench.py [--keys 40] [--seconds 5]`` (needs `lrp edit` and
+/usr/bin/chromium; `make browser` installs it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import queue
+import shlex
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+CHROMIUM_ARGS = [
+    "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync", "--no-first-run",
+]
+
+
+def ring(n: int, timeout_ms: int, name: str = "big") -> str:
+    """A machine of `n` states in a ring of ontime transitions, and its spawn."""
+    states = "\n".join(f"  (state s{i})" for i in range(n))
+    moves = "\n".join(f"  (ontime {timeout_ms} s{i} -> s{(i + 1) % n})" for i in range(n))
+    return f"(machine {name}\n{states}\n{moves})\n(spawn {name} s0)\n"
+
+
+def start(file: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
+    base = shlex.split(os.environ.get("LRP_EDIT_COMMAND", "")) or [sys.executable, "-m", "lrp"]
+    command = [*base, "edit", str(file), "--port", "0", "--no-browser", *extra]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    lines: queue.Queue[str] = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(x) for x in process.stdout or []],
+                     daemon=True).start()
+    while True:
+        line = lines.get(timeout=60)
+        if line.startswith("http"):
+            return process, line.strip()
+
+
+def stop(process: subprocess.Popen[str]) -> None:
+    process.send_signal(signal.SIGINT)
+    try:
+        process.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        process.kill()
+
+
+def pct(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
+
+
+def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) -> list[float]:
+    with tempfile.TemporaryDirectory() as folder:
+        file = Path(folder) / "program.lrp"
+        # the state whose name the keystrokes change, last in its machine
+        file.write_text(text)
+        process, url = start(file, *extra)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 800})
+            page.goto(url)
+            page.wait_for_selector(f'[data-lrp-state^="{machine}/"]', timeout=120_000)
+            page.evaluate("document.addEventListener('keydown', () => {"
+                          " window.__keydown = performance.now(); }, true)")
+            marker = "(state k0)"
+            line = next(i for i, x in enumerate(text.splitlines()) if marker in x)
+            row = text.splitlines()[line]
+            back = len(row) - (row.index(marker) + len(marker) - 1)
+            page.locator(".cm-content").click()
+            page.keyboard.press("Control+Home")
+            for _ in range(line):
+                page.keyboard.press("ArrowDown")
+            page.keyboard.press("End")
+            for _ in range(back):  # to just after "k0"
+                page.keyboard.press("ArrowLeft")
+            name, times = "k0", []
+            for i in range(keys):
+                digit = str((i % 9) + 1)
+                name += digit
+                page.keyboard.press(digit)
+                page.wait_for_selector(f'[data-lrp-state="{machine}/{name}"]', timeout=30_000)
+                times.append(page.evaluate("window.lrpPage.lastDiagramRender - window.__keydown"))
+                time.sleep(0.15)  # one keystroke at a time: the figure is the latency of one
+            page.close()
+            return times
+        finally:
+            stop(process)
+
+
+def frames(browser: Any, seconds: float) -> tuple[list[float], int]:
+    with tempfile.TemporaryDirectory() as folder:
+        file = Path(folder) / "big.lrp"
+        file.write_text(ring(1000, 10))
+        process, url = start(file)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 800})
+            page.goto(url)
+            page.wait_for_selector('[data-lrp-state="big/s999"]', timeout=180_000)
+            page.evaluate("""() => {
+                window.__changes = 0;
+                new MutationObserver((records) => {
+                    for (const r of records) if (r.target.getAttribute('data-active') === 'true')
+                        window.__changes++;
+                }).observe(document.querySelector('.lrp-nodes'),
+                           {subtree: true, attributes: true, attributeFilter: ['data-active']});
+                window.lrpPage.frames.length = 0;
+            }""")
+            time.sleep(seconds)
+            times = page.evaluate("window.lrpPage.frames.slice()")
+            changes = page.evaluate("window.__changes")
+            page.close()
+            return times, changes
+        finally:
+            stop(process)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--keys", type=int, default=40)
+    parser.add_argument("--seconds", type=float, default=5.0)
+    args = parser.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    follower = (ROOT / "examples" / "line_follower.lrp").read_text().replace(
+        "  (state end))", "  (state end)\n  (state k0))")
+    big = ring(300, 50).replace("  (state s0)", "  (state s0)\n  (state k0)", 1)
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path="/usr/bin/chromium",
+                                             args=CHROMIUM_ARGS)
+        print("keystroke -> updated diagram (ms, in the page)")
+        print(f"{'program':<28}{'keys':>6}{'median':>9}{'p95':>9}{'max':>9}")
+        for label, text, machine, extra in (
+            ("line follower (--sim line)", follower, "follower", ("--sim", "line")),
+            ("300-state machine", big, "big", ()),
+        ):
+            t = keystrokes(browser, text, machine, args.keys, *extra)
+            print(f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}"
+                  f"{max(t):>9.1f}")
+        times, changes = frames(browser, args.seconds)
+        fps = len(times) / (sum(times) / 1000.0)
+        print()
+        print("1,000-state machine, active state changing every 10 ms")
+        print(f"{'frames':>8}{'fps':>8}{'median ms':>11}{'p95 ms':>9}{'max ms':>9}"
+              f"{'changes/s seen':>16}")
+        print(f"{len(times):>8}{fps:>8.1f}{statistics.median(times):>11.1f}"
+              f"{pct(times, 0.95):>9.1f}{max(times):>9.1f}{changes / args.seconds:>16.1f}")
+        browser.close()
+
+
+if __name__ == "__main__":
+    main()

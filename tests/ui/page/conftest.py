@@ -1,0 +1,127 @@
+"""End-to-end fixtures: a real `lrp edit` subprocess and Debian's Chromium through Playwright.
+
+Each test gets its own server on a temporary copy of examples/line_follower.lrp, so tests
+never see each other's edits. Chromium is /usr/bin/chromium (`make browser` installs it);
+Playwright's own browser download (`playwright install`) is never used.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import shlex
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[3]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync", "--no-first-run",
+]
+VIEWPORT = {"width": 1280, "height": 800}
+STARTUP_S = 60.0
+
+
+@dataclass
+class Server:
+    """A running `lrp edit FILE --sim line --port 0 --no-browser`."""
+
+    process: subprocess.Popen[str]
+    url: str
+    file: Path
+    output: list[str] = field(default_factory=list)
+
+
+def _command(file: Path) -> list[str]:
+    # LRP_EDIT_COMMAND lets a developer point the tests at another build of the server.
+    base = shlex.split(os.environ.get("LRP_EDIT_COMMAND", "")) or [sys.executable, "-m", "lrp"]
+    # relative to the server's working folder, as a user types it (the page shows it)
+    return [*base, "edit", file.name, "--sim", "line", "--port", "0", "--no-browser"]
+
+
+def start_server(file: Path) -> Server:
+    process = subprocess.Popen(
+        _command(file), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        cwd=file.parent, env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    lines: queue.Queue[str | None] = queue.Queue()
+    output: list[str] = []
+
+    def pump() -> None:
+        assert process.stdout is not None
+        for line in process.stdout:
+            output.append(line)
+            lines.put(line)
+        lines.put(None)
+
+    threading.Thread(target=pump, daemon=True).start()
+    while True:
+        try:
+            line = lines.get(timeout=STARTUP_S)
+        except queue.Empty:
+            process.kill()
+            raise RuntimeError(f"lrp edit printed no URL: {''.join(output)}") from None
+        if line is None:
+            raise RuntimeError(f"lrp edit exited early ({process.wait()}): {''.join(output)}")
+        if line.startswith("http"):
+            return Server(process, line.strip(), file, output)
+
+
+def stop_server(server: Server) -> None:
+    if server.process.poll() is None:
+        server.process.send_signal(signal.SIGINT)
+        try:
+            server.process.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            server.process.kill()
+            server.process.wait()
+    if server.process.stdout is not None:
+        server.process.stdout.close()
+
+
+@pytest.fixture(scope="session")
+def browser() -> Iterator[object]:
+    from playwright.sync_api import sync_playwright
+
+    if not Path(CHROMIUM).exists():
+        pytest.fail(f"{CHROMIUM} is missing: run `make browser` (apt-get install chromium)")
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield browser
+        browser.close()
+
+
+@pytest.fixture
+def program(tmp_path: Path) -> Path:
+    target = tmp_path / "line_follower.lrp"
+    shutil.copyfile(ROOT / "examples" / "line_follower.lrp", target)
+    return target
+
+
+@pytest.fixture
+def server(program: Path) -> Iterator[Server]:
+    running = start_server(program)
+    yield running
+    stop_server(running)
+
+
+@pytest.fixture
+def page(browser, server: Server) -> Iterator[object]:  # type: ignore[no-untyped-def]
+    context = browser.new_context(viewport=VIEWPORT)
+    page = context.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    page.goto(server.url)
+    page.wait_for_selector('[data-lrp-instance="follower"]')
+    yield page
+    context.close()
+    assert not errors, f"errors in the page: {errors}"
