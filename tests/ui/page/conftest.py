@@ -41,16 +41,16 @@ class Server:
     output: list[str] = field(default_factory=list)
 
 
-def _command(file: Path) -> list[str]:
+def _command(file: Path, extra: tuple[str, ...]) -> list[str]:
     # LRP_EDIT_COMMAND lets a developer point the tests at another build of the server.
     base = shlex.split(os.environ.get("LRP_EDIT_COMMAND", "")) or [sys.executable, "-m", "lrp"]
     # relative to the server's working folder, as a user types it (the page shows it)
-    return [*base, "edit", file.name, "--sim", "line", "--port", "0", "--no-browser"]
+    return [*base, "edit", file.name, "--sim", "line", "--port", "0", "--no-browser", *extra]
 
 
-def start_server(file: Path) -> Server:
+def start_server(file: Path, *extra: str) -> Server:
     process = subprocess.Popen(
-        _command(file), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        _command(file, extra), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
         cwd=file.parent, env={**os.environ, "PYTHONUNBUFFERED": "1"},
     )
     lines: queue.Queue[str | None] = queue.Queue()
@@ -110,8 +110,9 @@ def program(tmp_path: Path) -> Path:
 
 
 @pytest.fixture
-def server(program: Path) -> Iterator[Server]:
-    running = start_server(program)
+def server(program: Path, request: pytest.FixtureRequest) -> Iterator[Server]:
+    """Options for `lrp edit` come from indirect parametrization, when a test needs them."""
+    running = start_server(program, *getattr(request, "param", ()))
     yield running
     stop_server(running)
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
+import pytest
+
 from .conftest import VIEWPORT, Server
 from .helpers import (
     TIMEOUT_MS,
@@ -163,6 +165,8 @@ def test_a_raising_block_shows_a_toast_that_closes_by_itself(page: Any, server: 
     assert ":" in log.locator(".lrp-where").inner_text()  # file:line:col
 
 
+# the watchdog (--block-timeout) off: here the page's Interrupt button stops the block
+@pytest.mark.parametrize("server", [("--block-timeout", "0")], indirect=True)
 def test_a_runaway_block_is_interrupted_from_the_page(page: Any, server: Server) -> None:
     text = server.file.read_text().replace(
         "(var step := [1])", "(var step := [1]) (var spins := [[0]])"
