@@ -203,3 +203,18 @@ def test_lrp_check_and_graph_link_modules_and_report_module_errors(tmp_path):
                           text=True, check=False)
     assert done.returncode == 1
     assert done.stdout.startswith(f"{tmp_path / 'moves.lrp'}:2:9: error: export of unknown")
+
+
+def test_the_interpreter_links_a_text_that_imports_and_its_text_updates_keep_the_modules(
+        tmp_path):
+    files(tmp_path, moves_lrp=MOVES, main_lrp=MAIN)
+    main = tmp_path / "main.lrp"
+    it = lrp.Interpreter(MAIN, {"steps": []}, lrp.ManualClock(), filename=str(main))
+    it.step()
+    assert it.notifications == [] and "top/a/walk/going" in it.active_states()
+    result = it.update(MAIN.replace("(state a ", "(state b) (state a "))
+    assert result.applied and "state top/b" in result.added
+    assert "walk" in [m.name for m in it.program.machines]
+    assert "top/a/walk/going" in it.active_states()
+    broken = it.update(MAIN.replace("moves.lrp", "gone.lrp"))
+    assert not broken.applied and "cannot import 'gone.lrp'" in broken.summary()

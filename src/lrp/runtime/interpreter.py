@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 from ..language.blocks import program_blocks
+from ..language.modules import link
 from ..language.parser import parse
 from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
 from .breakpoints import Breakpoints
@@ -85,7 +86,7 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
                              f"got {update_policy!r}")
         self.update_policy = update_policy
         if isinstance(program, str):
-            program = parse(program, filename)
+            program = link(parse(program, filename))  # its modules, if it imports any
         self.clock: Clock = clock if clock is not None else MonotonicClock()
         self._lock = threading.RLock()
         self._times = TimeControl(self.clock)

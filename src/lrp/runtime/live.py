@@ -16,6 +16,8 @@ from ..language.blocks import block_warnings, state_blocks
 from ..language.diff import Element
 from ..language.errors import LRPSyntaxError
 from ..language.incremental import reparse
+from ..language.modules import link
+from ..language.parser import parse
 from ..language.syntax import Block, Program, Spawn, State, Var
 from .instances import Instance
 from .planner import LiveInstance, UpdatePlan, plan_update
@@ -86,7 +88,7 @@ class LiveUpdates:
         now = self.time()
         old = self._version
         try:
-            program = source if isinstance(source, Program) else reparse(old.program, source)
+            program = source if isinstance(source, Program) else _reread(old.program, source)
         except LRPSyntaxError as error:
             return UpdateResult(False, error, time=now)
         except RecursionError:  # nesting deeper than the parser's recursion can follow
@@ -284,3 +286,11 @@ def _rename_paths(instance: Instance) -> None:
                      else instance.machine.name)
     for child in instance.children:
         _rename_paths(child)
+
+
+def _reread(old: Program, text: str) -> Program:
+    """The program of an edited text: re-read incrementally, and linked with its modules
+    when it imports any (a linked program is re-read whole: its spans span several files)."""
+    if old.modules:
+        return link(parse(text, old.filename))
+    return link(reparse(old, text))

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from ..language import LRPSyntaxError, Program, parse
+from ..language.modules import link
 from .backend import RobotBackend, RunEvent
 from .feed import Feed
 from .interpreter import Interpreter
@@ -316,7 +317,8 @@ class Runner:
             result = interpreter.update(source)
         else:
             try:
-                program = source if isinstance(source, Program) else parse(source, filename)
+                program = (source if isinstance(source, Program)
+                           else link(parse(source, filename)))
             except LRPSyntaxError as error:
                 return UpdateResult(False, error)
             self.interpreter = self._make(program, self.observers)
