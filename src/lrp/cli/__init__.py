@@ -20,6 +20,7 @@ from ..language.modules import link
 from .edit_command import edit
 from .graph_command import graph
 from .guard import LRPGroup
+from .replay_command import replay
 from .run_command import run
 from .signals import ignore_from_now_on, own_process
 from .sim_node_command import sim_node
@@ -33,6 +34,7 @@ def main() -> None:
 
 
 main.add_command(run)
+main.add_command(replay)
 main.add_command(graph)
 main.add_command(edit)
 main.add_command(sim_node)

@@ -75,6 +75,7 @@ class RunOptions:
     use_sim_time: bool = False
     ros_args: tuple[str, ...] = ()
     remaps: tuple[str, ...] = ()
+    record: str | None = None
 
     @property
     def simulated(self) -> bool:
@@ -189,6 +190,9 @@ class RunOptions:
 @click.option("--namespace", metavar="NS", help="With ROS: the node's namespace, e.g. /robot0.")
 @click.option("--use-sim-time", is_flag=True,
               help="With ROS: follow the /clock topic (as `lrp sim-node --speed` publishes).")
+@click.option("--record", metavar="RUN.mcap",
+              help="Record the run (programs, records, variables, sensor reads) to an MCAP "
+                   "file for lrp replay and Foxglove.")
 def run(**given: Any) -> None:
     """Run FILE on the bare interpreter, logging transitions and notifications to stderr.
 
@@ -390,7 +394,12 @@ def make_backend(options: RunOptions, plot: Path | None) -> tuple[RobotBackend, 
         choice = backends.choose(options.backend, options, plot)
     except BackendError as error:
         fail(str(error), 2)
-    return choice.backend, choice.step_ms, choice.pacer
+    backend: RobotBackend = choice.backend
+    if options.record is not None:
+        from .record import RecordedBackend
+
+        backend = RecordedBackend(backend, options.record)
+    return backend, choice.step_ms, choice.pacer
 
 
 def _parse_or_exit(text: str, file: str) -> Program:
@@ -417,6 +426,8 @@ def run_outputs(options: RunOptions) -> list[Output]:
         from .simulated import plot_formats
 
         outputs.append(Output("--plot", options.plot, plot_formats()))
+    if options.record is not None:
+        outputs.append(Output("--record", options.record, ["mcap"]))
     return outputs
 
 

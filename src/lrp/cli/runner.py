@@ -104,9 +104,14 @@ def make_runner(
                 say(edit.problem)
 
     def make(program: Program, subscribers: Sequence[Observer]) -> Interpreter:
-        return Interpreter(program, backend.bindings(), backend.clock,
-                           subscribers=subscribers, breakpoints=breakpoints,
-                           update_policy=update_policy, block_timeout_ms=block_timeout_ms)
+        interpreter = Interpreter(program, backend.bindings(), backend.clock,
+                                  subscribers=subscribers, breakpoints=breakpoints,
+                                  update_policy=update_policy,
+                                  block_timeout_ms=block_timeout_ms)
+        started = getattr(backend, "started", None)  # a recording backend (--record)
+        if started is not None:
+            started(interpreter)
+        return interpreter
 
     return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
                   should_stop=stop_reason, between_steps=apply_edits, make=make)

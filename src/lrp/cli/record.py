@@ -1,0 +1,98 @@
+"""``lrp run --record run.mcap``: the backend of the run, wrapped so the recording sees every
+sensor read and motor command, each step's end, and the program's versions.
+
+On the simulator the devices are rebuilt on a `RecordingPort` in front of the simulation;
+without a robot there is nothing to read, and only the run itself is recorded.
+"""
+
+from __future__ import annotations
+
+from typing import IO, Any
+
+from ..runtime import Interpreter
+from ..runtime.backend import BackendError, RobotBackend, RunEvent
+from ..runtime.clock import Clock
+from .guard import describe_os_error
+
+
+class RecordedBackend:
+    """Delegates to `inner`; records into `path` (opened by `setup`)."""
+
+    def __init__(self, inner: RobotBackend, path: str) -> None:
+        self.inner = inner
+        self.path = path
+        self._stream: IO[bytes] | None = None
+        self.recorder: Any = None
+        self.problem: str | None = None
+        self._interpreter: Interpreter | None = None
+
+    @property
+    def clock(self) -> Clock:
+        return self.inner.clock
+
+    def setup(self) -> None:
+        from ..recording import Recorder
+
+        self.inner.setup()
+        try:
+            self._stream = open(self.path, "wb")  # noqa: SIM115 (closed in close())
+        except OSError as error:
+            raise BackendError(f"error: cannot write recording '{self.path}': "
+                               f"{describe_os_error(error)}") from None
+        self.recorder = Recorder(self._stream, robot=hasattr(self.inner, "simulation"))
+
+    def bindings(self) -> dict[str, Any]:
+        from ..recording import RecordingPort
+        from ..runtime.devices import make_bindings
+
+        simulation = getattr(self.inner, "simulation", None)
+        if simulation is None or self.recorder is None:
+            return self.inner.bindings()
+        return make_bindings(RecordingPort(simulation, self.recorder))
+
+    def started(self, interpreter: Interpreter) -> None:
+        self._interpreter = interpreter
+        if self.recorder is not None:
+            self.recorder.started(interpreter)
+
+    def on_record(self, event: RunEvent) -> None:
+        self.inner.on_record(event)
+        if self.recorder is not None:
+            self._guarded(self.recorder, event)
+
+    def after_step(self, dt_ms: float) -> None:
+        it = self._interpreter
+        end = it.time() if it is not None else 0.0
+        simulation = getattr(self.inner, "simulation", None)
+        pose = simulation.pose if simulation is not None else None
+        self.inner.after_step(dt_ms)
+        if it is not None and self.recorder is not None:
+            self._guarded(self.recorder.after_step, it, end, pose)
+
+    def _guarded(self, action: Any, *args: Any) -> None:
+        """A full disk stops the recording, not the robot."""
+        try:
+            action(*args)
+        except OSError as error:
+            self.problem = (f"error: cannot write recording '{self.path}': "
+                            f"{describe_os_error(error)}; the recording stopped there")
+            self.recorder.closed = True
+
+    def summary(self) -> list[tuple[str, str]]:
+        return [*self.inner.summary(), ("recording", self.path)]
+
+    def close(self) -> None:
+        try:
+            if self.recorder is not None and not self.recorder.closed:
+                self._guarded(self.recorder.close)
+            if self._stream is not None:
+                try:
+                    self._stream.close()
+                except OSError as error:
+                    self.problem = self.problem or (
+                        f"error: cannot write recording '{self.path}': "
+                        f"{describe_os_error(error)}")
+        finally:
+            self.inner.close()
+        if self.problem is not None:
+            raise BackendError(self.problem)

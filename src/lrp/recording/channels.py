@@ -1,0 +1,83 @@
+"""The channels of an lrp recording: topic names and the JSON schema of each.
+
+Every message is a JSON object with its time `t` in interpreter milliseconds; the MCAP log
+time is the same instant in nanoseconds. Sensor channels hold every value the program read,
+in the order it read them; `/lrp/variables` holds, after each step, only the values that
+changed.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+PROFILE = "lrp"
+LIBRARY = "lrp recorder"
+
+PROGRAM = "/lrp/program"
+STEP = "/lrp/step"
+RECORD = "/lrp/record"
+NOTIFICATION = "/lrp/notification"
+VARIABLES = "/lrp/variables"
+LIGHT = "/sensor/light"
+BUMPER = "/sensor/bumper"
+RANGE = "/sensor/range"
+POSE_READ = "/sensor/pose"
+POSE = "/robot/pose"
+COMMAND = "/robot/command"
+
+SENSORS = (LIGHT, BUMPER, RANGE, POSE_READ)
+
+_TIME = {"type": "number", "description": "interpreter time, ms"}
+
+
+def _schema(title: str, properties: dict[str, Any], required: list[str]) -> dict[str, Any]:
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": title,
+            "type": "object", "properties": {"t": _TIME, **properties},
+            "required": ["t", *required]}
+
+
+SCHEMAS: dict[str, tuple[str, dict[str, Any]]] = {
+    PROGRAM: ("lrp.Program", _schema("lrp.Program", {
+        "version": {"type": "integer"}, "step": {"type": "integer"},
+        "filename": {"type": "string"}, "text": {"type": "string"},
+        "update": {"type": ["object", "null"]},
+    }, ["version", "step", "text"])),
+    STEP: ("lrp.Step", _schema("lrp.Step", {
+        "step": {"type": "integer"}, "start": _TIME, "end": _TIME,
+    }, ["step", "start", "end"])),
+    RECORD: ("lrp.Record", _schema("lrp.Record", {
+        "kind": {"type": "string"}, "instance": {"type": "string"},
+        "name": {"type": "string"}, "from": {"type": "string"}, "to": {"type": "string"},
+        "state": {"type": "string"}, "message": {"type": "string"},
+        "step": {"type": "integer"},
+    }, ["kind", "instance"])),
+    NOTIFICATION: ("lrp.Notification", _schema("lrp.Notification", {
+        "notification": {"type": "string"}, "severity": {"type": "string"},
+        "instance": {"type": "string"}, "message": {"type": "string"},
+        "line": {"type": ["integer", "null"]}, "column": {"type": ["integer", "null"]},
+    }, ["notification", "message"])),
+    VARIABLES: ("lrp.Variables", _schema("lrp.Variables", {
+        "step": {"type": "integer"},
+        "globals": {"type": "object", "description": "changed globals: name -> value"},
+        "instances": {"type": "object",
+                      "description": "instance path -> {changed variable: value}"},
+    }, ["step", "globals", "instances"])),
+    LIGHT: ("lrp.Light", _schema("lrp.Light", {"value": {"type": "integer"}}, ["value"])),
+    BUMPER: ("lrp.Bumper", _schema("lrp.Bumper", {"value": {"type": "boolean"}}, ["value"])),
+    RANGE: ("lrp.Range", _schema("lrp.Range", {"value": {"type": "number"}}, ["value"])),
+    POSE_READ: ("lrp.Pose", _schema("lrp.Pose", {
+        "x": {"type": "number"}, "y": {"type": "number"}, "theta": {"type": "number"},
+    }, ["x", "y", "theta"])),
+    POSE: ("lrp.Pose", _schema("lrp.Pose", {
+        "x": {"type": "number"}, "y": {"type": "number"}, "theta": {"type": "number"},
+    }, ["x", "y", "theta"])),
+    COMMAND: ("lrp.Command", _schema("lrp.Command", {
+        "wheel": {"type": "string"}, "travel": {"type": "number"},
+        "stop": {"type": "boolean"},
+    }, ["wheel"])),
+}
+
+
+def encode(message: dict[str, Any]) -> bytes:
+    return json.dumps(message, default=repr, separators=(",", ":")).encode()

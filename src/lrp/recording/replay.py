@@ -1,0 +1,213 @@
+"""Replaying a recording open-loop, and saying where an edited program first diverges.
+
+The interpreter's clock follows the recording: before each recorded step it is set to that
+step's start time (`lrp.sleep` moves it on as it did). Each sensor read returns the value the
+recorded program read at that time: reads at the same instant are handed out in recorded
+order (so an unchanged program, even with sensor noise, sees exactly what it saw), and a read
+with no recorded value at its instant gets the latest one before it. Motor commands go
+nowhere: open-loop, what the program does cannot change its inputs.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..runtime import Interpreter, Record
+from ..runtime.devices import Pose, Wheel, make_bindings
+from . import channels as ch
+from .reader import Recording
+
+EPSILON_MS = 1e-6  # two times this close are the same instant (float sums differ slightly)
+
+
+class ReplayClock:
+    """A manual clock the replay sets to each recorded step's start."""
+
+    def __init__(self) -> None:
+        self._now = 0.0
+
+    def now(self) -> float:
+        return self._now
+
+    def sleep(self, ms: float) -> None:
+        if ms > 0:
+            self._now += ms
+
+    def set(self, ms: float) -> None:
+        self._now = max(self._now, ms)
+
+
+class Series:
+    """One sensor's recorded reads, handed out as of the replay's time."""
+
+    def __init__(self, samples: list[tuple[float, Any]], default: Any) -> None:
+        self._samples = samples
+        self._next = 0
+        self._current = samples[0][1] if samples else default
+
+    def read(self, now: float) -> Any:
+        samples = self._samples
+        index = self._next
+        while index < len(samples) and samples[index][0] < now - EPSILON_MS:
+            self._current = samples[index][1]
+            index += 1
+        if index < len(samples) and samples[index][0] <= now + EPSILON_MS:
+            self._current = samples[index][1]
+            index += 1
+        self._next = index
+        return self._current
+
+
+class ReplayPort:
+    """The robot, as far as the program can tell: recorded sensors, ignored motors."""
+
+    def __init__(self, recording: Recording, now: Callable[[], float],
+                 on_command: Callable[[dict[str, Any]], None] | None = None) -> None:
+        sensors = recording.sensors
+        self.now = now
+        self.commands = 0
+        self._on_command = on_command
+        self._light = Series(sensors.get(ch.LIGHT, []), 0)
+        self._bumper = Series(sensors.get(ch.BUMPER, []), False)
+        self._range = Series(sensors.get(ch.RANGE, []), 0.0)
+        self._pose = Series(sensors.get(ch.POSE_READ, []), (0.0, 0.0, 0.0))
+
+    def queue_travel(self, wheel: Wheel, travel: float) -> None:
+        self._command({"wheel": wheel.value, "travel": travel})
+
+    def stop_wheel(self, wheel: Wheel) -> None:
+        self._command({"wheel": wheel.value, "stop": True})
+
+    def _command(self, what: dict[str, Any]) -> None:
+        """A motor command: counted, and traced as a ``command`` record; it moves nothing."""
+        self.commands += 1
+        if self._on_command is not None:
+            self._on_command({"time": self.now(), "kind": "command", **what})
+
+    def read_light(self) -> int:
+        return int(self._light.read(self.now()))
+
+    def read_bumper(self) -> bool:
+        return bool(self._bumper.read(self.now()))
+
+    def read_range(self) -> float:
+        return float(self._range.read(self.now()))
+
+    @property
+    def pose(self) -> Pose:
+        x, y, theta = self._pose.read(self.now())
+        return Pose(float(x), float(y), float(theta))
+
+
+@dataclass
+class ReplayResult:
+    """The replayed run: its records (as trace dicts), steps, wall time and commands."""
+
+    records: list[dict[str, Any]] = field(default_factory=list)
+    steps: int = 0
+    wall_s: float = 0.0
+    simulated_ms: float = 0.0
+    commands: int = 0
+
+    def transitions(self) -> list[dict[str, Any]]:
+        return [r for r in self.records if r.get("kind") == "transition"]
+
+
+def replay(
+    recording: Recording,
+    program: str | None = None,
+    filename: str = "<program>",
+    *,
+    observer: Callable[[Any], None] | None = None,
+    pace: Callable[[float], None] | None = None,
+) -> ReplayResult:
+    """Re-run the recorded program (or `program`, an edited text) on the recorded inputs.
+
+    Without `program`, the recorded live updates are applied where they were; with one,
+    only it runs. `pace(time_ms)` is called before each step (to wait for wall time).
+    """
+    first = recording.programs[0]
+    text = program if program is not None else first.text
+    updates = [] if program is not None else list(recording.programs[1:])
+    clock = ReplayClock()
+    port_now: list[Callable[[], float]] = [clock.now]
+    result = ReplayResult()
+
+    def command(data: dict[str, Any]) -> None:
+        if observer is not None:
+            observer(data)
+
+    port = ReplayPort(recording, lambda: port_now[0](), command)
+
+    def keep(event: Any) -> None:
+        if isinstance(event, Record):
+            result.records.append(event.to_dict())
+        if observer is not None:
+            observer(event)
+
+    started = _time.perf_counter()
+    it = Interpreter(text, make_bindings(port) if recording.robot else {}, clock,
+                     filename=filename if program is not None else first.filename,
+                     subscribers=[keep])
+    port_now[0] = it.time
+    for step, start, _end in recording.steps:
+        while updates and updates[0].step < step:
+            it.update(updates.pop(0).text)
+        clock.set(start)
+        if pace is not None:
+            pace(start)
+        it.step()
+        result.steps += 1
+    result.wall_s = _time.perf_counter() - started
+    result.simulated_ms = recording.steps[-1][2] if recording.steps else 0.0
+    result.commands = port.commands
+    return result
+
+
+def _seconds(ms: float) -> str:
+    return f"{ms / 1000.0:.2f} s"
+
+
+def divergence(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]]) -> list[str]:
+    """Where the replayed behaviour first differs from the recorded one, and the state
+    entry counts that differ; empty when the transitions are the same, at the same times."""
+    lines: list[str] = []
+    old = [r for r in recorded if r.get("kind") == "transition"]
+    new = [r for r in replayed if r.get("kind") == "transition"]
+    for index, (a, b) in enumerate(zip(old, new, strict=False)):
+        same = (a.get("instance"), a.get("name")) == (b.get("instance"), b.get("name"))
+        if same and abs(float(a["time"]) - float(b["time"])) <= EPSILON_MS:
+            continue
+        if same:
+            lines.append(f"first divergence, transition {index + 1}: {b['name']} at "
+                         f"{_seconds(b['time'])} instead of {_seconds(a['time'])} "
+                         f"[instance {b['instance']}]")
+        else:
+            lines.append(f"first divergence, transition {index + 1}: at "
+                         f"{_seconds(min(a['time'], b['time']))}, {b['instance']}: "
+                         f"{b['name']} at {_seconds(b['time'])} instead of {a['name']} at "
+                         f"{_seconds(a['time'])}")
+        break
+    else:
+        if len(new) != len(old):
+            shorter, longer = (new, old) if len(new) < len(old) else (old, new)
+            extra = longer[len(shorter)]
+            what = "no longer fires" if longer is old else "fires, which it did not"
+            lines.append(f"first divergence, transition {len(shorter) + 1}: {extra['name']} "
+                         f"at {_seconds(extra['time'])} {what} [instance {extra['instance']}]")
+    if lines:
+        counts_old = _entries(recorded)
+        counts_new = _entries(replayed)
+        for state in sorted(set(counts_old) | set(counts_new)):
+            if counts_old[state] != counts_new[state]:
+                lines.append(f"{state}: {counts_new[state]} entries instead of "
+                             f"{counts_old[state]}")
+    return lines
+
+
+def _entries(records: list[dict[str, Any]]) -> Counter[str]:
+    return Counter(f"{r['instance']}/{r['state']}" for r in records if r.get("kind") == "enter")
