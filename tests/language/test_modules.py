@@ -218,3 +218,13 @@ def test_the_interpreter_links_a_text_that_imports_and_its_text_updates_keep_the
     assert "top/a/walk/going" in it.active_states()
     broken = it.update(MAIN.replace("moves.lrp", "gone.lrp"))
     assert not broken.applied and "cannot import 'gone.lrp'" in broken.summary()
+
+
+def test_lrp_run_refuses_an_output_that_is_an_imported_module(tmp_path):
+    files(tmp_path, moves_lrp=MOVES, main_lrp=MAIN)
+    done = subprocess.run(
+        [sys.executable, "-m", "lrp", "run", str(tmp_path / "main.lrp"), "--ticks", "3",
+         "--trace", str(tmp_path / "moves.lrp")], capture_output=True, text=True, check=False)
+    assert done.returncode == 2
+    assert "imported module" in done.stderr and "Traceback" not in done.stderr
+    assert (tmp_path / "moves.lrp").read_text() == MOVES

@@ -217,7 +217,8 @@ def run(**given: Any) -> None:
         problem = break_problem(program, spec)
         if problem is not None:
             raise click.BadParameter(problem, param_hint="'--break'")
-    check_outputs(run_outputs(options), run_inputs(options))
+    modules = [Input("the imported module", m.filename) for m in program.modules]
+    check_outputs(run_outputs(options), run_inputs(options) + modules)
     plot = Path(options.plot) if options.plot is not None else None
     with StopSignals() as signals:
         try:
