@@ -121,6 +121,10 @@ browser:
 		'test -x /usr/bin/chromium || { apt-get update -qq && apt-get install -y -qq chromium; }'
 
 # The paper's experience: edit the line follower in the browser while it runs (Ctrl-C stops).
+# The README's screenshots of the page, taken by the end-to-end tests' browser.
+screenshots: $(STAMP) browser
+	LRP_SCREENSHOTS_DIR=docs $(BIN)/python -m pytest -q tests/ui/page/test_screenshots.py
+
 demo: $(STAMP)
 	$(BIN)/lrp edit examples/line_follower.lrp --sim line
 

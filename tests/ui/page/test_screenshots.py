@@ -63,10 +63,13 @@ def test_screenshots_of_the_page_in_use(page: Any, tmp_path: Path) -> None:
     page.keyboard.press("End")
     for _ in range(4):
         page.keyboard.press("ArrowLeft")  # before "]))"... inside the block, after "(step)"
-    page.keyboard.type(" + undefined_speed", delay=20)
+    page.keyboard.insert_text(" + undefined_speed")
+    page.keyboard.press("Home")
+    page.keyboard.press("Home")
     toast = page.locator("[data-lrp-toast]", has_text="undefined_speed")
     toast.first.wait_for(timeout=30_000)
     page.locator(".lrp-notice-marker").first.wait_for(timeout=TIMEOUT_MS)
+    time.sleep(0.5)  # the toasts' slide-in is over
     shot = _target(tmp_path, "screenshot-notification.png")
     page.screenshot(path=str(shot))
     _png(shot)
