@@ -141,6 +141,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/check_bench.py
 	$(BIN)/python bench/world_memory_bench.py
 	$(BIN)/python bench/live_update_bench.py
+	$(BIN)/python bench/lsp_bench.py
 
 clean:
 	rm -rf $(VENV) $(ROS2_VENV) $(ROS1_VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -11,10 +11,11 @@ program itself is brought up to date when navigation next needs it.
 from __future__ import annotations
 
 import dataclasses
+import re
 from bisect import bisect_right
 from dataclasses import dataclass, field
 
-from ..language import Block, Diagnostic, LRPSyntaxError, Program, Spawn, parse
+from ..language import Block, Diagnostic, LRPSyntaxError, Program, parse
 from ..language.blocks import compile_block
 from ..language.check import check
 from ..language.errors import Codes, Span
@@ -22,6 +23,8 @@ from ..language.incremental import reparse
 from ..language.lexer import Lexer
 from ..language.modules import link
 from .symbols import Index, index
+
+_NEWLINE = re.compile("\n")
 
 
 @dataclass(slots=True)
@@ -135,7 +138,7 @@ class Document:
     def _block_offsets(self, program: Program) -> list[tuple[int, int]]:
         if self._blocks is None:
             source = program.source
-            starts = [0] + [i + 1 for i, char in enumerate(source) if char == "\n"]
+            starts = [0] + [match.end() for match in _NEWLINE.finditer(source)]
 
             def offset(line: int, column: int) -> int:
                 return starts[line - 1] + column - 1
@@ -150,12 +153,16 @@ class Document:
 def _blocks(program: Program) -> list[Block]:
     found = [var.init for var in program.variables]
     for machine in program.all_machines():
-        found.extend(var.init for var in machine.variables)
-        found.extend(event.block for event in machine.events)
-        found.extend(t.trigger for t in machine.transitions if isinstance(t.trigger, Block))
+        found += [var.init for var in machine.variables]
+        found += [event.block for event in machine.events]
+        found += [t.trigger for t in machine.transitions if type(t.trigger) is Block]
         for state in machine.states:
-            found.extend(item for item in state.onentry if not isinstance(item, Spawn))
-            found.extend(b for b in (state.running, state.onexit) if b is not None)
+            if state.onentry:
+                found += [item for item in state.onentry if isinstance(item, Block)]
+            if state.running is not None:
+                found.append(state.running)
+            if state.onexit is not None:
+                found.append(state.onexit)
     return [block for block in found if block.span.file is None]  # this file's own
 
 
@@ -172,6 +179,8 @@ def _shifted(diagnostic: Diagnostic, line: int, column: int, delta: int) -> Diag
 def _common_prefix(a: str, b: str) -> int:
     """Length of the common prefix, by halving (string slices compare in C)."""
     low, high = 0, min(len(a), len(b))
+    if a[:high] == b[:high]:
+        return high
     while low < high:
         middle = (low + high + 1) // 2
         if a[:middle] == b[:middle]:
@@ -183,6 +192,8 @@ def _common_prefix(a: str, b: str) -> int:
 
 def _common_suffix(a: str, b: str, limit: int) -> int:
     low, high = 0, max(limit, 0)
+    if a[len(a) - high:] == b[len(b) - high:]:  # the usual case: one edit, no repeats around it
+        return high
     while low < high:
         middle = (low + high + 1) // 2
         if a[len(a) - middle:] == b[len(b) - middle:]:
