@@ -138,6 +138,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/interpreter_bench.py
 	$(BIN)/python bench/server_bench.py
 	$(BIN)/python bench/sim_bench.py
+	$(BIN)/python bench/record_bench.py
 	$(BIN)/python bench/check_bench.py
 	$(BIN)/python bench/world_memory_bench.py
 	$(BIN)/python bench/live_update_bench.py

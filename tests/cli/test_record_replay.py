@@ -155,3 +155,37 @@ def test_record_needs_the_mcap_extension_and_not_an_input(tmp_path):
     result = invoke("run", FOLLOWER, "--ticks", "1", "--record", tmp_path / "run.txt")
     assert result.exit_code == 2 and "--record" in result.output
     assert main is not None
+
+
+def test_a_process_killed_mid_run_leaves_a_recording_that_replays(tmp_path):
+    """SIGKILL (no chance to finish the file): what was written replays exactly."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from .helpers import CI_ENV
+
+    path = tmp_path / "killed.mcap"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "lrp", "run", ROOT / "examples" / "wanderer.lrp", "--sim",
+         "maze", "--speed", "max", "--duration", "100000", "-q", "--record", path],
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        env=CI_ENV,
+    )
+    try:
+        deadline = time.monotonic() + 120  # only so a broken build fails instead of hanging
+        while not (path.exists() and path.stat().st_size > 150_000):  # several chunks
+            assert process.poll() is None and time.monotonic() < deadline
+            time.sleep(0.05)
+        os.kill(process.pid, signal.SIGKILL)
+        process.wait(30)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    recording = read_recording(path)
+    assert not recording.complete and len(recording.steps) > 1000
+    result = replay(recording)
+    recorded = [{k: v for k, v in r.items() if k != "t"} for r in recording.transitions()]
+    assert result.transitions()[: len(recorded)] == recorded and recorded

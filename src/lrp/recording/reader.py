@@ -18,6 +18,8 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 
 from . import channels as ch
 
+NEEDED = frozenset({ch.PROGRAM, ch.STEP, ch.RECORD, *ch.SENSORS})
+
 
 class RecordingError(Exception):
     """The file cannot be replayed; ``str()`` is one line."""
@@ -56,8 +58,10 @@ def _messages(stream: Any) -> tuple[list[tuple[str, dict[str, Any]]], bool]:
     def take(record: Any) -> None:
         if isinstance(record, Channel):
             topics[record.id] = record.topic
-        elif isinstance(record, Message) and record.channel_id in topics:
-            found.append((topics[record.channel_id], json.loads(record.data)))
+        elif isinstance(record, Message):
+            topic = topics.get(record.channel_id)
+            if topic in NEEDED:  # the replay's inputs and the behaviour to compare with
+                found.append((topic, json.loads(record.data)))
 
     reader = StreamReader(stream, skip_magic=False)
     try:

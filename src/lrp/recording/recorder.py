@@ -21,6 +21,8 @@ from ..runtime.devices import Pose, RobotPort, Wheel
 from . import channels as ch
 
 CHUNK_BYTES = 256 * 1024
+_SCALARS = frozenset({int, float, str, bool, type(None)})
+_MISSING = object()
 
 
 def _plain(value: Any) -> Any:
@@ -50,7 +52,7 @@ class Recorder:
                 topic=topic, message_encoding="json", schema_id=schemas[name])
         self._interpreter: Interpreter | None = None
         self._step_start = 0.0
-        self._values: dict[str, dict[str, str]] = {}  # path ('' globals) -> name -> json
+        self._values: dict[str, dict[str, Any]] = {}  # path ('' globals) -> name -> last
         self.closed = False
         self.now: Callable[[], float] = lambda: 0.0
 
@@ -110,14 +112,22 @@ class Recorder:
         for path, variables in scopes.items():
             seen = self._values.setdefault(path, {})
             for name, value in variables.items():
-                plain = _plain(value)
-                text = json.dumps(plain, default=repr)
-                if seen.get(name) != text:
+                if type(value) in _SCALARS:  # compared as they are: no text needed
+                    old = seen.get(name, _MISSING)
+                    if type(old) is type(value) and old == value:
+                        continue
+                    seen[name] = value
+                    plain: Any = value
+                else:  # containers may change in place: compare their JSON text
+                    plain = _plain(value)
+                    text = ("json", json.dumps(plain, default=repr))
+                    if seen.get(name) == text:
+                        continue
                     seen[name] = text
-                    if path:
-                        changed.setdefault(path, {})[name] = plain
-                    else:
-                        changed_globals[name] = plain
+                if path:
+                    changed.setdefault(path, {})[name] = plain
+                else:
+                    changed_globals[name] = plain
         for path in [p for p in self._values if p not in scopes]:
             del self._values[path]  # a stopped instance: forget it, keep memory flat
         if changed_globals or changed or step == 0:
