@@ -9,11 +9,14 @@ from __future__ import annotations
 import json
 import queue
 import statistics
+import sys
 import threading
 import time
 from pathlib import Path
 
 import lrp
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # plain_follower, beside this file
 
 ROOT = Path(__file__).resolve().parent.parent
 LINE_FOLLOWER = (ROOT / "examples" / "line_follower.lrp").read_text()
@@ -66,6 +69,21 @@ def steps_per_second(source: str, steps: int = 20_000) -> float:
     def run() -> None:
         for _ in range(steps):
             interpreter.step()
+            clock.advance(10)
+
+    return steps / best_of(3, run)
+
+
+def plain_steps_per_second(steps: int = 20_000) -> float:
+    """The hand-written plain-Python follower on the same scripted robot."""
+    from plain_follower import PlainFollower
+
+    clock = lrp.ManualClock()
+    follower = PlainFollower(robot(), clock.now, clock.sleep)
+
+    def run() -> None:
+        for _ in range(steps):
+            follower.step()
             clock.advance(10)
 
     return steps / best_of(3, run)
@@ -136,8 +154,12 @@ def steps_at_1khz(with_observer: bool, seconds: float = 2.0) -> tuple[float, int
 def main() -> None:
     print("lrp interpreter benchmark")
     rate = steps_per_second(LINE_FOLLOWER)
+    plain = plain_steps_per_second()
     print(f"  line follower, scripted robot: {rate:,.0f} steps/s "
           f"({1e6 / rate:.1f} us/step)")
+    print(f"  the same machine in plain Python (bench/plain_follower.py): {plain:,.0f} steps/s "
+          f"({1e6 / plain:.2f} us/step); the interpreter takes {plain / rate:.0f}x as long "
+          "(target <= 12x)")
 
     edited = LINE_FOLLOWER.replace("(var turn := [100])", "(var turn := [100]) (var extra := [1])")
     follower_ms = update_latency_ms(LINE_FOLLOWER, edited)
