@@ -143,6 +143,8 @@ bench: $(STAMP)
 	$(BIN)/python bench/world_memory_bench.py
 	$(BIN)/python bench/live_update_bench.py
 	$(BIN)/python bench/lsp_bench.py
+	$(MAKE) browser
+	$(BIN)/python bench/page_bench.py
 
 clean:
 	rm -rf $(VENV) $(ROS2_VENV) $(ROS1_VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -66,7 +66,7 @@ def pct(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
 
 
-def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) -> list[float]:
+def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) -> list[list[float]]:
     with tempfile.TemporaryDirectory() as folder:
         file = Path(folder) / "program.lrp"
         # the state whose name the keystrokes change, last in its machine
@@ -95,7 +95,12 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) ->
                 name += digit
                 page.keyboard.press(digit)
                 page.wait_for_selector(f'[data-lrp-state="{machine}/{name}"]', timeout=30_000)
-                times.append(page.evaluate("window.lrpPage.lastDiagramRender - window.__keydown"))
+                times.append(page.evaluate(
+                    "[window.lrpPage.lastDiagramRender - window.__keydown,"
+                    " window.lrpPage.editSent - window.__keydown,"
+                    " window.lrpPage.programAt - window.lrpPage.editSent,"
+                    " window.lrpPage.lastDiagramRender - window.lrpPage.programAt,"
+                    " window.lrpPage.renderMs]"))
                 time.sleep(0.15)  # one keystroke at a time: the figure is the latency of one
             page.close()
             return times
@@ -143,15 +148,19 @@ def main() -> None:
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path="/usr/bin/chromium",
                                              args=CHROMIUM_ARGS)
-        print("keystroke -> updated diagram (ms, in the page)")
-        print(f"{'program':<28}{'keys':>6}{'median':>9}{'p95':>9}{'max':>9}")
+        print("keystroke -> updated diagram (ms, in the page); medians of its parts: key -> edit"
+              " sent, sent -> program message back, message -> diagram drawn (of which drawing)")
+        print(f"{'program':<28}{'keys':>6}{'median':>9}{'p95':>9}{'max':>9}"
+              f"{'send':>7}{'server':>8}{'page':>7}{'draw':>7}")
         for label, text, machine, extra in (
             ("line follower (--sim line)", follower, "follower", ("--sim", "line")),
             ("300-state machine", big, "big", ()),
         ):
-            t = keystrokes(browser, text, machine, args.keys, *extra)
+            rows = keystrokes(browser, text, machine, args.keys, *extra)
+            t = [r[0] for r in rows]
+            parts = [statistics.median(r[i] for r in rows) for i in range(1, 5)]
             print(f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}"
-                  f"{max(t):>9.1f}")
+                  f"{max(t):>9.1f}" + "".join(f"{p:>7.1f}" for p in parts))
         times, changes = frames(browser, args.seconds)
         fps = len(times) / (sum(times) / 1000.0)
         print()

@@ -99,20 +99,18 @@ export class ProgramEditor {
     return this.view.state.doc.toString();
   }
 
-  /** First change goes out at once; changes that follow within the window are coalesced. */
+  /** First change goes out at once (synchronously); changes that follow within the window
+   * are coalesced and sent when it ends. */
   private schedule(): void {
     if (this.timer !== null) return;
-    const wait = Math.max(0, this.lastSent + EDIT_DEBOUNCE_MS - performance.now());
     const fire = () => {
       this.timer = null;
       this.lastSent = performance.now();
       this.hooks.onEdit(this.text);
     };
-    if (wait === 0) {
-      this.timer = window.setTimeout(fire, 0);
-    } else {
-      this.timer = window.setTimeout(fire, wait);
-    }
+    const wait = this.lastSent + EDIT_DEBOUNCE_MS - performance.now();
+    if (wait <= 0) fire();
+    else this.timer = window.setTimeout(fire, wait);
   }
 
   /** True while a change of the user has not been sent yet. */
