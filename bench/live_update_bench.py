@@ -47,8 +47,12 @@ def edits_of_big(source: str) -> dict[str, str]:
         "an inactive state renamed": source.replace("(state s1000 ", "(state s1000x "),
         "the active state renamed (transitions not yet)": source.replace(
             "(state s0 ", "(state s0x "),
-        "the machine renamed: header edit, full parse": source.replace(
+        "the machine renamed on its header line": source.replace(
+            "(machine big", "(machine bigger"),
+        "the machine and its spawn renamed in one edit": source.replace(
             "(machine big", "(machine bigger").replace("(spawn big s0)", "(spawn bigger s0)"),
+        "a header edit the re-parse cannot follow": source.replace(
+            "(machine big", "(machine big (var early := [1])"),
         "a variable renamed": source.replace("(var count := [0])", "(var total := [0])"),
         "the active state's onentry changed (re-enter)": source.replace(
             "(onentry [count = 0])", "(onentry [count = 1])"),

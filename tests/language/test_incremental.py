@@ -73,3 +73,23 @@ def test_reparse_moves_later_items_when_lines_are_inserted():
     new = reparse(old, FOLLOWER.replace("  (state end))", "  (state end)\n\n  (state extra))"))
     assert everything(new) == everything(lrp.parse(new.source))
     assert new.machines[0].states[-1].name == "extra"
+
+
+def test_retyping_a_machine_name_on_its_header_line_reuses_every_item():
+    old = lrp.parse(FOLLOWER, "f.lrp")
+    for name in ("fol", "follower2", "f"):
+        text = FOLLOWER.replace("(machine follower", f"(machine {name}")
+        new = reparse(old, text)
+        assert everything(new) == everything(lrp.parse(text, "f.lrp"))
+        assert new.machines[0].states[0] is old.machines[0].states[0]  # reused, not re-read
+    for text in (FOLLOWER.replace("(machine follower", "(machine 12"),
+                 FOLLOWER.replace("(machine follower", "(machine follower (var q := [1])")):
+        try:
+            expected: Any = everything(lrp.parse(text, "f.lrp"))
+        except lrp.LRPSyntaxError as error:
+            expected = str(error)
+        try:
+            got: Any = everything(reparse(old, text))
+        except lrp.LRPSyntaxError as error:
+            got = str(error)
+        assert got == expected

@@ -15,11 +15,11 @@ import re
 from bisect import bisect_right
 from typing import Any
 
-from .blocks import shift_code_lines
+from .blocks import program_blocks, shift_code_lines
 from .errors import LRPSyntaxError, Span
 from .lexer import Lexer, normalize_newlines
-from .parser import MachineItem, Parser, TopItem, build_machine, build_program, parse
-from .syntax import Code, Event, Machine, Program, State, Var
+from .parser import MachineItem, Parser, TopItem, build_machine, build_program
+from .syntax import Block, Code, Event, Machine, Program, State, Var
 
 
 class _Fallback(Exception):
@@ -34,10 +34,13 @@ def reparse(old: Program, text: str) -> Program:
     text = normalize_newlines(text)
     if text == old.source:
         return old
+    reader = _Reparse(old, text)
     try:
-        return _Reparse(old, text).program()
+        return reader.program()
     except (_Fallback, LRPSyntaxError):
-        return parse(text, old.filename)
+        # A full parse, but blocks whose text and position are unchanged are not compiled
+        # again: with 2,000 states that is most of a parse's time.
+        return Parser(text, old.filename, reuse=reader.reusable).program()
 
 
 def _common_prefix(a: str, b: str) -> int:
@@ -111,6 +114,23 @@ def _in_order(items: list[Any]) -> list[Any]:
     return sorted(items, key=lambda item: (item.span.line, item.span.column))
 
 
+def _machine_items(machine: Machine) -> list[Any]:
+    return [*machine.states, *machine.variables, *machine.events, *machine.transitions]
+
+
+def _repath(machine: Machine, name: str, path: str, name_span: Span | None) -> Machine:
+    """The machine (and the machines nested in it) under a new name and path."""
+    states = tuple(
+        State(state.name, state.onentry, state.running, state.onexit,
+              tuple(_repath(nested, nested.name, f"{path}/{state.name}/{nested.name}",
+                            nested.name_span) for nested in state.machines),
+              state.span, state.name_span) if state.machines else state
+        for state in machine.states
+    )
+    return Machine(name, path, states, machine.variables, machine.events,
+                   machine.transitions, machine.span, name_span)
+
+
 # "(machine NAME" with the layout the lexer allows between them.
 _MACHINE_HEADER = re.compile(r"\((?:\s+|;[^\n]*)*machine(?:\s+|;[^\n]*)+(?:[^\W]|-(?!>))+")
 _UNIQUE_KINDS = (Var, Machine, State, Event)
@@ -127,12 +147,14 @@ class _Reparse:
         prefix = _common_prefix(old.source, text)
         limit = min(len(old.source), len(text)) - prefix
         suffix = _common_suffix(old.source, text, limit)
+        self.prefix, self.suffix = prefix, suffix
         # The edit, widened to whole lines of the old text: [start, stop).
         first_line = self.old_lines.line_of(prefix)
         last_line = self.old_lines.line_of(max(len(old.source) - suffix, prefix))
         self.start = self.old_lines.starts[first_line - 1]
         self.stop = self.old_lines.line_end(last_line)
         self.first_line, self.last_line = first_line, last_line
+        self._blocks: dict[tuple[str, Span], tuple[Block, int]] | None = None
         self.lexer = Lexer(text, old.filename, self.new_lines.starts)
 
     def extent(self, node: Any) -> tuple[int, int]:
@@ -140,6 +162,27 @@ class _Reparse:
         span = node.span
         return (self.old_lines.offset(span.line, span.column),
                 self.old_lines.offset(span.end_line, span.end_column))
+
+    def reusable(self, text: str, span: Span) -> Block | None:
+        """The old program's block with this text at this span of the new text, if any:
+        blocks before the edit are where they were, those after it moved by whole lines."""
+        if self._blocks is None:
+            self._blocks = {}
+            for block in program_blocks(self.old):
+                where = block.span
+                if where.file is not None:
+                    continue  # an imported module's block: not in this text
+                if where.end_line < self.first_line:
+                    self._blocks[(block.source, where)] = (block, 0)
+                elif where.line > self.last_line:
+                    moved = Span(where.line + self.line_delta, where.column,
+                                 where.end_line + self.line_delta, where.end_column)
+                    self._blocks[(block.source, moved)] = (block, self.line_delta)
+        found = self._blocks.get((text, span))
+        if found is None:
+            return None
+        block, lines = found
+        return block if lines == 0 else shift(block, lines)
 
     def touched(self, items: list[Any]) -> range:
         """The indices of the items (in textual order) that overlap the edited lines, found
@@ -157,6 +200,10 @@ class _Reparse:
         touched = self.touched(items)
         if len(touched) == 1 and isinstance(items[touched[0]], Machine):
             position = touched[0]
+            renamed = self.renamed_machine(items[position], items)
+            if renamed is not None:
+                return build_program([*items[:position], renamed, *items[position + 1:]],
+                                     self.text, old.filename)
             start, stop = self.extent(items[position])
             if start < self.start and self.stop < stop:
                 rebuilt = [*items[:position], self.machine(items[position]),
@@ -164,6 +211,29 @@ class _Reparse:
                 return build_program(rebuilt, self.text, old.filename)
         fresh = self.splice(items, lambda parser: parser.program_items(), 0, len(old.source))
         return build_program(fresh, self.text, old.filename)
+
+    def renamed_machine(self, machine: Machine, items: list[Any]) -> Machine | None:
+        """The machine under a new name, when the edit only retyped the name on its header
+        line (nothing else on that line moves); None when it did more."""
+        if self.line_delta != 0 or machine.name_span is None:
+            return None
+        name_span = machine.name_span
+        if name_span.line == machine.span.end_line or any(
+            item.span.line == name_span.line for item in _machine_items(machine)
+        ):
+            return None
+        begin = self.old_lines.offset(name_span.line, name_span.column)
+        end = self.old_lines.offset(name_span.end_line, name_span.end_column)
+        if not (begin <= self.prefix and len(self.old.source) - self.suffix <= end):
+            return None
+        new_end = end + self.char_delta
+        tokens = self.lexer.tokens(begin, new_end)
+        if len(tokens) != 2 or tokens[0].kind != "name" or tokens[1].kind != "eof":
+            return None
+        name = tokens[0].text
+        if any(isinstance(item, Machine) and item.name == name for item in items):
+            return None  # a duplicate: the full parse names both
+        return _repath(machine, name, name, tokens[0].span)
 
     def machine(self, machine: Machine) -> Machine:
         """The machine with its touched items re-read; the edit lies strictly inside it."""
@@ -194,7 +264,9 @@ class _Reparse:
         old_start = self.extent(items[before - 1])[1] if before > 0 else content_start
         old_stop = self.extent(items[after])[0] if after < len(items) else content_stop
         tokens = self.lexer.tokens(old_start, old_stop + self.char_delta)
-        parser = Parser(self.text, self.old.filename, tokens)
+        many = old_stop - old_start > 20_000  # re-reading a large region: reuse its blocks
+        parser = Parser(self.text, self.old.filename, tokens,
+                        reuse=self.reusable if many else None)
         fresh: list[TopItem | MachineItem] = read(parser)
         if parser.peek().kind != "eof":
             raise _Fallback

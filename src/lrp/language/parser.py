@@ -6,6 +6,8 @@ in that place; duplicate names in one scope name both positions.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from .blocks import compile_block
 from .errors import LRPSyntaxError, Span
 from .lexer import Token, normalize_newlines, tokenize
@@ -31,11 +33,16 @@ def _describe(token: Token) -> str:
 
 
 class Parser:
-    def __init__(self, text: str, filename: str, tokens: list[Token] | None = None) -> None:
+    """Reads tokens into syntax nodes. `reuse` finds blocks already compiled, by their text
+    and exact span (a re-parse passes the old program's, moved to where they now are)."""
+
+    def __init__(self, text: str, filename: str, tokens: list[Token] | None = None,
+                 reuse: Callable[[str, Span], Block | None] | None = None) -> None:
         self.source = text
         self.filename = filename
         self.tokens = tokens if tokens is not None else tokenize(text, filename)
         self.index = 0
+        self.reuse = reuse
 
     # -- token helpers -------------------------------------------------------------------
 
@@ -75,6 +82,10 @@ class Parser:
         return self.take()
 
     def block(self, token: Token) -> Block:
+        if self.reuse is not None:
+            known = self.reuse(token.text, token.span)
+            if known is not None:
+                return known
         code = compile_block(
             token.text, token.span.line, token.first_column,
             filename=self.filename, source=self.source,
