@@ -23,11 +23,11 @@ REPEATS = 20
 
 def big_program(states: int = 2000) -> str:
     """A ring of `states` timed states with running blocks; the instance sits in s0, whose
-    onentry spawns a nested machine."""
+    onentry spawns a nested machine in j, which goes on to i at the first step."""
     lines = ["(var limit := [100])", "(machine big", "  (var count := [0])"]
     lines.append("  (state s0 (onentry [count = 0])"
-                 " (machine inner (state i (running [count = count + 1])))"
-                 " (onentry (spawn inner i)))")
+                 " (machine inner (state i (running [count = count + 1])) (state j)"
+                 " (eps j -> i)) (onentry (spawn inner j)))")
     for number in range(1, states):
         lines.append(f"  (state s{number} (running [count = count + {number % 7}]))")
     for number in range(states):
@@ -57,9 +57,7 @@ def edits_of_big(source: str) -> dict[str, str]:
         "the active state's onentry changed (re-enter)": source.replace(
             "(onentry [count = 0])", "(onentry [count = 1])"),
         "the nested machine's active state removed (restart)": source.replace(
-            "(state i (running [count = count + 1]))", "(state j)").replace(
-            "(spawn inner i)", "(spawn inner j)").replace("(onentry [count = 0])",
-                                                           "(onentry [count = 0])"),
+            "(state i (running [count = count + 1])) ", ""),
     }
 
 

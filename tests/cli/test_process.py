@@ -132,7 +132,11 @@ def test_watch_applies_saved_edits_and_keeps_the_last_good_program(write, policy
     path = write("(machine m\n  (state a))\n(spawn m a)\n")
     process = Process("run", path, "--watch", "--delay", "5", "--update-policy", policy)
     try:
-        process.expect(f"watching {path} for changes")
+        # On a loaded machine the watch may take longer than the 5 s `start()` waits for:
+        # the run then says "warning: watching PATH is slow to start" instead. Nothing is
+        # lost (the watcher re-reads the file once it is in place), so either line will do;
+        # waiting for "for changes" only made this test fail under load.
+        process.expect(f"watching {path}")
         rewrite(path, "(machine m\n  (state a)\n  (state b)\n  (eps a -> b go))\n(spawn m a)\n")
         assert process.expect("update applied:").endswith("update applied: +2 -0 ~0, continued")
         assert process.expect("+ state m/b") == "    + state m/b"
