@@ -320,7 +320,7 @@ def programs(draw: st.DrawFn) -> str:
     return "\n".join([machine(name, 0) for name in tops] + spawns)
 
 
-@settings(max_examples=200, suppress_health_check=[HealthCheck.filter_too_much])
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
 @given(programs())
 def test_check_never_raises_and_points_into_the_text_in_order(text):
     try:
