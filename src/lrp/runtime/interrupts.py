@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import threading
-from dataclasses import dataclass
+from typing import NamedTuple
 
 
 class BlockInterrupted(BaseException):
@@ -40,11 +40,11 @@ def _deliver(thread: int, exception: type[BaseException] | None) -> None:
     _set_async_exc(thread, None if exception is None else id(exception))
 
 
-@dataclass(frozen=True, slots=True)
-class RunningBlock:
+class RunningBlock(NamedTuple):
     """The block running now: what it is (`where`), in which instance, its `.lrp` line and
     when it started (on the evaluator's timer, in seconds); `slept_ms` is the evaluator's
-    total time in `lrp.sleep` when it started."""
+    total time in `lrp.sleep` when it started. (A named tuple: one is made per block run,
+    and a tuple is the cheapest to make; each run's is a distinct object.)"""
 
     where: str
     path: str
@@ -73,10 +73,12 @@ class BlockGuard:
         """The block starts (on its own thread). Nested blocks share the outer window."""
         self._depth += 1
         if self._depth == 1:
-            with self._lock:
-                self._thread = block.thread
-                self._pending = False
-                self._running = block
+            # No lock needed: nothing can be delivered before `_running` is set, and these
+            # stores happen in this order (an interrupter that sees the block finds
+            # `_pending` already cleared).
+            self._thread = block.thread
+            self._pending = False
+            self._running = block
 
     def close(self) -> bool:
         """The block is over: no interrupt can reach it any more. Returns True if one was
