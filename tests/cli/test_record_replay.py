@@ -189,3 +189,38 @@ def test_a_process_killed_mid_run_leaves_a_recording_that_replays(tmp_path):
     result = replay(recording)
     recorded = [{k: v for k, v in r.items() if k != "t"} for r in recording.transitions()]
     assert result.transitions()[: len(recorded)] == recorded and recorded
+
+
+def test_live_updates_are_recorded_and_replayed_where_they_happened(tmp_path):
+    import lrp
+    from lrp.recording import Recorder
+
+    before = "(var n := [0]) (machine m (state a (running [n = n + 1])) (state b)" \
+             " (ontime 30 a -> b t-ab) (ontime 30 b -> a t-ba)) (spawn m a)"
+    after = before.replace("(ontime 30 b -> a t-ba)", "(ontime 50 b -> a t-back)")
+    path = tmp_path / "updates.mcap"
+    with open(path, "wb") as stream:
+        recorder = Recorder(stream)
+        clock = lrp.ManualClock()
+        it = lrp.Interpreter(before, clock=clock, subscribers=[recorder])
+        recorder.started(it)
+
+        def step() -> None:
+            it.step()
+            end = it.time()
+            clock.advance(10)
+            recorder.after_step(it, end, None)
+
+        for _ in range(7):
+            step()
+        assert it.update(after).applied
+        for _ in range(12):
+            step()
+        recorder.close()
+    recording = read_recording(path)
+    assert [p.version for p in recording.programs] == [1, 2]
+    assert recording.programs[1].step == 7
+    result = replay(recording)
+    assert result.records == [{k: v for k, v in r.items() if k != "t"}
+                              for r in recording.records]
+    assert "t-back" in [t["name"] for t in result.transitions()]
