@@ -255,3 +255,12 @@ def test_a_trace_that_cannot_be_written_stops_without_stopping_the_run():
     trace(lrp.Record("exit", 1.0, "m", state="a"))
     assert trace.problem == ("error: cannot write trace 'out.jsonl': no space left on device; "
                              "the trace stopped there")
+
+
+def test_update_policy_is_an_option_of_run_and_edit():
+    from lrp.cli import edit_command
+
+    for command in (run_command.run, edit_command.edit):
+        option = next(p for p in command.params if p.name == "update_policy")
+        assert option.default == "local"
+        assert list(option.type.choices) == ["local", "paper"]  # type: ignore[attr-defined]

@@ -103,8 +103,13 @@ def _backend(sim_world: str | None, world_file: str | None, delay: float | None
                    "the simulator 0]; the page's slider changes it.")
 @click.option("--block-timeout", type=FiniteFloat(min=0, max=MAX_DELAY_MS), metavar="MS",
               default=DEFAULT_BLOCK_TIMEOUT_MS, help=BLOCK_TIMEOUT_HELP)
+@click.option("--update-policy", type=click.Choice(["local", "paper"]), default="local",
+              show_default=True,
+              help="What an edit that leaves a running part undefined restarts: local, only "
+                   "that state or instance (renames keep running); paper, the whole program.")
 def edit(file: str, sim_world: str | None, world_file: str | None, host: str, port: int,
-         no_browser: bool, delay: float | None, block_timeout: float) -> None:
+         no_browser: bool, delay: float | None, block_timeout: float,
+         update_policy: str) -> None:
     """Edit FILE in the browser while it runs: the program, its machines, active states
     and variables, live (the paper's live programming environment).
 
@@ -136,7 +141,8 @@ def edit(file: str, sim_world: str | None, world_file: str | None, host: str, po
 
     def make(program: Program, subscribers: Sequence[Any]) -> Interpreter:
         return Interpreter(program, backend.bindings(), backend.clock,
-                           subscribers=subscribers, block_timeout_ms=timeout)
+                           subscribers=subscribers, block_timeout_ms=timeout,
+                           update_policy=update_policy)
 
     runner = Runner(backend, program, step_ms=step_ms, pacing=pacing,
                     observers=[backend.on_record], make=make, **hooks)
