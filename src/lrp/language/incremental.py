@@ -87,9 +87,9 @@ def shift(node: Any, lines: int) -> Any:
     kind = type(node)
     if lines == 0 or kind in _PLAIN:
         return node
-    if kind is Span:
-        return Span(node.line + lines, node.column, node.end_line + lines, node.end_column,
-                    node.file)
+    if kind is Span:  # _make builds the tuple in C; a named tuple's __new__ is Python
+        return _make_span((node.line + lines, node.column, node.end_line + lines,
+                           node.end_column, node.file))
     if kind is tuple:
         return tuple([shift(item, lines) for item in node])
     if kind is Code:
@@ -107,6 +107,7 @@ def shift(node: Any, lines: int) -> Any:
 
 
 _FIELDS: dict[type, tuple[str, ...]] = {}
+_make_span = Span._make
 _PLAIN = {str, int, bool, type(None)}
 
 
