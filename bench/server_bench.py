@@ -60,7 +60,7 @@ def garbage(count: int) -> list[str]:
     return [kinds[i % len(kinds)] for i in range(count)]
 
 
-def bench_garbage(folder: Path, delay: str) -> tuple[float, float, float]:
+def bench_garbage(folder: Path, delay: str) -> tuple[float, float, float, int]:
     path = folder / f"garbage-{delay}.lrp"
     path.write_text(COUNTER)
     server = start_server(path, "--delay", delay)
@@ -70,25 +70,33 @@ def bench_garbage(folder: Path, delay: str) -> tuple[float, float, float]:
         idle = step_rate(watcher, 3.0)
         frames = garbage(10_000)
         answered = threading.Event()
+        errors = [0]
 
-        def drain() -> None:
-            got = 0
-            while got < len(frames):
-                if flooder.of("error"):
-                    got += 1
+        def drain() -> None:  # until the pong that follows the flood
+            while True:
+                message = flooder.until(lambda m: m["type"] in ("error", "pong"), "replies")
+                if message["type"] == "pong":
+                    break
+                errors[0] += 1
             answered.set()
 
         reader = threading.Thread(target=drain, daemon=True)
         reader.start()
         begun = time.monotonic()
         rates: list[float] = []
-        sender = threading.Thread(target=lambda: [flooder.raw(f) for f in frames], daemon=True)
+        def flood() -> None:
+            for frame in frames:
+                flooder.raw(frame)
+            flooder.seq = 10**9
+            flooder.send("ping")
+
+        sender = threading.Thread(target=flood, daemon=True)
         sender.start()
         while not answered.is_set():
             rates.append(step_rate(watcher, 0.5))
         flood_s = time.monotonic() - begun
         during = sum(rates) / len(rates)
-        return idle, during, flood_s
+        return idle, during, flood_s, errors[0]
     finally:
         server.stop()
 
@@ -105,8 +113,11 @@ def bench_cpu(folder: Path, pages: int, seconds: float = 5.0) -> tuple[float, fl
         step_rate(control, 1.0)
 
         def read(page: Page) -> None:
-            while not stop.is_set():
-                page.socket.recv(timeout=5)
+            try:
+                while not stop.is_set():
+                    page.socket.recv(timeout=5)
+            except Exception:  # the server stopping at the end
+                pass
 
         opened = [server.page() for _ in range(pages)]
         for page in opened:
@@ -129,11 +140,13 @@ def bench_cpu(folder: Path, pages: int, seconds: float = 5.0) -> tuple[float, fl
 def main() -> None:
     folder = Path(tempfile.mkdtemp(prefix="lrp-server-bench-"))
     print("1. 10,000 garbage messages vs an idle run (steps/s, headless counter)")
-    print(f"   {'delay':>8} {'idle':>10} {'flooded':>10} {'change':>8} {'flood took':>11}")
+    print(f"   {'delay':>8} {'idle':>10} {'flooded':>10} {'change':>8} {'flood took':>11} "
+          f"{'errors read':>12}")
     for delay in ("1", "0"):
-        idle, during, took = bench_garbage(folder, delay)
+        idle, during, took, errors = bench_garbage(folder, delay)
         print(f"   {delay + ' ms':>8} {idle:10.0f} {during:10.0f} "
-              f"{(during - idle) / idle * 100:+7.1f}% {took:10.2f}s")
+              f"{(during - idle) / idle * 100:+7.1f}% {took:10.2f}s {errors:12d}")
+    print("   (error replies a page has not read yet are kept up to 32; older ones dropped)")
     print("2. server CPU while the line follower runs at 1 kHz (--sim line, speed x10)")
     print("   (one extra page measures the step rate, so 'pages' + 1 are connected)")
     print(f"   {'pages':>6} {'CPU (cores)':>12} {'per page':>10} {'steps/s':>9}")

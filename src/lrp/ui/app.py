@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import mimetypes
+import time
 from collections.abc import Awaitable, Callable
 from concurrent.futures import Future
 from pathlib import Path
@@ -29,6 +30,11 @@ from .hub import Client, Hub
 from .protocol import ACTIONS, ProtocolError, decode, delay_ms, encode, field, literal
 from .security import Access, Guard
 
+#: What one page may send: a burst of this many messages, then this many a second. Beyond
+#: it the server reads that page's socket no faster (TCP pushes back on the sender), so a
+#: flood costs the run a bounded share of the CPU; a person typing sends about 10 a second.
+BURST, PER_SECOND = 200, 1000.0
+
 mimetypes.add_type("text/javascript", ".js")
 mimetypes.add_type("text/javascript", ".mjs")
 
@@ -40,6 +46,24 @@ def static_files(root: Path) -> dict[str, Path]:
         if path.is_file() and not path.is_symlink() and root in path.resolve().parents:
             found[path.relative_to(root).as_posix()] = path
     return found
+
+
+class Limiter:
+    """A token bucket: `wait()` returns at once while the page is within its rate."""
+
+    def __init__(self, burst: int = BURST, rate: float = PER_SECOND) -> None:
+        self.burst = burst
+        self.rate = rate
+        self.tokens = float(burst)
+        self.stamp = time.monotonic()
+
+    async def wait(self) -> None:
+        now = time.monotonic()
+        self.tokens = min(self.burst, self.tokens + (now - self.stamp) * self.rate)
+        self.stamp = now
+        self.tokens -= 1.0
+        if self.tokens < 0:
+            await asyncio.sleep(-self.tokens / self.rate)
 
 
 class Pages:
@@ -72,9 +96,11 @@ class Pages:
         await socket.accept()
         client = self.hub.add(socket.send_text)
         sender = asyncio.ensure_future(self.hub.serve(client))
+        limiter = Limiter()
         try:
             await socket.send_text(encode(self.hub.hello(client, self.document)))
             while True:
+                await limiter.wait()
                 message = await socket.receive()
                 if message["type"] == "websocket.disconnect":
                     return
