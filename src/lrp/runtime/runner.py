@@ -111,6 +111,11 @@ class Runner:
         """The last published view; never waits."""
         return self._view
 
+    @property
+    def has_program(self) -> bool:
+        """True once the runner has a program to run (given, or from an update)."""
+        return self._program is not None or self.interpreter is not None
+
     def busy_for_s(self) -> float | None:
         """How long the step running now has been running (wall s), or None between steps."""
         started = self._step_started

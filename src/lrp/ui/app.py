@@ -80,6 +80,11 @@ class Pages:
     async def index(self, request: Request) -> Response:
         return self._file("index.html")
 
+    async def favicon(self, request: Request) -> Response:
+        if "favicon.ico" in self.files:
+            return self._file("favicon.ico")
+        return Response(status_code=204)
+
     async def static(self, request: Request) -> Response:
         return self._file(str(request.path_params["path"]))
 
@@ -209,6 +214,7 @@ def make_app(pages: Pages, access: Access) -> Guard:
     """The application: routes behind the Guard (token, Host, Origin, headers)."""
     app = Starlette(routes=[
         Route("/", pages.index),
+        Route("/favicon.ico", pages.favicon),
         Route("/static/{path:path}", pages.static),
         WebSocketRoute("/ws", pages.websocket),
     ])

@@ -59,13 +59,15 @@ class Document:
         self._tasks: set[asyncio.Task[Any]] = set()
         self._stop_watch = asyncio.Event()
         self._writing: str | None = None  # the text a save is writing now
+        self._started_with_program = runner.has_program
         self._unsaved_since = 0.0
 
     # -- texts --------------------------------------------------------------------------
 
     async def start(self) -> None:
-        """Check and run the text FILE held at the start; start watching FILE."""
-        self._apply(self.text, None, None)
+        """Check the text FILE held at the start (and hand it to the run unless the run
+        already started with it); start watching FILE."""
+        self._apply(self.text, None, None, run=not self._started_with_program)
         self._spawn(self._watch())
 
     def edit(self, client: str, seq: int, text: str, base_version: int) -> None:
@@ -96,7 +98,8 @@ class Document:
         self.text_version += 1
         self._authors.append((self.text_version, author))
 
-    def _apply(self, text: str, seq: int | None, author: str | None) -> None:
+    def _apply(self, text: str, seq: int | None, author: str | None,
+               run: bool = True) -> None:
         """Check `text`; when it parses, hand it to the run. Replies at once with `check`
         (to the author, with `in_reply_to`, and to everyone else without)."""
         program: Program | None = None
@@ -117,7 +120,7 @@ class Document:
         if author is not None:
             self._send(dict(self.check, in_reply_to=seq), author, None)
         self._send(self.check, None, author)
-        if program is not None:
+        if program is not None and run:
             future = self.runner.update(program)
             self._spawn(self._updated(asyncio.wrap_future(future), version))
 
