@@ -181,3 +181,21 @@ def test_version_and_help():
     assert done.returncode == 0
     assert re.search(r"\n  run +Run FILE on the bare interpreter", done.stdout)
     assert re.search(r"\n  sim-node +Run the simulator as a ROS node", done.stdout)
+
+
+def test_a_block_that_never_returns_is_reported_while_it_runs_and_named_in_the_summary(tmp_path):
+    path = tmp_path / "hang.lrp"
+    path.write_text("(machine m\n  (state a (running [while True: pass])))\n(spawn m a)\n")
+    process = Process("run", path, "--block-timeout", "0")
+    try:
+        warning = process.expect("slow block")
+        assert warning.startswith(f"{path}:2:21: warning: slow block: running of state 'a' "
+                                  "(line 2) has been busy for ")
+        assert warning.endswith("and has not returned (budget 500 ms) [instance m]")
+        assert process.interrupt() == 0
+    finally:
+        process.close()
+    [summary] = [line for line in process.seen if line.startswith("  running block")]
+    assert summary.split()[2:9] == ["running", "of", "state", "'a'", "at", "line", "2"]
+    assert "[instance m], for " in summary
+    assert not any("Traceback" in line for line in process.seen)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import sys
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any, TextIO
@@ -30,6 +31,7 @@ class Log:
         self.filename = filename
         self.verbosity = verbosity
         self.failed: OSError | None = None  # the stream could not be written: log no more
+        self._lock = threading.Lock()  # the slow-block watchdog writes from its thread
 
     def __call__(self, record: Any) -> None:
         if isinstance(record, Notification):
@@ -76,7 +78,8 @@ class Log:
         if self.failed is not None:
             return
         try:
-            print(line, file=self.stream, flush=True)
+            with self._lock:
+                print(line, file=self.stream, flush=True)
         except OSError as error:  # stderr on a full disk or a closed pipe: the robot goes on
             self.failed = error
             if self.stream is sys.stderr:

@@ -8,6 +8,7 @@ whatever happened, and ends with a summary on stderr.
 from __future__ import annotations
 
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
@@ -18,6 +19,7 @@ from ..language import LRPSyntaxError, Program, parse
 from ..language.modules import link
 from ..runtime import Interpreter
 from ..runtime.backend import BackendError, RobotBackend
+from ..runtime.interrupts import RunningBlock
 from ..runtime.pacing import Pacer
 from ..runtime.runner import Runner
 from . import backends
@@ -35,7 +37,7 @@ from .option_types import (
 from .outputs import Input, Output, check_outputs
 from .report import NORMAL, QUIET, VERBOSE, InOrder, Log, Tally, Trace, stamp
 from .ros_args import RosArgsCommand, passed_through
-from .runner import Limits, make_runner
+from .runner import Limits, SlowBlockWarnings, make_runner
 from .signals import StopSignals, stop_reason
 from .source import fail, read_or_exit
 from .until import until_problem
@@ -248,6 +250,9 @@ class Session:
         self.runner: Runner | None = None
         self.watcher: FileWatcher | None = None
         self.tracer = Trace(trace, options.trace or "-") if trace is not None else None
+        self.stopped_in: RunningBlock | None = None  # the block a signal stopped the run in
+        self.slow_blocks = SlowBlockWarnings(program.filename, self.log.write)
+        self.stopped_at = 0.0
         # What prints or traces records; the trace first, so a printed record is traced
         # whatever a signal interrupts.
         self.outputs = InOrder([self.log] if self.tracer is None else [self.tracer, self.log])
@@ -277,6 +282,7 @@ class Session:
         """Run to a limit, Ctrl-C or SIGTERM, then shut down (`signals` cannot interrupt
         that); the exit status: 0, or 2 if the backend or an output failed."""
         signals = signals if signals is not None else StopSignals()
+        signals.on_stop = self._note_running_block
         try:
             try:
                 reason = self._loop(text, step_ms, pacer)
@@ -322,6 +328,7 @@ class Session:
             holding=self.outputs.holding, breakpoints=options.breaks,
             update_policy=self.options.update_policy,
             block_timeout_ms=block_timeout(options.block_timeout),
+            slow_blocks=self.slow_blocks,
         )
         if prompt is not None:
             prompt.start(self.runner)
@@ -329,6 +336,13 @@ class Session:
             return self.runner.run()
         finally:
             self.interpreter = self.runner.interpreter
+            self.slow_blocks.close()
+
+    def _note_running_block(self) -> None:
+        """On Ctrl-C or SIGTERM: the block it interrupts, for the summary."""
+        runner = self.runner
+        self.stopped_in = runner.running_block() if runner is not None else None
+        self.stopped_at = time.perf_counter()
 
     def _prompt(self) -> None:
         try:
@@ -369,7 +383,7 @@ class Session:
         if interpreter is None:
             return [("steps", "0 (stopped while starting)")]
         active = interpreter.active_states()
-        return [
+        items = [
             ("interpreter time", f"{interpreter.time() / 1000.0:.3f} s"),
             ("steps", str(self.runner.steps if self.runner is not None else 0)),
             ("transitions fired", str(self.tally.transitions)),
@@ -377,6 +391,11 @@ class Session:
             ("active states", ", ".join(active) if active else "none"),
             *self.backend.summary(),
         ]
+        block = self.stopped_in
+        if block is not None:
+            items.append(("running block", f"{block.where} at line {block.line} [instance "
+                          f"{block.path}], for {self.stopped_at - block.started:.3f} s"))
+        return items
 
 
 def break_problem(program: Program, spec: str) -> str | None:

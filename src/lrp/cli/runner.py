@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 from ..language import Program
 from ..runtime import Interpreter
 from ..runtime.backend import RobotBackend
+from ..runtime.interrupts import RunningBlock
 from ..runtime.pacing import Pacer, Pacing
 from ..runtime.runner import Runner
 from .report import Tally
@@ -67,6 +68,7 @@ def make_runner(
     update_policy: str = "local",
     holding: Callable[[], AbstractContextManager[None]] = nullcontext,
     block_timeout_ms: float | None = None,
+    slow_blocks: SlowBlockWarnings | None = None,
 ) -> Runner:
     """The runner of one `lrp run`: `observers` subscribed before the program starts;
     `update_policy` is the interpreter's (``local`` or ``paper``).
@@ -111,7 +113,44 @@ def make_runner(
         started = getattr(backend, "started", None)  # a recording backend (--record)
         if started is not None:
             started(interpreter)
+        if slow_blocks is not None:
+            slow_blocks.watch(interpreter)
         return interpreter
 
     return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
                   should_stop=stop_reason, between_steps=apply_edits, make=make)
+
+
+#: The interpreter's slow-block budget (`Interpreter(slow_block_ms=...)`'s default), and how
+#: often a block that is still busy is reported again.
+SLOW_BLOCK_MS = 500.0
+STILL_BUSY_EVERY_MS = 10_000.0
+
+
+class SlowBlockWarnings:
+    """Warns, while it still runs, about a block busy past the slow-block budget (and again
+    every ten seconds it stays busy), through the process's watchdog thread."""
+
+    def __init__(self, filename: str, say: Callable[[str], None]) -> None:
+        self.filename = filename
+        self.say = say
+        self._warned: tuple[RunningBlock, float] | None = None  # the block, busy ms then
+        self._stops: list[Callable[[], None]] = []
+
+    def watch(self, interpreter: Interpreter) -> None:
+        self._stops.append(interpreter.watch_blocks(SLOW_BLOCK_MS, self.warn))
+
+    def close(self) -> None:
+        for stop in self._stops:
+            stop()
+        self._stops.clear()
+
+    def warn(self, block: RunningBlock, busy_ms: float) -> None:
+        """The watchdog's action (on its thread): print, no more than every ten seconds."""
+        warned = self._warned
+        if warned is not None and warned[0] is block and busy_ms < warned[1] + STILL_BUSY_EVERY_MS:
+            return
+        self._warned = (block, busy_ms)
+        self.say(f"{self.filename}:{block.line}:{block.column}: warning: slow block: "
+                 f"{block.where} (line {block.line}) has been busy for {busy_ms / 1000.0:.1f} s"
+                 f" and has not returned (budget {SLOW_BLOCK_MS:.0f} ms) [instance {block.path}]")

@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import signal
 import threading
+from collections.abc import Callable
 from types import FrameType, TracebackType
 from typing import Any
 
@@ -62,6 +63,9 @@ class StopSignals:
     def __init__(self) -> None:
         self.stopping = False
         self.ignored = 0  # signals that arrived during the shutdown
+        # Called on the main thread just before the stopping signal raises `Stop`, in the
+        # middle of whatever runs (a block, say): the moment to note what was running.
+        self.on_stop: Callable[[], None] | None = None
         self._previous: dict[int, Any] = {}
 
     def __enter__(self) -> StopSignals:
@@ -92,6 +96,8 @@ class StopSignals:
                   "please wait\n")
             return
         self.stopping = True
+        if self.on_stop is not None:
+            self.on_stop()
         raise Stop(REASONS.get(signal.Signals(number), f"stopped by signal {number}"))
 
 

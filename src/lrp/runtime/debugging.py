@@ -93,6 +93,16 @@ class Debugging:
         self.interrupt(f"it ran for {busy_ms:.0f} ms, longer than the block timeout "
                        f"({self._block_timeout_ms:g} ms)")
 
+    def watch_blocks(self, limit_ms: float,
+                     action: Callable[[RunningBlock, float], object]) -> Callable[[], None]:
+        """Have the process's watchdog call `action(block, busy_ms)`, on its thread, while
+        a block of this interpreter is still busy after `limit_ms` (and after each further
+        `limit_ms`); `lrp.sleep` does not count. The watchdog holds `action` weakly: keep a
+        reference to it. Returns the function that stops the watching."""
+        from .watchdog import WATCHDOG
+
+        return WATCHDOG.watch(self._evaluator, milliseconds("limit_ms", limit_ms), action)
+
     def running_block(self) -> RunningBlock | None:
         """The block running now (`where`, `path`, `line`, `started` on the timer), or None."""
         return self._evaluator.guard.running

@@ -137,7 +137,8 @@ class Evaluator:
         try:
             try:
                 guard.open(RunningBlock(where, path, block.span.line, started,
-                                        threading.get_ident(), slept_before))
+                                        threading.get_ident(), slept_before,
+                                        block.span.column))
                 if code.body is not None:
                     exec(code.body, namespace)
                 if code.tail is not None:

@@ -52,6 +52,7 @@ class RunningBlock(NamedTuple):
     started: float
     thread: int
     slept_ms: float = 0.0
+    column: int = 0  # of the block's ``[``
 
 
 class BlockGuard:
