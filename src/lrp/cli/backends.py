@@ -86,6 +86,10 @@ def _simulator(options: RunOptions, plot: Path | None) -> BackendChoice:
     backend = simulated.SimBackend(
         world, seed=options.seed or 0, noise=options.noise or options.seed is not None,
         plot=plot,
+        # A bounded run that is plotted keeps every sample; any other is bounded in memory.
+        whole_trajectory=plot is not None and (
+            options.ticks is not None or options.duration is not None
+            or options.until is not None),
     )
     return BackendChoice(backend, simulated.STEP_MS, pacer_for(options.speed))
 

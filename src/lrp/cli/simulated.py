@@ -68,7 +68,8 @@ class SimBackend:
 
     After every step the world advances by the step's dt; its trajectory samples are
     labelled with the active states of the root instances; `close()` writes the ``--plot``
-    PNG.
+    PNG. The trajectory is bounded (see `lrp.sim.trajectory`) unless `whole_trajectory`
+    (a bounded run that is plotted keeps every sample).
     """
 
     def __init__(
@@ -78,8 +79,10 @@ class SimBackend:
         seed: int = 0,
         noise: bool = False,
         plot: Path | None = None,
+        whole_trajectory: bool = False,
     ) -> None:
         self.world = world
+        self.whole_trajectory = whole_trajectory
         self.seed = seed
         self.noise = noise
         self.plot = plot
@@ -93,7 +96,8 @@ class SimBackend:
         try:
             self._simulation = Simulation(
                 self.world, seed=self.seed, noise=SensorNoise() if self.noise else None,
-                dt_ms=STEP_MS,
+                dt_ms=STEP_MS, **({"trajectory_max_samples": None} if self.whole_trajectory
+                                  else {}),
             )
         except WorldError as error:
             raise BackendError(f"error: {error}") from None
@@ -154,10 +158,7 @@ class SimBackend:
         self.simulation.advance(dt_ms)
 
     def distance_mm(self) -> float:
-        samples = self.simulation.trajectory()
-        return sum(
-            math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(samples, samples[1:], strict=False)
-        )
+        return self.simulation.distance_mm
 
     def summary(self) -> list[tuple[str, str]]:
         pose = self.simulation.pose

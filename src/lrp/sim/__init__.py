@@ -6,7 +6,8 @@ drives simulated time and `bindings()` gives LRP blocks the robot's devices. Plo
 """
 
 from .robot import Wheel
-from .simulation import Observation, Sample, SensorNoise, SimClock, Simulation
+from .simulation import Observation, SensorNoise, SimClock, Simulation
+from .trajectory import Sample
 from .world import Box, FloorLine, Pose, RobotSpec, Wall, World
 from .worldfile import WorldError, builtin_worlds, load_world, parse_world
 

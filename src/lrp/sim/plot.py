@@ -21,7 +21,7 @@ from matplotlib.patches import Circle, PathPatch, Rectangle
 from matplotlib.path import Path as MplPath
 
 from .obstacles import obstacle_shapes
-from .simulation import Sample
+from .trajectory import Sample
 from .world import World
 
 _PALETTE = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",

@@ -8,10 +8,9 @@ the interpreter drives the world through `Simulation.clock`.
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
@@ -19,21 +18,12 @@ from .devices import make_bindings
 from .floor import floor_map
 from .obstacles import Contact, obstacle_map
 from .robot import Drive, Wheel
+from .trajectory import DEFAULT_MAX_SAMPLES, Sample, Trajectory
 from .world import Pose, World
 from .worldfile import load_world
 
 #: Distance (mm) within which the body counts as touching an obstacle.
 CONTACT_TOLERANCE = 0.5
-
-
-class Sample(NamedTuple):
-    """One trajectory sample: time (ms), pose, and the label the runner set (the active state)."""
-
-    t_ms: float
-    x: float
-    y: float
-    theta: float
-    label: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,11 +100,12 @@ class Simulation:
 
     `world` is a `World`, a built-in world name or a TOML path. `dt_ms` is the physics
     substep (substeps are aligned to multiples of it, so how the caller splits time does not
-    matter); a trajectory sample is recorded at the end of each, and `trajectory_limit`
-    keeps only that many of the latest (None keeps all: about 100 bytes per sample, so
-    36 MB per hour at 10 ms). `noise` turns on sensor noise, drawn from a generator seeded
-    with `seed`. Not thread-safe: use it from the thread that runs the interpreter and hand
-    snapshots (`observe`) to others.
+    matter); a trajectory sample is recorded at the end of each (about 190 bytes: 68 MB an
+    hour at 10 ms), and at most `trajectory_max_samples` are kept, by thinning the whole
+    run evenly (None keeps every one; see `lrp.sim.trajectory`); `trajectory_limit` keeps
+    only that many of the latest instead. `noise` turns on sensor noise, drawn from a
+    generator seeded with `seed`. Not thread-safe: use it from the thread that runs the
+    interpreter and hand snapshots (`observe`) to others.
     """
 
     def __init__(
@@ -125,6 +116,7 @@ class Simulation:
         noise: SensorNoise | None = None,
         dt_ms: float = 10.0,
         trajectory_limit: int | None = None,
+        trajectory_max_samples: int | None = DEFAULT_MAX_SAMPLES,
     ):
         if not dt_ms > 0:
             raise ValueError(f"dt_ms must be positive, got {dt_ms!r}")
@@ -141,7 +133,8 @@ class Simulation:
         self._time = 0.0
         self._tick = 0
         self._label: str | None = None
-        self._trajectory: deque[Sample] = deque([Sample(0.0, *self._pose)], trajectory_limit)
+        self._trajectory = Trajectory(Sample(0.0, *self._pose), limit=trajectory_limit,
+                                      max_samples=trajectory_max_samples)
         self._version = 0  # bumped whenever the pose changes; keys the sensor caches
         self._light_cache = (-1, 0.0)
         self._bumper_cache = (-1, False)
@@ -175,7 +168,7 @@ class Simulation:
             if not crossing:
                 return
             self._tick += 1
-            self._trajectory.append(Sample(end, *self._pose, self._label))
+            self._trajectory.record(Sample(end, *self._pose, self._label))
 
     def _move(self, duration: float) -> None:
         pose = self._drive.advance(self._pose, duration, self._constrain)
@@ -301,9 +294,15 @@ class Simulation:
         self._label = label
 
     def trajectory(self) -> tuple[Sample, ...]:
-        """The samples so far: the start, then one at the end of every physics substep
-        (only the latest `trajectory_limit` of them, if that was set)."""
-        return tuple(self._trajectory)
+        """The samples so far: the start, then one at the end of every physics substep, or
+        of every 2nd, 4th, ... once `trajectory_max_samples` were taken (the latest sample
+        always ends it); only the latest `trajectory_limit`, if that was set."""
+        return self._trajectory.samples()
+
+    @property
+    def distance_mm(self) -> float:
+        """How far the robot's centre has travelled, whatever the trajectory keeps."""
+        return self._trajectory.distance_mm
 
     def observe(self) -> Observation:
         """A snapshot of time, pose, queues and noise-free sensor readings.

@@ -1,0 +1,81 @@
+"""The trajectory is bounded by default (decimated, so it still covers the whole run), keeps
+every sample when asked (a bounded run that is plotted), and the distance travelled does not
+depend on what is kept."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from lrp.sim import Simulation
+from lrp.sim.trajectory import DEFAULT_MAX_SAMPLES, Sample, Trajectory
+
+from .helpers import empty_world
+
+
+def walk(trajectory: Trajectory, substeps: int) -> None:
+    for step in range(1, substeps + 1):
+        trajectory.record(Sample(step * 10.0, float(step), 0.0, 0.0))
+
+
+def test_by_default_a_long_run_keeps_a_bounded_whole_run_trajectory():
+    trajectory = Trajectory(Sample(0.0, 0.0, 0.0, 0.0), max_samples=1000)
+    walk(trajectory, 300_000)
+    samples = trajectory.samples()
+    assert len(samples) <= 1000
+    assert samples[0].t_ms == 0.0 and samples[-1].t_ms == 3_000_000.0  # start to finish
+    spacing = [b.t_ms - a.t_ms for a, b in zip(samples, samples[1:-1], strict=False)]
+    assert max(spacing) <= 2 * min(spacing)  # evenly thinned, not a ring buffer
+    assert trajectory.distance_mm == pytest.approx(300_000.0)
+
+
+def test_without_a_maximum_every_substep_is_kept():
+    trajectory = Trajectory(Sample(0.0, 0.0, 0.0, 0.0), max_samples=None)
+    walk(trajectory, 5_000)
+    assert [s.t_ms for s in trajectory.samples()] == [i * 10.0 for i in range(5_001)]
+
+
+def test_a_limit_keeps_only_the_latest_samples():
+    trajectory = Trajectory(Sample(0.0, 0.0, 0.0, 0.0), limit=10, max_samples=None)
+    walk(trajectory, 100)
+    assert [s.t_ms for s in trajectory.samples()] == [i * 10.0 for i in range(91, 101)]
+    assert trajectory.distance_mm == pytest.approx(100.0)
+
+
+def test_the_simulation_bounds_its_trajectory_by_default_and_can_keep_all():
+    assert Simulation(empty_world())._trajectory.max_samples == DEFAULT_MAX_SAMPLES
+    bounded = Simulation(empty_world(), trajectory_max_samples=50)
+    everything = Simulation(empty_world(), trajectory_max_samples=None)
+    for simulation in (bounded, everything):
+        simulation.bindings()["motors"].forward(200)
+        simulation.advance(2_000)
+    assert len(bounded.trajectory()) <= 50 and len(everything.trajectory()) == 201
+    assert bounded.trajectory()[-1] == everything.trajectory()[-1]
+    assert bounded.distance_mm == pytest.approx(everything.distance_mm)
+    assert everything.distance_mm == pytest.approx(math.fsum(
+        math.hypot(b.x - a.x, b.y - a.y)
+        for a, b in zip(everything.trajectory(), everything.trajectory()[1:], strict=False)))
+
+
+def test_bad_bounds_are_refused():
+    with pytest.raises(ValueError, match="trajectory_max_samples"):
+        Simulation(empty_world(), trajectory_max_samples=1)
+    with pytest.raises(ValueError, match="trajectory_limit"):
+        Simulation(empty_world(), trajectory_limit=0)
+
+
+@pytest.mark.parametrize(("limits", "plot", "whole"), [
+    ({"duration": 60.0}, True, True), ({"ticks": 100}, True, True),
+    ({"until": "m/b"}, True, True), ({}, True, False), ({"duration": 60.0}, False, False),
+])
+def test_lrp_run_keeps_every_sample_only_for_the_plot_of_a_bounded_run(tmp_path, limits, plot,
+                                                                       whole):
+    from lrp.cli import backends
+    from lrp.cli.run_command import RunOptions
+
+    options = RunOptions("prog.lrp", sim_world="line", **limits)
+    choice = backends.choose("sim", options, tmp_path / "run.png" if plot else None)
+    choice.backend.setup()
+    maximum = choice.backend.simulation._trajectory.max_samples
+    assert maximum == (None if whole else DEFAULT_MAX_SAMPLES)
