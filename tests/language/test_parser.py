@@ -205,3 +205,17 @@ def test_absurdly_deep_nesting_is_a_syntax_error_not_a_crash():
 def test_python_too_deep_to_compile_is_a_syntax_error():
     with pytest.raises(lrp.LRPSyntaxError, match="nested too deeply"):
         lrp.parse("(var x := [" + "+".join(["1"] * 200_000) + "])")
+
+
+def test_machines_nest_at_most_fifty_deep_as_docs_language_md_says():
+    def nested(depth: int) -> str:
+        opening = "".join(f"(machine m{i} (state s{i} " for i in range(1, depth + 1))
+        return opening + "))" * depth
+
+    lrp.parse(nested(50))
+    with pytest.raises(lrp.LRPSyntaxError) as caught:
+        lrp.parse(nested(51))
+    assert caught.value.message == "machines nested more than 50 deep: 'm51' is too deep"
+    docs = (Path(__file__).resolve().parents[2] / "docs" / "language.md").read_text()
+    assert "Machines nest at most **50 deep**" in docs and caught.value.message in docs.replace(
+        "\n  ", " ")

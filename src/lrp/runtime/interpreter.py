@@ -37,7 +37,7 @@ from .planner import POLICIES
 from .records import Notification, NotificationKind, Record, StepRecord, UpdateResult
 from .time_control import TimeControl, milliseconds
 from .triggers import Triggers
-from .values import describe_exception
+from .values import describe_exception, expected_program
 from .version import ProgramVersion
 from .view import RunView, build_view
 
@@ -87,6 +87,8 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         self.update_policy = update_policy
         if isinstance(program, str):
             program = link(parse(program, filename))  # its modules, if it imports any
+        elif not isinstance(program, Program):
+            raise TypeError(expected_program("Interpreter()", program))
         self.clock: Clock = clock if clock is not None else MonotonicClock()
         self._lock = threading.RLock()
         self._times = TimeControl(self.clock)

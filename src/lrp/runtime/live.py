@@ -22,6 +22,7 @@ from ..language.syntax import Block, Program, Spawn, State, Var
 from .instances import Instance
 from .planner import LiveInstance, UpdatePlan, plan_update
 from .records import Notification, NotificationKind, Record, UpdateResult
+from .values import expected_program
 from .version import ProgramVersion
 
 if TYPE_CHECKING:
@@ -69,6 +70,8 @@ class LiveUpdates:
         Never raises for a bad program: a syntax error leaves everything as it was and is
         reported in the result.
         """
+        if not isinstance(source, str | Program):
+            raise TypeError(expected_program("update()", source))
         with self._lock:
             self._claim("update()")
             try:

@@ -7,6 +7,7 @@ a user's broken ``__repr__`` or ``__str__`` must not stop the interpreter.
 
 from __future__ import annotations
 
+import decimal
 import math
 import numbers
 import reprlib
@@ -23,8 +24,11 @@ def is_boolean(value: object) -> bool:
 
 def timeout_ms(value: object) -> float | None:
     """`value` as a timeout in ms: a finite or infinite non-negative real number that is not
-    a boolean (numpy numbers count); None for anything else (strings, bytes, NaN, ...)."""
-    if isinstance(value, bool) or is_boolean(value) or not isinstance(value, numbers.Real):
+    a boolean (numpy numbers and `Decimal` count); None for anything else (strings, bytes,
+    NaN, ...)."""
+    if isinstance(value, bool) or is_boolean(value):
+        return None
+    if not isinstance(value, numbers.Real | decimal.Decimal):
         return None
     try:
         number = float(value)
@@ -137,6 +141,12 @@ def _json_key(key: object) -> str:
         return key
     rendered = _json(key, MAX_JSON_DEPTH, [1])
     return rendered if isinstance(rendered, str) else str(rendered)
+
+
+def expected_program(call: str, value: object) -> str:
+    """The message for a `call` given something that is not a program."""
+    return (f"{call} expects the program's text (a str) or a parsed lrp.Program, "
+            f"got {_type_name(value)}")
 
 
 def describe_exception(error: BaseException) -> str:
