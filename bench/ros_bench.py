@@ -8,7 +8,9 @@ responders, in separate processes, one after the other:
 (b) ``lrp run --rosN``: an LRP program stepped every 10 ms (a 100 Hz loop) whose event fires
     on a new sensor value and whose transition's onentry publishes the motor command.
 
-Prints median, p95 and max (ms) and how many of the sent values came back. Run inside the
+Prints median, p95 and max (ms) and how many of the sent values came back: a loop that
+samples at 100 Hz answers only the latest of the values that arrived between two steps, so
+the LRP row answers fewer than all (its summary's step rate is printed too). Run inside the
 network namespace for ROS 2 (``make bench-ros``), or ``python bench/ros_bench.py --ros1``
 with a ROS 1 venv (it starts a rosmaster on a free port when none answers).
 """
@@ -204,6 +206,17 @@ def summary(name: str, values: list[float], sent: int) -> str:
             f"max {ordered[-1]:7.2f}  back {len(values):4d}/{sent}")
 
 
+def step_rate(stderr: str) -> str:
+    """``lrp run``'s steps per second, from its summary (empty for other responders)."""
+    import re
+
+    steps = re.search(r"\n  steps +(\d+)", stderr)
+    seconds = re.search(r"\n  interpreter time +([\d.]+) s", stderr)
+    if steps is None or seconds is None or float(seconds.group(1)) == 0:
+        return ""
+    return f"  ({int(steps.group(1)) / float(seconds.group(1)):.0f} steps/s)"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     group = parser.add_mutually_exclusive_group(required=True)
@@ -229,13 +242,13 @@ def main() -> None:
     try:
         for name, command in responders:
             proc = subprocess.Popen(command, stdout=subprocess.DEVNULL,
-                                    stderr=subprocess.DEVNULL, env=os.environ.copy())
+                                    stderr=subprocess.PIPE, text=True, env=os.environ.copy())
             try:
                 values, number = driver.measure(args.samples, number + 1000)
             finally:
                 proc.terminate()
-                proc.wait(30)
-            print(summary(name, values, args.samples), flush=True)
+                _, stderr = proc.communicate(timeout=30)
+            print(summary(name, values, args.samples) + step_rate(stderr), flush=True)
     finally:
         driver.close()
         if master is not None:

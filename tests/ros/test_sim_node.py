@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import json
 import re
+import time
 
 import pytest
 
-from .conftest import ROOT, lrp_args, ros_flag
+from .conftest import ROOT, lrp_args, ros_flag, wait_until
 
 pytestmark = [pytest.mark.ros2, pytest.mark.ros1]
 
@@ -64,3 +65,22 @@ def test_two_interpreters_in_two_namespaces_drive_two_robots_each_its_own_way(sp
     assert distance0 > 200
     assert abs(x1 - 360) < 5 and abs(y1 - 346) < 5 and distance1 < 5  # turned on the spot
     assert 20 < heading1 < 340
+
+
+def test_the_sim_node_stops_a_robot_that_gets_no_command_for_half_a_second(spawn, ros):
+    spawn(*lrp_args("sim-node", "--world", "line", ros_flag()))
+    cmd = ros.publisher("/cmd_vel", "geometry_msgs/Twist")
+    odom = ros.subscriber("/odom", "nav_msgs/Odometry")
+    light = ros.subscriber("/light", "std_msgs/Int32")
+
+    def moved() -> bool:
+        cmd.publish(linear={"x": 0.1})
+        time.sleep(0.02)
+        return odom.value is not None and odom.value.pose.pose.position.x > 0.52
+
+    wait_until(moved, what="the robot to drive on cmd_vel")
+    assert light.count > 0 and odom.value.header.frame_id == "odom"
+    wait_until(lambda: odom.value.twist.twist.linear.x == 0.0, what="the command timeout")
+    stopped, count = odom.value.pose.pose.position.x, odom.count
+    wait_until(lambda: odom.count >= count + 10, what="ten more odometry messages")
+    assert odom.value.pose.pose.position.x == stopped

@@ -122,3 +122,22 @@ def test_an_action_goal_round_trips_against_a_fibonacci_server(peer, interpreter
     assert goal.status == "succeeded"
     assert list(goal.result.sequence) == [0, 1, 1, 2, 3, 5, 8]
     assert goal.feedback is not None and list(goal.feedback.sequence)[:3] == [0, 1, 1]
+
+
+PARAM = """
+(var cmd := [ros.publisher("/param_cmd", "geometry_msgs/Twist")])
+(var speed := [ros.param("%s", 0.0)])
+(machine m (state go (running [cmd.publish(linear={"x": speed})])))
+(spawn m go)
+"""
+
+
+def test_parameters_pass_through_the_ros_arguments(peer, spawn, write):
+    echo = peer("echo", "/param_cmd")
+    name, passed = {2: ("speed", ["--ros-args", "-p", "speed:=0.3"]),
+                    1: ("~speed", ["_speed:=0.3"])}[VERSION]
+    # --ros-args takes every word after it, so it comes last
+    run = spawn(*lrp_args("run", write(PARAM % name), ros_flag(), "--duration", "60", "-q",
+                          *passed))
+    assert echo.json_line(timeout=60)["linear"] == [0.3, 0.0, 0.0], run.finish()
+    run.finish()
