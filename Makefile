@@ -7,7 +7,7 @@ SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all install test lint typecheck demo demo-headless bench clean frontend frontend-check browser
 .PHONY: graphviz diagrams vscode vscode-check
-.PHONY: graphviz diagrams test-ros test-ros2 test-ros1 ros1-debs bench-ros
+.PHONY: graphviz diagrams test-ros test-ros2 test-ros1 ros1-debs bench-ros netns-tools
 .PHONY: fuzz
 
 all: test
@@ -59,7 +59,7 @@ ROS1_DEBS  := python3-rosmaster python3-rospy python3-std-msgs python3-geometry-
 
 $(ROS2_STAMP): pyproject.toml requirements-ros2.txt
 	test -x $(ROS2_VENV)/bin/python || $(PYTHON) -m venv $(ROS2_VENV)
-	$(ROS2_VENV)/bin/python -m pip install --quiet -r requirements-ros2.txt -e '.[dev]'
+	$(ROS2_VENV)/bin/python -m pip install --quiet -r requirements-ros2.txt -e . 'pytest>=8'
 	touch $(ROS2_STAMP)
 
 # Debian's ROS 1 packages, installed only when one is missing.
@@ -71,25 +71,33 @@ ros1-debs:
 		 --no-install-recommends $(ROS1_DEBS)'
 
 # The venv's own packages first; a .pth file APPENDS Debian's path (rospy and the messages).
+# The ROS venvs get lrp and pytest only: lint, types and the browser are the main venv's.
 $(ROS1_STAMP): pyproject.toml | ros1-debs
 	test -x $(ROS1_VENV)/bin/python || $(PYTHON) -m venv $(ROS1_VENV)
-	$(ROS1_VENV)/bin/python -m pip install --quiet -e '.[dev]'
+	$(ROS1_VENV)/bin/python -m pip install --quiet -e . 'pytest>=8'
 	echo /usr/lib/python3/dist-packages > "$$($(ROS1_VENV)/bin/python -c \
 		'import sysconfig; print(sysconfig.get_paths()["purelib"])')/zz-debian-ros1.pth"
 	touch $(ROS1_STAMP)
 
 test-ros: test-ros2 test-ros1
 
-test-ros2: $(ROS2_STAMP)
-	unshare --net --fork bash -c 'ip link set lo up && \
+# As root a plain network namespace; otherwise inside a user namespace of our own.
+NETNS := unshare --net --fork $(shell [ "$$(id -u)" = 0 ] || echo --map-root-user)
+
+netns-tools:
+	@command -v ip >/dev/null || flock /tmp/lrp-apt.lock $(SUDO) sh -c \
+		'apt-get update -qq && apt-get install -y -qq --no-install-recommends iproute2'
+
+test-ros2: $(ROS2_STAMP) netns-tools
+	$(NETNS) bash -c 'ip link set lo up && \
 		ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$$((RANDOM % 100 + 1)) \
 		LRP_ROS_TESTS=2 $(ROS2_VENV)/bin/python -m pytest -q -p no:cacheprovider tests/ros'
 
 test-ros1: $(ROS1_STAMP)
 	LRP_ROS_TESTS=1 $(ROS1_VENV)/bin/python -m pytest -q -p no:cacheprovider tests/ros
 
-bench-ros: $(ROS2_STAMP) $(ROS1_STAMP)
-	unshare --net --fork bash -c 'ip link set lo up && \
+bench-ros: $(ROS2_STAMP) $(ROS1_STAMP) netns-tools
+	$(NETNS) bash -c 'ip link set lo up && \
 		ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$$((RANDOM % 100 + 1)) \
 		$(ROS2_VENV)/bin/python bench/ros_bench.py --ros2'
 	$(ROS1_VENV)/bin/python bench/ros_bench.py --ros1
