@@ -40,7 +40,7 @@ from .ros_args import RosArgsCommand, passed_through
 from .runner import Limits, SlowBlockWarnings, make_runner
 from .signals import StopSignals, stop_reason
 from .source import fail, read_or_exit
-from .until import until_problem
+from .until import shape_problem, until_problem
 
 if TYPE_CHECKING:
     from .watch import FileWatcher
@@ -210,11 +210,10 @@ def run(**given: Any) -> None:
     printed: list[str] = []  # lines printed before the trace is open, traced once it is
     if options.until is not None:
         problem = until_problem(program, options.until)
-        if problem is not None and not options.watch:
+        if problem is not None and (not options.watch or shape_problem(options.until)):
             raise click.BadParameter(problem, param_hint="'--until'")
         if problem is not None:  # the state may be added by a later save
             printed.append(f"warning: --until: {problem}")
-            click.echo(printed[-1], err=True)
     for spec in options.breaks:
         problem = break_problem(program, spec)
         if problem is not None:
@@ -227,6 +226,8 @@ def run(**given: Any) -> None:
             backend, step_ms, pacer = make_backend(options, plot)
         except KeyboardInterrupt as stop:
             fail(f"summary: {stop_reason(stop)} while starting; nothing ran", 0)
+        for line in printed:  # only now: a refused option is the one line a command prints
+            click.echo(line, err=True)
         trace = _open_trace(options.trace) if options.trace is not None else None
         session = Session(options, program, backend, trace)
         for line in printed:

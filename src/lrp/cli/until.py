@@ -22,12 +22,21 @@ from ..runtime.index import ProgramIndex
 MAX_SUGGESTIONS = 5000
 
 
-def until_problem(program: Program, path: str) -> str | None:
-    """Why state path `path` can never become active in `program`, or None."""
+def shape_problem(path: str) -> str | None:
+    """Why `path` is not a state path at all (no program can have it), or None."""
     parts = path.split("/")
     if len(parts) < 2 or len(parts) % 2 or not all(parts):
         return (f"'{path}' is not a state path: expected machine/state, e.g. follower/end, "
                 "or machine/state/machine/state for a nested machine")
+    return None
+
+
+def until_problem(program: Program, path: str) -> str | None:
+    """Why state path `path` can never become active in `program`, or None."""
+    shape = shape_problem(path)
+    if shape is not None:
+        return shape
+    parts = path.split("/")
     index = ProgramIndex(program)
     runnable = _roots(program, index)
     for level in range(0, len(parts), 2):
