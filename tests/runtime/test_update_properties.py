@@ -193,8 +193,15 @@ def test_under_local_an_edit_of_one_machine_leaves_every_other_instance_as_it_wa
         assert result.applied, result.error
         check_invariants(it)
         after = outside(it, path)
+        # Re-entering a state runs its onexit and onentry, as a self-transition does, and
+        # those blocks may assign the enclosing machines' variables: that is the program
+        # acting, not the update losing anything. States and timers are kept regardless.
+        ran_actions = any(action == "reentered" for _, action, _ in result.restarts)
         for instance, (state, variables, entered) in before.items():
-            assert after.get(instance) == (state, variables, entered), (instance, result)
+            now_state, now_variables, now_entered = after.get(instance, (None, None, None))
+            assert (now_state, now_entered) == (state, entered), (instance, result)
+            if not ran_actions:
+                assert now_variables == variables, (instance, result)
 
 
 def edit_machine(data: st.DataObject, program: Structure, machine: Structure) -> None:
