@@ -19,6 +19,7 @@ from typing import Any
 import click
 
 from ..language import LRPSyntaxError, Program, parse
+from ..language.modules import link
 from ..runtime import Interpreter
 from ..runtime.backend import BackendError, HeadlessBackend, RobotBackend
 from ..runtime.pacing import Pacing
@@ -65,7 +66,7 @@ def _read_or_create(file: str) -> str:
 
 def _parse_quietly(text: str, file: str) -> Program | None:
     try:
-        return parse(text, file)
+        return link(parse(text, file))  # its modules, if it imports any
     except (LRPSyntaxError, RecursionError):
         return None
 

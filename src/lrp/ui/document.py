@@ -3,8 +3,11 @@ saving shortly after each change, picking up changes made on disk, and conflicts
 
 Runs on the server's event loop. Each accepted text gets the next `text_version`; a text
 that parses is handed to the runner as a live update (the last good program keeps running
-otherwise). Saves are atomic (`lrp.ui.files`), so nothing is lost: when the disk and a page
-both changed, the disk version stays in FILE and the page's text goes beside it.
+otherwise). A text that imports modules is linked with them (`lrp.language.modules`), and
+every imported file is watched too: saving a module is a live update of the whole program,
+while the pages keep editing FILE itself. Saves are atomic (`lrp.ui.files`), so nothing is
+lost: when the disk and a page both changed, the disk version stays in FILE and the page's
+text goes beside it.
 """
 
 from __future__ import annotations
@@ -20,6 +23,8 @@ import watchfiles
 
 from ..language import LRPSyntaxError, Program, parse
 from ..language.check import check
+from ..language.errors import Diagnostic
+from ..language.modules import link
 from ..runtime.runner import Runner
 from .files import SaveError, atomic_write, conflict_path, newline_of, to_editor
 from .protocol import diagnostic_json, program_message, update_message
@@ -58,6 +63,8 @@ class Document:
         self._saving: asyncio.Task[None] | None = None
         self._tasks: set[asyncio.Task[Any]] = set()
         self._stop_watch = asyncio.Event()
+        self._rewatch = asyncio.Event()  # set to restart the watch (closing, new folders)
+        self.modules: set[Path] = set()  # the files FILE's text imports, resolved
         self._writing: str | None = None  # the text a save is writing now
         self._started_with_program = runner.has_program
         self._unsaved_since = 0.0
@@ -104,15 +111,16 @@ class Document:
         (to the author, with `in_reply_to`, and to everyone else without)."""
         program: Program | None = None
         try:
-            program = parse(text, self.shown_name)
+            program = link(parse(text, self.shown_name))  # its modules, if it imports any
         except LRPSyntaxError as error:
-            diagnostics = [diagnostic_json(error.diagnostic)]
+            diagnostics = [self._diagnostic(error.diagnostic)]
         except RecursionError:
             diagnostics = [{"line": 1, "column": 1, "end_line": 1, "end_column": 2,
                             "severity": "error", "code": "syntax-error",
                             "message": "the program nests too deeply to be parsed"}]
         else:
-            diagnostics = [diagnostic_json(d) for d in check(program)]
+            diagnostics = [self._diagnostic(d) for d in check(program)]
+            self._watch_modules(program)
         version = self.text_version
         self.check = {"type": "check", "text_version": version, "in_reply_to": None,
                       "ok": program is not None, "applied": program is not None,
@@ -123,6 +131,24 @@ class Document:
         if program is not None and run:
             future = self.runner.update(program)
             self._spawn(self._updated(asyncio.wrap_future(future), version))
+
+    def _diagnostic(self, diagnostic: Diagnostic) -> dict[str, Any]:
+        """A diagnostic for the page, which shows FILE: one inside an imported module is
+        shown on FILE's first line, naming the module's file and place."""
+        shown = diagnostic_json(diagnostic)
+        if diagnostic.filename != self.shown_name:
+            shown.update(line=1, column=1, end_line=1, end_column=2,
+                         message=f"in {diagnostic.headline()}")
+        return shown
+
+    def _watch_modules(self, program: Program) -> None:
+        modules = {Path(m.filename).resolve() for m in program.modules}
+        if modules == self.modules:
+            return
+        folders = {m.parent for m in self.modules}
+        self.modules = modules
+        if {m.parent for m in modules} - folders - {self.path.resolve().parent}:
+            self._rewatch.set()  # a module in a folder not watched yet
 
     async def _updated(self, done: Awaitable[Any], text_version: int) -> None:
         try:
@@ -197,6 +223,7 @@ class Document:
     async def close(self) -> bool:
         """Stop watching and save what is unsaved; True if FILE holds the text."""
         self._stop_watch.set()
+        self._rewatch.set()
         if self._save_handle is not None:
             self._save_handle.cancel()
         saved = await self.save()
@@ -207,20 +234,38 @@ class Document:
     # -- the file on disk ---------------------------------------------------------------
 
     async def _watch(self) -> None:
+        """Watch FILE and every module its text imports (restarted when a module in another
+        folder is imported)."""
         target = self.path.resolve()
 
         def matches(change: watchfiles.Change, path: str) -> bool:
-            return Path(path).resolve() == target
+            resolved = Path(path).resolve()
+            return resolved == target or resolved in self.modules
 
         try:
-            async for _changes in watchfiles.awatch(
-                target.parent, watch_filter=matches, stop_event=self._stop_watch,
-                step=50, recursive=False, rust_timeout=500, yield_on_timeout=False,
-            ):
-                await self.disk_changed()
+            while not self._stop_watch.is_set():
+                self._rewatch.clear()
+                folders = sorted({target.parent, *(m.parent for m in self.modules)})
+                async for changes in watchfiles.awatch(
+                    *folders, watch_filter=matches, stop_event=self._rewatch,
+                    step=50, recursive=False, rust_timeout=500, yield_on_timeout=False,
+                ):
+                    changed = {Path(path).resolve() for _, path in changes}
+                    if target in changed:
+                        await self.disk_changed()
+                    if changed & self.modules:
+                        self.module_changed(sorted(changed & self.modules))
         except Exception as error:  # the watch failing must not take the server down
             self._notify("disk-change", "warning",
                          f"watching {self.shown_name} stopped: {error}")
+
+    def module_changed(self, modules: list[Path]) -> None:
+        """A module FILE imports changed on disk: the text, linked again with the modules
+        as they are now, is a live update of the whole program."""
+        names = ", ".join(str(m) for m in modules)
+        self._notify("disk-change", "info", f"{names} changed on disk: applied to "
+                     f"{self.shown_name}'s program")
+        self._apply(self.text, None, None)
 
     async def disk_changed(self) -> None:
         """FILE changed on disk: take its text (keeping the page's as a conflict copy
