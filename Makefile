@@ -55,7 +55,8 @@ ROS2_STAMP := $(ROS2_VENV)/.installed
 ROS1_VENV  := .venv-ros1
 ROS1_STAMP := $(ROS1_VENV)/.installed
 ROS1_DEBS  := python3-rosmaster python3-rospy python3-std-msgs python3-geometry-msgs \
-	python3-sensor-msgs python3-nav-msgs python3-std-srvs python3-rosgraph-msgs
+	python3-sensor-msgs python3-nav-msgs python3-std-srvs python3-rosgraph-msgs \
+	python3-actionlib python3-actionlib-msgs
 
 $(ROS2_STAMP): pyproject.toml requirements-ros2.txt
 	test -x $(ROS2_VENV)/bin/python || $(PYTHON) -m venv $(ROS2_VENV)

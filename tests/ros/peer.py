@@ -2,7 +2,8 @@
 
 Roles: ``echo TOPIC`` prints every Twist on TOPIC as a JSON line; ``publish TOPIC VALUE``
 publishes std_msgs/Int32 VALUE at 20 Hz; ``service NAME`` serves a request-echoing service;
-``fibonacci NAME`` serves test_msgs/action/Fibonacci (ROS 2). Plain rclpy / rospy only, so
+``fibonacci NAME`` serves test_msgs/action/Fibonacci (ROS 2); ``count NAME`` serves
+actionlib/TestAction (ROS 1: feedback 1..goal, then result goal * 10). Plain rclpy / rospy only, so
 it checks lrp from the outside. Prints ``ready`` once set up; stops on SIGTERM.
 """
 
@@ -115,6 +116,18 @@ def ros1(role: str, args: list[str]) -> None:
         rospy.Service(args[0], SetBool,
                       lambda request: SetBoolResponse(success=not request.data,
                                                       message=f"got {request.data}"))
+    elif role == "count":
+        import actionlib
+        from actionlib.msg import TestAction, TestFeedback, TestResult
+
+        def execute(goal: object) -> None:
+            for i in range(1, goal.goal + 1):
+                server.publish_feedback(TestFeedback(feedback=i))
+                time.sleep(0.02)
+            server.set_succeeded(TestResult(result=goal.goal * 10))
+
+        server = actionlib.SimpleActionServer(args[0], TestAction, execute, auto_start=False)
+        server.start()
     say("ready")
     stop.wait()
     rospy.signal_shutdown("peer done")

@@ -124,6 +124,27 @@ def test_an_action_goal_round_trips_against_a_fibonacci_server(peer, interpreter
     assert goal.feedback is not None and list(goal.feedback.sequence)[:3] == [0, 1, 1]
 
 
+@pytest.mark.ros1
+@pytest.mark.skipif(VERSION != 1, reason="actionlib is ROS 1")
+def test_an_actionlib_goal_round_trips_against_a_simple_action_server(peer, interpreter):
+    peer("count", "/count")
+    run = interpreter("""
+(var goal := [ros.action("/count", "actionlib/TestAction")])
+(machine m
+  (state asking (onentry [goal.send({"goal": 4}, timeout=20)]))
+  (state done)
+  (event finished [goal.done])
+  (on finished asking -> done t-done))
+(spawn m asking)
+""")
+    step_until(run, lambda: run.active_states() == ["m/done"], "the goal to finish")
+    goal = run.variables()["goal"]
+    assert [n for n in run.notifications if n.severity == "error"] == []
+    assert goal.status == "succeeded"
+    assert goal.result.result == 40
+    assert goal.feedback is not None and 1 <= goal.feedback.feedback <= 4
+
+
 PARAM = """
 (var cmd := [ros.publisher("/param_cmd", "geometry_msgs/Twist")])
 (var speed := [ros.param("%s", 0.0)])

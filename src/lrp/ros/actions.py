@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 from .api import Handle, Transport
-from .messages import build, resolve
+from .messages import build, goal_class, resolve
 
 
 class Action(Handle):
@@ -35,7 +35,7 @@ class Action(Handle):
 
         Raises TimeoutError if no server of this action answers within `timeout` s."""
         self._check_open(f"action client {self.name}")
-        message = build(self.cls.Goal, goal, fields)
+        message = build(goal_class(self.cls), goal, fields)
         with self._lock:
             self._goal += 1
             number = self._goal

@@ -9,6 +9,7 @@ the type, the field and, for a wrong name, the valid fields.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -51,6 +52,8 @@ def resolve(name: str, kind: str = "msg") -> Any:
     try:
         module = importlib.import_module(f"{package}.{kind}")
     except ImportError:
+        if kind == "action" and _has_module(f"{package}.msg"):  # ROS 1: pkg/msg/TypeAction
+            return resolve(f"{package}/{type_name.removesuffix('Action')}Action")
         raise MessageError(f"unknown {what} type '{name}': no package '{package}' with "
                            f"{what}s is installed") from None
     found = getattr(module, type_name, None)
@@ -60,6 +63,22 @@ def resolve(name: str, kind: str = "msg") -> Any:
         raise MessageError(f"unknown {what} type '{name}'{did_you_mean(type_name, known)} "
                            f"({package} has: {', '.join(known) or 'none'})")
     return found
+
+
+def _has_module(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(name) is not None
+    except ImportError:
+        return False
+
+
+def goal_class(action: type) -> Any:
+    """The Goal message class of an action class: ROS 2's ``.Goal``, ROS 1's ``pkg/TypeGoal``."""
+    goal = getattr(action, "Goal", None)
+    if goal is None:
+        package, name = str(getattr(action, "_type", "")).split("/")
+        goal = resolve(f"{package}/{name.removesuffix('Action')}Goal")
+    return goal
 
 
 def _looks_like(cls: type, kind: str) -> bool:

@@ -223,8 +223,9 @@ class Ros1Node:
         return answer["response"]
 
     def action_client(self, name: str, cls: type) -> Any:
-        raise NotImplementedError("ros.action is for ROS 2; for ROS 1 see docs/ros.md "
-                                  "(actionlib)")
+        from .ros1_actions import ActionlibClient
+
+        return ActionlibClient(name, cls)
 
     def param(self, name: str, default: Any) -> Any:
         import rospy
