@@ -5,6 +5,7 @@ Waits are bounded: each waits for one expected line of stderr, for a few seconds
 
 from __future__ import annotations
 
+import json
 import os
 import queue
 import re
@@ -186,7 +187,8 @@ def test_version_and_help():
 def test_a_block_that_never_returns_is_reported_while_it_runs_and_named_in_the_summary(tmp_path):
     path = tmp_path / "hang.lrp"
     path.write_text("(machine m\n  (state a (running [while True: pass])))\n(spawn m a)\n")
-    process = Process("run", path, "--block-timeout", "0")
+    trace = tmp_path / "hang.jsonl"
+    process = Process("run", path, "--block-timeout", "0", "--trace", trace)
     try:
         warning = process.expect("slow block")
         assert warning.startswith(f"{path}:2:21: warning: slow block: running of state 'a' "
@@ -199,3 +201,6 @@ def test_a_block_that_never_returns_is_reported_while_it_runs_and_named_in_the_s
     assert summary.split()[2:9] == ["running", "of", "state", "'a'", "at", "line", "2"]
     assert "[instance m], for " in summary
     assert not any("Traceback" in line for line in process.seen)
+    traced = [json.loads(line) for line in trace.read_text().splitlines()]
+    [slow] = [r for r in traced if r["kind"] == "message" and "slow block" in r["message"]]
+    assert slow["severity"] == "warning" and slow["message"] == warning

@@ -4,6 +4,7 @@ interpreter's records (`Record`, `Notification`, `UpdateResult`) through `subscr
 from __future__ import annotations
 
 import json
+import re
 import sys
 import threading
 from collections.abc import Iterator
@@ -86,6 +87,10 @@ class Log:
                 silence("stderr")
 
 
+#: A printed line's severity: ``error: ...`` or ``file:line:col: warning: ...``.
+SEVERITY = re.compile(r"(?:\S+:\d+:\d+: )?(error|warning):")
+
+
 class Trace:
     """One JSON object per record, one per line: the records' own `to_dict()`.
 
@@ -97,6 +102,7 @@ class Trace:
         self.stream = stream
         self.name = name
         self.problem: str | None = None
+        self._lock = threading.Lock()  # the slow-block watchdog traces from its thread
 
     def __call__(self, record: Any) -> None:
         to_dict = getattr(record, "to_dict", None)
@@ -106,7 +112,8 @@ class Trace:
     def message(self, time_ms: float, text: str) -> None:
         """A line `lrp run` printed besides the records (a watch problem, a backend error):
         ``{"time", "kind": "message", "severity", "message"}``."""
-        severity = next((s for s in ("error", "warning") if text.startswith(f"{s}:")), "info")
+        found = SEVERITY.match(text)
+        severity = found.group(1) if found is not None else "info"
         self.write({"time": time_ms, "kind": "message", "severity": severity,
                     "message": text})
 
@@ -116,13 +123,15 @@ class Trace:
                     "items": dict(items)})
 
     def write(self, data: dict[str, Any]) -> None:
-        if self.problem is not None:
-            return
-        try:
-            self.stream.write(json.dumps(data, default=repr) + "\n")
-            self.stream.flush()
-        except OSError as error:
-            self.stopped(error)
+        line = json.dumps(data, default=repr) + "\n"
+        with self._lock:
+            if self.problem is not None:
+                return
+            try:
+                self.stream.write(line)
+                self.stream.flush()
+            except OSError as error:
+                self.stopped(error)
 
     def stopped(self, error: OSError) -> None:
         """Writing failed with `error`: write no more, and say why in `problem`."""

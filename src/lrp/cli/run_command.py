@@ -252,7 +252,7 @@ class Session:
         self.watcher: FileWatcher | None = None
         self.tracer = Trace(trace, options.trace or "-") if trace is not None else None
         self.stopped_in: RunningBlock | None = None  # the block a signal stopped the run in
-        self.slow_blocks = SlowBlockWarnings(program.filename, self.log.write)
+        self.slow_blocks = SlowBlockWarnings(program.filename, self.announce)
         self.stopped_at = 0.0
         # What prints or traces records; the trace first, so a printed record is traced
         # whatever a signal interrupts.
