@@ -141,6 +141,10 @@ for _ in range(n % 300):
 (spawn m s)
 """
     it = lrp.Interpreter(program, clock=lrp.ManualClock())
+    # counted as they happen: `it.notifications` keeps only the last 1000
+    reported: list[object] = []
+    it.subscribe(lambda r: reported.append(r)
+                 if isinstance(r, lrp.Notification) and r.kind == "interrupted" else None)
     hits: list[object] = []
     done = threading.Event()
 
@@ -162,8 +166,7 @@ for _ in range(n % 300):
         done.set()
         thread.join(30)
         sys.setswitchinterval(interval)
-    print(f"{len(hits)} interrupts hit a block")
-    assert len(interrupted(it)) == len(hits)
+    assert len(reported) == len(hits)
     # the interpreter is still healthy: a further step runs its block
     before = it.variables()["n"]
     it.step()
