@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import sys
 import threading
 
@@ -156,6 +157,10 @@ for _ in range(n % 300):
     thread = threading.Thread(target=hammer, daemon=True)
     interval = sys.getswitchinterval()
     sys.setswitchinterval(1e-6)  # switch threads as often as possible: many interleavings
+    # No garbage collection meanwhile: an interrupt landing in a gc callback that runs
+    # inside the block (hypothesis registers one) is swallowed by Python as "Exception
+    # ignored", a limit documented in docs/debugging.md, not a race of ours.
+    gc.disable()
     thread.start()
     try:
         for _ in range(3000):
@@ -166,6 +171,7 @@ for _ in range(n % 300):
         done.set()
         thread.join(30)
         sys.setswitchinterval(interval)
+        gc.enable()
     assert len(reported) == len(hits)
     # the interpreter is still healthy: a further step runs its block
     before = it.variables()["n"]

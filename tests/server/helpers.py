@@ -93,6 +93,7 @@ class Page:
     def __init__(self, socket: ClientConnection) -> None:
         self.socket = socket
         self.seq = 0
+        self.seen: list[dict[str, Any]] = []  # every message read after hello
         self.hello = json.loads(socket.recv(timeout=WAIT_S))
         assert self.hello["type"] == "hello"
 
@@ -111,8 +112,16 @@ class Page:
             left = deadline - time.monotonic()
             assert left > 0, f"timed out waiting for {what}"
             message = json.loads(self.socket.recv(timeout=left))
+            self.seen.append(message)
             if predicate(message):
                 return message
+
+    def seen_or_until(self, predicate: Any, what: str) -> dict[str, Any]:
+        """A message already read that satisfies `predicate`, or the next one that does."""
+        for message in self.seen:
+            if predicate(message):
+                return message
+        return self.until(predicate, what)
 
     def of(self, kind: str, **match: Any) -> dict[str, Any]:
         return self.until(lambda m: m["type"] == kind and all(m.get(k) == v for k, v in

@@ -37,7 +37,8 @@ def test_a_module_saved_on_disk_is_a_live_update_of_the_program(tmp_path):
         program = page.until(lambda m: m["type"] == "program" and "resting" in
                              [s["name"] for s in _leg_states(m)], "the new structure")
         assert program["program_version"] == update["program_version"]
-        page.until(lambda m: m["type"] == "notifications" and any(
+        # the notification may come before the update it announces
+        page.seen_or_until(lambda m: m["type"] == "notifications" and any(
             "movements.lrp changed on disk" in item["message"] for item in m["items"]),
             "the module change notified")
         movements.write_text("(export leg)\n(machine leg (state s)\n")  # unbalanced

@@ -60,8 +60,10 @@ def test_typed_state_and_transition_appear_without_restart_and_nothing_moves(
         assert (extra[0] >= box[0] + box[2] or box[0] >= extra[0] + extra[2]
                 or extra[1] >= box[1] + box[3] or box[1] >= extra[1] + extra[3]), name
     # the program file on disk has the edit (saved shortly after the change)
-    wait_until(lambda: "(state extra)" in server.file.read_text(), "the edit saved to the file")
-    assert "(on intheline end -> extra t-extra)" in server.file.read_text()
+    # (the texts typed on the way there are saved too: wait for the last one)
+    wait_until(lambda: "(on intheline end -> extra t-extra)" in server.file.read_text(),
+               "the edit saved to the file")
+    assert "(state extra)" in server.file.read_text()
 
 
 def test_deleting_the_active_state_reports_a_restart(page: Any, server: Server) -> None:
