@@ -19,7 +19,7 @@ from ..language import Block, Diagnostic, LRPSyntaxError, Program, parse
 from ..language.blocks import compile_block
 from ..language.check import check
 from ..language.errors import Codes, Span
-from ..language.incremental import reparse
+from ..language.incremental import common_prefix, common_suffix, reparse
 from ..language.lexer import Lexer
 from ..language.modules import link
 from .symbols import Index, index
@@ -105,8 +105,8 @@ class Document:
         if program is None:
             return None
         old = program.source
-        prefix = _common_prefix(old, text)
-        suffix = _common_suffix(old, text, min(len(old), len(text)) - prefix)
+        prefix = common_prefix(old, text)
+        suffix = common_suffix(old, text, min(len(old), len(text)) - prefix)
         removed, added = old[prefix:len(old) - suffix], text[prefix:len(text) - suffix]
         if "\n" in removed or "\n" in added:
             return None
@@ -174,30 +174,3 @@ def _shifted(diagnostic: Diagnostic, line: int, column: int, delta: int) -> Diag
     moved = Span(span.line, span.column + delta, span.end_line,
                  span.end_column + (delta if span.end_line == line else 0))
     return dataclasses.replace(diagnostic, column=diagnostic.column + delta, span=moved)
-
-
-def _common_prefix(a: str, b: str) -> int:
-    """Length of the common prefix, by halving (string slices compare in C)."""
-    low, high = 0, min(len(a), len(b))
-    if a[:high] == b[:high]:
-        return high
-    while low < high:
-        middle = (low + high + 1) // 2
-        if a[:middle] == b[:middle]:
-            low = middle
-        else:
-            high = middle - 1
-    return low
-
-
-def _common_suffix(a: str, b: str, limit: int) -> int:
-    low, high = 0, max(limit, 0)
-    if a[len(a) - high:] == b[len(b) - high:]:  # the usual case: one edit, no repeats around it
-        return high
-    while low < high:
-        middle = (low + high + 1) // 2
-        if a[len(a) - middle:] == b[len(b) - middle:]:
-            low = middle
-        else:
-            high = middle - 1
-    return low

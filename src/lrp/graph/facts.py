@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 from ..language.check import check
 from ..language.errors import Codes, Span
-from ..language.syntax import Block, Machine, Program, Spawn, State, Transition
+from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, machines_within
 
 MAX_LABEL = 32  # inline-event source shown on an edge, in characters
 
@@ -43,17 +43,7 @@ class Facts:
 
     def drawn(self) -> list[Machine]:
         """Every machine drawn, outer before inner."""
-        found: list[Machine] = []
-
-        def visit(machine: Machine) -> None:
-            found.append(machine)
-            for state in machine.states:
-                for nested in state.machines:
-                    visit(nested)
-
-        for root in self.roots:
-            visit(root)
-        return found
+        return machines_within(self.roots)
 
     def starts(self, machine: Machine) -> list[SpawnMark]:
         """The spawns that start `machine` (each start state once, in textual order)."""

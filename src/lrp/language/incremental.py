@@ -43,9 +43,12 @@ def reparse(old: Program, text: str) -> Program:
         return Parser(text, old.filename, reuse=reader.reusable).program()
 
 
-def _common_prefix(a: str, b: str) -> int:
+def common_prefix(a: str, b: str) -> int:
+    """Length of the common prefix of two texts, by halving (string slices compare in C)."""
     low, high = 0, min(len(a), len(b))
-    while low < high:  # binary search on slice equality: C-speed comparisons
+    if a[:high] == b[:high]:
+        return high
+    while low < high:
         middle = (low + high + 1) // 2
         if a[:middle] == b[:middle]:
             low = middle
@@ -54,8 +57,12 @@ def _common_prefix(a: str, b: str) -> int:
     return low
 
 
-def _common_suffix(a: str, b: str, limit: int) -> int:
-    low, high = 0, limit
+def common_suffix(a: str, b: str, limit: int) -> int:
+    """Length of the common suffix of two texts, at most `limit` (so it cannot overlap a
+    common prefix), by halving."""
+    low, high = 0, max(limit, 0)
+    if a[len(a) - high:] == b[len(b) - high:]:  # the usual case: one edit, no repeats around it
+        return high
     while low < high:
         middle = (low + high + 1) // 2
         if a[len(a) - middle:] == b[len(b) - middle:]:
@@ -145,9 +152,9 @@ class _Reparse:
         self.new_lines = _Lines(text)
         self.line_delta = len(self.new_lines.starts) - len(self.old_lines.starts)
         self.char_delta = len(text) - len(old.source)
-        prefix = _common_prefix(old.source, text)
+        prefix = common_prefix(old.source, text)
         limit = min(len(old.source), len(text)) - prefix
-        suffix = _common_suffix(old.source, text, limit)
+        suffix = common_suffix(old.source, text, limit)
         self.prefix, self.suffix = prefix, suffix
         # The edit, widened to whole lines of the old text: [start, stop).
         first_line = self.old_lines.line_of(prefix)

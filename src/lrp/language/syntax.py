@@ -8,6 +8,7 @@ uses for everything it keeps about them.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from types import CodeType
 from typing import Literal
@@ -217,14 +218,19 @@ class Program:
 
     def all_machines(self) -> list[Machine]:
         """Every machine, nested ones included, outer before inner, in textual order."""
-        found: list[Machine] = []
+        return machines_within(self.machines)
 
-        def visit(machine: Machine) -> None:
-            found.append(machine)
-            for state in machine.states:
-                for nested in state.machines:
-                    visit(nested)
 
-        for machine in self.machines:
-            visit(machine)
-        return found
+def machines_within(roots: Iterable[Machine]) -> list[Machine]:
+    """`roots` and every machine nested in them, outer before inner, in textual order."""
+    found: list[Machine] = []
+
+    def visit(machine: Machine) -> None:
+        found.append(machine)
+        for state in machine.states:
+            for nested in state.machines:
+                visit(nested)
+
+    for root in roots:
+        visit(root)
+    return found
