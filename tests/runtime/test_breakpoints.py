@@ -165,7 +165,7 @@ def test_breakpoints_survive_an_update_that_keeps_their_target_and_are_dropped_o
     it.breakpoints.add("walker/b")
     it.breakpoints.add("t-ab")
     it.breakpoints.add("notification:exception")
-    edited = PROGRAM.replace("(ontime 30 a -> b t-ab)", "(ontime 30 a -> b t-go)")
+    edited = PROGRAM.replace("(ontime 30 a -> b t-ab)", "(ontime 40 a -> b t-go)")
     result = it.update(edited)
     assert result.applied
     assert [str(b) for b in it.breakpoints] == ["walker/b", "notification:exception"]

@@ -9,8 +9,9 @@ Three kinds, each written as text the same way everywhere (API, `lrp run --break
 
 The interpreter feeds every record to `Breakpoints.observe` while a step runs; hits are
 kept until the end of the step, when the interpreter emits one ``breakpoint`` record per hit
-and pauses. After a live update, breakpoints whose target no longer exists are dropped (the
-interpreter reports each with a notification).
+and pauses. After a live update, breakpoints follow the update's renames
+(`breakpoint_moves`); those whose target no longer exists are dropped (the interpreter
+reports each with a notification).
 """
 
 from __future__ import annotations
@@ -155,6 +156,17 @@ class Breakpoints:
     def clear(self) -> None:
         with self._lock:
             self._set(())
+
+    def move(self, moves: list[tuple[Breakpoint, Breakpoint]]) -> None:
+        """Put each new breakpoint in the place of its old one (a rename moved it)."""
+        with self._lock:
+            new = dict(moves)
+            moved: list[Breakpoint] = []
+            for breakpoint in self._all:
+                target = new.get(breakpoint, breakpoint)
+                if target not in moved:
+                    moved.append(target)
+            self._set(tuple(moved))
 
     def revalidate(self, program: Program) -> list[tuple[Breakpoint, str]]:
         """Drop the breakpoints `program` cannot hit; returns them with the reason."""

@@ -7,15 +7,17 @@ runs; `watchdog.py` calls `interrupt` for blocks busy longer than `block_timeout
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 from ..language.syntax import Program
+from .breakpoint_moves import follow_renames
 from .breakpoints import Breakpoints
 from .evaluator import Evaluator
 from .interrupts import RunningBlock
 from .notices import Notices
 from .records import NotificationKind, Record
 from .time_control import TimeControl, milliseconds
+from .version import ProgramVersion
 
 
 class Debugging:
@@ -23,6 +25,8 @@ class Debugging:
 
     breakpoints: Breakpoints
     step_count: int
+    update_policy: str
+    _version: ProgramVersion
     _evaluator: Evaluator
     _notices: Notices
     _times: TimeControl
@@ -49,7 +53,14 @@ class Debugging:
                               message=hit.what, step=self.step_count))
         self._times.pause()
 
-    def _drop_breakpoints(self) -> None:
+    def _drop_breakpoints(self, old: ProgramVersion | None = None,
+                          renamed: Sequence[tuple[str, str, str]] = ()) -> None:
+        """After an update from `old`: move breakpoints the update's renames moved (policy
+        ``local``), then drop, with a notification each, those the program cannot hit."""
+        if old is not None and self.update_policy == "local" and len(self.breakpoints):
+            moves = follow_renames(self.breakpoints, old, self._version, renamed)
+            if moves:
+                self.breakpoints.move(moves)
         for breakpoint, why in self.breakpoints.revalidate(self.program):
             self._notices.notify(
                 NotificationKind.BREAKPOINT_DROPPED, f"breakpoint {breakpoint} dropped: {why}",

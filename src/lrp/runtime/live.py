@@ -9,7 +9,7 @@ their new paths, removed instances are discarded, variables are dropped, renamed
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
 from ..language.blocks import block_warnings, state_blocks
@@ -47,7 +47,8 @@ class LiveUpdates:
         def instances(self) -> list[Instance]: ...
         def _claim(self, what: str) -> None: ...
         def _publish(self) -> None: ...
-        def _drop_breakpoints(self) -> None: ...
+        def _drop_breakpoints(self, old: ProgramVersion | None = None,
+                              renamed: Sequence[tuple[str, str, str]] = ()) -> None: ...
         def _break(self) -> None: ...
         def _released(self) -> None: ...
         def _emit(self, record: Record | Notification | UpdateResult) -> None: ...
@@ -75,9 +76,10 @@ class LiveUpdates:
         with self._lock:
             self._claim("update()")
             try:
+                old = self._version
                 result = self._update(source)
                 if result.applied:
-                    self._drop_breakpoints()
+                    self._drop_breakpoints(old, result.renamed)
                 if self.breakpoints.hits:
                     self._break()
                 self._publish()
