@@ -153,3 +153,61 @@ def test_a_breakpoint_the_program_cannot_hit_is_one_line_and_exit_2(write):
         "error: Invalid value for '--break': machine 'm' has no state 'c' "
         "(see 'lrp run --help')"
     ]
+
+
+def _traced(path: Path) -> list[dict[str, object]]:
+    import json
+
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def test_the_trace_shows_the_hits_and_every_answer_typed_at_the_prompt(write, tmp_path):
+    path = write(COUNTER)
+    out = tmp_path / "trace.jsonl"
+    session = Session(path, "--clock", "manual", "--break", "m/a", "--break", "t-ab",
+                      "--trace", out)
+    try:
+        session.expect("breakpoint m/a: entered m/a (step 0); paused")
+        for typed, seen in (("p n", "n = "), ("s", "step 1"), ("x", "unknown command"),
+                            ("c", "breakpoint t-ab")):
+            session.type(typed)
+            session.expect(seen)
+        session.type("q")
+        session.expect("summary: quit at a breakpoint")
+        assert session.finish() == 0
+    finally:
+        session.finish()
+    trace = [o for o in _traced(out) if o["kind"] in ("breakpoint", "prompt")]
+    shown = [(o["kind"], o.get("name"), o.get("input"), o.get("command"), o["step"])
+             for o in trace]
+    assert shown == [
+        ("breakpoint", "m/a", None, None, 0),
+        ("prompt", "n", "p n", "print", 0),
+        ("prompt", None, "s", "step", 0),
+        ("prompt", None, "x", "unknown", 1),
+        ("prompt", None, "c", "continue", 1),
+        ("breakpoint", "t-ab", None, None, 4),
+        ("prompt", None, "q", "quit", 4),
+    ]
+    assert trace[1]["reply"] == "n = 0" and trace[1]["time"] == 0.0
+    assert str(trace[3]["reply"]).startswith("unknown command 'x'")
+    assert trace[5]["message"] == "transition t-ab (a->b) in m"
+    kinds = [o["kind"] for o in _traced(out)]
+    # the step typed at the prompt comes after the answer that took it, in order
+    assert kinds.index("prompt") < kinds.index("summary") == len(kinds) - 1
+
+
+def test_the_end_of_input_at_the_prompt_is_traced_as_a_quit(write, tmp_path):
+    path = write(COUNTER)
+    out = tmp_path / "trace.jsonl"
+    session = Session(path, "--clock", "manual", "--break", "t-ab", "--trace", out)
+    try:
+        assert session.popen.stdin is not None
+        session.popen.stdin.close()
+        session.expect("summary: end of input at a breakpoint")
+        assert session.finish() == 0
+    finally:
+        session.finish()
+    (answer,) = [o for o in _traced(out) if o["kind"] == "prompt"]
+    assert answer["input"] is None and answer["command"] == "quit"
+    assert answer["reply"] == "end of input at a breakpoint"

@@ -117,6 +117,19 @@ class Trace:
         self.write({"time": time_ms, "kind": "message", "severity": severity,
                     "message": text})
 
+    def prompt(self, time_ms: float, *, input: str | None, command: str, step: int,
+               name: str | None = None, reply: str | None = None) -> None:
+        """An answer typed at the ``--break`` prompt: ``{"time", "kind": "prompt", "input"
+        (the line typed; null at the end of the input), "command" (continue, step, print,
+        quit, unknown), "step", and "name" and "reply" for print}``."""
+        data: dict[str, Any] = {"time": time_ms, "kind": "prompt", "input": input,
+                                "command": command, "step": step}
+        if name is not None:
+            data["name"] = name
+        if reply is not None:
+            data["reply"] = reply
+        self.write(data)
+
     def summary(self, time_ms: float, reason: str, items: list[tuple[str, str]]) -> None:
         """The summary that ends the run: ``{"time", "kind": "summary", "reason", "items"}``."""
         self.write({"time": time_ms, "kind": "summary", "reason": reason,

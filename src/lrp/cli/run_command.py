@@ -309,7 +309,8 @@ class Session:
         if self.options.breaks:
             from .breakprompt import BreakPrompt
 
-            prompt = BreakPrompt(sys.stdin, self.log.write, self._prompt)
+            prompt = BreakPrompt(sys.stdin, self.log.write, self._prompt,
+                                 self.tracer.prompt if self.tracer is not None else None)
             observers.append(prompt)
         if self.options.watch:
             from .watch import FileWatcher
