@@ -67,3 +67,65 @@ def test_a_restart_closes_the_old_handles_and_keeps_the_node(interpreter, backen
     assert all(handle.closed for handle in first)
     assert len(backend.ros.handles) == 2
     wait_until(lambda: publisher_count(backend, "/edit_a") == 1, what="one publisher")
+
+
+CONTAINED = """
+(var outs := [{"left": ros.publisher("/box_l", "geometry_msgs/Twist"),
+               "more": [ros.publisher("/box_r", "geometry_msgs/Twist")]}])
+(var ins := [(ros.subscriber("/box_s", "std_msgs/Int32"),)])
+(var thing := [
+box = type("Box", (), {})()
+box.pub = ros.publisher("/box_o", "geometry_msgs/Twist")
+box])
+(machine m (state s (running [outs["left"].publish(); thing.pub.publish()])))
+(spawn m s)
+"""
+BOX_TOPICS = ("/box_l", "/box_r", "/box_o")
+
+
+def box_counts(backend) -> tuple[int, ...]:
+    return (*(publisher_count(backend, t) for t in BOX_TOPICS),
+            subscriber_count(backend, "/box_s"))
+
+
+def test_handles_inside_a_dict_list_tuple_or_object_are_closed_with_their_variable(
+        interpreter, backend):
+    run = interpreter(CONTAINED)
+    wait_until(lambda: box_counts(backend) == (1, 1, 1, 1), what="the contained handles")
+    run.step()
+    edited = CONTAINED.split("(var ins")[0] + "(machine m (state s))\n(spawn m s)\n"
+    assert run.update(edited).applied
+    wait_until(lambda: box_counts(backend) == (1, 1, 0, 0),
+               what="the tuple's subscription and the object's publisher to leave the graph")
+    assert sorted(h.topic for h in backend.ros.handles) == ["/box_l", "/box_r"]
+    run.update("(machine m (state s))\n(spawn m s)\n")
+    wait_until(lambda: box_counts(backend) == (0, 0, 0, 0),
+               what="the dict's publishers to leave the graph")
+    assert backend.ros.handles == []
+
+
+def test_a_handle_a_block_removes_from_a_list_is_closed_after_the_step(interpreter, backend):
+    run = interpreter('(var outs := [[ros.publisher("/box_l", "geometry_msgs/Twist"), '
+                      'ros.publisher("/box_r", "geometry_msgs/Twist")]])\n'
+                      '(machine m (state s (running [\nif len(outs) > 1:\n    outs.pop()])))\n'
+                      '(spawn m s)\n')
+    second = backend.ros.handles[1]
+    run.step()
+    assert second.closed and [h.topic for h in backend.ros.handles] == ["/box_l"]
+    wait_until(lambda: publisher_count(backend, "/box_r") == 0, what="/box_r to go")
+
+
+def test_a_thousand_edits_of_contained_handles_leave_the_counts_unchanged(
+        interpreter, backend):
+    run = interpreter(CONTAINED)
+    wait_until(lambda: box_counts(backend) == (1, 1, 1, 1), what="the contained handles")
+    depth = {2: "depth", 1: "queue_size"}[backend.version]
+    for n in range(1000):
+        edited = CONTAINED.replace('"geometry_msgs/Twist")', f'"geometry_msgs/Twist", '
+                                   f'{depth}={10 + n % 2})')
+        edited = edited.replace('"std_msgs/Int32")', f'"std_msgs/Int32", {depth}={10 + n % 2})')
+        assert run.update(edited).applied
+        run.step()
+    assert len(backend.ros.handles) == 4
+    wait_until(lambda: box_counts(backend) == (1, 1, 1, 1),
+               what="the counts to settle at one publisher and one subscription each")

@@ -81,3 +81,77 @@ def test_a_thousand_edits_release_a_thousand_values_and_hold_one():
         interpreter.step()
     assert len(released) == 1000 and len(set(released)) == 1000
     assert interpreter.variables()["a"].name == "e999"
+
+
+CONTAINERS = """
+(var many := [[Handle("l0"), Handle("l1")]])
+(var named := [{"left": Handle("d0"), "deep": [(Handle("d1"),)]}])
+(var thing := [Box(Handle("o0"))])
+(machine m (state s) (state t) (on [False] s -> t))
+(spawn m s)
+"""
+
+
+class Box:
+    def __init__(self, inner: object) -> None:
+        self.inner = inner
+
+
+def watched_with_box(program: str) -> tuple[lrp.Interpreter, list[str]]:
+    interpreter = lrp.Interpreter(program, {"Handle": Handle, "Box": Box}, lrp.ManualClock())
+    released: list[str] = []
+    interpreter.on_release((Handle,), lambda value: released.append(value.name))
+    return interpreter, released
+
+
+def test_handles_inside_lists_dicts_tuples_and_objects_are_released_with_their_variable():
+    interpreter, released = watched_with_box(CONTAINERS)
+    interpreter.step()
+    assert released == []
+    interpreter.update(CONTAINERS.replace('(var many := [[Handle("l0"), Handle("l1")]])\n', "")
+                       .replace('(var thing := [Box(Handle("o0"))])\n', ""))
+    assert sorted(released) == ["l0", "l1", "o0"]
+    interpreter.restart()
+    assert sorted(released) == ["d0", "d1", "l0", "l1", "o0"]
+
+
+def test_a_handle_a_block_takes_out_of_a_list_is_released_after_that_step():
+    program = ('(var many := [[Handle("a"), Handle("b")]])\n'
+               '(machine m (state s (running [\nif len(many) > 1:\n    many.pop()])))\n'
+               '(spawn m s)\n')
+    interpreter, released = watched_with_box(program)
+    assert released == []
+    interpreter.step()
+    assert released == ["b"]
+    interpreter.step()
+    assert released == ["b"]
+
+
+def test_a_handle_moved_from_a_list_to_a_variable_is_still_held():
+    program = '(var many := [[Handle("a")]])\n(var one := [None])\n'
+    interpreter, released = watched_with_box(program)
+    interpreter.update('(var many := [[Handle("a")]])\n(var one := [many[0]])\n')
+    interpreter.update('(var one := [many[0]])\n(var many := [[]])\n')
+    assert released == []
+    assert interpreter.variables()["one"].name == "a"
+
+
+def test_a_cycle_and_a_walk_cut_short_never_release_a_held_handle():
+    from lrp.runtime import holdings
+
+    grow = ('(machine m (state s (running [\nif len(big) < 5:\n    big.extend([0] * 20000)\n'
+            '    loop.append(loop)])))')
+    program = ('(var loop := [[Handle("c")]])\n(var big := [[Handle("far")]])\n'
+               f'{grow}\n(spawn m s)\n')
+    interpreter, released = watched_with_box(program)
+    interpreter.step()  # big grows past the walk's budget, loop holds itself
+    assert len(interpreter.variables()["big"]) > holdings.BUDGET
+    assert interpreter.variables()["loop"][1] is interpreter.variables()["loop"]
+    for _ in range(3):
+        interpreter.step()
+    assert released == []  # "far" may still be held: it is not released
+    interpreter.update(program.replace('"c"', '"c2"'))
+    assert released == []  # "c" might be inside the big list now: kept until it is known
+    interpreter.update(program.replace('(var big := [[Handle("far")]])\n', '(var big := [[]])\n')
+                       .replace('"c"', '"c2"'))
+    assert sorted(released) == ["c", "far"]

@@ -107,7 +107,7 @@ class RosBackend:
 
     def attach(self, interpreter: Interpreter) -> None:
         """Close every handle that an edit or a restart drops from the variables."""
-        interpreter.on_release((Handle,), lambda handle: handle.close())
+        interpreter.on_release((Handle,), lambda handle: handle.close(), opaque=(Ros,))
 
     def on_record(self, event: RunEvent) -> None:
         pass

@@ -189,13 +189,15 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         """
         return self._notices.subscribe(callback)
 
-    def on_release(self, types: tuple[type, ...],
-                   listener: Callable[[Any], None]) -> Callable[[], None]:
+    def on_release(self, types: tuple[type, ...], listener: Callable[[Any], None],
+                   opaque: tuple[type, ...] = ()) -> Callable[[], None]:
         """Call `listener(value)` on the interpreter's thread, after a step, update or
-        restart, for each value of `types` that no variable holds any more (a publisher
-        dropped by an edit is a handle to close). Returns a function that stops it."""
+        restart, for each value of `types` that no variable holds any more, directly or
+        inside containers and objects (a publisher dropped by an edit is a handle to close;
+        `lrp.runtime.holdings` says how deep it looks, not into `opaque` types). Returns a
+        function that stops it."""
         with self._lock:
-            return self._holdings.listen(types, listener, self._scopes())
+            return self._holdings.listen(types, listener, self._scopes(), opaque)
 
     def _scopes(self) -> list[dict[str, Any]]:
         return [self._globals, *(i.variables for i in self.instances())]
