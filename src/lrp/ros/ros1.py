@@ -2,7 +2,9 @@
 
 Imported only by `lrp run --ros1` and `lrp sim-node --ros1`. rospy does not register again
 with a master that was restarted, so a watchdog thread asks the master for its pid twice a
-second and, when a new master answers, registers every publisher and subscription again.
+second and, when a new master answers, tells it about every topic and service of this
+process's node (publishers, subscriptions, action clients' topics), as rospy does once at
+start. Connections to peers that stayed up are kept.
 """
 
 from __future__ import annotations
@@ -54,11 +56,10 @@ def master_pid(uri: str, timeout: float = 0.5) -> int | None:
 
 
 class _Registration:
-    """A publisher or subscription that can be made again for a new master."""
+    """A publisher or subscription of lrp's, unregistered when closed."""
 
-    def __init__(self, make: Callable[[], Any]) -> None:
-        self.make = make
-        self.raw = make()
+    def __init__(self, raw: Any) -> None:
+        self.raw = raw
         self.closed = False
 
 
@@ -123,18 +124,36 @@ class Ros1Node:
             pid = master_pid(uri)
             if pid is None or pid == self._pid:
                 continue
-            self._pid = pid  # a new master: it knows nothing of us
-            self._register_again()
-
-    def _register_again(self) -> None:
-        with self._lock:
-            for registration in self._registrations:
-                if not registration.closed:
-                    registration.raw.unregister()
-            for registration in self._registrations:
-                if not registration.closed:
-                    registration.raw = registration.make()
+            try:  # a new master: it knows nothing of us
+                self._register_again(uri)
+            except (OSError, xmlrpc.client.Error):
+                continue  # gone again before we were done: try again on the next poll
+            self._pid = pid
             self.reconnects += 1
+
+    def _register_again(self, uri: str) -> None:
+        """What rospy's RegManager does once at start, again: register every publication,
+        subscription and service of the node, and connect the subscriptions to the
+        publishers the master knows."""
+        import rospy
+        from rospy.impl import registration
+
+        topics = registration.get_topic_manager()
+        services = registration.get_service_manager()
+        managers = [listener for listener in registration.get_registration_listeners().listeners
+                    if isinstance(listener, registration.RegManager)]
+        caller, node = rospy.get_caller_id(), rospy.core.get_node_uri()
+        with topics.lock, services.lock, xmlrpc.client.ServerProxy(uri) as master:
+            for name, type_ in topics.get_publications():
+                master.registerPublisher(caller, name, type_, node)
+            for name, type_ in topics.get_subscriptions():
+                answer: Any = master.registerSubscriber(caller, name, type_, node)
+                code, _, publishers = answer
+                if code == 1:
+                    for manager in managers:
+                        manager.publisher_update(name, publishers)
+            for name, service in services.get_services():
+                master.registerService(caller, name, service, node)
 
     def close(self) -> None:
         self._stop.set()
@@ -161,7 +180,7 @@ class Ros1Node:
         return {"queue_size": int(qos.get("queue_size", 10))}
 
     def _register(self, make: Callable[[], Any]) -> _Registration:
-        registration = _Registration(make)
+        registration = _Registration(make())
         with self._lock:
             self._registrations.append(registration)
         return registration
