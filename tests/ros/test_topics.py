@@ -97,10 +97,13 @@ def test_a_service_nobody_offers_is_a_clear_timeout_notification(interpreter):
 ])
 def test_bad_types_and_fields_are_notifications_naming_the_type(interpreter, init, expected):
     run = interpreter(f"(var p := [{init}])\n(machine m (state s))\n(spawn m s)\n")
-    # Exactly one notification names the bad type or field. (On a first ROS 1 run of a
-    # fresh clone one more notification sometimes comes with it, not yet identified.)
-    [problem] = [n for n in run.notifications if expected in n.message]
-    assert problem.severity == "error"
+    # Exactly one error, and it names the bad type or field. Warnings may come with it (a
+    # slow block: the first use of a message package imports it, which takes wall time on
+    # a cold machine); every notification is listed if this fails.
+    seen = "; ".join(f"{n.kind} ({n.severity}) at {n.line}:{n.column}: {n.message}"
+                     for n in run.notifications)
+    errors = [n for n in run.notifications if n.severity == "error"]
+    assert len(errors) == 1 and expected in errors[0].message, f"notifications: {seen}"
     run.step()  # the interpreter goes on
     assert run.active_states() == ["m/s"]
 
@@ -133,7 +136,7 @@ def test_an_actionlib_goal_round_trips_against_a_simple_action_server(peer, inte
     run = interpreter("""
 (var goal := [ros.action("/count", "actionlib/TestAction")])
 (machine m
-  (state asking (onentry [goal.send({"goal": 4}, timeout=20)]))
+  (state asking (onentry [goal.send(goal=4, timeout=20)]))
   (state done)
   (event finished [goal.done])
   (on finished asking -> done t-done))
@@ -143,8 +146,13 @@ def test_an_actionlib_goal_round_trips_against_a_simple_action_server(peer, inte
     goal = run.variables()["goal"]
     assert [n for n in run.notifications if n.severity == "error"] == []
     assert goal.status == "succeeded"
-    assert goal.result.result == 40
+    assert goal.result.result == 40  # the Goal field called goal was set (4 * 10)
     assert goal.feedback is not None and 1 <= goal.feedback.feedback <= 4
+    run.update(run.program.source.replace("goal.send(goal=4, timeout=20)",
+                                          "goal.send({'goal': 2}, timeout=20)"))
+    run.restart()
+    step_until(run, lambda: run.variables()["goal"].done, "the second goal (a dict)")
+    assert run.variables()["goal"].result.result == 20
 
 
 PARAM = """

@@ -12,17 +12,18 @@ from collections.abc import Callable
 from typing import Any
 
 from .api import Handle, Transport
-from .messages import build, goal_class, resolve
+from .messages import build, goal_class, resolve, wait_timeout
 
 
 class Action(Handle):
     """One action client; one goal at a time (a new `send` replaces the tracked goal)."""
 
     def __init__(self, transport: Transport, name: str, type_: str,
-                 on_close: Callable[[Handle], None]) -> None:
+                 on_close: Callable[[Handle], None], timeout: float = 1.0) -> None:
         self.name = name
         self.type = type_
         self.cls = resolve(type_, "action")
+        self.timeout = float(timeout)
         self._on_close = on_close
         self._client = transport.action_client(name, self.cls)
         self._lock = threading.Lock()
@@ -30,12 +31,16 @@ class Action(Handle):
         self._state: dict[str, Any] = {"status": "idle", "result": None, "feedback": None}
         self._token: Any = None
 
-    def send(self, goal: object = None, timeout: float = 1.0, **fields: Any) -> None:
-        """Send a goal (a Goal message, a dict or keyword fields); returns at once.
+    def send(self, goal: object = None, /, **fields: Any) -> None:
+        """Send a goal (a Goal message or a dict, then keyword fields); returns at once.
 
-        Raises TimeoutError if no server of this action answers within `timeout` s."""
+        Every keyword is a Goal field (one called ``goal`` too), except ``timeout`` when the
+        Goal has no such field: the seconds to wait for a server, else `self.timeout`.
+        Raises TimeoutError if no server of this action answers in time."""
         self._check_open(f"action client {self.name}")
-        message = build(goal_class(self.cls), goal, fields)
+        cls = goal_class(self.cls)
+        timeout = wait_timeout(cls, fields, self.timeout)
+        message = build(cls, goal, fields)
         with self._lock:
             self._goal += 1
             number = self._goal

@@ -13,7 +13,7 @@ import threading
 from collections.abc import Callable
 from typing import Any, Protocol
 
-from .messages import MessageError, build, field_types, resolve, type_name
+from .messages import MessageError, build, field_types, resolve, type_name, wait_timeout
 
 
 class Transport(Protocol):
@@ -71,8 +71,9 @@ class Publisher(Handle):
         self._raw = transport.create_publisher(topic, self.cls, qos)
         self.published = 0
 
-    def publish(self, msg: object = None, **fields: Any) -> None:
-        """Send `msg` (a message, a nested dict, or None for all-zero), then `fields` set."""
+    def publish(self, msg: object = None, /, **fields: Any) -> None:
+        """Send `msg` (a message, a nested dict, or None for all-zero), then `fields` set
+        (any field name: `msg` is positional only)."""
         self._check_open(f"publisher on {self.topic}")
         self._transport.publish(self._raw, build(self.cls, msg, fields))
         self.published += 1
@@ -183,19 +184,23 @@ class Ros:
         self.handles.append(handle)
         return handle
 
-    def call(self, service: str, type: str, request: object = None, timeout: float = 1.0,
+    def call(self, service: str, type: str, request: object = None, /,
              **fields: Any) -> Any:
-        """Call `service` and return its response; TimeoutError after `timeout` s."""
+        """Call `service` and return its response. Keywords are Request fields, except
+        ``timeout`` when the Request has no such field: TimeoutError after that many
+        seconds [1.0]."""
         cls = resolve(type, "srv")
         request_cls = getattr(cls, "Request", None) or cls._request_class
+        timeout = wait_timeout(request_cls, fields, 1.0)
         message = build(request_cls, request, fields)
-        return self._transport.call(service, cls, message, float(timeout))
+        return self._transport.call(service, cls, message, timeout)
 
-    def action(self, name: str, type: str) -> Any:
-        """A client of action `name` (ROS 2): `.send(goal)`, `.done`, `.result`, ..."""
+    def action(self, name: str, type: str, /, timeout: float = 1.0) -> Any:
+        """A client of action `name`: `.send(goal)`, `.done`, `.result`, ...; `timeout` is
+        how long `send` waits for a server by default."""
         from .actions import Action
 
-        handle = Action(self._transport, name, type, self._forget)
+        handle = Action(self._transport, name, type, self._forget, timeout)
         self.handles.append(handle)
         return handle
 

@@ -81,6 +81,14 @@ def goal_class(action: type) -> Any:
     return goal
 
 
+def wait_timeout(cls: type, fields: dict[str, Any], default: float) -> float:
+    """Take ``timeout`` out of `fields` unless `cls` has a field of that name (then it is
+    the field's value): the seconds a call waits, `default` if not given."""
+    if "timeout" not in fields or "timeout" in field_types(cls):
+        return float(default)
+    return float(fields.pop("timeout"))
+
+
 def _looks_like(cls: type, kind: str) -> bool:
     if kind == "msg":
         return bool(field_types(cls)) or hasattr(cls, "_type") or hasattr(cls, "SLOT_TYPES")
