@@ -97,11 +97,9 @@ test-ros2: $(ROS2_STAMP) netns-tools
 test-ros1: $(ROS1_STAMP)
 	LRP_ROS_TESTS=1 $(ROS1_VENV)/bin/python -m pytest -q -p no:cacheprovider tests/ros
 
+# Both versions side by side: ROS 2 inside a network namespace, ROS 1 on a rosmaster of its own.
 bench-ros: $(ROS2_STAMP) $(ROS1_STAMP) netns-tools
-	$(NETNS) bash -c 'ip link set lo up && \
-		ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$$((RANDOM % 100 + 1)) \
-		$(ROS2_VENV)/bin/python bench/ros_bench.py --ros2'
-	$(ROS1_VENV)/bin/python bench/ros_bench.py --ros1
+	$(PYTHON) bench/ros_bench.py
 
 # The page of `lrp edit` (frontend/). Node is needed only to rebuild it: the built bundle is
 # committed in src/lrp/ui/static/, so pip install and make demo need no Node.
