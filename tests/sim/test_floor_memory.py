@@ -74,7 +74,7 @@ def test_readings_are_identical_to_the_dense_grid_on_the_shipped_worlds(name):
     floor = FloorMap(world, radius)
     edge, width = dense_reference(world, radius)
     tiled = np.full(edge.shape, np.nan)
-    for key, edge_item in floor._edges.items():  # every stored node equals the dense one
+    for key, (edge_item, _) in floor._tiles.items():  # every stored node equals the dense one
         tile_row, tile_column = divmod(key, floor._stride)
         for row in (0, TILE // 2, TILE):
             for column in (0, 7, TILE):

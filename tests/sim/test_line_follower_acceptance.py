@@ -130,3 +130,15 @@ def test_it_plots_the_trajectory_coloured_by_state(clean_run: Run, tmp_path: Pat
                           title="line follower")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert math.isfinite(samples[-1].x)
+
+
+def test_its_trajectory_is_the_golden_one(clean_run: Run) -> None:
+    """Bit for bit the run the simulator made before its fast paths (see
+    `test_golden_trajectories`): 10,975 samples, digest of every (t, x, y, theta)."""
+    from .test_golden_trajectories import digest
+
+    samples = clean_run.simulation.trajectory()
+    assert len(samples) == 10975
+    assert tuple(samples[-1])[:4] == (109740.0, 350.4883278521836, 338.98617300373354,
+                                      -3.173008580125683)
+    assert digest(samples) == "a7092b00c53376a4"

@@ -16,7 +16,7 @@ from .helpers import empty_world
 
 def walk(trajectory: Trajectory, substeps: int) -> None:
     for step in range(1, substeps + 1):
-        trajectory.record(Sample(step * 10.0, float(step), 0.0, 0.0))
+        trajectory.record(step * 10.0, float(step), 0.0, 0.0)
 
 
 def test_by_default_a_long_run_keeps_a_bounded_whole_run_trajectory():

@@ -55,13 +55,16 @@ class RobotPort(Protocol):
         """The robot's current pose."""
 
 
-def _distance(value: object, method: str) -> float:
-    """Validate a travel argument: a finite real number of millimetres."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise TypeError(f"{method}: expected a distance in mm, got {value!r}")
-    distance = float(value)
+def _distance(value: object, device: str, method: str) -> float:
+    """Validate a travel argument: a finite real number of millimetres (a command a step:
+    plain ints and floats take the short way, the message is built only for an error)."""
+    kind = type(value)
+    if kind is not float and kind is not int and (
+            isinstance(value, bool) or not isinstance(value, int | float)):
+        raise TypeError(f"{device}.{method}: expected a distance in mm, got {value!r}")
+    distance = float(value)  # type: ignore[arg-type]  # checked above
     if not math.isfinite(distance):
-        raise ValueError(f"{method}: distance must be finite, got {value!r}")
+        raise ValueError(f"{device}.{method}: distance must be finite, got {value!r}")
     return distance
 
 
@@ -82,13 +85,13 @@ class Motor:
 
     def forward(self, distance: float) -> None:
         """Queue `distance` mm of forward travel."""
-        travel = _distance(distance, f"{self._name}.forward")
+        travel = _distance(distance, self._name, "forward")
         for wheel in self._wheels:
             self._port.queue_travel(wheel, travel)
 
     def backward(self, distance: float) -> None:
         """Queue `distance` mm of backward travel."""
-        travel = _distance(distance, f"{self._name}.backward")
+        travel = _distance(distance, self._name, "backward")
         for wheel in self._wheels:
             self._port.queue_travel(wheel, -travel)
 

@@ -81,14 +81,13 @@ class FloorMap:
         self._stride = self._columns // TILE + 1
         # Per tile key: its edge-distance and line-width nodes, row after row (`array` rather
         # than numpy: indexing one is several times cheaper than ndarray.item).
-        self._edges: dict[int, array[float]] = {}
-        self._widths: dict[int, array[float]] = {}
+        self._tiles: dict[int, tuple[array[float], array[float]]] = {}
         self._compute(world)
 
     @property
     def tiles(self) -> int:
         """How many tiles the map holds (each (TILE+1)² nodes of two float64)."""
-        return len(self._edges)
+        return len(self._tiles)
 
     def _compute(self, world: World) -> None:
         # Beyond the spot radius an edge no longer matters; this "far" value reads as white
@@ -123,8 +122,7 @@ class FloorMap:
                 edge[chosen] = np.minimum(distance[wins] - line.width / 2, far)
                 line_width[chosen] = line.width
             if touched:
-                self._edges[key] = array("d", edge.tobytes())
-                self._widths[key] = array("d", line_width.tobytes())
+                self._tiles[key] = (array("d", edge.tobytes()), array("d", line_width.tobytes()))
 
     def _touched(self, bands: list[tuple[FloorLine, Any, Any, float]]) -> set[int]:
         """Keys of the tiles (inside the arena) that a line's band may reach: the tiles
@@ -147,28 +145,34 @@ class FloorMap:
 
     def brightness(self, x: float, y: float) -> float:
         """The reading for a spot centred on floor point (`x`, `y`) mm, before rounding."""
+        # Called for every light reading after the robot moved: one dictionary lookup and
+        # plain float arithmetic, the interpolation written out.
         u = x / self.resolution
         v = y / self.resolution
-        column = math.floor(u)
-        row = math.floor(v)
-        if not (0 <= column < self._columns - 1 and 0 <= row < self._rows - 1):
+        # floor(u) < n exactly when u < n for an integer n; NaN and infinities read white
+        if not (0.0 <= u < self._columns - 1 and 0.0 <= v < self._rows - 1):
+            return self.white
+        column = int(u)  # floor, for u >= 0
+        row = int(v)
+        tile = self._tiles.get((row >> _TILE_BITS) * self._stride + (column >> _TILE_BITS))
+        if tile is None:
             return self.white
         fu = u - column
         fv = v - row
-        key = (row >> _TILE_BITS) * self._stride + (column >> _TILE_BITS)
-        item = self._edges.get(key)
-        if item is None:
-            return self.white
+        edges = tile[0]
         index = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
         above = index + _TILE_NODES
-        bottom = item[index] * (1 - fu) + item[index + 1] * fu
-        top = item[above] * (1 - fu) + item[above + 1] * fu
+        bottom = edges[index] * (1 - fu) + edges[index + 1] * fu
+        top = edges[above] * (1 - fu) + edges[above + 1] * fu
         edge = bottom * (1 - fv) + top * fv
         radius = self.spot_radius
         if edge >= radius:
             return self.white
-        width = self._widths[key][index + round(fv) * _TILE_NODES + round(fu)]
-        covered = _disc_fraction(-edge / radius) - _disc_fraction((-edge - width) / radius)
+        width = tile[1][index + round(fv) * _TILE_NODES + round(fu)]
+        covered = _disc_fraction(-edge / radius)
+        far_side = (-edge - width) / radius
+        if far_side > -1.0:  # the spot also reaches past the stroke's other edge
+            covered -= _disc_fraction(far_side)
         return self.white + (self.dark - self.white) * covered
 
 

@@ -8,12 +8,14 @@ depend on the physics substep except through how often obstacles are checked.
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from collections.abc import Callable
+from math import copysign, cos, sin
 
 from ..runtime.devices import Wheel as Wheel  # re-exported: its home moved to the runtime
 from .world import Pose, RobotSpec
+
+_LEFT = Wheel.LEFT
 
 #: Travel (mm) below which a queued command counts as done; absorbs float round-off.
 TRAVEL_EPSILON = 1e-9
@@ -22,24 +24,28 @@ TRAVEL_EPSILON = 1e-9
 #: then sink at most this far into an obstacle before it is pushed back out of the near side.
 MAX_PIECE_MM = 2.0
 
-#: Given the pose before and the unconstrained pose after a motion segment, the allowed pose.
-Constraint = Callable[[Pose, Pose], Pose]
+#: Given the position before a motion piece (`x`, `y`) and the unconstrained pose after it
+#: (`x`, `y`, `theta`), the allowed pose as a plain ``(x, y, theta)`` tuple.
+Constraint = Callable[[float, float, float, float, float], tuple[float, float, float]]
 
 
 def arc(pose: Pose, left: float, right: float, wheel_base: float) -> Pose:
     """The pose after the left and right wheels travel `left` and `right` mm at constant speeds."""
-    x, y, theta = pose
+    return Pose(*arc_xy(pose.x, pose.y, pose.theta, left, right, wheel_base))
+
+
+def arc_xy(x: float, y: float, theta: float, left: float, right: float,
+           wheel_base: float) -> tuple[float, float, float]:
+    """`arc` on plain floats: the per-piece form the simulation integrates with."""
     turn = (right - left) / wheel_base
     forward = (left + right) / 2
     if abs(turn) < 1e-12:
-        return Pose(x + forward * math.cos(theta), y + forward * math.sin(theta), theta)
+        return (x + forward * cos(theta), y + forward * sin(theta), theta)
     radius = forward / turn
     heading = theta + turn
-    return Pose(
-        x + radius * (math.sin(heading) - math.sin(theta)),
-        y - radius * (math.cos(heading) - math.cos(theta)),
-        heading,
-    )
+    return (x + radius * (sin(heading) - sin(theta)),
+            y - radius * (cos(heading) - cos(theta)),
+            heading)
 
 
 class Drive:
@@ -49,24 +55,31 @@ class Drive:
     calls `advance` once per physics substep; `clear` drops everything queued.
     """
 
+    __slots__ = ("wheel_base", "_speed", "_longest_piece", "_left", "_right")
+
     def __init__(self, spec: RobotSpec):
         self.wheel_base = spec.wheel_base
         self._speed = spec.max_wheel_speed / 1000.0  # mm per ms
         self._longest_piece = MAX_PIECE_MM / self._speed  # ms
-        self._queues: dict[Wheel, deque[float]] = {Wheel.LEFT: deque(), Wheel.RIGHT: deque()}
-        self._left = self._queues[Wheel.LEFT]
-        self._right = self._queues[Wheel.RIGHT]
+        self._left: deque[float] = deque()
+        self._right: deque[float] = deque()
+
+    def _commands(self, wheel: Wheel) -> deque[float]:
+        # An identity test, not a dict keyed by the enum: `Enum.__hash__` is Python code.
+        return self._left if wheel is _LEFT else self._right
 
     def queue(self, wheel: Wheel, travel: float) -> None:
         """Append a signed travel (mm; negative drives backwards) to `wheel`'s queue."""
         if abs(travel) > TRAVEL_EPSILON:
-            self._queues[wheel].append(float(travel))
+            (self._left if wheel is _LEFT else self._right).append(float(travel))
 
     def clear(self, wheel: Wheel | None = None) -> None:
         """Drop the queued travel of one wheel, or of both."""
-        for key, commands in self._queues.items():
-            if wheel is None or wheel is key:
-                commands.clear()
+        if wheel is None:
+            self._left.clear()
+            self._right.clear()
+        else:
+            self._commands(wheel).clear()
 
     @property
     def busy(self) -> bool:
@@ -75,39 +88,45 @@ class Drive:
 
     def pending(self, wheel: Wheel) -> tuple[float, ...]:
         """The travel still queued for `wheel`, head (partly done) first."""
-        return tuple(self._queues[wheel])
+        return tuple(self._commands(wheel))
 
-    def advance(self, pose: Pose, duration: float, constrain: Constraint) -> Pose:
-        """Run the queues for `duration` ms from `pose`; returns the new pose.
+    def advance(self, x: float, y: float, theta: float, duration: float,
+                constrain: Constraint) -> tuple[float, float, float]:
+        """Run the queues for `duration` ms from pose (`x`, `y`, `theta`); the new pose.
 
         The interval is cut wherever a command finishes, so each piece has constant wheel
         speeds, and into pieces of at most `MAX_PIECE_MM` of travel; each piece is passed
         through `constrain` (obstacles). Wheels that are blocked still use up their travel,
-        as a stalled real wheel would slip.
+        as a stalled real wheel would slip. (Called once per substep: written out on plain
+        floats, with no objects made per piece.)
         """
         left, right, speed = self._left, self._right, self._speed
+        longest, wheel_base = self._longest_piece, self.wheel_base
         while duration > 0 and (left or right):
-            piece = min(duration, self._longest_piece)
+            piece = longest if longest < duration else duration
             if left:
-                piece = min(piece, abs(left[0]) / speed)
+                reach = abs(left[0]) / speed
+                if reach < piece:
+                    piece = reach
             if right:
-                piece = min(piece, abs(right[0]) / speed)
+                reach = abs(right[0]) / speed
+                if reach < piece:
+                    piece = reach
             travel = speed * piece
-            dl = _consume(left, travel)
-            dr = _consume(right, travel)
-            pose = constrain(pose, arc(pose, dl, dr, self.wheel_base))
+            dl = _consume(left, travel) if left else 0.0
+            dr = _consume(right, travel) if right else 0.0
+            moved_x, moved_y, moved_theta = arc_xy(x, y, theta, dl, dr, wheel_base)
+            x, y, theta = constrain(x, y, moved_x, moved_y, moved_theta)
             duration -= piece
-        return pose
+        return x, y, theta
 
 
 def _consume(commands: deque[float], travel: float) -> float:
-    """Take up to `travel` mm from the head command; returns the signed distance driven."""
-    if not commands:
-        return 0.0
+    """Take up to `travel` mm from the head command (there is one); the signed distance driven."""
     head = commands[0]
     if abs(head) <= travel + TRAVEL_EPSILON:
         commands.popleft()
         return head
-    step = math.copysign(travel, head)
+    step = copysign(travel, head)
     commands[0] = head - step
     return step

@@ -26,6 +26,13 @@ from .worldfile import load_world
 CONTACT_TOLERANCE = 0.5
 
 
+def _pose(values: tuple[float, float, float]) -> Pose:
+    """A `Pose` of an ``(x, y, theta)`` tuple, made as the named tuple's own constructor
+    makes it, without its Python-level call (a pose is made every substep the robot moves)."""
+    pose: Pose = tuple.__new__(Pose, values)
+    return pose
+
+
 @dataclass(frozen=True, slots=True)
 class SensorNoise:
     """Gaussian sensor noise (standard deviations); drawn from the simulation's seeded generator."""
@@ -84,7 +91,7 @@ class SimClock:
 
     def now(self) -> float:
         """Simulated time since the start, ms."""
-        return self._simulation.time_ms
+        return self._simulation._time  # the interpreter asks several times a step
 
     def sleep(self, ms: float) -> None:
         """Advance the world by `ms` milliseconds."""
@@ -136,9 +143,11 @@ class Simulation:
         self._trajectory = Trajectory(Sample(0.0, *self._pose), limit=trajectory_limit,
                                       max_samples=trajectory_max_samples)
         self._version = 0  # bumped whenever the pose changes; keys the sensor caches
-        self._light_cache = (-1, 0.0)
-        self._bumper_cache = (-1, False)
-        self._range_cache = (-1, 0.0)
+        self._light_version = self._bumper_version = self._range_version = -1
+        self._light = 0.0  # noise-free brightness before rounding, at `_light_version`
+        self._light_reading = 0  # and the reading it rounds to
+        self._bumper = False
+        self._range = 0.0
         self._free_travel = 0.0  # how far the centre may move before obstacles need a look
         self._stalled: tuple[float, float, float, float] | None = None
         x, y = self._pose.x, self._pose.y
@@ -158,42 +167,47 @@ class Simulation:
             raise ValueError(f"cannot advance time by {ms!r} ms")
         target = self._time + ms
         dt = self.dt_ms
+        drive = self._drive
+        record = self._trajectory.record
         while True:
             boundary = (self._tick + 1) * dt
             crossing = boundary <= target + 1e-9
             end = boundary if crossing else target
-            if end > self._time and self._drive.busy:
+            if end > self._time and drive.busy:
                 self._move(end - self._time)
             self._time = end
             if not crossing:
                 return
             self._tick += 1
-            self._trajectory.record(Sample(end, *self._pose, self._label))
+            x, y, theta = self._pose
+            record(end, x, y, theta, self._label)
 
     def _move(self, duration: float) -> None:
-        pose = self._drive.advance(self._pose, duration, self._constrain)
-        if pose != self._pose:
-            self._pose = pose
+        old = self._pose
+        moved = self._drive.advance(old[0], old[1], old[2], duration, self._constrain)
+        if moved != old:  # a pose equals the plain tuple of its values
+            self._pose = _pose(moved)
             self._version += 1
 
-    def _constrain(self, old: Pose, new: Pose) -> Pose:
+    def _constrain(self, old_x: float, old_y: float, x: float, y: float,
+                   theta: float) -> tuple[float, float, float]:
         """Keep the body disc out of obstacles: slide along what it touches, never through."""
-        moved = math.hypot(new.x - old.x, new.y - old.y)
+        moved = math.hypot(x - old_x, y - old_y)
         if moved < self._free_travel:
             self._free_travel -= moved
             self._stalled = None
-            return new
-        attempt = (old.x, old.y, new.x, new.y)
+            return (x, y, theta)
+        attempt = (old_x, old_y, x, y)
         if attempt == self._stalled:  # still pushing the same way: same answer, no geometry
-            return Pose(old.x, old.y, new.theta)
-        contact = self._obstacles.push_out(new.x, new.y, self.spec.body_radius)
+            return (old_x, old_y, theta)
+        contact = self._obstacles.push_out(x, y, self.spec.body_radius)
         if contact is None:  # wedged: keep the old position, still turn
-            contact = Contact(old.x, old.y, *self._obstacles.nearest(old.x, old.y))
-        elif math.hypot(contact.x - old.x, contact.y - old.y) < 1e-9:
-            contact = contact._replace(x=old.x, y=old.y)
-        self._stalled = attempt if (contact.x, contact.y) == (old.x, old.y) else None
+            contact = Contact(old_x, old_y, *self._obstacles.nearest(old_x, old_y))
+        elif math.hypot(contact.x - old_x, contact.y - old_y) < 1e-9:
+            contact = contact._replace(x=old_x, y=old_y)
+        self._stalled = attempt if (contact.x, contact.y) == (old_x, old_y) else None
         self._note_contact(contact)
-        return Pose(contact.x, contact.y, new.theta)
+        return (contact.x, contact.y, theta)
 
     def _note_contact(self, contact: Contact) -> None:
         """Remember the nearest obstacle of the pose being taken, for the bumper and for
@@ -240,18 +254,20 @@ class Simulation:
 
     def read_light(self) -> int:
         """The light sensor's reading, 0..255, with noise if it is on."""
-        value = self._light_value()
-        if self.noise is not None and self.noise.light > 0:
-            value += self._rng.normal(0.0, self.noise.light)
-        return min(255, max(0, round(value)))
+        if self._light_version != self._version:
+            self._look_at_floor()
+        noise = self.noise
+        if noise is not None and noise.light > 0:
+            value = self._light + self._rng.normal(0.0, noise.light)
+            return min(255, max(0, round(value)))
+        return self._light_reading
 
     def read_bumper(self) -> bool:
         """Whether the front bumper touches an obstacle."""
-        version, pressed = self._bumper_cache
-        if version != self._version:
-            pressed = self._bumper_value()
-            self._bumper_cache = (self._version, pressed)
-        return pressed
+        if self._bumper_version != self._version:
+            self._bumper = self._bumper_value()
+            self._bumper_version = self._version
+        return self._bumper
 
     def read_range(self) -> float:
         """Distance (mm) from the front of the body to the nearest obstacle ahead, capped."""
@@ -261,15 +277,14 @@ class Simulation:
             distance = min(self.spec.range_max, max(0.0, noisy))
         return distance
 
-    def _light_value(self) -> float:
-        version, value = self._light_cache
-        if version != self._version:
-            x, y, theta = self._pose
-            offset = self.spec.light_offset
-            spot_x, spot_y = x + offset * math.cos(theta), y + offset * math.sin(theta)
-            value = self._floor.brightness(spot_x, spot_y)
-            self._light_cache = (self._version, value)
-        return value
+    def _look_at_floor(self) -> None:
+        """Read the floor under the light spot at the current pose, noise-free."""
+        x, y, theta = self._pose
+        offset = self.spec.light_offset
+        value = self._floor.brightness(x + offset * math.cos(theta), y + offset * math.sin(theta))
+        self._light = value
+        self._light_reading = min(255, max(0, round(value)))
+        self._light_version = self._version
 
     def _bumper_value(self) -> bool:
         if self._free_travel > 0:
@@ -318,16 +333,20 @@ class Simulation:
             theta=theta,
             left_queue=self._drive.pending(Wheel.LEFT),
             right_queue=self._drive.pending(Wheel.RIGHT),
-            light=min(255, max(0, round(self._light_value()))),
+            light=self._light_noise_free(),
             bumper=self.read_bumper(),
             range_mm=self._range_value_cached(),
             moving=self._drive.busy,
             label=self._label,
         )
 
+    def _light_noise_free(self) -> int:
+        if self._light_version != self._version:
+            self._look_at_floor()
+        return self._light_reading
+
     def _range_value_cached(self) -> float:
-        version, distance = self._range_cache
-        if version != self._version:
-            distance = self._range_value()
-            self._range_cache = (self._version, distance)
-        return distance
+        if self._range_version != self._version:
+            self._range = self._range_value()
+            self._range_version = self._version
+        return self._range

@@ -46,10 +46,12 @@ class Trajectory:
         self._last = start  # the latest sample taken, kept or not
         self.distance_mm = 0.0
 
-    def record(self, sample: Sample) -> None:
-        """The sample at the end of a substep."""
+    def record(self, t_ms: float, x: float, y: float, theta: float,
+               label: str | None = None) -> None:
+        """The sample at the end of a substep (called every substep: takes plain values)."""
         last = self._last
-        self.distance_mm += math.hypot(sample.x - last.x, sample.y - last.y)
+        self.distance_mm += math.hypot(x - last[1], y - last[2])
+        sample: Sample = tuple.__new__(Sample, (t_ms, x, y, theta, label))
         self._last = sample
         self._skipped += 1
         if self._skipped < self.stride:
