@@ -2,14 +2,22 @@
 
 (a) the bare simulator under a scripted edge-following controller that makes the same device
 calls per 10 ms step as the paper's line follower (two light reads, two bumper reads, one motor
-command); (b) the paper's line follower program run by the real interpreter on the `line`
-world until ``follower/end`` is active, and how much of that wall time the simulator took.
-Each figure is the best of a few repeats. Run: ``python bench/sim_bench.py [--plot out.png]``.
+command); it drives into the far box and keeps pushing, so it also measures contact geometry;
+(b) ``lrp run examples/line_follower.lrp --sim line --speed max --until follower/end``: the run
+loop of the real command (its session, runner, log to a null stream, the simulator backend),
+from the first step to ``follower/end``; then the split of that figure between the simulator
+(the same device calls and clock moves replayed on a fresh simulation, nothing else) and the
+interpreter with the run glue (the rest); (c) the whole command as a process, for reference
+(start-up, imports and building the world included). Each figure is the best of a few
+repeats. Run: ``python bench/sim_bench.py [--plot out.png]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -24,6 +32,7 @@ from lrp.sim import Simulation  # noqa: E402
 DT_MS = 10.0
 LIMIT_MS = 600_000.0
 PROGRAM = ROOT / "examples" / "line_follower.lrp"
+COMMAND = ["run", str(PROGRAM), "--sim", "line", "--speed", "max", "--until", "follower/end"]
 
 
 def scripted_run(sim_seconds: float = 120.0) -> float:
@@ -46,55 +55,122 @@ def scripted_run(sim_seconds: float = 120.0) -> float:
     return time.perf_counter() - start
 
 
-class _Stopwatch:
-    """Accumulates the wall time spent inside wrapped callables."""
+# -- (b): the run loop of `lrp run ... --sim line --speed max` ------------------------------
 
-    def __init__(self) -> None:
-        self.seconds = 0.0
 
-    def wrap(self, function: Callable[..., Any]) -> Callable[..., Any]:
-        def timed(*args: Any) -> Any:
+Call = tuple[str, str, tuple[Any, ...]]
+
+
+class _Logged:
+    """A device or clock that logs every call made to it, then makes it."""
+
+    def __init__(self, name: str, target: Any, log: list[Call]) -> None:
+        self._name, self._target, self._log = name, target, log
+
+    def __getattr__(self, method: str) -> Any:
+        function = getattr(self._target, method)
+        if not callable(function):
+            return function
+
+        def logged(*args: Any) -> Any:
+            self._log.append((self._name, method, args))
+            return function(*args)
+
+        return logged
+
+
+def _session(log: list[Call] | None = None) -> tuple[Any, Any, Any]:
+    """A `lrp run` session for COMMAND's options (its simulator backend logging the device
+    and clock calls into `log` when given), with what `Session.run` needs."""
+    from lrp.cli import simulated
+    from lrp.cli.run_command import RunOptions, Session, _parse_or_exit, make_backend
+
+    options = RunOptions(file=str(PROGRAM), sim_world="line", speed=math.inf,
+                         until="follower/end")
+    text = PROGRAM.read_text("utf-8")
+    program = _parse_or_exit(text, options.file)
+    backend, step_ms, pacer = make_backend(options, None)
+    if log is not None:
+        assert isinstance(backend, simulated.SimBackend)
+        backend = _LoggingBackend(backend, log)
+    return Session(options, program, backend, None), (text, step_ms, pacer), backend
+
+
+class _LoggingBackend:
+    """The simulator backend, with the simulation's devices, clock and steps logged."""
+
+    def __init__(self, backend: Any, log: list[Call]) -> None:
+        self._backend, self._log = backend, log
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._backend, name)
+
+    @property
+    def clock(self) -> Any:
+        return _Logged("clock", self._backend.clock, self._log)
+
+    def bindings(self) -> dict[str, Any]:
+        return {name: _Logged(name, device, self._log)
+                for name, device in self._backend.bindings().items()}
+
+    def after_step(self, dt_ms: float) -> None:
+        self._log.append(("clock", "advance", (dt_ms,)))
+        self._backend.after_step(dt_ms)
+
+
+def command_loop(log: list[Call] | None = None) -> tuple[float, float, int]:
+    """One run of COMMAND's loop, its log on a null stream: (wall s, simulated s, steps)."""
+    session, (text, step_ms, pacer), backend = _session(log)
+    saved = sys.stderr
+    with open(os.devnull, "w", encoding="utf-8") as null:
+        sys.stderr = null
+        session.log.stream = null
+        try:
+            backend.setup()  # built before the clock starts, as `lrp run` does before step 1
+            backend.setup = lambda: None
             start = time.perf_counter()
-            try:
-                return function(*args)
-            finally:
-                self.seconds += time.perf_counter() - start
-
-        return timed
-
-
-class _TimedDevice:
-    """A device whose public methods are timed by a stopwatch."""
-
-    def __init__(self, device: Any, stopwatch: _Stopwatch):
-        for name in ("forward", "backward", "read", "is_pressed"):
-            if hasattr(device, name):
-                setattr(self, name, stopwatch.wrap(getattr(device, name)))
+            status = session.run(text, step_ms, pacer)
+            wall = time.perf_counter() - start
+        finally:
+            sys.stderr = saved
+    if status != 0 or session.interpreter is None:
+        raise SystemExit(f"the line follower run failed (status {status})")
+    if session.interpreter.active_states() != ["follower/end"]:
+        raise SystemExit(f"the run ended in {session.interpreter.active_states()}")
+    steps = session.runner.steps if session.runner is not None else 0
+    return wall, session.interpreter.time() / 1000.0, steps
 
 
-class _TimedClock:
-    """The simulation's clock, timed by a stopwatch."""
+def replay_simulator_calls(log: list[Call]) -> float:
+    """Wall seconds for the simulator alone: the logged calls made again, in order, on a
+    fresh simulation of the same world through the same device objects."""
+    simulation = Simulation("line")
+    devices: dict[str, Any] = dict(simulation.bindings(), clock=simulation.clock)
+    calls: list[tuple[Callable[..., Any], tuple[Any, ...]]] = [
+        (getattr(devices[name], method), args) for name, method, args in log]
+    start = time.perf_counter()
+    for function, args in calls:
+        function(*args)
+    return time.perf_counter() - start
 
-    def __init__(self, simulation: Simulation, stopwatch: _Stopwatch):
-        self.now = stopwatch.wrap(simulation.clock.now)
-        self.sleep = stopwatch.wrap(simulation.advance)
+
+def whole_command() -> float:
+    """Wall seconds for COMMAND as a process, from start to exit."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "lrp", *COMMAND], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   env=dict(os.environ, PYTHONPATH=str(ROOT / "src")))
+    return time.perf_counter() - start
 
 
-def line_follower_run(
-    *, measure_sim: bool = False, plot: Path | None = None
-) -> tuple[float, float, float]:
-    """Run the paper's program until follower/end; (wall s, simulated s, wall s inside the sim)."""
+def plot_run(plot: Path) -> None:
+    """The paper's program until follower/end, its trajectory drawn to `plot`."""
     import lrp
+    from lrp.sim.plot import plot_trajectory
 
     simulation = Simulation("line")
-    bindings: dict[str, Any] = simulation.bindings()
-    clock: Any = simulation.clock
-    stopwatch = _Stopwatch()
-    if measure_sim:
-        bindings = {name: _TimedDevice(device, stopwatch) for name, device in bindings.items()}
-        clock = _TimedClock(simulation, stopwatch)
-    interpreter = lrp.Interpreter(PROGRAM.read_text("utf-8"), bindings=bindings, clock=clock)
-
+    interpreter = lrp.Interpreter(PROGRAM.read_text("utf-8"), bindings=simulation.bindings(),
+                                  clock=simulation.clock)
     marks: list[tuple[float, float, str]] = []
 
     def label(record: object) -> None:
@@ -107,28 +183,12 @@ def line_follower_run(
 
     interpreter.subscribe(label)
     simulation.set_label("looking")
-    advance = stopwatch.wrap(simulation.advance) if measure_sim else simulation.advance
-    start = time.perf_counter()
     while simulation.time_ms < LIMIT_MS and "follower/end" not in interpreter.active_states():
         interpreter.step()
-        advance(DT_MS)
-    wall = time.perf_counter() - start
-    if plot is not None:
-        from lrp.sim.plot import plot_trajectory
-
-        plot_trajectory(simulation.world, simulation.trajectory(), plot,
-                        title="The paper's line follower on the 'line' world "
-                              f"({simulation.time_ms / 1000:.1f} s simulated)", marks=marks)
-    return wall, simulation.time_ms / 1000, stopwatch.seconds
-
-
-def _interpreter_available() -> bool:
-    try:
-        import lrp
-
-        return hasattr(lrp, "Interpreter")
-    except ImportError:
-        return False
+        simulation.advance(DT_MS)
+    plot_trajectory(simulation.world, simulation.trajectory(), plot,
+                    title="The paper's line follower on the 'line' world "
+                          f"({simulation.time_ms / 1000:.1f} s simulated)", marks=marks)
 
 
 def main() -> None:
@@ -136,27 +196,36 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--plot", type=Path, help="write the line follower's trajectory PNG")
     options = parser.parse_args()
+    load = os.getloadavg()[0]
+    print(f"load average {load:.2f} on {os.cpu_count()} cores")
 
     sim_seconds = 120.0
     wall = min(scripted_run(sim_seconds) for _ in range(options.repeats))
     steps = sim_seconds * 1000 / DT_MS
-    print(f"(a) bare sim, scripted controller:     {sim_seconds / wall:6.0f} sim-s per wall-s "
+    print(f"(a) bare sim, scripted controller:      {sim_seconds / wall:6.0f} sim-s per wall-s "
           f"({wall / steps * 1e6:.1f} µs per {DT_MS:g} ms step)")
 
-    if not _interpreter_available():
-        print("(b) line follower via the interpreter: skipped (lrp.Interpreter not available)")
-        return
-    runs = [line_follower_run() for _ in range(options.repeats)]
-    wall, simulated, _ = min(runs)
-    steps = simulated * 1000 / DT_MS
-    print(f"(b) line follower via the interpreter: {simulated / wall:6.0f} sim-s per wall-s "
-          f"(follower/end after {simulated:.1f} s simulated, {wall:.2f} s wall, "
-          f"{wall / steps * 1e6:.1f} µs per step)")
-    timed_wall, _, in_sim = min(line_follower_run(measure_sim=True) for _ in range(3))
-    print(f"    of which in the simulator (timed run): {in_sim / steps * 1e6:.1f} µs per step "
-          f"({100 * in_sim / timed_wall:.0f}% of the timed run's wall time)")
+    command_loop()  # warm: the world's maps are memoised, the code paths are loaded
+    wall, simulated, interpreter_steps = min(command_loop() for _ in range(options.repeats))
+    sim_steps = simulated * 1000 / DT_MS
+    print(f"(b) line follower end to end (lrp run --sim line --speed max, the run loop): "
+          f"{simulated / wall:6.0f} sim-s per wall-s")
+    print(f"    follower/end after {simulated:.1f} s simulated in {wall * 1000:.0f} ms wall: "
+          f"{wall / sim_steps * 1e6:.1f} µs per simulated {DT_MS:g} ms "
+          f"({interpreter_steps} interpreter steps)")
+    log: list[Call] = []
+    command_loop(log)
+    in_sim = min(replay_simulator_calls(log) for _ in range(options.repeats))
+    rest = max(wall - in_sim, 0.0)
+    print(f"    split: simulator {in_sim / sim_steps * 1e6:.1f} µs, interpreter + run glue "
+          f"{rest / sim_steps * 1e6:.1f} µs per simulated step "
+          f"({100 * in_sim / wall:.0f}% / {100 * rest / wall:.0f}%; the simulator's share is "
+          f"its {len(log)} device and clock calls replayed alone)")
+    process = min(whole_command() for _ in range(max(1, options.repeats // 2)))
+    print(f"(c) the whole command as a process (start-up and world building included): "
+          f"{process:.2f} s wall, {simulated / process:.0f} sim-s per wall-s")
     if options.plot is not None:
-        line_follower_run(plot=options.plot)
+        plot_run(options.plot)
         print(f"    trajectory written to {options.plot}")
 
 
