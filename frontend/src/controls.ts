@@ -1,5 +1,6 @@
 /** Controls and status: pause/resume/step/restart/interrupt, loop delay, simulation speed, and
  * the status line (running or paused, steps, steps/s, interpreter time, last update). */
+import { hitDetail, hitText } from "./breakpoints";
 import type { StateMsg, UpdateMsg } from "./protocol";
 
 export interface ControlHooks {
@@ -20,6 +21,7 @@ export class Controls {
   private status: HTMLElement;
   private update: HTMLElement;
   private stuck: HTMLElement;
+  private hit: HTMLElement;
   private delay: HTMLInputElement;
   private delayOut: HTMLElement;
   private speed: HTMLSelectElement;
@@ -83,8 +85,12 @@ export class Controls {
     this.stuck = document.createElement("div");
     this.stuck.className = "lrp-stuck";
     this.stuck.hidden = true;
+    this.hit = document.createElement("div");
+    this.hit.className = "lrp-hit";
+    this.hit.setAttribute("data-lrp-hit", "");
+    this.hit.hidden = true;
     host.append(bar, delayBox, this.speedBox, this.status);
-    footer.append(this.stuck, this.update);
+    footer.append(this.stuck, this.hit, this.update);
   }
 
   enableSim(on: boolean): void {
@@ -98,8 +104,17 @@ export class Controls {
 
   showState(s: StateMsg, onStuck: (line: number | null) => void): void {
     this.status.classList.remove("offline");
-    const text = `${s.status} · step ${s.step.toLocaleString("en-US")} · ${Math.round(s.steps_per_s).toLocaleString("en-US")} steps/s · t = ${fmtTime(s.time_ms)}`;
-    if (this.status.textContent !== text) this.status.textContent = text;
+    const hits = s.paused_at ?? [];
+    const head = hits.length ? hitText(hits) : s.status; // "paused at breakpoint ...": still starts with the status
+    const rate = hits.length ? "" : ` · ${Math.round(s.steps_per_s).toLocaleString("en-US")} steps/s`;
+    const text = `${head} · step ${s.step.toLocaleString("en-US")}${rate} · t = ${fmtTime(s.time_ms)}`;
+    if (this.status.textContent !== text) {
+      this.status.textContent = text;
+      this.status.title = hits.length ? `${text}\n${hitDetail(hits)}` : text;
+      this.status.classList.toggle("at-breakpoint", hits.length > 0);
+      this.hit.hidden = hits.length === 0;
+      this.hit.textContent = hits.length ? hitDetail(hits) : "";
+    }
     this.status.dataset.status = s.status;
     const paused = s.status === "paused";
     const enable = (action: string, on: boolean) => {

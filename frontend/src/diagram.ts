@@ -51,6 +51,18 @@ interface EdgeView { t: TransitionDef; group: SVGGElement; d: string; lx: number
 export interface DiagramHooks {
   /** A state node was clicked (after a drag, not called). */
   onState(state: string, def: MachineDef): void;
+  /** A state's breakpoint dot was clicked. */
+  onToggleState?(state: string, def: MachineDef): void;
+  /** An edge (its line or its label) was clicked. */
+  onToggleEdge?(t: TransitionDef): void;
+}
+
+/** What the breakpoints mark in the drawn machine, and what the run is paused at. */
+export interface BreakpointMarks {
+  state(name: string): boolean;
+  edge(t: TransitionDef): boolean;
+  hitState: string | null;
+  hitEdge(t: TransitionDef): boolean;
 }
 
 export class Diagram {
@@ -70,6 +82,8 @@ export class Diagram {
   private overlayRoot: SVGGElement;
   private firedPath: SVGPathElement;
   private activeRect: SVGRectElement;
+  /** The state the run is paused at (a breakpoint), outlined above the active box. */
+  private hitRect: SVGRectElement;
   private bars = new Map<number, SVGRectElement>();
   private firedAnimation: Animation | null = null;
 
@@ -83,6 +97,7 @@ export class Diagram {
     this.overlayRoot = el("g", {}, this.overlay);
     this.firedPath = el("path", { class: "lrp-edge-glow lrp-fired" }, this.overlayRoot);
     this.activeRect = el("rect", { class: "lrp-active-box", rx: 9, visibility: "hidden" }, this.overlayRoot);
+    this.hitRect = el("rect", { class: "lrp-hit-box", rx: 12, visibility: "hidden" }, this.overlayRoot);
     host.append(this.svg, this.overlay);
     // A fixed pixel size, changed only when the pane really resizes: a size change makes the
     // browser lay out every text of the SVG again (seconds for a 1,000-state machine).
@@ -119,6 +134,7 @@ export class Diagram {
     this.firedAnimation = null;
     this.firedPath.setAttribute("d", "");
     this.activeRect.setAttribute("visibility", "hidden");
+    this.hitRect.setAttribute("visibility", "hidden");
     for (const bar of this.bars.values()) bar.remove();
     this.bars.clear();
     const spawning = new Map(def.states.map((s) => [s.name, s.machines.length > 0 || (s.spawns ?? []).length > 0]));
@@ -155,6 +171,13 @@ export class Diagram {
       g.addEventListener("click", (ev) => {
         if ((ev as MouseEvent).detail >= 0 && !this.dragged) this.hooks.onState(name, def);
       });
+      // the breakpoint dot, at the node's top-left corner, as an editor's gutter
+      const dot = el("circle", { class: "lrp-bp-toggle", "data-lrp-breakpoint-toggle": "", cx: 1, cy: 1, r: 6 }, g);
+      el("title", {}, dot).textContent = `breakpoint on entering ${name}: click to set or clear`;
+      dot.addEventListener("click", (ev) => {
+        ev.stopPropagation();
+        if (!this.dragged) this.hooks.onToggleState?.(name, def);
+      });
       this.nodes.set(name, g);
     }
     if (fit) this.fit();
@@ -187,7 +210,11 @@ export class Diagram {
       const bend = (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0);
       const geometry = s === t.target ? selfLoop(a, i) : avoiding(a, b, bend, s, t.target, boxes);
       const group = el("g", { class: `lrp-edge lrp-edge-${kind}`, "data-lrp-transition": t.label, "data-kind": kind }, parent);
+      el("path", { class: "lrp-edge-hit", d: geometry.d }, group); // a wide, invisible target
       el("path", { class: "lrp-edge-line", d: geometry.d, "marker-end": `url(#arrow-${kind})` }, group);
+      group.addEventListener("click", () => {
+        if (!this.dragged) this.hooks.onToggleEdge?.(t);
+      });
       const text = edgeLabel(t, values);
       let barWidth = 0;
       if (text) {
@@ -197,7 +224,7 @@ export class Diagram {
         label.textContent = text;
         barWidth = w;
       }
-      el("title", {}, group).textContent = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line})`;
+      el("title", {}, group).textContent = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line}); click to set or clear a breakpoint`;
       this.edges.push({ t, group, d: geometry.d, lx: geometry.lx, ly: geometry.ly, barWidth });
     }
   }
@@ -253,6 +280,34 @@ export class Diagram {
         bar.remove();
         this.bars.delete(id);
       }
+    }
+  }
+
+  /** Breakpoint markers (`data-breakpoint="true"` and a red dot) on states and edges, and
+   * the state or edge the run is paused at (`data-breakpoint-hit="true"`). */
+  showBreakpoints(marks: BreakpointMarks): void {
+    const flag = (node: Element, name: string, on: boolean) => {
+      if (on) node.setAttribute(name, "true");
+      else if (node.hasAttribute(name)) node.removeAttribute(name);
+    };
+    for (const [name, g] of this.nodes) {
+      flag(g, "data-breakpoint", marks.state(name));
+      flag(g, "data-breakpoint-hit", marks.hitState === name);
+    }
+    const b = marks.hitState !== null ? this.boxes.get(marks.hitState) : undefined;
+    if (b) {
+      for (const [k, v] of Object.entries({ x: b.x - 5, y: b.y - 5, width: b.w + 10, height: b.h + 10 })) this.hitRect.setAttribute(k, String(v));
+      this.hitRect.removeAttribute("visibility");
+    } else this.hitRect.setAttribute("visibility", "hidden");
+    for (const e of this.edges) {
+      const on = marks.edge(e.t);
+      flag(e.group, "data-breakpoint", on);
+      flag(e.group, "data-breakpoint-hit", marks.hitEdge(e.t));
+      const mark = e.group.querySelector(".lrp-bp-mark");
+      if (on && !mark) {
+        const x = e.barWidth ? e.lx - e.barWidth / 2 - 7 : e.lx;
+        el("circle", { class: "lrp-bp-mark", cx: x, cy: e.ly - 2.5, r: 5 }, e.group);
+      } else if (!on && mark) mark.remove();
     }
   }
 

@@ -1,5 +1,6 @@
 /** The page of `lrp edit`: connects to the server (docs/protocol.md) and wires the panes. */
 import "./app.css";
+import { PageBreakpoints, hitsEdge } from "./breakpoints";
 import { Connection } from "./connection";
 import { Controls } from "./controls";
 import { Diagram } from "./diagram";
@@ -7,7 +8,8 @@ import { ProgramEditor } from "./editor";
 import { LayoutStore, type Box } from "./layout";
 import { Notifier } from "./notify";
 import { enableSplitters } from "./panes";
-import type { CheckMsg, Fired, HelloMsg, InstanceView, MachineDef, ServerMsg, StateMsg, UpdateMsg } from "./protocol";
+import type { BreakpointHit, CheckMsg, Fired, HelloMsg, InstanceView, MachineDef, ServerMsg, StateMsg, UpdateMsg } from "./protocol";
+import { PROTOCOL_VERSION } from "./protocol";
 import { SimView } from "./sim";
 import { MachineTree } from "./tree";
 import { VariablesPane } from "./variables";
@@ -36,7 +38,7 @@ const page: Page = {
 };
 
 /** Measurements for tests and benchmarks (read through `window.lrpPage`). */
-const probe = { diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, frames: [] as number[] };
+const probe = { diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, frames: [] as number[], fired: {} as Record<string, number> };
 (window as unknown as { lrpPage: unknown }).lrpPage = probe;
 
 const conn = new Connection(receive, (open) => {
@@ -53,7 +55,18 @@ const editor = new ProgramEditor($("lrp-editor"), {
 
 const notifier = new Notifier($("lrp-toasts"), $("lrp-log"), (line, column) => editor.goTo(line, column));
 const layouts = new LayoutStore();
+const breakpoints = new PageBreakpoints();
+let pausedAt: BreakpointHit[] = [];
+let marked = ""; // what the diagram's breakpoint markers show now
 const diagram = new Diagram($("lrp-diagram"), {
+  onToggleState(state, def) {
+    const { add, where } = breakpoints.toggleState(currentInstance(), def, state);
+    conn.send({ type: add ? "add_breakpoint" : "remove_breakpoint", where });
+  },
+  onToggleEdge(t) {
+    const { add, where } = breakpoints.toggleEdge(t);
+    conn.send({ type: add ? "add_breakpoint" : "remove_breakpoint", where });
+  },
   onState(state, def) {
     const s = def.states.find((x) => x.name === state);
     if (!s) return;
@@ -146,6 +159,8 @@ function render(): void {
       const draw = (boxes: Map<string, Box>) => {
         const t0 = performance.now();
         diagram.render(def, page.selected!, boxes, values, page.fit);
+        marked = "";
+        markBreakpoints();
         page.fit = false;
         diagram.update(instance, []);
         probe.diagramRenders++;
@@ -162,10 +177,28 @@ function render(): void {
     renderCrumbs();
   }
   diagram.update(instance, page.fired, page.status?.time_ms ?? Infinity);
+  markBreakpoints();
   page.fired = [];
   tree.render(page.instances, page.selected);
   variables.render(page.selected, page.instances);
   $("lrp-var-scope").textContent = page.selected ? `in scope of ${page.selected}` : "";
+}
+
+/** Breakpoint markers and the hit the run is paused at, redrawn only when they changed. */
+function markBreakpoints(): void {
+  const def = page.selectedMachine ? page.machines.get(page.selectedMachine) : undefined;
+  const instance = page.selected;
+  if (!def || instance === null || diagram.machinePath !== def.path) return;
+  const key = JSON.stringify([instance, def.path, breakpoints.list, pausedAt.map((h) => [h.breakpoint, h.step])]);
+  if (key === marked) return;
+  marked = key;
+  const hit = pausedAt.find((h) => h.kind === "state" && h.instance === instance);
+  diagram.showBreakpoints({
+    state: (name) => breakpoints.onState(instance, def, name) !== null,
+    edge: (t) => breakpoints.onEdge(t) !== null,
+    hitState: hit?.state ?? null,
+    hitEdge: (t) => pausedAt.some((h) => hitsEdge(h, instance, t)),
+  });
 }
 
 function renderCrumbs(): void {
@@ -230,6 +263,14 @@ function applyState(s: StateMsg): void {
   }
   variables.apply(s.variables ?? {}, s.full, s.time_ms);
   if (s.fired) page.fired.push(...s.fired);
+  for (const f of s.fired ?? []) probe.fired[`${f.instance} ${f.label}`] = (probe.fired[`${f.instance} ${f.label}`] ?? 0) + 1;
+  const hits = s.paused_at ?? [];
+  const first = hits[0];
+  if (first && !pausedAt.some((h) => h.step === first.step) && page.selected !== first.instance
+      && (s.instances ?? page.instances).some((i) => i.path === first.instance)) {
+    select(first.instance, null); // show where the run stopped
+  }
+  pausedAt = hits;
   page.status = s;
   controls.showState(s, (line) => { if (line != null) editor.goTo(line); });
   schedule();
@@ -260,6 +301,13 @@ function receive(msg: ServerMsg): void {
       editor.addNotices(msg.items);
       return;
     case "update": return showUpdate(msg, true);
+    case "breakpoints":
+      breakpoints.set(msg.breakpoints);
+      schedule();
+      return;
+    case "breakpoint_hit":
+      notifier.add([{ kind: "breakpoint", severity: "info", message: `${msg.breakpoint} hit: ${msg.message ?? ""} (step ${msg.step})`, instance: msg.instance, file: null, line: null }], true);
+      return;
     case "sim": sim.push(msg); return;
     case "saved": {
       const el = $("lrp-save");
@@ -289,6 +337,10 @@ function receive(msg: ServerMsg): void {
 
 function hello(h: HelloMsg): void {
   page.clientId = h.client_id;
+  if (h.protocol !== PROTOCOL_VERSION) {
+    notifier.add([{ kind: "protocol", severity: "warning", message: `the server speaks protocol ${h.protocol}, this page ${PROTOCOL_VERSION}: reload the page`, file: null, line: null }], true);
+  }
+  breakpoints.set(h.breakpoints ?? []);
   page.textVersion = h.text_version;
   $("lrp-file").textContent = h.file;
   document.title = `${h.file.split("/").pop()} · lrp edit`;

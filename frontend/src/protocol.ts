@@ -92,6 +92,32 @@ export interface Stuck {
   for_ms: number;
 }
 
+/** A breakpoint of the run: `where` is its text (`follower/looking`, `t-bumpturn`,
+ * `looking->moving`, `notification:exception`). */
+export interface BreakpointDef {
+  where: string;
+  kind: "state" | "transition" | "notification";
+  target: string;
+}
+
+/** A breakpoint hit (a `breakpoint` record of the run). */
+export interface BreakpointHit {
+  breakpoint: string;
+  kind: "state" | "transition" | "notification";
+  instance: string;
+  state: string | null;
+  transition: string | null;
+  message: string | null;
+  step: number;
+  time_ms: number;
+}
+
+export interface BreakpointsMsg {
+  type: "breakpoints";
+  breakpoints: BreakpointDef[];
+  in_reply_to: number | null;
+}
+
 export interface StateMsg {
   type: "state";
   full: boolean;
@@ -107,6 +133,8 @@ export interface StateMsg {
   variables?: Record<string, Record<string, unknown>>;
   fired?: Fired[];
   stuck: Stuck | null;
+  /** The hits the run is paused at (null when it is not paused at a breakpoint). */
+  paused_at?: BreakpointHit[] | null;
 }
 
 export interface Notification {
@@ -178,6 +206,7 @@ export interface HelloMsg {
   notifications: Notification[];
   last_update: UpdateMsg | null;
   save: SavedMsg | null;
+  breakpoints?: BreakpointDef[];
 }
 
 export interface TextMsg {
@@ -206,4 +235,6 @@ export type ServerMsg =
   | (SimFrame & { type: "sim" })
   | SavedMsg
   | ErrorMsg
+  | BreakpointsMsg
+  | (BreakpointHit & { type: "breakpoint_hit" })
   | { type: "pong"; in_reply_to: number };

@@ -25,6 +25,7 @@ from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from ..runtime.pacing import parse_speed_factor
 from . import static_root
+from .breakpoints import MESSAGES as BREAKPOINT_MESSAGES
 from .document import Document, Stale
 from .hub import Client, Hub
 from .protocol import ACTIONS, ProtocolError, decode, delay_ms, encode, field, literal
@@ -190,6 +191,8 @@ class Pages:
             except ValueError as error:
                 raise ProtocolError("bad-message", str(error)) from None
             runner.set_speed(factor)
+        elif kind in BREAKPOINT_MESSAGES:
+            self.hub.breakpoints.handle(client.id, seq, kind, message, client.put)
         elif kind == "ping":
             client.put({"type": "pong", "in_reply_to": seq})
         else:

@@ -18,8 +18,9 @@ from collections.abc import Awaitable, Callable
 from typing import Any, Protocol
 
 from ..runtime.feed import Feed
-from ..runtime.records import Notification, Record
+from ..runtime.records import Notification, Record, UpdateResult
 from ..runtime.runner import Runner, RunnerView
+from .breakpoints import PageBreakpoints
 from .outbox import Outbox
 from .protocol import Frame, build_frame, notification_json, server_notification
 from .protocol import variable_changes as changes_of
@@ -81,6 +82,7 @@ class Hub:
         self.sim_frame: dict[str, Any] | None = None
         self._ids = itertools.count(1)
         self._ticker: asyncio.Task[None] | None = None
+        self.breakpoints = PageBreakpoints(runner, self.send)
 
     # -- clients --------------------------------------------------------------------------
 
@@ -138,6 +140,7 @@ class Hub:
     def _collect_events(self) -> None:
         events, last, _missed = self.runner.feed.since(self._events_seen)
         self._events_seen = last
+        updated = False
         for event in events:
             if isinstance(event, Notification):
                 self.notes.append(notification_json(event, self.filename))
@@ -145,6 +148,12 @@ class Hub:
                 self.fired.append({"instance": event.path, "label": event.name,
                                    "from": event.source, "to": event.target,
                                    "time_ms": event.time})
+            elif isinstance(event, Record) and event.kind == "breakpoint":
+                self.send(self.breakpoints.hit(event))
+            elif isinstance(event, UpdateResult):
+                updated = True
+        if updated and self.breakpoints.listed:  # an update may have moved or dropped some
+            self.breakpoints.refresh()
 
     def _sample_sim(self) -> None:
         assert self.sim is not None
@@ -188,8 +197,10 @@ class Hub:
         frame = self.frame(view)
         stuck = self.stuck()
         speed: float | str = "max" if math.isinf(view.speed) else view.speed
+        paused_at = self.breakpoints.paused_at(view.status, frame.step if frame else 0)
         summary = (view.status, frame.step if frame else 0, view.delay_ms, speed,
-                   frame.program_version if frame else 0, stuck is not None)
+                   frame.program_version if frame else 0, stuck is not None,
+                   paused_at is not None)
         fired, client.fired_seen, _ = self.fired.since(client.fired_seen, MAX_FIRED)
         keys = frame.instance_keys if frame else ()
         changed_tree = full or keys != client.sent_keys
@@ -205,6 +216,7 @@ class Hub:
             "steps_per_s": round(view.steps_per_s, 1), "delay_ms": view.delay_ms,
             "speed": speed, "program_version": frame.program_version if frame else 0,
             "variables": variables, "fired": fired if not full else [], "stuck": stuck,
+            "paused_at": paused_at,
         }
         if changed_tree:
             message["instances"] = list(frame.instances) if frame else []
@@ -249,6 +261,7 @@ class Hub:
             text_version=document.text_version, check=document.check,
             program=document.program(), state=state, sim=sim, notifications=recent,
             last_update=document.last_update, save=document.last_save,
+            breakpoints=self.breakpoints.listed,
         )
 
     async def serve(self, client: Client) -> None:

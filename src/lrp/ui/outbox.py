@@ -1,9 +1,9 @@
 """What waits to be sent to one page: bounded, and never blocking the sender.
 
-Messages where only the newest counts (`text`, `program`, `check`) replace the one still
-waiting; replies (`error`, `pong`, `update`, `saved`) are kept up to a few per type, the
-oldest dropped first. So a page that reads slowly, or floods the server with garbage, costs
-a bounded amount of memory, and the run never waits for it.
+Messages where only the newest counts (`text`, `program`, `check`, `breakpoints`) replace
+the one still waiting; replies (`error`, `pong`, `update`, `saved`) are kept up to a few
+per type, the oldest dropped first. So a page that reads slowly, or floods the server with
+garbage, costs a bounded amount of memory, and the run never waits for it.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections import deque
 from typing import Any
 
-LATEST_ONLY = frozenset({"text", "program", "check"})
+LATEST_ONLY = frozenset({"text", "program", "check", "breakpoints"})
 KEEP = {"error": 32, "pong": 8, "update": 16, "saved": 8}
 DEFAULT_KEEP = 16
 
