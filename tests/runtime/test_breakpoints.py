@@ -174,3 +174,22 @@ def test_breakpoints_survive_an_update_that_keeps_their_target_and_are_dropped_o
     assert dropped.severity == "warning"
     (hit,) = breakpoint_records(run_until_paused(it, clock))
     assert hit.name == "walker/b"
+
+
+def test_a_star_source_breakpoint_is_hit_by_any_transition_into_its_target():
+    text = """
+(var n := [0])
+(machine m
+  (state a (running [n = n + 1])) (state b (running [n = n + 1]))
+  (event back [n % 5 == 0])
+  (ontime 20 a -> b)
+  (on back *-> a))
+(spawn m a)
+"""
+    clock = lrp.ManualClock()
+    it = lrp.Interpreter(text, clock=clock)
+    it.breakpoints.add("*->a")
+    (hit,) = breakpoint_records(run_until_paused(it, clock))
+    assert hit.name == "*->a" and hit.message == "transition a->a (a->a) in m"
+    with pytest.raises(ValueError, match="no transition \\*->c"):
+        it.breakpoints.add("*->c")

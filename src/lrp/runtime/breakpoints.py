@@ -4,7 +4,8 @@ Three kinds, each written as text the same way everywhere (API, `lrp run --break
 
 - a state entered: ``follower/looking`` (``machine/state``, every instance of the machine)
   or an instance path such as ``follower/looking/lookalgo/lookleft`` (that instance only);
-- a transition fired: its name, ``t-bumpturn``, or ``source->target``, ``looking->moving``;
+- a transition fired: its name, ``t-bumpturn``, or ``source->target``, ``looking->moving``
+  (``*->target``: any transition into that state, a wildcard's among them);
 - a notification of a kind: ``notification:exception``.
 
 The interpreter feeds every record to `Breakpoints.observe` while a step runs; hits are
@@ -97,7 +98,8 @@ def problem(program: Program, breakpoint: Breakpoint) -> str | None:
     transitions = [t for m in machines for t in m.transitions]
     if "->" in target:
         source, _, goal = target.partition("->")
-        if any(t.source in (source, None) and t.target == goal for t in transitions):
+        sources = (source, None, *(() if source != "*" else {t.source for t in transitions}))
+        if any(t.source in sources and t.target == goal for t in transitions):
             return None
         arrows = [f"{t.source}->{t.target}" for t in transitions]
         return f"no transition {target}{did_you_mean(target, arrows)}"
@@ -216,7 +218,8 @@ class Breakpoints:
             elif record.kind == "transition" and self._names:
                 arrow = f"{record.source}->{record.target}"
                 label = record.name or arrow
-                for name in (label, arrow) if label != arrow else (arrow,):
+                into = f"*->{record.target}"  # any transition into the target
+                for name in dict.fromkeys((label, arrow, into)):
                     if name in self._names:
                         self.hits.append(Hit(Breakpoint(TRANSITION, name), record.path,
                                              f"transition {record.name} ({arrow}) in "
