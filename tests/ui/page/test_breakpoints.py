@@ -92,3 +92,22 @@ def test_clicking_an_edge_sets_a_breakpoint_the_run_pauses_when_it_fires(page: A
     assert edge.locator(".lrp-bp-mark").count() == 0
     runs_past(page, "t-moving")
     assert edge.get_attribute("data-breakpoint-hit") is None
+
+
+def test_a_hit_in_a_nested_machine_shows_that_machine(page: Any) -> None:
+    page.locator('[data-lrp-state="follower/looking"]').click()  # drill into lookalgo
+    node = page.locator('[data-lrp-state="follower/looking/lookalgo/lookright"]')
+    node.locator("[data-lrp-breakpoint-toggle]").click()
+    wait_until(lambda: node.get_attribute("data-breakpoint") == "true", "the marker")
+    page.locator(".lrp-crumb", has_text="follower").click()  # back to the follower
+    page.locator('[data-lrp-state="follower/moving"]').wait_for(timeout=TIMEOUT_MS)
+    wait_until(lambda: status(page).startswith(
+        "paused at breakpoint follower/looking/lookalgo/lookright"), "paused in lookalgo",
+        PAUSE_S)
+    # the diagram went to the instance that hit, the state outlined
+    wait_until(lambda: node.get_attribute("data-breakpoint-hit") == "true", "the hit shown")
+    assert active_state(page, "follower/looking/lookalgo") == "lookright"
+    node.locator("[data-lrp-breakpoint-toggle]").click()
+    wait_until(lambda: node.get_attribute("data-breakpoint") is None, "the marker gone")
+    resume(page)
+    wait_until(lambda: status(page).startswith("running"), "running")
