@@ -170,3 +170,42 @@ def test_a_save_to_a_full_disk_is_reported(tmp_path, monkeypatch):
     assert not saved["ok"] and saved["error"] == "no space left on the device"
     assert path.read_text() == COUNTER
     assert [p.name for p in tmp_path.iterdir()] == ["full.lrp"]
+
+
+def replies(sent: Sent) -> list[dict]:
+    return [c for c in sent.of("check") if c["in_reply_to"] is not None]
+
+
+def test_edits_are_read_incrementally_and_run_what_a_full_parse_gives(tmp_path, monkeypatch):
+    """After the first text, an edit is re-read from the last text that parsed (a syntax
+    error in between changes nothing of that), and the running program is the one a full
+    parse of the text gives, positions included."""
+    path = tmp_path / "counter.lrp"
+    path.write_text(COUNTER)
+    full_parses: list[str] = []
+    real_parse = document_module.parse
+
+    def counting_parse(text, filename="<program>"):
+        full_parses.append(text)
+        return real_parse(text, filename)
+
+    monkeypatch.setattr(document_module, "parse", counting_parse)
+    texts = [COUNTER.replace("(state other)", "(state other2)"),
+             COUNTER.replace("(state other)", "(state other2"),  # a syntax error
+             COUNTER.replace("(state other)", "(state other2)\n  (state third)")]
+
+    async def body(document, sent):
+        for seq, text in enumerate(texts, 1):
+            document.edit("p1", seq, text, document.text_version)
+            await until(lambda n=seq: len(replies(sent)) == n, f"the check of edit {seq}")
+        await until(lambda: document.runner.view().run.program.source == texts[-1],
+                    "the last program running")
+        return [c["ok"] for c in replies(sent)], document.runner.view().run.program
+
+    oks, running = scenario(path, body)
+    assert oks == [True, False, True]
+    assert full_parses == [COUNTER]  # the text at the start; every edit was re-read
+    whole = parse(texts[-1], path.name)
+    assert running == whole
+    spans = [(s.name, s.span) for s in whole.machines[0].states]
+    assert [(s.name, s.span) for s in running.machines[0].states] == spans

@@ -24,6 +24,7 @@ import watchfiles
 from ..language import LRPSyntaxError, Program, parse
 from ..language.check import check
 from ..language.errors import Diagnostic
+from ..language.incremental import reparse
 from ..language.modules import link
 from ..runtime.runner import Runner
 from .files import SaveError, atomic_write, conflict_path, newline_of, to_editor
@@ -68,6 +69,7 @@ class Document:
         self._writing: str | None = None  # the text a save is writing now
         self._started_with_program = runner.has_program
         self._unsaved_since = 0.0
+        self._parsed: Program | None = None  # the last text that parsed, before linking
 
     # -- texts --------------------------------------------------------------------------
 
@@ -111,7 +113,7 @@ class Document:
         (to the author, with `in_reply_to`, and to everyone else without)."""
         program: Program | None = None
         try:
-            program = link(parse(text, self.shown_name))  # its modules, if it imports any
+            program = link(self._read(text))  # its modules, if it imports any
         except LRPSyntaxError as error:
             diagnostics = [self._diagnostic(error.diagnostic)]
         except RecursionError:
@@ -131,6 +133,18 @@ class Document:
         if program is not None and run:
             future = self.runner.update(program)
             self._spawn(self._updated(asyncio.wrap_future(future), version))
+
+    def _read(self, text: str) -> Program:
+        """`text` parsed: re-read incrementally from the last text that parsed (a keystroke
+        in a 300-state program re-reads one item, not 300), whole when that one imports
+        modules (its spans then span several files)."""
+        base = self._parsed
+        if base is None or base.imports:
+            program = parse(text, self.shown_name)
+        else:
+            program = reparse(base, text)
+        self._parsed = program
+        return program
 
     def _diagnostic(self, diagnostic: Diagnostic) -> dict[str, Any]:
         """A diagnostic for the page, which shows FILE: one inside an imported module is
