@@ -86,8 +86,8 @@ const variables = new VariablesPane($("lrp-vars"), {
   set(scope, name, literal, done) {
     const seq = conn.send({ type: "set_variable", scope, name, literal });
     if (!seq) return done("not connected");
-    // The server answers only errors; no error within a moment means it was taken.
-    const timer = window.setTimeout(() => { pendingSets.delete(seq); done(null); }, 700);
+    // Answered by `variable_set` or an `error`; no answer at all (connection lost) frees the input.
+    const timer = window.setTimeout(() => { pendingSets.delete(seq); done("no answer from the server"); }, 10_000);
     pendingSets.set(seq, { done, timer });
   },
 });
@@ -316,6 +316,15 @@ function receive(msg: ServerMsg): void {
       el.title = msg.path ?? "";
       if (!msg.ok) notifier.add([{ kind: "write-failed", severity: "error", message: `could not save ${msg.path}: ${msg.error}`, file: null, line: null }], false);
       if (msg.conflict_file) notifier.add([{ kind: "conflict", severity: "warning", message: `the file changed on disk too: the disk version is kept, this page's text was saved as ${msg.conflict_file}`, file: null, line: null }], false);
+      return;
+    }
+    case "variable_set": {
+      const pending = pendingSets.get(msg.in_reply_to);
+      if (pending) {
+        window.clearTimeout(pending.timer);
+        pendingSets.delete(msg.in_reply_to);
+        pending.done(null);
+      }
       return;
     }
     case "error": {

@@ -224,6 +224,15 @@ export interface ErrorMsg {
   in_reply_to: number | null;
 }
 
+/** The answer to a `set_variable` that was applied. */
+export interface VariableSetMsg {
+  type: "variable_set";
+  in_reply_to: number;
+  scope: string;
+  name: string;
+  value: unknown;
+}
+
 export type ServerMsg =
   | HelloMsg
   | TextMsg
@@ -237,4 +246,5 @@ export type ServerMsg =
   | ErrorMsg
   | BreakpointsMsg
   | (BreakpointHit & { type: "breakpoint_hit" })
+  | VariableSetMsg
   | { type: "pong"; in_reply_to: number };

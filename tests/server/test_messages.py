@@ -3,13 +3,15 @@ commands, variables, edits seen by every page, saving."""
 
 from __future__ import annotations
 
+import ast
 import json
 import time
 
 import pytest
 
+from lrp.runtime.snapshot import to_json
+
 from .conftest import COUNTER
-from .helpers import WAIT_S
 
 
 def errors_for(page, sent: int) -> list[dict]:
@@ -62,6 +64,9 @@ def test_garbage_huge_and_out_of_order_messages_get_errors_while_the_run_steps(s
 def test_set_variable_parses_a_literal_and_refuses_bad_input(shared_server):
     page = shared_server.page()
     seq = page.send("set_variable", scope="", name="limit", literal="[1, 2.5, 'x']")
+    assert page.of("variable_set", in_reply_to=seq) == {
+        "type": "variable_set", "in_reply_to": seq, "scope": "", "name": "limit",
+        "value": [1, 2.5, "x"]}
     page.until(lambda m: m["type"] == "state" and m["variables"].get("", {}).get("limit")
                == [1, 2.5, "x"], "the new value")
     seq = page.send("set_variable", scope="", name="limit", literal="1 +")
@@ -71,8 +76,13 @@ def test_set_variable_parses_a_literal_and_refuses_bad_input(shared_server):
     error = page.of("error", in_reply_to=seq)
     assert error["code"] == "unknown-variable" and "nope" in error["message"]
     seq = page.send("set_variable", scope="counter", name="n", literal="-1000000")
+    assert page.of("variable_set", in_reply_to=seq)["scope"] == "counter"
     page.until(lambda m: m["type"] == "state" and
                m["variables"].get("counter", {}).get("n", 0) < 0, "the machine variable")
+    page.send("ping")  # refused ones got no success reply: only errors answered them
+    page.of("pong", in_reply_to=page.seq)
+    assert not [m for m in page.seen if m["type"] == "variable_set"
+                and m["in_reply_to"] in (seq - 1, seq - 2)]
     page.close()
 
 
@@ -155,11 +165,11 @@ def test_a_change_on_disk_reaches_the_pages(server):
 def test_literals_of_every_kind_are_accepted(shared_server, literal):
     page = shared_server.page()
     seq = page.send("set_variable", scope="", name="limit", literal=literal)
-    page.send("ping")
-    reply = page.until(lambda m: m["type"] in ("pong", "error"), "the answer")
-    assert reply["type"] == "pong" or reply["in_reply_to"] != seq
+    reply = page.until(lambda m: m["type"] in ("variable_set", "error")
+                       and m["in_reply_to"] == seq, "the answer")
+    assert reply["type"] == "variable_set"
+    assert reply["value"] == json.loads(json.dumps(to_json(ast.literal_eval(literal))))
     page.close()
-    assert WAIT_S
 
 
 RUNAWAY = """\

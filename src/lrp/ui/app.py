@@ -24,6 +24,7 @@ from starlette.routing import Route, WebSocketRoute
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
 from ..runtime.pacing import parse_speed_factor
+from ..runtime.snapshot import to_json
 from . import static_root
 from .breakpoints import MESSAGES as BREAKPOINT_MESSAGES
 from .document import Document, Stale
@@ -179,7 +180,9 @@ class Pages:
             if runner.interpreter is None:
                 raise ProtocolError("not-running", "nothing runs yet")
             future = runner.set_variable(name, value, scope or None)
-            self._answer(client, seq, asyncio.wrap_future(future), "unknown-variable")
+            self._answer(client, seq, asyncio.wrap_future(future), "unknown-variable",
+                         {"type": "variable_set", "in_reply_to": seq, "scope": scope,
+                          "name": name, "value": to_json(value)})
         elif kind == "delay":
             runner.set_delay(delay_ms(message.get("ms")))
         elif kind == "speed":
@@ -198,8 +201,10 @@ class Pages:
         else:
             raise ProtocolError("bad-message", f"unknown message type {kind!r}")
 
-    def _answer(self, client: Client, seq: int, done: Awaitable[Any], code: str) -> None:
-        """Await a runner command in a task; its failure becomes an `error` reply."""
+    def _answer(self, client: Client, seq: int, done: Awaitable[Any], code: str,
+                success: dict[str, Any] | None = None) -> None:
+        """Await a runner command in a task; its failure becomes an `error` reply, its
+        success the `success` reply (when given)."""
         async def wait() -> None:
             try:
                 await done
@@ -207,6 +212,9 @@ class Pages:
                 text = error.args[0] if isinstance(error, KeyError) and error.args else error
                 client.put({"type": "error", "code": code, "message": str(text),
                             "in_reply_to": seq})
+            else:
+                if success is not None:
+                    client.put(success)
 
         task = asyncio.ensure_future(wait())
         self._tasks.add(task)
