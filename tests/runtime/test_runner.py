@@ -9,6 +9,7 @@ import pytest
 
 from lrp.runtime.backend import HeadlessBackend
 from lrp.runtime.pacing import Pacing
+from lrp.runtime.records import UpdateResult
 from lrp.runtime.runner import PAUSED, RUNNING, STOPPED, Runner
 
 WAIT_S = 5.0  # the most a test waits for a thread; it normally takes milliseconds
@@ -100,6 +101,63 @@ def test_updates_go_through_the_queue_and_bump_the_program_version(runner):
     assert runner.view().run.program_version == 2
     broken = runner.update("(machine").result(WAIT_S)
     assert not broken.applied and runner.view().run.program_version == 2
+
+
+def test_updates_from_several_threads_are_applied_in_order_each_with_its_result(runner):
+    """Four threads submit 25 edits each at once; every edit adds a state of its own name
+    (and so removes the one before it). The runner applies them in the order of their
+    numbers, and each future holds its own edit's result."""
+    threads, each = 4, 25
+    start = threading.Barrier(threads)
+    submitted: dict[int, str] = {}  # update number -> the state its text adds
+    futures = []
+    lock = threading.Lock()
+
+    def submit(thread: int) -> None:
+        start.wait(WAIT_S)
+        for i in range(each):
+            name = f"t{thread}_{i}"
+            future = runner.update(PROGRAM.replace("(state b)", f"(state b) (state {name})"))
+            with lock:
+                submitted[future.number] = name
+                futures.append(future)
+
+    seen = runner.feed.last
+    workers = [threading.Thread(target=submit, args=(t,)) for t in range(threads)]
+    for worker in workers:
+        worker.start()
+    for worker in workers:
+        worker.join(WAIT_S)
+    results = {future.number: future.result(WAIT_S) for future in futures}
+    assert sorted(results) == list(range(1, threads * each + 1))
+    for number, result in results.items():
+        assert result.applied and result.added == (f"state m/{submitted[number]}",)
+        before = submitted.get(number - 1)
+        assert result.removed == ((f"state m/{before}",) if before else ())
+    applied = [event for event in runner.feed.since(seen)[0] if isinstance(event, UpdateResult)]
+    assert [r.added for r in applied] == [results[n].added for n in sorted(results)]
+    until(lambda: runner.view().last_update_number == threads * each, "the last view")
+    last = submitted[threads * each]
+    assert [s.name for s in runner.view().run.program.machines[0].states] == ["a", "b", last]
+
+
+def test_every_command_is_answered_even_when_the_run_ends_meanwhile(runner):
+    futures = []
+
+    def hammer() -> None:
+        for _ in range(200):
+            futures.append(runner.set_delay(0.0))
+
+    workers = [threading.Thread(target=hammer) for _ in range(3)]
+    for worker in workers:
+        worker.start()
+    runner.stop()
+    for worker in workers:
+        worker.join(WAIT_S)
+    assert runner.join(WAIT_S)
+    for future in futures:  # each one ran, or failed because the run had ended
+        error = future.exception(WAIT_S)  # TimeoutError if it was never answered
+        assert error is None or "ended" in str(error)
 
 
 def test_a_runner_without_a_program_waits_for_one_that_parses():

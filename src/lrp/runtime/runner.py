@@ -5,8 +5,10 @@ Every way of running a program uses this loop (`lrp run`, `--watch`, `lrp edit`'
 so there is one run loop. Only the runner's thread touches the interpreter and the backend;
 other threads send commands (edit, pause, resume, step, restart, set a variable, delay,
 speed) through a queue and get a `concurrent.futures.Future` for each, and read `view()`,
-which never waits. `interrupt()` is the exception: it must reach a block that does not
-return, so it goes straight to `Interpreter.interrupt()`. The shape follows Sismic's
+which never waits. Commands are applied in the order they were submitted, whichever threads
+submitted them; each `update` is numbered in that order (`UpdateFuture.number`), and its
+future gets that update's own result. `interrupt()` is the exception: it must reach a block
+that does not return, so it goes straight to `Interpreter.interrupt()`. The shape follows Sismic's
 `AsyncRunner`: an interpreter, a clock, a pacing policy and a thread of its own.
 """
 
@@ -55,6 +57,18 @@ class RunnerView:
     delay_ms: float
     speed: float
     stop_reason: str | None = None
+    #: The number of the last update handled, applied or refused (`UpdateFuture.number`;
+    #: 0 before any): this view shows the run after it.
+    last_update_number: int = 0
+
+
+class UpdateFuture(Future[UpdateResult]):
+    """The result of one `Runner.update`. `number` is its place among the updates submitted
+    to this runner (1, 2, ...): the runner applies them in that order."""
+
+    def __init__(self, number: int) -> None:
+        super().__init__()
+        self.number = number
 
 
 Make = Callable[[Program, Sequence[Observer]], Interpreter]
@@ -96,6 +110,11 @@ class Runner:
         self._make: Make = make if make is not None else self._default_make
         self._wall = wall
         self._commands: queue.SimpleQueue[Callable[[bool], bool]] = queue.SimpleQueue()
+        # Held while a command is numbered and queued, and while the run ends: so numbers
+        # follow the queue's order, and no command is queued after the last is failed.
+        self._submitting = threading.RLock()
+        self._updates_submitted = 0
+        self.last_update_number = 0
         self._paused = False
         self._stop_reason: str | None = None
         self._stopping = False
@@ -130,9 +149,11 @@ class Runner:
 
     def submit(self, action: Callable[[], T], *, wake: bool = False) -> Future[T]:
         """Run `action` on the loop's thread between steps; its result or exception goes
-        to the returned future. `wake` ends a wait between steps early (new pacing)."""
-        future: Future[T] = Future()
+        to the returned future. `wake` ends a wait between steps early (new pacing).
+        Actions run in the order they were submitted."""
+        return self._enqueue(Future(), action, wake)
 
+    def _enqueue(self, future: Future[T], action: Callable[[], T], wake: bool) -> Future[T]:
         def command(cancelled: bool) -> bool:
             if cancelled:
                 future.set_exception(RuntimeError("the run has ended"))
@@ -144,15 +165,21 @@ class Runner:
                 self._publish()
             return wake
 
-        if self._ended.is_set():
-            future.set_exception(RuntimeError("the run has ended"))
-        else:
-            self._commands.put(command)
+        with self._submitting:
+            if self._ended.is_set():
+                future.set_exception(RuntimeError("the run has ended"))
+            else:
+                self._commands.put(command)
         return future
 
-    def update(self, source: str | Program, filename: str = "<program>") -> Future[UpdateResult]:
-        """Apply a new version of the program (the first one starts it)."""
-        return self.submit(lambda: self._update(source, filename))
+    def update(self, source: str | Program, filename: str = "<program>") -> UpdateFuture:
+        """Apply a new version of the program (the first one starts it). Updates from any
+        number of threads are applied one at a time in the order of their numbers."""
+        with self._submitting:
+            self._updates_submitted += 1
+            future = UpdateFuture(self._updates_submitted)
+            self._enqueue(future, lambda: self._update(source, filename, future.number), False)
+        return future
 
     def pause(self) -> Future[None]:
         return self.submit(self._pause, wake=True)
@@ -239,7 +266,8 @@ class Runner:
                     self._wait(wait)
         finally:
             self._stopping = True
-            self._ended.set()
+            with self._submitting:
+                self._ended.set()
             self._publish()
             self._fail_pending()
 
@@ -316,7 +344,8 @@ class Runner:
             raise RuntimeError("no program runs yet: the text has never parsed")
         return self.interpreter
 
-    def _update(self, source: str | Program, filename: str) -> UpdateResult:
+    def _update(self, source: str | Program, filename: str, number: int) -> UpdateResult:
+        self.last_update_number = number
         interpreter = self.interpreter
         if interpreter is not None:
             result = interpreter.update(source)
@@ -395,5 +424,5 @@ class Runner:
             else interpreter.view() if fresh else interpreter.last_view(),
             self.steps,
             0.0 if status != RUNNING else self._rate(), self._delay(), self._speed(),
-            self._stop_reason,
+            self._stop_reason, self.last_update_number,
         )
