@@ -1,10 +1,18 @@
 """Speed of the page of `lrp edit`, measured in a real browser (Debian's Chromium).
 
 (a) keystroke to updated diagram: each keystroke renames a state (so every one changes the
-machine's structure); the time runs from the key's `keydown` in the page to the diagram
-drawn with the new node (page clock), median and p95, for the line follower and for a
-300-state machine (target: median under 50 ms). (b) frames of a 1,000-state machine whose
-active state changes 100 times a second: frame times measured in the page (target 30 fps).
+machine's structure); the time runs from the key's `keydown` in the page to the browser
+having drawn the frame with the new node (page clock: a task queued from the frame that
+rendered the diagram, so style, layout and paint are in), median and p95, for the line
+follower and for a 300-state machine (target: median under 50 ms). Keys are typed one at a
+time, 150 ms apart: the editor sends a change at once when none went out in the last 40 ms
+(its light debounce, which only coalesces faster typing), so no debounce wait is in these
+figures. The parts (medians): key -> edit sent (CodeMirror), sent -> `check` back (network,
+server reads, re-parses and checks), `check` -> `program` (the runner's queue, the live
+update, the structure message), `program` -> diagram drawn (waiting for the next frame,
+layout, SVG), drawn -> painted (the browser's style, layout and paint).
+(b) frames of a 1,000-state machine whose active state changes 100 times a second: frame
+times measured in the page (target 30 fps).
 Run: ``python bench/page_bench.py [--keys 40] [--seconds 5]`` (needs `lrp edit` and
 /usr/bin/chromium; `make browser` installs it).
 """
@@ -95,12 +103,13 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) ->
                 name += digit
                 page.keyboard.press(digit)
                 page.wait_for_selector(f'[data-lrp-state="{machine}/{name}"]', timeout=30_000)
-                times.append(page.evaluate(
-                    "[window.lrpPage.lastDiagramRender - window.__keydown,"
-                    " window.lrpPage.editSent - window.__keydown,"
-                    " window.lrpPage.programAt - window.lrpPage.editSent,"
-                    " window.lrpPage.lastDiagramRender - window.lrpPage.programAt,"
-                    " window.lrpPage.renderMs]"))
+                page.wait_for_function("window.lrpLatency.paintedAt >="
+                                       " window.lrpPage.lastDiagramRender", timeout=30_000)
+                times.append(page.evaluate("""(() => { const p = window.lrpPage,
+                    l = window.lrpLatency, k = window.__keydown;
+                    return [l.paintedAt - k, p.editSent - k, l.checkAt - p.editSent,
+                            p.programAt - l.checkAt, p.lastDiagramRender - p.programAt,
+                            l.paintedAt - p.lastDiagramRender, p.renderMs]; })()"""))
                 time.sleep(0.15)  # one keystroke at a time: the figure is the latency of one
             page.close()
             return times
@@ -148,19 +157,21 @@ def main() -> None:
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path="/usr/bin/chromium",
                                              args=CHROMIUM_ARGS)
-        print("keystroke -> updated diagram (ms, in the page); medians of its parts: key -> edit"
-              " sent, sent -> program message back, message -> diagram drawn (of which drawing)")
+        print(f"keystroke -> updated diagram, ms in the page (load {os.getloadavg()[0]:.1f});"
+              " medians of its parts: key -> edit sent, sent -> check back, check -> program,"
+              " program -> drawn (of which drawing the SVG), drawn -> painted")
         print(f"{'program':<28}{'keys':>6}{'median':>9}{'p95':>9}{'max':>9}"
-              f"{'send':>7}{'server':>8}{'page':>7}{'draw':>7}")
+              f"{'send':>7}{'check':>7}{'update':>8}{'page':>7}{'draw':>7}{'paint':>7}")
         for label, text, machine, extra in (
             ("line follower (--sim line)", follower, "follower", ("--sim", "line")),
             ("300-state machine", big, "big", ()),
         ):
             rows = keystrokes(browser, text, machine, args.keys, *extra)
             t = [r[0] for r in rows]
-            parts = [statistics.median(r[i] for r in rows) for i in range(1, 5)]
+            parts = [statistics.median(r[i] for r in rows) for i in (1, 2, 3, 4, 6, 5)]
             print(f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}"
-                  f"{max(t):>9.1f}" + "".join(f"{p:>7.1f}" for p in parts))
+                  f"{max(t):>9.1f}" + "".join(f"{p:>{8 if i == 2 else 7}.1f}"
+                                              for i, p in enumerate(parts)))
         times, changes = frames(browser, args.seconds)
         fps = len(times) / (sum(times) / 1000.0)
         print()

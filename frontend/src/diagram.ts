@@ -46,7 +46,7 @@ export function edgeLabel(t: TransitionDef, values: (name: string) => unknown): 
   }
 }
 
-interface EdgeView { t: TransitionDef; group: SVGGElement; d: string; lx: number; ly: number; barWidth: number }
+interface EdgeView { t: TransitionDef; group: SVGGElement; d: string; lx: number; ly: number; barWidth: number; sig: string }
 
 export interface DiagramHooks {
   /** A state node was clicked (after a drag, not called). */
@@ -70,6 +70,12 @@ export class Diagram {
   private root: SVGGElement;
   private view = { x: 0, y: 0, k: 1 };
   private nodes = new Map<string, SVGGElement>();
+  /** Every node shape drawn (states and the wildcard), with what it was drawn from: an edit
+   * re-draws only the shapes whose drawing changed, so a keystroke in a 300-state machine
+   * costs the browser one node's layout, not 300. */
+  private shapes = new Map<string, { g: SVGGElement; sig: string }>();
+  private gEdges: SVGGElement | null = null;
+  private gNodes: SVGGElement | null = null;
   private edges: EdgeView[] = [];
   private active: string | null = null;
   private def: MachineDef | null = null;
@@ -117,19 +123,26 @@ export class Diagram {
     return this.def?.path ?? null;
   }
 
-  /** Draws `def` as the machine of instance `instancePath`. `fit` re-centres the view. */
+  /** Draws `def` as the machine of instance `instancePath`. `fit` re-centres the view. The
+   * same machine drawn again (after an edit) keeps every node and edge whose drawing did
+   * not change. */
   render(def: MachineDef, instancePath: string, boxes: Map<string, Box>, values: (name: string) => unknown, fit: boolean): void {
+    const key = `${instancePath}|${def.path}`;
+    if (this.active) this.nodes.get(this.active)?.setAttribute("data-active", "false");
+    if (key !== this.key || !this.gEdges || !this.gNodes) {
+      this.root.textContent = "";
+      this.shapes.clear();
+      this.edges = [];
+      this.gEdges = el("g", { class: "lrp-edges" }, this.root);
+      this.gNodes = el("g", { class: "lrp-nodes" }, this.root);
+    }
     this.def = def;
     this.instancePath = instancePath;
     this.boxes = boxes;
-    this.key = `${instancePath}|${def.path}`;
-    this.root.textContent = "";
+    this.key = key;
     this.nodes.clear();
-    this.edges = [];
     this.active = null;
-    const gEdges = el("g", { class: "lrp-edges" }, this.root);
-    const gNodes = el("g", { class: "lrp-nodes" }, this.root);
-    this.drawEdges(def, boxes, gEdges, values);
+    this.drawEdges(def, boxes, this.gEdges, values);
     this.firedAnimation?.cancel();
     this.firedAnimation = null;
     this.firedPath.setAttribute("d", "");
@@ -138,50 +151,74 @@ export class Diagram {
     for (const bar of this.bars.values()) bar.remove();
     this.bars.clear();
     const spawning = new Map(def.states.map((s) => [s.name, s.machines.length > 0 || (s.spawns ?? []).length > 0]));
+    const drawn = new Set<string>();
     for (const name of diagramNodes(def)) {
       const b = boxes.get(name);
       if (!b) continue;
-      if (name === WILDCARD) {
-        const g = el("g", { class: "lrp-wildcard-node" }, gNodes);
-        el("circle", { cx: b.x + b.w / 2, cy: b.y + b.h / 2, r: b.w / 2 }, g);
-        const t = el("text", { x: b.x + b.w / 2, y: b.y + b.h / 2 + 6, "text-anchor": "middle" }, g);
-        t.textContent = "∗";
-        el("title", {}, g).textContent = "every state (wildcard transitions start here)";
-        continue;
-      }
+      drawn.add(name);
       const spawns = spawning.get(name) ?? false;
-      const g = el("g", {
-        class: "lrp-node" + (spawns ? " lrp-spawns" : ""),
-        "data-lrp-state": `${instancePath}/${name}`,
-        "data-active": "false",
-        transform: `translate(${b.x},${b.y})`,
-      }, gNodes);
-      el("rect", { width: b.w, height: b.h, rx: 9 }, g);
-      if (spawns) {
-        el("rect", { class: "lrp-spawn-inner", x: 3, y: 3, width: b.w - 6, height: b.h - 6, rx: 7 }, g);
-        const icon = el("text", { class: "lrp-spawn-icon", x: b.w - 18, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
-        icon.textContent = "⊞";
-      }
-      const label = el("text", { x: spawns ? (b.w - 16) / 2 : b.w / 2, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
-      label.textContent = name;
       const state = def.states.find((s) => s.name === name);
-      el("title", {}, g).textContent = spawns
+      const sig = `${b.x},${b.y},${b.w},${b.h}|${spawns}`;
+      let shape = this.shapes.get(name);
+      if (!shape || shape.sig !== sig) {
+        shape?.g.remove();
+        shape = { g: this.drawNode(name, b, spawns, this.gNodes), sig };
+        this.shapes.set(name, shape);
+      }
+      const title = name === WILDCARD ? "every state (wildcard transitions start here)" : spawns
         ? `state ${name} (line ${state?.line}): spawns ${(state?.machines ?? []).map((m) => m.split("/").pop()).join(", ")}; click to open`
         : `state ${name} (line ${state?.line})`;
-      g.addEventListener("click", (ev) => {
-        if ((ev as MouseEvent).detail >= 0 && !this.dragged) this.hooks.onState(name, def);
-      });
-      // the breakpoint dot, at the node's top-left corner, as an editor's gutter
-      const dot = el("circle", { class: "lrp-bp-toggle", "data-lrp-breakpoint-toggle": "", cx: 1, cy: 1, r: 6 }, g);
-      el("title", {}, dot).textContent = `breakpoint on entering ${name}: click to set or clear`;
-      dot.addEventListener("click", (ev) => {
-        ev.stopPropagation();
-        if (!this.dragged) this.hooks.onToggleState?.(name, def);
-      });
-      this.nodes.set(name, g);
+      const t = shape.g.querySelector(":scope > title");
+      if (t && t.textContent !== title) t.textContent = title;
+      if (name !== WILDCARD) this.nodes.set(name, shape.g);
+    }
+    for (const [name, shape] of this.shapes) {
+      if (!drawn.has(name)) {
+        shape.g.remove();
+        this.shapes.delete(name);
+      }
     }
     if (fit) this.fit();
     else this.applyView();
+  }
+
+  /** One node shape; its click reads the machine drawn now (`this.def`), so a shape kept
+   * across edits never acts on an old definition. */
+  private drawNode(name: string, b: Box, spawns: boolean, parent: SVGGElement): SVGGElement {
+    if (name === WILDCARD) {
+      const g = el("g", { class: "lrp-wildcard-node" }, parent);
+      el("circle", { cx: b.x + b.w / 2, cy: b.y + b.h / 2, r: b.w / 2 }, g);
+      const t = el("text", { x: b.x + b.w / 2, y: b.y + b.h / 2 + 6, "text-anchor": "middle" }, g);
+      t.textContent = "∗";
+      el("title", {}, g);
+      return g;
+    }
+    const g = el("g", {
+      class: "lrp-node" + (spawns ? " lrp-spawns" : ""),
+      "data-lrp-state": `${this.instancePath}/${name}`,
+      "data-active": "false",
+      transform: `translate(${b.x},${b.y})`,
+    }, parent);
+    el("rect", { width: b.w, height: b.h, rx: 9 }, g);
+    if (spawns) {
+      el("rect", { class: "lrp-spawn-inner", x: 3, y: 3, width: b.w - 6, height: b.h - 6, rx: 7 }, g);
+      const icon = el("text", { class: "lrp-spawn-icon", x: b.w - 18, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
+      icon.textContent = "⊞";
+    }
+    const label = el("text", { x: spawns ? (b.w - 16) / 2 : b.w / 2, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
+    label.textContent = name;
+    el("title", {}, g);
+    g.addEventListener("click", (ev) => {
+      if ((ev as MouseEvent).detail >= 0 && !this.dragged && this.def) this.hooks.onState(name, this.def);
+    });
+    // the breakpoint dot, at the node's top-left corner, as an editor's gutter
+    const dot = el("circle", { class: "lrp-bp-toggle", "data-lrp-breakpoint-toggle": "", cx: 1, cy: 1, r: 6 }, g);
+    el("title", {}, dot).textContent = `breakpoint on entering ${name}: click to set or clear`;
+    dot.addEventListener("click", (ev) => {
+      ev.stopPropagation();
+      if (!this.dragged && this.def) this.hooks.onToggleState?.(name, this.def);
+    });
+    return g;
   }
 
   /** Same structure and instance as drawn now? Then only `update` is needed. */
@@ -199,6 +236,13 @@ export class Diagram {
       index.set(t, pairs.get(k) ?? 0);
       pairs.set(k, (pairs.get(k) ?? 0) + 1);
     }
+    const old = new Map<string, EdgeView[]>();
+    for (const e of this.edges) {
+      const same = old.get(e.sig);
+      if (same) same.push(e);
+      else old.set(e.sig, [e]);
+    }
+    this.edges = [];
     for (const t of def.transitions) {
       const s = t.kind === "wildcard" ? WILDCARD : t.source ?? WILDCARD;
       const a = boxes.get(s), b = boxes.get(t.target);
@@ -209,13 +253,23 @@ export class Diagram {
       const i = index.get(t) ?? 0;
       const bend = (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0);
       const geometry = s === t.target ? selfLoop(a, i) : avoiding(a, b, bend, s, t.target, boxes);
+      const text = edgeLabel(t, values);
+      const title = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line}); click to set or clear a breakpoint`;
+      const sig = [kind, t.label, t.name, t.source, t.target, geometry.d, text].join("\u0000");
+      const kept = old.get(sig)?.pop();
+      if (kept) { // drawn the same: keep it (only its title, with the line, may change)
+        const tip = kept.group.querySelector(":scope > title");
+        if (tip && tip.textContent !== title) tip.textContent = title;
+        this.edges.push({ ...kept, t });
+        continue;
+      }
       const group = el("g", { class: `lrp-edge lrp-edge-${kind}`, "data-lrp-transition": t.label, "data-kind": kind }, parent);
       el("path", { class: "lrp-edge-hit", d: geometry.d }, group); // a wide, invisible target
       el("path", { class: "lrp-edge-line", d: geometry.d, "marker-end": `url(#arrow-${kind})` }, group);
-      group.addEventListener("click", () => {
-        if (!this.dragged) this.hooks.onToggleEdge?.(t);
+      group.addEventListener("click", () => { // the transition drawn now (a kept group outlives its def)
+        const drawn = this.edges.find((e) => e.group === group);
+        if (!this.dragged && drawn) this.hooks.onToggleEdge?.(drawn.t);
       });
-      const text = edgeLabel(t, values);
       let barWidth = 0;
       if (text) {
         const w = text.length * 6.6 + 8;
@@ -224,9 +278,10 @@ export class Diagram {
         label.textContent = text;
         barWidth = w;
       }
-      el("title", {}, group).textContent = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line}); click to set or clear a breakpoint`;
-      this.edges.push({ t, group, d: geometry.d, lx: geometry.lx, ly: geometry.ly, barWidth });
+      el("title", {}, group).textContent = title;
+      this.edges.push({ t, group, d: geometry.d, lx: geometry.lx, ly: geometry.ly, barWidth, sig });
     }
+    for (const gone of old.values()) for (const e of gone) e.group.remove();
   }
 
   /** Live part: the active state, the last fired transition, ontime progress. Drawn on the
@@ -315,7 +370,9 @@ export class Diagram {
     this.def = null;
     this.key = "";
     this.nodes.clear();
+    this.shapes.clear();
     this.edges = [];
+    this.gEdges = this.gNodes = null;
     this.root.textContent = "";
     const t = el("text", { x: 20, y: 30, class: "lrp-diagram-empty" }, this.root);
     t.textContent = message;

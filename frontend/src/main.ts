@@ -40,6 +40,10 @@ const page: Page = {
 /** Measurements for tests and benchmarks (read through `window.lrpPage`). */
 const probe = { diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, frames: [] as number[], fired: {} as Record<string, number> };
 (window as unknown as { lrpPage: unknown }).lrpPage = probe;
+/** Where a keystroke's time goes (bench/page_bench.py): when this page's edit was answered
+ * by its `check`, and when the browser had drawn the frame holding the new diagram. */
+const latency = { checkAt: 0, paintedAt: 0 };
+(window as unknown as { lrpLatency: unknown }).lrpLatency = latency;
 
 const conn = new Connection(receive, (open) => {
   if (!open) controls.disconnected();
@@ -156,7 +160,7 @@ function render(): void {
       diagram.clear(page.machines.size ? "no machine instance is running" : "nothing runs yet: the program has not parsed");
     } else {
       const laid = layouts.layout(def);
-      const draw = (boxes: Map<string, Box>) => {
+      const draw = (boxes: Map<string, Box>, inFrame: boolean) => {
         const t0 = performance.now();
         diagram.render(def, page.selected!, boxes, values, page.fit);
         marked = "";
@@ -166,13 +170,17 @@ function render(): void {
         probe.diagramRenders++;
         probe.lastDiagramRender = performance.now();
         probe.renderMs = probe.lastDiagramRender - t0;
+        // a task queued now runs once the browser has styled, laid out and painted the frame
+        const painted = () => setTimeout(() => { latency.paintedAt = performance.now(); }, 0);
+        if (inFrame) painted();
+        else requestAnimationFrame(painted);
       };
       if (laid instanceof Promise) {
         const want = def;
         laid.then((boxes) => {
-          if (page.machines.get(want.path) === want && page.selectedMachine === want.path) draw(boxes);
+          if (page.machines.get(want.path) === want && page.selectedMachine === want.path) draw(boxes, false);
         });
-      } else draw(laid);
+      } else draw(laid, true);
     }
     renderCrumbs();
   }
@@ -286,6 +294,7 @@ function receive(msg: ServerMsg): void {
       }
       return;
     case "check":
+      if (msg.in_reply_to !== null && msg.in_reply_to === page.lastEditSeq) latency.checkAt = performance.now();
       page.textVersion = Math.max(page.textVersion, msg.text_version);
       if (msg.in_reply_to === null ? !editor.pending : msg.in_reply_to === page.lastEditSeq) showCheck(msg);
       return;
