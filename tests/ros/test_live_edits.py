@@ -129,3 +129,23 @@ def test_a_thousand_edits_of_contained_handles_leave_the_counts_unchanged(
     assert len(backend.ros.handles) == 4
     wait_until(lambda: box_counts(backend) == (1, 1, 1, 1),
                what="the counts to settle at one publisher and one subscription each")
+
+
+def test_lrp_run_watch_closes_the_publisher_an_edit_of_the_file_drops(
+        spawn, backend, tmp_path):
+    import os
+
+    from .conftest import lrp_args, ros_flag
+
+    program = tmp_path / "watched.lrp"
+    text = PROGRAM.replace("/edit_a", "/watch_a").replace("/edit_sensor", "/watch_sensor")
+    program.write_text(text)
+    spawn(*lrp_args("run", str(program), ros_flag(), "--watch", "--duration", "120", "-q"))
+    wait_until(lambda: publisher_count(backend, "/watch_a") == 1, what="lrp's publisher")
+    edited = tmp_path / "edited.lrp"
+    edited.write_text(text.replace("/watch_a", "/watch_b"))
+    os.replace(edited, program)  # saved as editors do
+    wait_until(lambda: publisher_count(backend, "/watch_b") == 1, what="the new publisher")
+    wait_until(lambda: publisher_count(backend, "/watch_a") == 0,
+               what="the old publisher to leave the graph")
+    assert subscriber_count(backend, "/watch_sensor") == 1

@@ -110,6 +110,9 @@ def make_runner(
                                   subscribers=subscribers, breakpoints=breakpoints,
                                   update_policy=update_policy,
                                   block_timeout_ms=block_timeout_ms)
+        attach = getattr(backend, "attach", None)  # backends holding handles (ROS)
+        if attach is not None:
+            attach(interpreter)
         started = getattr(backend, "started", None)  # a recording backend (--record)
         if started is not None:
             started(interpreter)
