@@ -2,7 +2,9 @@
 sensor read and motor command, each step's end, and the program's versions.
 
 On the simulator the devices are rebuilt on a `RecordingPort` in front of the simulation;
-without a robot there is nothing to read, and only the run itself is recorded.
+on ROS (``--ros2``, ``--ros1``) a `RosTap` on the ``ros`` object writes every message the
+program reads from a subscribed topic and every message it publishes; without a robot there
+is nothing to read, and only the run itself is recorded.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ class RecordedBackend:
         self.recorder: Any = None
         self.problem: str | None = None
         self._interpreter: Interpreter | None = None
+        self._tap: Any = None
 
     @property
     def clock(self) -> Clock:
@@ -40,6 +43,11 @@ class RecordedBackend:
             raise BackendError(f"error: cannot write recording '{self.path}': "
                                f"{describe_os_error(error)}") from None
         self.recorder = Recorder(self._stream, robot=hasattr(self.inner, "simulation"))
+        ros = getattr(self.inner, "ros", None)
+        if ros is not None:  # a ROS node: record its topics
+            from ..recording.ros_topics import RosTap
+
+            self._tap = ros.tap = RosTap(self.recorder, ros.graph_name, self._guarded)
 
     def bindings(self) -> dict[str, Any]:
         from ..recording import RecordingPort
@@ -50,10 +58,18 @@ class RecordedBackend:
             return self.inner.bindings()
         return make_bindings(RecordingPort(simulation, self.recorder))
 
+    def attach(self, interpreter: Interpreter) -> None:
+        attach = getattr(self.inner, "attach", None)  # the ROS backend closes handles
+        if attach is not None:
+            attach(interpreter)
+
     def started(self, interpreter: Interpreter) -> None:
         self._interpreter = interpreter
         if self.recorder is not None:
             self.recorder.started(interpreter)
+        if self._tap is not None:
+            inner: Any = self.inner
+            self._tap.started(inner.version, inner.node_path, inner.clock.origin_s)
 
     def on_record(self, event: RunEvent) -> None:
         self.inner.on_record(event)
@@ -71,6 +87,8 @@ class RecordedBackend:
 
     def _guarded(self, action: Any, *args: Any) -> None:
         """A full disk stops the recording, not the robot."""
+        if self.recorder is None or self.recorder.closed:
+            return
         try:
             action(*args)
         except OSError as error:

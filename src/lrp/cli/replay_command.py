@@ -34,7 +34,7 @@ def replay(recording: str, program: str | None, trace: str | None,
     """Replay RUN.mcap (from lrp run --record): the recorded program, or --program, on the
     recorded sensor values, open-loop; print where its transitions first diverge."""
     from ..recording import RecordingError, read_recording
-    from ..recording.replay import divergence
+    from ..recording.replay import divergence, record_steps
     from ..recording.replay import replay as run_replay
 
     inputs = [Input("the recording", recording)]
@@ -74,7 +74,8 @@ def replay(recording: str, program: str | None, trace: str | None,
     finally:
         if out is not None:
             out.close()
-    lines = divergence(recorded.records, result.records)
+    lines = divergence(recorded.records, result.records,
+                       record_steps(recorded.records, recorded.steps), result.record_steps)
     transitions = len(result.transitions())
     if not lines:
         say(f"same behaviour: {transitions} transitions, the recorded ones at the recorded "

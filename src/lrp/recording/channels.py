@@ -28,7 +28,20 @@ COMMAND = "/robot/command"
 
 SENSORS = (LIGHT, BUMPER, RANGE, POSE_READ)
 
+# ROS runs: the node, the parameters read, and one channel per topic the program read
+# (ROS_READ + the topic's graph name) or published on (ROS_PUBLISH + graph name), whose
+# schemas are made from the message types (`lrp.recording.ros_topics`).
+ROS_NODE = "/ros/node"
+ROS_PARAM = "/ros/param"
+ROS_READ = "/ros/read"
+ROS_PUBLISH = "/ros/publish"
+
 _TIME = {"type": "number", "description": "interpreter time, ms"}
+
+
+def schema(title: str, properties: dict[str, Any], required: list[str]) -> dict[str, Any]:
+    """A JSON schema of an lrp message: an object with its time `t` and `properties`."""
+    return _schema(title, properties, required)
 
 
 def _schema(title: str, properties: dict[str, Any], required: list[str]) -> dict[str, Any]:
@@ -72,6 +85,14 @@ SCHEMAS: dict[str, tuple[str, dict[str, Any]]] = {
     POSE: ("lrp.Pose", _schema("lrp.Pose", {
         "x": {"type": "number"}, "y": {"type": "number"}, "theta": {"type": "number"},
     }, ["x", "y", "theta"])),
+    ROS_NODE: ("lrp.RosNode", _schema("lrp.RosNode", {
+        "version": {"type": "integer", "description": "ROS 2 or ROS 1"},
+        "node": {"type": "string"},
+        "origin": {"type": "number", "description": "ROS time (s) at interpreter time 0"},
+    }, ["version", "node", "origin"])),
+    ROS_PARAM: ("lrp.RosParam", _schema("lrp.RosParam", {
+        "name": {"type": "string"}, "value": {},
+    }, ["name"])),
     COMMAND: ("lrp.Command", _schema("lrp.Command", {
         "wheel": {"type": "string"}, "travel": {"type": "number"},
         "stop": {"type": "boolean"},

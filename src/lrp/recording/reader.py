@@ -18,7 +18,8 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 
 from . import channels as ch
 
-NEEDED = frozenset({ch.PROGRAM, ch.STEP, ch.RECORD, *ch.SENSORS})
+NEEDED = frozenset({ch.PROGRAM, ch.STEP, ch.RECORD, *ch.SENSORS, ch.ROS_NODE, ch.ROS_PARAM})
+_ROS_READS = ch.ROS_READ + "/"
 
 
 class RecordingError(Exception):
@@ -44,6 +45,11 @@ class Recording:
     records: list[dict[str, Any]] = field(default_factory=list)
     complete: bool = False
     robot: bool = False  # recorded on a robot: replay binds its devices
+    ros: dict[str, Any] | None = None  # recorded as a ROS node: version, node, origin
+    # topic as the program names it -> (time, reads so far, (message, received, count))
+    topics: dict[str, list[tuple[float, int, tuple[Any, float, int]]]] = field(
+        default_factory=dict)
+    params: dict[str, Any] = field(default_factory=dict)  # the first value read of each
 
     def transitions(self) -> list[dict[str, Any]]:
         return [r for r in self.records if r.get("kind") == "transition"]
@@ -60,7 +66,8 @@ def _messages(stream: Any) -> tuple[list[tuple[str, dict[str, Any]]], bool]:
             topics[record.id] = record.topic
         elif isinstance(record, Message):
             topic = topics.get(record.channel_id)
-            if topic in NEEDED:  # the replay's inputs and the behaviour to compare with
+            if topic in NEEDED or (topic is not None and topic.startswith(_ROS_READS)):
+                # the replay's inputs and the behaviour to compare with
                 found.append((topic, json.loads(record.data)))
 
     reader = StreamReader(stream, skip_magic=False)
@@ -110,6 +117,15 @@ def read_recording(path: str | Path) -> Recording:
             recording.sensors.setdefault(topic, []).append((float(message["t"]), value))
         elif topic == ch.RECORD:
             recording.records.append(message)
+        elif topic == ch.ROS_NODE:
+            recording.ros = message
+        elif topic == ch.ROS_PARAM:
+            recording.params.setdefault(str(message["name"]), message.get("value"))
+        else:  # a topic's value, as the program read it
+            recording.topics.setdefault(str(message["name"]), []).append((
+                float(message["t"]), int(message.get("reads", 0)),
+                (message["message"], float(message.get("received", message["t"])),
+                 int(message.get("count", 0)))))
     if not recording.programs:
         raise RecordingError(f"{path}: not an lrp recording (no {ch.PROGRAM} channel)")
     return recording

@@ -43,18 +43,25 @@ class Recorder:
         self._writer = Writer(stream, chunk_size=CHUNK_BYTES, compression=CompressionType.ZSTD)
         self._writer.start(profile=ch.PROFILE, library=ch.LIBRARY)
         self._channels: dict[str, int] = {}
-        schemas: dict[str, int] = {}
+        self._schemas: dict[str, int] = {}
         for topic, (name, schema) in ch.SCHEMAS.items():
-            if name not in schemas:
-                schemas[name] = self._writer.register_schema(
-                    name=name, encoding="jsonschema", data=json.dumps(schema).encode())
-            self._channels[topic] = self._writer.register_channel(
-                topic=topic, message_encoding="json", schema_id=schemas[name])
+            self.channel(topic, name, schema)
         self._interpreter: Interpreter | None = None
         self._step_start = 0.0
         self._values: dict[str, dict[str, Any]] = {}  # path ('' globals) -> name -> last
         self.closed = False
         self.now: Callable[[], float] = lambda: 0.0
+
+    def channel(self, topic: str, name: str, schema: dict[str, Any]) -> None:
+        """Add channel `topic` (JSON messages of JSON schema `name`), unless it exists: the
+        channels of a robot's topics are added as the program subscribes to them."""
+        if topic in self._channels:
+            return
+        if name not in self._schemas:
+            self._schemas[name] = self._writer.register_schema(
+                name=name, encoding="jsonschema", data=json.dumps(schema).encode())
+        self._channels[topic] = self._writer.register_channel(
+            topic=topic, message_encoding="json", schema_id=self._schemas[name])
 
     def write(self, topic: str, time_ms: float, message: dict[str, Any]) -> None:
         if self.closed:

@@ -11,6 +11,7 @@ nowhere: open-loop, what the program does cannot change its inputs.
 from __future__ import annotations
 
 import time as _time
+from bisect import bisect_right
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -108,6 +109,7 @@ class ReplayResult:
     """The replayed run: its records (as trace dicts), steps, wall time and commands."""
 
     records: list[dict[str, Any]] = field(default_factory=list)
+    record_steps: list[int] = field(default_factory=list)  # the step of each record
     steps: int = 0
     wall_s: float = 0.0
     simulated_ms: float = 0.0
@@ -142,29 +144,51 @@ def replay(
             observer(data)
 
     port = ReplayPort(recording, lambda: port_now[0](), command)
+    published = [0]
+    # how far into the recording the reads of a ROS run may look (ROS time moves during a
+    # step): the recorded step's end while it is replayed, the next step's start between
+    horizon = [recording.steps[0][1] if recording.steps else 0.0]
+
+    def ros_command(what: dict[str, Any]) -> None:  # a ROS publish of the replayed program
+        published[0] += 1
+        command({"time": port_now[0](), "kind": "command", **what})
+
+    stepping = [False]
 
     def keep(event: Any) -> None:
         if isinstance(event, Record):
             result.records.append(event.to_dict())
+            result.record_steps.append(result.steps + stepping[0])
         if observer is not None:
             observer(event)
 
     started = _time.perf_counter()
-    it = Interpreter(text, make_bindings(port) if recording.robot else {}, clock,
+    if recording.ros is not None:
+        from .ros_replay import ros_bindings
+
+        bindings = ros_bindings(recording, lambda: port_now[0](), ros_command,
+                                lambda: horizon[0])
+    else:
+        bindings = make_bindings(port) if recording.robot else {}
+    it = Interpreter(text, bindings, clock,
                      filename=filename if program is not None else first.filename,
                      subscribers=[keep])
     port_now[0] = it.time
-    for step, start, _end in recording.steps:
+    for step, start, end in recording.steps:
+        horizon[0] = start
         while updates and updates[0].step < step:
             it.update(updates.pop(0).text)
         clock.set(start)
         if pace is not None:
             pace(start)
+        horizon[0] = end
+        stepping[0] = True
         it.step()
+        stepping[0] = False
         result.steps += 1
     result.wall_s = _time.perf_counter() - started
     result.simulated_ms = recording.steps[-1][2] if recording.steps else 0.0
-    result.commands = port.commands
+    result.commands = port.commands + published[0]
     return result
 
 
@@ -172,15 +196,32 @@ def _seconds(ms: float) -> str:
     return f"{ms / 1000.0:.2f} s"
 
 
-def divergence(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]]) -> list[str]:
+def record_steps(records: list[dict[str, Any]],
+                 steps: list[tuple[int, float, float]]) -> list[int]:
+    """The recorded step each record happened in (0 before the first; between two steps,
+    the one before), from the steps' start times."""
+    starts = [start for _, start, _ in steps]
+    return [bisect_right(starts, float(r.get("time", 0.0)) + EPSILON_MS) for r in records]
+
+
+def divergence(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]],
+               recorded_steps: list[int] | None = None,
+               replayed_steps: list[int] | None = None) -> list[str]:
     """Where the replayed behaviour first differs from the recorded one, and the state
-    entry counts that differ; empty when the transitions are the same, at the same times."""
+    entry counts that differ; empty when the transitions are the same, at the same times.
+
+    With the step of each record (`record_steps`, `ReplayResult.record_steps`), a transition
+    in the same step counts as at the same time: on ROS, time goes on during a step, and a
+    replay's step runs at the recorded step's start."""
     lines: list[str] = []
-    old = [r for r in recorded if r.get("kind") == "transition"]
-    new = [r for r in replayed if r.get("kind") == "transition"]
-    for index, (a, b) in enumerate(zip(old, new, strict=False)):
+    old = [(r, recorded_steps[i] if recorded_steps else None)
+           for i, r in enumerate(recorded) if r.get("kind") == "transition"]
+    new = [(r, replayed_steps[i] if replayed_steps else None)
+           for i, r in enumerate(replayed) if r.get("kind") == "transition"]
+    for index, ((a, a_step), (b, b_step)) in enumerate(zip(old, new, strict=False)):
         same = (a.get("instance"), a.get("name")) == (b.get("instance"), b.get("name"))
-        if same and abs(float(a["time"]) - float(b["time"])) <= EPSILON_MS:
+        if same and (abs(float(a["time"]) - float(b["time"])) <= EPSILON_MS
+                     or (a_step is not None and a_step == b_step)):
             continue
         if same:
             lines.append(f"first divergence, transition {index + 1}: {b['name']} at "
@@ -195,7 +236,7 @@ def divergence(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]]) -
     else:
         if len(new) != len(old):
             shorter, longer = (new, old) if len(new) < len(old) else (old, new)
-            extra = longer[len(shorter)]
+            extra = longer[len(shorter)][0]
             what = "no longer fires" if longer is old else "fires, which it did not"
             lines.append(f"first divergence, transition {len(shorter) + 1}: {extra['name']} "
                          f"at {_seconds(extra['time'])} {what} [instance {extra['instance']}]")

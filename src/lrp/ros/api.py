@@ -44,6 +44,17 @@ class Transport(Protocol):
     def graph_name(self, topic: str) -> str: ...
 
 
+class Tap(Protocol):
+    """What a recording (``lrp run --record``) is told, on the interpreter's thread: each new
+    message a block reads from a subscriber, each message published, each parameter read."""
+
+    def read(self, subscriber: Subscriber, message: Any, age_s: float, count: int) -> None: ...
+
+    def published(self, publisher: Publisher, message: Any) -> None: ...
+
+    def param(self, name: str, value: Any) -> None: ...
+
+
 class Handle:
     """Something a block created that holds ROS resources until `close()`."""
 
@@ -62,12 +73,13 @@ class Publisher(Handle):
     """``ros.publisher(topic, type)``: ``.publish(msg=None, **fields)`` sends one message."""
 
     def __init__(self, transport: Transport, topic: str, type_: str, qos: dict[str, Any],
-                 on_close: Callable[[Handle], None]) -> None:
+                 on_close: Callable[[Handle], None], tap: Tap | None = None) -> None:
         self.topic = topic
         self.type = type_
         self.cls = resolve(type_)
         self._transport = transport
         self._on_close = on_close
+        self._tap = tap
         self._raw = transport.create_publisher(topic, self.cls, qos)
         self.published = 0
 
@@ -75,8 +87,11 @@ class Publisher(Handle):
         """Send `msg` (a message, a nested dict, or None for all-zero), then `fields` set
         (any field name: `msg` is positional only)."""
         self._check_open(f"publisher on {self.topic}")
-        self._transport.publish(self._raw, build(self.cls, msg, fields))
+        message = build(self.cls, msg, fields)
+        self._transport.publish(self._raw, message)
         self.published += 1
+        if self._tap is not None:
+            self._tap.published(self, message)
 
     def close(self) -> None:
         if not self.closed:
@@ -94,13 +109,17 @@ class Subscriber(Handle):
     arrived, inf before any), `.count` (messages so far)."""
 
     def __init__(self, transport: Transport, topic: str, type_: str, qos: dict[str, Any],
-                 clock: Callable[[], float], on_close: Callable[[Handle], None]) -> None:
+                 clock: Callable[[], float], on_close: Callable[[Handle], None],
+                 tap: Tap | None = None) -> None:
         self.topic = topic
         self.type = type_
         self.cls = resolve(type_)
         self._transport = transport
         self._clock = clock
         self._on_close = on_close
+        self._tap = tap
+        self._told: tuple[Any, float, int] | None = None
+        self.reads = 0  # how often a block read it (a recording replays reads in order)
         self._lock = threading.Lock()
         self._latest: tuple[Any, float, int] = (None, -math.inf, 0)
         self._raw = transport.create_subscription(topic, self.cls, qos, self._arrived)
@@ -110,18 +129,28 @@ class Subscriber(Handle):
         with self._lock:
             self._latest = (message, stamp, self._latest[2] + 1)
 
+    def _read(self) -> tuple[Any, float, int]:
+        """The latest message, its arrival and the count; a recording hears of each new
+        one the program reads (once)."""
+        latest = self._latest
+        self.reads += 1
+        if self._tap is not None and latest is not self._told and latest[0] is not None:
+            self._told = latest
+            self._tap.read(self, latest[0], max(0.0, self._clock() - latest[1]), latest[2])
+        return latest
+
     @property
     def value(self) -> Any:
-        return self._latest[0]
+        return self._read()[0]
 
     @property
     def age(self) -> float:
-        stamp = self._latest[1]
+        stamp = self._read()[1]
         return math.inf if stamp == -math.inf else max(0.0, self._clock() - stamp)
 
     @property
     def count(self) -> int:
-        return self._latest[2]
+        return self._read()[2]
 
     def close(self) -> None:
         if not self.closed:
@@ -131,7 +160,7 @@ class Subscriber(Handle):
 
     def __repr__(self) -> str:
         state = " closed" if self.closed else ""
-        return f"<ros.subscriber {self.topic} {self.type} count={self.count}{state}>"
+        return f"<ros.subscriber {self.topic} {self.type} count={self._latest[2]}{state}>"
 
 
 class Log:
@@ -166,6 +195,7 @@ class Ros:
         self._transport = transport
         self.log = Log(transport)
         self.handles: list[Handle] = []
+        self.tap: Tap | None = None  # set before the program starts, by a recording
 
     def _forget(self, handle: Handle) -> None:
         if handle in self.handles:
@@ -173,14 +203,14 @@ class Ros:
 
     def publisher(self, topic: str, type: str, **qos: Any) -> Publisher:
         """A publisher of `type` (``pkg/Type`` or ``pkg/msg/Type``) on `topic`."""
-        handle = Publisher(self._transport, topic, type, qos, self._forget)
+        handle = Publisher(self._transport, topic, type, qos, self._forget, self.tap)
         self.handles.append(handle)
         return handle
 
     def subscriber(self, topic: str, type: str, **qos: Any) -> Subscriber:
         """A subscription to `topic`; its latest message is `.value`."""
         handle = Subscriber(self._transport, topic, type, qos, self._transport.now_seconds,
-                            self._forget)
+                            self._forget, self.tap)
         self.handles.append(handle)
         return handle
 
@@ -206,7 +236,14 @@ class Ros:
 
     def param(self, name: str, default: Any = None) -> Any:
         """The node's parameter `name`, or `default` if it is not set."""
-        return self._transport.param(name, default)
+        value = self._transport.param(name, default)
+        if self.tap is not None:
+            self.tap.param(name, value)
+        return value
+
+    def graph_name(self, topic: str) -> str:
+        """`topic` as the ROS graph knows it (resolved under the node's namespace)."""
+        return self._transport.graph_name(topic)
 
     def now(self) -> float:
         """ROS time in seconds (the /clock under use_sim_time)."""
@@ -228,5 +265,5 @@ class Ros:
         return f"<ros: {len(self.handles)} open handles>"
 
 
-__all__ = ["Handle", "Log", "MessageError", "Publisher", "Ros", "Subscriber", "Transport",
+__all__ = ["Handle", "Log", "MessageError", "Publisher", "Ros", "Subscriber", "Tap", "Transport",
            "type_name"]

@@ -25,6 +25,11 @@ class RosClock:
         self.simulated = simulated
         self._origin = transport.now_seconds()
 
+    @property
+    def origin_s(self) -> float:
+        """ROS time (s) at the run's time 0."""
+        return float(self._origin)
+
     def now(self) -> float:
         return float(self._transport.now_seconds() - self._origin) * 1000.0
 
@@ -101,6 +106,13 @@ class RosBackend:
             raise RuntimeError("RosBackend.setup() has not been called")
         return self._clock
 
+    @property
+    def node_path(self) -> str:
+        """The node's full name, e.g. ``/robot0/lrp``."""
+        if self.namespace:
+            return f"/{self.namespace.strip('/')}/{self.node_name}"
+        return f"/{self.node_name}"
+
     def bindings(self) -> dict[str, Any]:
         assert self.ros is not None
         return {"ros": self.ros, "print": self.ros.print}
@@ -118,9 +130,7 @@ class RosBackend:
     def summary(self) -> list[tuple[str, str]]:
         if self.ros is None:
             return []
-        name = f"{self.namespace.rstrip('/')}/{self.node_name}" if self.namespace \
-            else f"/{self.node_name}"
-        return [(f"ROS {self.version} node", name),
+        return [(f"ROS {self.version} node", self.node_path),
                 ("ROS handles at the end", str(self._open_at_end))]
 
     def close(self) -> None:

@@ -1,0 +1,109 @@
+"""``lrp run --rosN --record run.mcap`` and ``lrp replay`` of it without ROS (issue 9).
+
+The run reads a topic another process publishes and publishes commands; the recording has
+a channel per topic with JSON messages under JSON schemas. The replay runs in a process
+that cannot import ROS at all and reproduces the recorded transitions exactly.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+from mcap.reader import make_reader
+
+from .conftest import ROOT, lrp_args, ros_flag
+
+pytestmark = [pytest.mark.ros2, pytest.mark.ros1]
+
+PROGRAM = """
+(var light := [ros.subscriber("/rec_light", "std_msgs/Int32")])
+(var cmd := [ros.publisher("/rec_cmd", "geometry_msgs/Twist")])
+(var seen := [None])
+(machine m
+  (state wait (running [cmd.publish(linear={"x": 0.1})]))
+  (state dark (onentry [seen = light.value.data; cmd.publish(angular={"z": 1.0 * light.count})]))
+  (event isdark [light.value is not None and light.value.data < 100 and light.count >= 3])
+  (on isdark wait -> dark t-dark))
+(spawn m wait)
+"""
+
+# Run lrp with every ROS module unimportable: the replay must not need ROS.
+NO_ROS = """
+import sys
+class NoRos:
+    def find_spec(self, name, path=None, target=None):
+        top = name.split(".")[0]
+        if top in ("rclpy", "rospy", "genpy", "actionlib") or top.endswith("_msgs"):
+            raise ImportError("no ROS here: " + name)
+        return None
+sys.meta_path.insert(0, NoRos())
+sys.argv = ["lrp", *sys.argv[1:]]
+from lrp.cli import main
+try:
+    main()
+finally:
+    loaded = [m for m in sys.modules if m.split(".")[0] in ("rclpy", "rospy")]
+    print("ROS modules loaded:", loaded, file=sys.stderr)
+"""
+
+
+def messages(path):
+    with open(path, "rb") as stream:
+        reader = make_reader(stream)
+        schemas = {c.topic: s for s, c, _ in reader.iter_messages()}
+    with open(path, "rb") as stream:
+        found: dict[str, list[dict]] = {}
+        for _, channel, message in make_reader(stream).iter_messages():
+            found.setdefault(channel.topic, []).append(json.loads(message.data))
+    return found, schemas
+
+
+def replay(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", NO_ROS, "replay", *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_a_ros_run_records_its_topics_and_replays_without_ros(peer, spawn, write, tmp_path):
+    peer("publish", "/rec_light", "42")
+    recording = tmp_path / "run.mcap"
+    trace = tmp_path / "trace.jsonl"
+    run = spawn(*lrp_args("run", write(PROGRAM), ros_flag(), "--record", str(recording),
+                          "--until", "m/dark", "--duration", "60", "--trace", str(trace),
+                          "-q"))
+    assert run.wait() == 0, run.stderr
+    found, schemas = messages(recording)
+    reads = found["/ros/read/rec_light"]
+    assert {r["message"]["data"] for r in reads} == {42}
+    assert [r["count"] for r in reads] == sorted(r["count"] for r in reads)
+    assert reads[-1]["count"] >= 3 and all(r["received"] <= r["t"] for r in reads)
+    assert found["/ros/node"][0]["version"] == int(ros_flag()[-1])
+    published = found["/ros/publish/rec_cmd"]
+    assert published[0]["message"]["linear"] == {"x": 0.1, "y": 0.0, "z": 0.0}
+    assert published[-1]["message"]["angular"]["z"] == float(reads[-1]["count"])
+    schema = json.loads(schemas["/ros/read/rec_light"].data)
+    assert schema["properties"]["message"]["properties"] == {"data": {"type": "integer"}}
+    twist = json.loads(schemas["/ros/publish/rec_cmd"].data)["properties"]["message"]
+    assert twist["properties"]["linear"]["properties"]["x"] == {"type": "number"}
+
+    same = replay(str(recording), "--speed", "max")
+    assert same.returncode == 0, same.stderr
+    assert "same behaviour: 1 transitions" in same.stderr, same.stderr
+    assert "ROS modules loaded: []" in same.stderr
+    recorded = [r for r in map(json.loads, trace.read_text().splitlines())
+                if r["kind"] == "transition"]
+    assert [r["name"] for r in recorded] == ["t-dark"]
+
+    edited = tmp_path / "edited.lrp"
+    edited.write_text(PROGRAM.replace("light.count >= 3", "light.count >= 10 ** 6"))
+    out = tmp_path / "replayed.jsonl"
+    other = replay(str(recording), "--program", str(edited), "--speed", "max",
+                   "--trace", str(out))
+    assert other.returncode == 0, other.stderr
+    assert "t-dark at" in other.stderr and "no longer fires" in other.stderr, other.stderr
+    commands = [r for r in map(json.loads, out.read_text().splitlines())
+                if r.get("kind") == "command"]
+    assert commands and commands[0]["topic"] == "/rec_cmd"
+    assert commands[0]["message"] == {"linear": {"x": 0.1}}
