@@ -74,6 +74,30 @@ def pct(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
 
 
+#: Sets `window.__drawn`, a promise of the keystroke's figures, resolved once the diagram
+#: holds the state `name` and the browser has painted that frame.
+WAIT_FOR_NODE = """(name) => { window.__drawn = new Promise((resolve) => {
+    const host = document.getElementById("lrp-diagram");
+    const selector = `[data-lrp-state="${name}"]`;
+    const figures = () => { const p = window.lrpPage, l = window.lrpLatency,
+        k = window.__keydown;
+      return [l.paintedAt - k, p.editSent - k, l.checkAt - p.editSent,
+              p.programAt - l.checkAt, p.lastDiagramRender - p.programAt,
+              l.paintedAt - p.lastDiagramRender, p.renderMs]; };
+    const painted = () => {
+      if (window.lrpLatency.paintedAt >= window.lrpPage.lastDiagramRender) resolve(figures());
+      else setTimeout(painted, 1);
+    };
+    const seen = new MutationObserver(() => {
+      if (!host.querySelector(selector)) return;
+      seen.disconnect();
+      setTimeout(painted, 0);
+    });
+    seen.observe(host, {subtree: true, childList: true, attributes: true});
+    setTimeout(() => resolve(null), 30000);
+  }); }"""
+
+
 def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) -> list[list[float]]:
     with tempfile.TemporaryDirectory() as folder:
         file = Path(folder) / "program.lrp"
@@ -101,15 +125,15 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) ->
             for i in range(keys):
                 digit = str((i % 9) + 1)
                 name += digit
+                # Wait in the page without polling it (Playwright's wait_for_selector queries
+                # the whole document every frame, which slows the page it measures): the
+                # diagram's mutations are observed, then the painted-frame mark awaited.
+                page.evaluate(WAIT_FOR_NODE, f"{machine}/{name}")
                 page.keyboard.press(digit)
-                page.wait_for_selector(f'[data-lrp-state="{machine}/{name}"]', timeout=30_000)
-                page.wait_for_function("window.lrpLatency.paintedAt >="
-                                       " window.lrpPage.lastDiagramRender", timeout=30_000)
-                times.append(page.evaluate("""(() => { const p = window.lrpPage,
-                    l = window.lrpLatency, k = window.__keydown;
-                    return [l.paintedAt - k, p.editSent - k, l.checkAt - p.editSent,
-                            p.programAt - l.checkAt, p.lastDiagramRender - p.programAt,
-                            l.paintedAt - p.lastDiagramRender, p.renderMs]; })()"""))
+                figures = page.evaluate("window.__drawn")
+                if figures is None:
+                    raise SystemExit(f"the diagram never showed {machine}/{name} (30 s)")
+                times.append(figures)
                 time.sleep(0.15)  # one keystroke at a time: the figure is the latency of one
             page.close()
             return times

@@ -2,7 +2,7 @@
  * errors from the server's `check` replies underlined, runtime notifications as gutter markers.
  * Every change is sent (first at once, then at most every EDIT_DEBOUNCE_MS); the server applies
  * it to the running interpreter when it parses. */
-import { EditorState, StateEffect, StateField, RangeSet, Annotation, Transaction } from "@codemirror/state";
+import { EditorState, StateEffect, StateField, RangeSet, Annotation, Transaction, type Text } from "@codemirror/state";
 import {
   EditorView, keymap, lineNumbers, highlightActiveLine, highlightActiveLineGutter, drawSelection,
   gutter, GutterMarker, highlightSpecialChars,
@@ -60,6 +60,8 @@ export class ProgramEditor {
   readonly view: EditorView;
   private timer: number | null = null;
   private lastSent = 0;
+  /** The newest text the user made, to be sent. */
+  private unsent: Text = EditorState.create().doc;
   private notices = new Map<number, { severity: string; title: string }>();
 
   constructor(parent: HTMLElement, private readonly hooks: EditorHooks) {
@@ -81,10 +83,11 @@ export class ProgramEditor {
           highlightSelectionMatches(),
           keymap.of([...defaultKeymap, ...historyKeymap, ...searchKeymap, indentWithTab]),
           lrp(),
-          EditorView.updateListener.of((update) => {
-            if (!update.docChanged) return;
-            if (update.transactions.some((tr) => tr.annotation(remote))) return;
-            this.schedule();
+          // Sent from the transaction itself, before CodeMirror re-parses and re-draws (up
+          // to 20 ms of highlighting work on a keystroke): the edit is on its way meanwhile.
+          EditorState.transactionExtender.of((tr) => {
+            if (tr.docChanged && !tr.annotation(remote)) this.schedule(tr.newDoc);
+            return null;
           }),
           EditorView.theme({
             "&": { height: "100%", fontSize: "13px" },
@@ -101,12 +104,13 @@ export class ProgramEditor {
 
   /** First change goes out at once (synchronously); changes that follow within the window
    * are coalesced and sent when it ends. */
-  private schedule(): void {
+  private schedule(doc: Text): void {
+    this.unsent = doc;
     if (this.timer !== null) return;
     const fire = () => {
       this.timer = null;
       this.lastSent = performance.now();
-      this.hooks.onEdit(this.text);
+      this.hooks.onEdit(this.unsent.toString());
     };
     const wait = this.lastSent + EDIT_DEBOUNCE_MS - performance.now();
     if (wait <= 0) fire();
