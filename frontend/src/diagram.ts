@@ -236,6 +236,7 @@ export class Diagram {
       index.set(t, pairs.get(k) ?? 0);
       pairs.set(k, (pairs.get(k) ?? 0) + 1);
     }
+    const grid = new BoxGrid(boxes);
     const old = new Map<string, EdgeView[]>();
     for (const e of this.edges) {
       const same = old.get(e.sig);
@@ -252,7 +253,7 @@ export class Diagram {
       const reverse = s !== t.target && pairs.has(count(t.target, s));
       const i = index.get(t) ?? 0;
       const bend = (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0);
-      const geometry = s === t.target ? selfLoop(a, i) : avoiding(a, b, bend, s, t.target, boxes);
+      const geometry = s === t.target ? selfLoop(a, i) : avoiding(a, b, bend, s, t.target, grid);
       const text = edgeLabel(t, values);
       const title = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line}); click to set or clear a breakpoint`;
       const sig = [kind, t.label, t.name, t.source, t.target, geometry.d, text].join("\u0000");
@@ -470,19 +471,47 @@ function hits(g: Geometry & { c: number[] }, others: Box[]): number {
   return n;
 }
 
+/** The node boxes bucketed by 200-pixel cells: what lies near an edge is found by looking at
+ * a few cells, not at every node (a 300-state machine has 300 edges). */
+class BoxGrid {
+  static readonly CELL = 200;
+  private cells = new Map<string, [string, Box][]>();
+  constructor(readonly boxes: Map<string, Box>) {
+    for (const entry of boxes) {
+      const b = entry[1];
+      this.span(b.x, b.y, b.x + b.w, b.y + b.h, (key) => {
+        const cell = this.cells.get(key);
+        if (cell) cell.push(entry);
+        else this.cells.set(key, [entry]);
+      });
+    }
+  }
+  private span(x0: number, y0: number, x1: number, y1: number, visit: (key: string) => void): void {
+    const c = BoxGrid.CELL;
+    for (let i = Math.floor(x0 / c); i <= Math.floor(x1 / c); i++)
+      for (let j = Math.floor(y0 / c); j <= Math.floor(y1 / c); j++) visit(`${i},${j}`);
+  }
+  /** The boxes, but `from` and `to`, that overlap the rectangle (each once). */
+  near(x0: number, y0: number, x1: number, y1: number, from: string, to: string): Box[] {
+    const found = new Set<Box>();
+    this.span(x0, y0, x1, y1, (key) => {
+      for (const [name, o] of this.cells.get(key) ?? []) {
+        if (name === from || name === to || found.has(o)) continue;
+        if (o.x + o.w < x0 || o.x > x1 || o.y + o.h < y0 || o.y > y1) continue;
+        found.add(o);
+      }
+    });
+    return [...found];
+  }
+}
+
 /** The curve from a to b with the smallest extra bend that crosses no other node (checked
  * for machines of up to 400 nodes; bigger ones keep the plain bend). */
-function avoiding(a: Box, b: Box, bend: number, from: string, to: string, boxes: Map<string, Box>): Geometry {
+function avoiding(a: Box, b: Box, bend: number, from: string, to: string, grid: BoxGrid): Geometry {
   const first = curve(a, b, bend);
-  if (boxes.size > 400) return first;
-  const others: Box[] = [];
+  if (grid.boxes.size > 400) return first;
   const [ax, ay] = centre(a), [bx, by] = centre(b);
-  const x0 = Math.min(ax, bx) - 200, x1 = Math.max(ax, bx) + 200, y0 = Math.min(ay, by) - 200, y1 = Math.max(ay, by) + 200;
-  for (const [name, o] of boxes) {
-    if (name === from || name === to) continue;
-    if (o.x + o.w < x0 || o.x > x1 || o.y + o.h < y0 || o.y > y1) continue;
-    others.push(o);
-  }
+  const others = grid.near(Math.min(ax, bx) - 200, Math.min(ay, by) - 200, Math.max(ax, bx) + 200, Math.max(ay, by) + 200, from, to);
   if (!others.length || hits(first, others) === 0) return first;
   let best = first, bestHits = hits(first, others);
   for (const extra of [30, 60, 90, 130, 180]) {
