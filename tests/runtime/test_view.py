@@ -38,10 +38,11 @@ def held():
 
 def test_queries_answer_from_the_last_view_while_a_step_is_stuck_in_a_block(clock, held):
     inside, release, hold = held
-    it = lrp.Interpreter(PROGRAM, {"hold": lambda: None}, clock)
+    holding: list[object] = []  # the block calls hold() once this holds something
+    it = lrp.Interpreter(PROGRAM, {"hold": lambda: holding and hold()}, clock)
     it.step()
     assert it.view().step == 1  # between steps the view is exact (and is now published)
-    it._evaluator.base["hold"] = hold  # the next step blocks until released
+    holding.append(True)  # the next step blocks until released
     stepping = threading.Thread(target=it.step)
     stepping.start()
     assert inside.wait(WAIT_S)

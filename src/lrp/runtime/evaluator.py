@@ -1,7 +1,7 @@
 """Running one Python block in the scope of a machine instance (rules R2, R3, R10, E2, E5).
 
-The block runs in a fresh namespace (`LiveNamespace`) holding builtins and host bindings
-(with `lrp`); names of declared variables resolve, innermost first, through the instance's
+The block runs in a namespace (`namespaces.py`) holding builtins and host bindings (with
+`lrp`); names of declared variables resolve, innermost first, through the instance's
 lexical chain of machine variables, then the globals, read and assigned where they are
 declared at the moment of use. Every other assignment stays local to that execution.
 `Helper` is the `lrp` object blocks see.
@@ -12,18 +12,18 @@ from __future__ import annotations
 import builtins
 import math
 import numbers
-import threading
 from collections.abc import Callable, Mapping
+from threading import get_ident
 from types import TracebackType
 from typing import Any
 
 from ..language.syntax import Block
 from .clock import Clock
 from .interrupts import BlockGuard, BlockInterrupted, RunningBlock
+from .namespaces import InstanceNamespace, LiveNamespace, Scope
 from .values import short_repr, timeout_ms
 
 _MISSING = object()
-Scope = dict[str, Any]
 
 
 def locate(error: BaseException, block: Block, filename: str) -> tuple[int, int]:
@@ -53,33 +53,6 @@ def locate(error: BaseException, block: Block, filename: str) -> tuple[int, int]
             line = start_line or line
             column = start_column or 0
     return line, column + block.code.column_offset + 1
-
-
-class LiveNamespace(dict[str, Any]):
-    """The globals dict a block runs in: host bindings and the block's own names are stored
-    in it; declared variables are not copied in but read from, and assigned to, the scopes
-    that hold them (innermost first) at the moment of use. So a function the block defines
-    (a lambda kept in a variable, say) reads the variables' current values when it is called
-    later, not those of the execution that defined it."""
-
-    __slots__ = ("scopes",)
-
-    def __init__(self, base: Scope, scopes: tuple[Scope, ...]) -> None:
-        super().__init__(base)
-        self.scopes = scopes
-
-    def __getitem__(self, name: str) -> Any:
-        for scope in self.scopes:
-            if name in scope:
-                return scope[name]
-        return dict.__getitem__(self, name)
-
-    def __setitem__(self, name: str, value: Any) -> None:
-        for scope in self.scopes:
-            if name in scope:
-                scope[name] = value
-                return
-        dict.__setitem__(self, name, value)
 
 
 class Evaluator:
@@ -119,7 +92,8 @@ class Evaluator:
         self, block: Block, scopes: list[Scope], where: str = "", path: str = "",
         globals_: Scope | None = None,
     ) -> tuple[Any, BaseException | None, float]:
-        """Run `block`; returns (value, exception or None, real ms spent outside lrp.sleep).
+        """Run `block` in a fresh namespace; returns (value, exception or None, real ms
+        spent outside lrp.sleep).
 
         `scopes` holds the variable dicts of the instance and its lexical chain, innermost
         first; `globals_` replaces the globals (an update re-initialising one sees fewer);
@@ -129,16 +103,41 @@ class Evaluator:
         """
         code = block.code
         namespace = self.namespace(scopes, globals_)
-        started = self.timer()
+        try:
+            return self._execute(block, namespace, where, path)
+        finally:
+            globals_ = self.globals if globals_ is None else globals_
+            if code.assigns is None:
+                self._write_back(namespace, scopes, globals_)
+            elif code.assigns:
+                self._write_back_names(namespace, scopes, code.assigns, globals_)
+
+    def run_in(self, block: Block, namespace: InstanceNamespace, where: str = "",
+               path: str = "") -> tuple[Any, BaseException | None, float]:
+        """Run a simple block (`namespaces.is_simple`) in its instance's kept namespace, as
+        `run` does; what it bound for itself is forgotten afterwards."""
+        assigns = block.code.assigns
+        if not assigns:
+            return self._execute(block, namespace, where, path)
+        try:
+            return self._execute(block, namespace, where, path)
+        finally:
+            namespace.forget(assigns)
+
+    def _execute(self, block: Block, namespace: dict[str, Any], where: str, path: str
+                 ) -> tuple[Any, BaseException | None, float]:
+        code = block.code
+        span = block.span
+        timer = self.timer
+        guard = self.guard
         slept_before = self.slept_ms
+        started = timer()
         value: Any = None
         failure: BaseException | None = None
-        guard = self.guard
         try:
             try:
-                guard.open(RunningBlock(where, path, block.span.line, started,
-                                        threading.get_ident(), slept_before,
-                                        block.span.column))
+                guard.open((where, path, span.line, started, get_ident(), slept_before,
+                            span.column))
                 if code.body is not None:
                     exec(code.body, namespace)
                 if code.tail is not None:
@@ -151,13 +150,7 @@ class Evaluator:
             failure = error
         except Exception as error:
             failure = error
-        finally:
-            globals_ = self.globals if globals_ is None else globals_
-            if code.assigns is None:
-                self._write_back(namespace, scopes, globals_)
-            elif code.assigns:
-                self._write_back_names(namespace, scopes, code.assigns, globals_)
-        spent = (self.timer() - started) * 1000.0 - (self.slept_ms - slept_before)
+        spent = (timer() - started) * 1000.0 - (self.slept_ms - slept_before)
         return (None if failure is not None else value), failure, spent
 
     def _write_back_names(

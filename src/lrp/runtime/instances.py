@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..language.syntax import Machine, State
+from .namespaces import InstanceNamespace
 
 
 class Instance:
@@ -20,7 +21,7 @@ class Instance:
 
     __slots__ = (
         "path", "machine", "state", "entered_at", "variables", "children", "owner",
-        "lexical", "scopes", "last_transition",
+        "lexical", "scopes", "last_transition", "namespace",
     )
 
     def __init__(self, path: str, machine: Machine, owner: Instance | None,
@@ -35,6 +36,7 @@ class Instance:
         self.lexical: list[Instance] = [self, *lexical_owners]
         self.scopes: list[dict[str, Any]] = [i.variables for i in self.lexical]
         self.last_transition: str | None = None
+        self.namespace: InstanceNamespace | None = None  # for its simple blocks (namespaces.py)
 
     @property
     def state_path(self) -> str:

@@ -21,7 +21,7 @@ from typing import Any
 from ..language.blocks import program_blocks
 from ..language.modules import link
 from ..language.parser import parse
-from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
+from ..language.syntax import Block, Code, Machine, Program, Spawn, State, Transition, Var
 from .breakpoints import Breakpoints
 from .clock import Clock, MonotonicClock
 from .debugging import Debugging
@@ -32,6 +32,7 @@ from .inspection import Inspection
 from .instances import Instance, lexical_owners, recursion_problem
 from .interrupts import BlockInterrupted
 from .live import LiveUpdates
+from .namespaces import InstanceNamespace, initial_names, is_simple
 from .notices import Notices, Observer
 from .planner import POLICIES
 from .records import Notification, NotificationKind, Record, StepRecord, UpdateResult
@@ -103,6 +104,9 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         self._globals = self._evaluator.globals
         self.helper = Helper(self._evaluator, self.clock, self.time)
         self._evaluator.base.update({"lrp": self.helper, **(bindings or {})})
+        self._initial = initial_names(self._evaluator.base)
+        self._simple: dict[int, tuple[Code, bool]] = {}  # by id(code): is_simple(code)
+        self._epoch = 0  # the scopes' layout: kept namespaces are rebuilt when it grows
         self._version = ProgramVersion.of(program)  # program, index, elements: swapped whole
         self._triggers = Triggers(lambda: self._version.index, self._run_block, self._notices,
                                   self.time, self._evaluator.globals)
@@ -141,6 +145,7 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         be reported again (E4)."""
         self._version = version
         self._evaluator.filename = version.program.filename
+        self._new_epoch()
         if changed:
             self.program_version += 1
             self._notices.forget()
@@ -227,16 +232,42 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
 
     # -- running blocks ------------------------------------------------------------------
 
+    def _new_epoch(self) -> None:
+        """Variables may have been added or removed (an update, a restart): the instances'
+        kept namespaces are rebuilt when next used, and blocks classified afresh."""
+        self._epoch += 1
+        self._simple = {}
+        self._triggers.new_version()
+
+    def _namespace(self, instance: Instance, code: Code) -> InstanceNamespace | None:
+        """The instance's kept namespace if `code` may run in it (`is_simple`), else None."""
+        known = self._simple.get(id(code))
+        if known is None or known[0] is not code:
+            known = self._simple[id(code)] = (code, is_simple(code))
+        if not known[1]:
+            return None
+        namespace = instance.namespace
+        if namespace is None or namespace.epoch != self._epoch:
+            namespace = instance.namespace = InstanceNamespace(
+                self._initial, (*instance.scopes, self._globals), self._epoch)
+        return namespace
+
     def _run_block(self, block: Block, instance: Instance | None, where: str,
                    scopes: list[dict[str, Any]] | None = None,
                    globals_: dict[str, Any] | None = None) -> tuple[bool, Any]:
         """Run a block in an instance's scope (globals only for None); report failures.
 
         `scopes` and `globals_` replace the instance's scopes and the globals (R1)."""
-        if scopes is None:
-            scopes = instance.scopes if instance is not None else []
         path = instance.path if instance is not None else ""
-        value, failure, spent = self._evaluator.run(block, scopes, where, path, globals_)
+        namespace = None
+        if instance is not None and scopes is None and globals_ is None:
+            namespace = self._namespace(instance, block.code)
+        if namespace is not None:
+            value, failure, spent = self._evaluator.run_in(block, namespace, where, path)
+        else:
+            if scopes is None:
+                scopes = instance.scopes if instance is not None else []
+            value, failure, spent = self._evaluator.run(block, scopes, where, path, globals_)
         site = block.span
         if spent > self._evaluator.slow_block_ms:
             self._notify(
@@ -307,6 +338,7 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
 
     def _start(self) -> None:
         """R5: initialise globals, then run each top-level spawn in order."""
+        self._new_epoch()
         self._evaluator.globals.clear()
         self._init_variables(self.program.variables, None, self._evaluator.globals, "")
         self.roots = []
@@ -421,7 +453,11 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
             self._notices.step_records = records
             self._triggers.new_step()
             try:
-                with self._times.stepping():
+                if self._times.paused:  # one step period passes (time_control.py)
+                    with self._times.stepping():
+                        for root in tuple(self.roots):
+                            self._process(root)
+                else:
                     for root in tuple(self.roots):
                         self._process(root)
             finally:
@@ -435,16 +471,17 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
             return StepRecord(self.step_count, self.time(), tuple(records))
 
     def _process(self, instance: Instance) -> None:
-        machine_path = instance.machine.path
-        state = instance.state
-        for transition in self._index.candidates.get((machine_path, state.name), ()):
-            if self._triggers.holds(instance, transition):
+        plan = self._triggers.plan(instance.machine.path, instance.state)
+        if plan.checks:
+            transition = self._triggers.first(instance, plan.checks)
+            if transition is not None:
                 self._fire(instance, transition)
                 return
-        if state.running is not None:
-            self._run_action(state.running, instance, f"running of state '{state.name}'")
-        for child in tuple(instance.children):
-            self._process(child)
+        if plan.running is not None:
+            self._run_action(plan.running, instance, plan.running_where)
+        if instance.children:
+            for child in tuple(instance.children):
+                self._process(child)
 
     def _fire(self, instance: Instance, transition: Transition) -> None:
         source = instance.state.name

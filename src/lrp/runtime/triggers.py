@@ -1,9 +1,13 @@
-"""Whether a transition's trigger holds now (rules R4, R9, E1, E3).
+"""Whether a transition's trigger holds now (rules R4, R9, E1, E3), planned once per state.
 
 A named event is found lexically (its own machine, then the enclosing ones) and runs in the
 scope of the instance of the machine that declares it; its value is cached for the step per
 that instance. `eps` always holds; `ontime` compares interpreter time since the source
 state's entry with a literal or a variable read at every check.
+
+What does not change while a program version runs (which candidates a state has, whether
+their targets exist, which machine declares each event, the names blocks are reported
+under) is worked out once per state and version (`StatePlan`), so a step only evaluates.
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from ..language.syntax import Block, Transition
+from ..language.syntax import Block, State, Transition
 from .index import ProgramIndex
 from .instances import Instance
 from .notices import Notices
@@ -20,10 +24,31 @@ from .values import is_boolean, short_repr, timeout_ms
 
 RunBlock = Callable[[Block, Instance, str], tuple[bool, Any]]
 
+# What a check does (the second item of a `Check`).
+EPS, ONTIME, INLINE, EVENT, NO_TARGET, NO_EVENT = range(6)
+#: (transition, what, data, where): data is the inline block, the (declaring machine path,
+#: event) of a named one, the literal limit (ms, None when invalid) or variable name of an
+#: ontime; `where` names the block in notifications.
+Check = tuple[Transition, int, Any, str]
+
+
+class StatePlan:
+    """One state of one machine, as a step sees it: its candidate transitions in lexical
+    order, prepared (`checks`), and its running block with the name it is reported under."""
+
+    __slots__ = ("state", "checks", "running", "running_where")
+
+    def __init__(self, state: State, checks: tuple[Check, ...]) -> None:
+        self.state = state
+        self.checks = checks
+        self.running = state.running
+        self.running_where = f"running of state '{state.name}'"
+
 
 class Triggers:
     """Evaluates triggers for one interpreter: `run_block` runs (and reports) a block;
-    `index` gives the index of the program version running now."""
+    `index` gives the index of the program version running now (`new_version` says when
+    it changes)."""
 
     def __init__(self, index: Callable[[], ProgramIndex], run_block: RunBlock,
                  notices: Notices, now: Callable[[], float], globals_: dict[str, Any]) -> None:
@@ -33,65 +58,118 @@ class Triggers:
         self._now = now
         self._globals = globals_
         self._cache: dict[tuple[str, str], bool] = {}
+        self._plans: dict[str, dict[str, StatePlan]] = {}
 
     @property
     def index(self) -> ProgramIndex:
         """The index of the program running now (swapped by live updates)."""
         return self._current_index()
 
+    def new_version(self) -> None:
+        """The program changed: plan every state afresh."""
+        self._plans = {}
+
     def new_step(self) -> None:
         """Forget the events' values: each is evaluated at most once per instance per step."""
         self._cache = {}
 
-    def holds(self, instance: Instance, transition: Transition) -> bool:
-        """Does the transition fire now? A missing target or event never does (E1)."""
-        if transition.target not in self.index.states[instance.machine.path]:
-            self._notices.notify(
-                Kind.MISSING_STATE, f"transition '{transition.label()}' goes to unknown state "
-                f"'{transition.target}' of machine '{instance.machine.name}'", instance.path,
-                transition.span, transition.target_span.line, transition.target_span.column,
-            )
-            return False
+    # -- planning --------------------------------------------------------------------------
+
+    def plan(self, machine_path: str, state: State) -> StatePlan:
+        """The plan of `state` (of the machine at `machine_path`) in the running version."""
+        plans = self._plans.get(machine_path)
+        if plans is None:
+            plans = self._plans[machine_path] = {}
+        plan = plans.get(state.name)
+        if plan is None or plan.state is not state:
+            plan = plans[state.name] = self._make_plan(machine_path, state)
+        return plan
+
+    def _make_plan(self, machine_path: str, state: State) -> StatePlan:
+        index = self.index
+        states = index.states.get(machine_path, {})
+        checks: list[Check] = []
+        for transition in index.candidates.get((machine_path, state.name), ()):
+            checks.append(self._check(index, machine_path, states, transition))
+        return StatePlan(state, tuple(checks))
+
+    def _check(self, index: ProgramIndex, machine_path: str, states: dict[str, State],
+               transition: Transition) -> Check:
+        if transition.target not in states:
+            return (transition, NO_TARGET, None, "")
         kind = transition.kind
         if kind == "eps":
-            return True
-        if kind == "ontime":
-            return self._timeout(instance, transition)
+            return (transition, EPS, None, "")
         trigger = transition.trigger
+        if kind == "ontime":
+            limit = trigger if isinstance(trigger, str) else timeout_ms(trigger)
+            return (transition, ONTIME, limit, "")
         if isinstance(trigger, Block):
-            return self._condition(trigger, instance, "inline event")
+            return (transition, INLINE, trigger, "inline event")
         assert isinstance(trigger, str)
-        return self._event(instance, transition, trigger)
+        resolved = index.resolve_event(machine_path, trigger)
+        if resolved is None:
+            return (transition, NO_EVENT, trigger, "")
+        return (transition, EVENT, resolved, f"event '{resolved[1].name}'")
 
-    def _event(self, instance: Instance, transition: Transition, name: str) -> bool:
-        resolved = self.index.resolve_event(instance.machine.path, name)
+    # -- evaluating ------------------------------------------------------------------------
+
+    def first(self, instance: Instance, checks: tuple[Check, ...]) -> Transition | None:
+        """The first of `checks` whose trigger holds now, or None (E1: a missing target or
+        event never does)."""
+        for check in checks:
+            transition, what, data, where = check
+            if what == EVENT:
+                if self._event(instance, check):
+                    return transition
+            elif what == ONTIME:
+                if self._timeout(instance, transition, data):
+                    return transition
+            elif what == INLINE:
+                if self._condition(data, instance, where):
+                    return transition
+            elif what == EPS:
+                return transition
+            elif what == NO_TARGET:
+                self._notices.notify(
+                    Kind.MISSING_STATE, f"transition '{transition.label()}' goes to unknown "
+                    f"state '{transition.target}' of machine '{instance.machine.name}'",
+                    instance.path, transition.span, transition.target_span.line,
+                    transition.target_span.column,
+                )
+            else:
+                self._missing_event(instance, transition, data)
+        return None
+
+    def _event(self, instance: Instance, check: Check) -> bool:
+        transition, _, (declarer, event), where = check
         owner = None
-        if resolved is not None:
-            for candidate in instance.lexical:  # the instance itself first: the usual case
-                if candidate.machine.path == resolved[0]:
-                    owner = candidate
-                    break
-        if resolved is None or owner is None:
-            span = transition.trigger_span or transition.span
-            self._notices.notify(
-                Kind.MISSING_EVENT, f"transition '{transition.label()}' uses unknown event "
-                f"'{name}'", instance.path, transition.span, span.line, span.column,
-            )
+        for candidate in instance.lexical:  # the instance itself first: the usual case
+            if candidate.machine.path == declarer:
+                owner = candidate
+                break
+        if owner is None:
+            self._missing_event(instance, transition, event.name)
             return False
-        event = resolved[1]
         key = (owner.path, event.name)
         cached = self._cache.get(key)
         if cached is None:
-            cached = self._condition(event.block, owner, f"event '{event.name}'")
-            self._cache[key] = cached
+            cached = self._cache[key] = self._condition(event.block, owner, where)
         return cached
+
+    def _missing_event(self, instance: Instance, transition: Transition, name: str) -> None:
+        span = transition.trigger_span or transition.span
+        self._notices.notify(
+            Kind.MISSING_EVENT, f"transition '{transition.label()}' uses unknown event "
+            f"'{name}'", instance.path, transition.span, span.line, span.column,
+        )
 
     def _condition(self, block: Block, instance: Instance, where: str) -> bool:
         """An event occurs iff its block gives a boolean true (E3: other values notify)."""
         ok, value = self._run_block(block, instance, where)
         if not ok:
             return False
-        if is_boolean(value):
+        if value is True or value is False or is_boolean(value):
             self._notices.succeeded(block.span, instance.path)
             return bool(value)
         self._notices.notify(
@@ -101,25 +179,27 @@ class Triggers:
         )
         return False
 
-    def _timeout(self, instance: Instance, transition: Transition) -> bool:
-        """An ontime holds once its value in ms has passed since the state's entry."""
-        trigger = transition.trigger
+    def _timeout(self, instance: Instance, transition: Transition,
+                 limit: float | str | None) -> bool:
+        """An ontime holds once its value in ms has passed since the state's entry; a
+        variable's value is read now."""
         site = transition.span
-        span = transition.trigger_span or transition.span
-        value: object = trigger
-        if isinstance(trigger, str):
+        value: object = transition.trigger
+        if isinstance(limit, str):
             for scope in (*instance.scopes, self._globals):
-                if trigger in scope:
-                    value = scope[trigger]
+                if limit in scope:
+                    value = scope[limit]
                     break
             else:
+                span = transition.trigger_span or site
                 self._notices.notify(
                     Kind.MISSING_VARIABLE, f"ontime of '{transition.label()}' reads unknown "
-                    f"variable '{trigger}'", instance.path, site, span.line, span.column,
+                    f"variable '{limit}'", instance.path, site, span.line, span.column,
                 )
                 return False
-        limit = timeout_ms(value)
+            limit = timeout_ms(value)
         if limit is None:
+            span = transition.trigger_span or site
             self._notices.notify(
                 Kind.BAD_TIMEOUT, f"ontime of '{transition.label()}' needs a non-negative "
                 f"number of ms, got {short_repr(value)}; it never fires", instance.path, site,

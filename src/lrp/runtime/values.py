@@ -26,6 +26,13 @@ def timeout_ms(value: object) -> float | None:
     """`value` as a timeout in ms: a finite or infinite non-negative real number that is not
     a boolean (numpy numbers and `Decimal` count); None for anything else (strings, bytes,
     NaN, ...)."""
+    if isinstance(value, float) and type(value) is float:  # the usual cases first
+        return value if value >= 0 else None  # NaN too
+    if isinstance(value, int) and type(value) is int:
+        try:
+            return float(value) if value >= 0 else None
+        except OverflowError:  # too large for a float
+            return None
     if isinstance(value, bool) or is_boolean(value):
         return None
     if not isinstance(value, numbers.Real | decimal.Decimal):
