@@ -84,7 +84,7 @@ class Evaluator:
             slept += (now - sleeping) * 1000.0
         return (now - block.started) * 1000.0 - slept
 
-    def namespace(self, scopes: list[Scope], globals_: Scope | None = None) -> dict[str, Any]:
+    def namespace(self, scopes: list[Scope], globals_: Scope | None = None) -> LiveNamespace:
         """The globals of one execution: the bindings, with the variables seen live."""
         return LiveNamespace(self.base, (*scopes, self.globals if globals_ is None else globals_))
 
@@ -104,7 +104,7 @@ class Evaluator:
         code = block.code
         namespace = self.namespace(scopes, globals_)
         try:
-            return self._execute(block, namespace, where, path)
+            return self.run_in(block, namespace, where, path)
         finally:
             globals_ = self.globals if globals_ is None else globals_
             if code.assigns is None:
@@ -112,20 +112,10 @@ class Evaluator:
             elif code.assigns:
                 self._write_back_names(namespace, scopes, code.assigns, globals_)
 
-    def run_in(self, block: Block, namespace: InstanceNamespace, where: str = "",
-               path: str = "") -> tuple[Any, BaseException | None, float]:
-        """Run a simple block (`namespaces.is_simple`) in its instance's kept namespace, as
-        `run` does; what it bound for itself is forgotten afterwards."""
-        assigns = block.code.assigns
-        if not assigns:
-            return self._execute(block, namespace, where, path)
-        try:
-            return self._execute(block, namespace, where, path)
-        finally:
-            namespace.forget(assigns)
-
-    def _execute(self, block: Block, namespace: dict[str, Any], where: str, path: str
-                 ) -> tuple[Any, BaseException | None, float]:
+    def run_in(self, block: Block, namespace: LiveNamespace | InstanceNamespace,
+               where: str = "", path: str = "") -> tuple[Any, BaseException | None, float]:
+        """Run `block` in `namespace`, as `run` does: a simple block (`namespaces.is_simple`)
+        in its instance's kept namespace, which forgets what the block bound for itself."""
         code = block.code
         span = block.span
         timer = self.timer
@@ -150,6 +140,9 @@ class Evaluator:
             failure = error
         except Exception as error:
             failure = error
+        finally:
+            if code.assigns:
+                namespace.forget(code.assigns)
         spent = (timer() - started) * 1000.0 - (self.slept_ms - slept_before)
         return (None if failure is not None else value), failure, spent
 

@@ -21,24 +21,23 @@ from typing import Any
 from ..language.blocks import program_blocks
 from ..language.modules import link
 from ..language.parser import parse
-from ..language.syntax import Block, Code, Machine, Program, Spawn, State, Transition, Var
+from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
 from .breakpoints import Breakpoints
 from .clock import Clock, MonotonicClock
 from .debugging import Debugging
-from .evaluator import Evaluator, Helper, locate
+from .evaluator import Evaluator, Helper
+from .execution import BlockRunner
 from .holdings import Holdings
 from .index import ProgramIndex
 from .inspection import Inspection
 from .instances import Instance, lexical_owners, recursion_problem
-from .interrupts import BlockInterrupted
 from .live import LiveUpdates
-from .namespaces import InstanceNamespace, initial_names, is_simple
 from .notices import Notices, Observer
 from .planner import POLICIES
 from .records import Notification, NotificationKind, Record, StepRecord, UpdateResult
 from .time_control import TimeControl, milliseconds
 from .triggers import Triggers
-from .values import describe_exception, expected_program
+from .values import expected_program
 from .version import ProgramVersion
 from .view import RunView, build_view
 
@@ -104,12 +103,10 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         self._globals = self._evaluator.globals
         self.helper = Helper(self._evaluator, self.clock, self.time)
         self._evaluator.base.update({"lrp": self.helper, **(bindings or {})})
-        self._initial = initial_names(self._evaluator.base)
-        self._simple: dict[int, tuple[Code, bool]] = {}  # by id(code): is_simple(code)
-        self._epoch = 0  # the scopes' layout: kept namespaces are rebuilt when it grows
+        self._blocks = BlockRunner(self._evaluator, self._notices, lambda: self.program)
         self._version = ProgramVersion.of(program)  # program, index, elements: swapped whole
-        self._triggers = Triggers(lambda: self._version.index, self._run_block, self._notices,
-                                  self.time, self._evaluator.globals)
+        self._triggers = Triggers(lambda: self._version.index, self._blocks, self._notices,
+                                  self._times.now, self._evaluator.globals)
         self.roots: list[Instance] = []
         self._holdings = Holdings()
         self.breakpoints = Breakpoints(lambda: self.program)
@@ -233,24 +230,10 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
     # -- running blocks ------------------------------------------------------------------
 
     def _new_epoch(self) -> None:
-        """Variables may have been added or removed (an update, a restart): the instances'
-        kept namespaces are rebuilt when next used, and blocks classified afresh."""
-        self._epoch += 1
-        self._simple = {}
+        """Variables may have been added or removed (an update, a restart): kept
+        namespaces are rebuilt and states planned afresh when next used."""
+        self._blocks.new_epoch()
         self._triggers.new_version()
-
-    def _namespace(self, instance: Instance, code: Code) -> InstanceNamespace | None:
-        """The instance's kept namespace if `code` may run in it (`is_simple`), else None."""
-        known = self._simple.get(id(code))
-        if known is None or known[0] is not code:
-            known = self._simple[id(code)] = (code, is_simple(code))
-        if not known[1]:
-            return None
-        namespace = instance.namespace
-        if namespace is None or namespace.epoch != self._epoch:
-            namespace = instance.namespace = InstanceNamespace(
-                self._initial, (*instance.scopes, self._globals), self._epoch)
-        return namespace
 
     def _run_block(self, block: Block, instance: Instance | None, where: str,
                    scopes: list[dict[str, Any]] | None = None,
@@ -258,43 +241,13 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         """Run a block in an instance's scope (globals only for None); report failures.
 
         `scopes` and `globals_` replace the instance's scopes and the globals (R1)."""
-        path = instance.path if instance is not None else ""
-        namespace = None
         if instance is not None and scopes is None and globals_ is None:
-            namespace = self._namespace(instance, block.code)
-        if namespace is not None:
-            value, failure, spent = self._evaluator.run_in(block, namespace, where, path)
-        else:
-            if scopes is None:
-                scopes = instance.scopes if instance is not None else []
-            value, failure, spent = self._evaluator.run(block, scopes, where, path, globals_)
-        site = block.span
-        if spent > self._evaluator.slow_block_ms:
-            self._notify(
-                Kind.SLOW_BLOCK,
-                f"slow block: {where} took {spent:.0f} ms "
-                f"(budget {self._evaluator.slow_block_ms:.0f} ms)",
-                path, site, block.span.line, block.span.column, severity="warning",
-            )
-        if failure is None:
-            return True, value
-        line, column = locate(failure, block, self.program.file_of(block.span))
-        if isinstance(failure, BlockInterrupted):
-            self._notices.notify(
-                Kind.INTERRUPTED, f"interrupted: {where} (line {line}) was stopped: "
-                f"{self._evaluator.guard.reason}", path, site, line, column, repeat=True,
-            )
-            return False, None
-        kind = Kind.UNKNOWN_NAME if isinstance(failure, NameError) else Kind.EXCEPTION
-        message = f"{describe_exception(failure)} (in {where})"
-        self._notify(kind, message, path, site, line, column)
-        return False, None
+            return self._blocks.run(block, instance, where)
+        return self._blocks.run_with(block, instance, where, scopes, globals_)
 
     def _run_action(self, block: Block, instance: Instance, where: str) -> None:
         """An onentry, running or onexit block: run it; a success clears its problems."""
-        ok, _ = self._run_block(block, instance, where)
-        if ok:
-            self._notices.succeeded(block.span, instance.path)
+        self._blocks.act(block, instance, where)
 
     def _init_variables(self, variables: tuple[Var, ...], instance: Instance | None,
                         target: dict[str, Any], where: str,
@@ -478,7 +431,7 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
                 self._fire(instance, transition)
                 return
         if plan.running is not None:
-            self._run_action(plan.running, instance, plan.running_where)
+            self._blocks.act(plan.running, instance, plan.running_where)
         if instance.children:
             for child in tuple(instance.children):
                 self._process(child)

@@ -51,6 +51,10 @@ class LiveNamespace(dict[str, Any]):
                 return
         dict.__setitem__(self, name, value)
 
+    def forget(self, names: Iterable[str]) -> None:
+        """Nothing to undo: a fresh namespace is dropped after its one execution (and the
+        interpreter writes back what it bound, see `Evaluator.run`)."""
+
 
 class InstanceNamespace(dict[str, Any]):
     """One instance's namespace for its simple blocks, valid for one layout of the scopes

@@ -31,7 +31,7 @@ class Notices:
     def __init__(self, now: Callable[[], float]) -> None:
         self._now = now
         self._observers: tuple[Observer, ...] = ()
-        self._reported: dict[object, set[str]] = {}
+        self.reported: dict[object, set[str]] = {}  # site -> kinds; read-only outside
         self._failing: dict[object, set[str]] = {}
         self.notifications: list[Notification] = []
         self.step_records: list[Record | Notification] | None = None
@@ -72,7 +72,7 @@ class Notices:
             return
         if severity == "error":
             self._failing.setdefault(site, set()).add(path)
-        kinds = self._reported.setdefault(site, set())
+        kinds = self.reported.setdefault(site, set())
         if kind in kinds:
             return
         kinds.add(kind)
@@ -87,7 +87,7 @@ class Notices:
     def succeeded(self, site: object, path: str) -> None:
         """The element at `site` worked in instance `path`: once every instance that failed
         there has worked, its problems may be reported again (slowness stays)."""
-        kinds = self._reported.get(site)
+        kinds = self.reported.get(site)
         if not kinds or (len(kinds) == 1 and _SLOW in kinds):
             return
         failing = self._failing.get(site)
@@ -98,11 +98,11 @@ class Notices:
             if failing:
                 return
         if _SLOW in kinds:
-            self._reported[site] = {_SLOW}
+            self.reported[site] = {_SLOW}
         else:
-            del self._reported[site]
+            del self.reported[site]
 
     def forget(self) -> None:
         """The program changed: every problem may be reported again."""
-        self._reported.clear()
+        self.reported.clear()
         self._failing.clear()

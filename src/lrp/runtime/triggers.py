@@ -16,20 +16,21 @@ from collections.abc import Callable
 from typing import Any
 
 from ..language.syntax import Block, State, Transition
+from .execution import BlockRunner
 from .index import ProgramIndex
 from .instances import Instance
 from .notices import Notices
 from .records import NotificationKind as Kind
 from .values import is_boolean, short_repr, timeout_ms
 
-RunBlock = Callable[[Block, Instance, str], tuple[bool, Any]]
-
 # What a check does (the second item of a `Check`).
-EPS, ONTIME, INLINE, EVENT, NO_TARGET, NO_EVENT = range(6)
-#: (transition, what, data, where): data is the inline block, the (declaring machine path,
-#: event) of a named one, the literal limit (ms, None when invalid) or variable name of an
-#: ontime; `where` names the block in notifications.
-Check = tuple[Transition, int, Any, str]
+EPS, ONTIME, INLINE, EVENT, OWN_EVENT, NO_TARGET, NO_EVENT = range(7)
+#: (transition, what, data, where, simple): data is the inline block; the (declaring machine
+#: path, event) of a named event; for OWN_EVENT (declared by the machine itself and named by
+#: no other transition, so it is evaluated at most once per step without a cache) the
+#: event; the literal limit (ms, None when invalid) or variable name of an ontime. `where`
+#: names the block in notifications; `simple` says it runs in the kept namespace.
+Check = tuple[Transition, int, Any, str, bool]
 
 
 class StatePlan:
@@ -46,19 +47,20 @@ class StatePlan:
 
 
 class Triggers:
-    """Evaluates triggers for one interpreter: `run_block` runs (and reports) a block;
-    `index` gives the index of the program version running now (`new_version` says when
-    it changes)."""
+    """Evaluates triggers for one interpreter: `blocks` runs (and reports) blocks; `index`
+    gives the index of the program version running now (`new_version` says when it
+    changes)."""
 
-    def __init__(self, index: Callable[[], ProgramIndex], run_block: RunBlock,
+    def __init__(self, index: Callable[[], ProgramIndex], blocks: BlockRunner,
                  notices: Notices, now: Callable[[], float], globals_: dict[str, Any]) -> None:
         self._current_index = index
-        self._run_block = run_block
+        self._blocks = blocks
         self._notices = notices
         self._now = now
         self._globals = globals_
         self._cache: dict[tuple[str, str], bool] = {}
         self._plans: dict[str, dict[str, StatePlan]] = {}
+        self._uses: dict[tuple[str, str], int] = {}  # (declaring machine, event): how often named
 
     @property
     def index(self) -> ProgramIndex:
@@ -68,6 +70,7 @@ class Triggers:
     def new_version(self) -> None:
         """The program changed: plan every state afresh."""
         self._plans = {}
+        self._uses = {}
 
     def new_step(self) -> None:
         """Forget the events' values: each is evaluated at most once per instance per step."""
@@ -96,21 +99,44 @@ class Triggers:
     def _check(self, index: ProgramIndex, machine_path: str, states: dict[str, State],
                transition: Transition) -> Check:
         if transition.target not in states:
-            return (transition, NO_TARGET, None, "")
+            return (transition, NO_TARGET, None, "", False)
         kind = transition.kind
         if kind == "eps":
-            return (transition, EPS, None, "")
+            return (transition, EPS, None, "", False)
         trigger = transition.trigger
         if kind == "ontime":
             limit = trigger if isinstance(trigger, str) else timeout_ms(trigger)
-            return (transition, ONTIME, limit, "")
+            return (transition, ONTIME, limit, "", False)
         if isinstance(trigger, Block):
-            return (transition, INLINE, trigger, "inline event")
+            return (transition, INLINE, trigger, "inline event", self._blocks.simple(trigger.code))
         assert isinstance(trigger, str)
         resolved = index.resolve_event(machine_path, trigger)
         if resolved is None:
-            return (transition, NO_EVENT, trigger, "")
-        return (transition, EVENT, resolved, f"event '{resolved[1].name}'")
+            return (transition, NO_EVENT, trigger, "", False)
+        declarer, event = resolved
+        where = f"event '{event.name}'"
+        simple = self._blocks.simple(event.block.code)
+        if declarer == machine_path and self._named(index, declarer, event.name) == 1:
+            return (transition, OWN_EVENT, event, where, simple)
+        return (transition, EVENT, resolved, where, simple)
+
+    def _named(self, index: ProgramIndex, declarer: str, name: str) -> int:
+        """How many transitions name the event `name` of the machine at `declarer` (its own
+        and those of the machines nested in it that do not declare one of that name)."""
+        key = (declarer, name)
+        count = self._uses.get(key)
+        if count is None:
+            count = 0
+            nested = declarer + "/"
+            for path, machine in index.machines.items():
+                if path != declarer and not path.startswith(nested):
+                    continue
+                for transition in machine.transitions:
+                    if transition.kind in ("on", "wildcard") and transition.trigger == name:
+                        resolved = index.resolve_event(path, name)
+                        count += resolved is not None and resolved[0] == declarer
+            self._uses[key] = count
+        return count
 
     # -- evaluating ------------------------------------------------------------------------
 
@@ -118,15 +144,18 @@ class Triggers:
         """The first of `checks` whose trigger holds now, or None (E1: a missing target or
         event never does)."""
         for check in checks:
-            transition, what, data, where = check
-            if what == EVENT:
+            transition, what, data, where, simple = check
+            if what == OWN_EVENT:
+                if self._condition(data.block, instance, where, simple):
+                    return transition
+            elif what == EVENT:
                 if self._event(instance, check):
                     return transition
             elif what == ONTIME:
                 if self._timeout(instance, transition, data):
                     return transition
             elif what == INLINE:
-                if self._condition(data, instance, where):
+                if self._condition(data, instance, where, simple):
                     return transition
             elif what == EPS:
                 return transition
@@ -142,7 +171,7 @@ class Triggers:
         return None
 
     def _event(self, instance: Instance, check: Check) -> bool:
-        transition, _, (declarer, event), where = check
+        transition, _, (declarer, event), where, simple = check
         owner = None
         for candidate in instance.lexical:  # the instance itself first: the usual case
             if candidate.machine.path == declarer:
@@ -154,7 +183,7 @@ class Triggers:
         key = (owner.path, event.name)
         cached = self._cache.get(key)
         if cached is None:
-            cached = self._cache[key] = self._condition(event.block, owner, where)
+            cached = self._cache[key] = self._condition(event.block, owner, where, simple)
         return cached
 
     def _missing_event(self, instance: Instance, transition: Transition, name: str) -> None:
@@ -164,13 +193,17 @@ class Triggers:
             f"'{name}'", instance.path, transition.span, span.line, span.column,
         )
 
-    def _condition(self, block: Block, instance: Instance, where: str) -> bool:
+    def _condition(self, block: Block, instance: Instance, where: str, simple: bool) -> bool:
         """An event occurs iff its block gives a boolean true (E3: other values notify)."""
-        ok, value = self._run_block(block, instance, where)
+        if simple:
+            ok, value = self._blocks.run_kept(block, instance, where)
+        else:
+            ok, value = self._blocks.run(block, instance, where)
         if not ok:
             return False
         if value is True or value is False or is_boolean(value):
-            self._notices.succeeded(block.span, instance.path)
+            if self._notices.reported:
+                self._notices.succeeded(block.span, instance.path)
             return bool(value)
         self._notices.notify(
             Kind.NOT_BOOLEAN, f"{where} is not a boolean: it gave {type(value).__name__} "
@@ -206,5 +239,6 @@ class Triggers:
                 span.line, span.column,
             )
             return False
-        self._notices.succeeded(site, instance.path)
+        if self._notices.reported:
+            self._notices.succeeded(site, instance.path)
         return self._now() - instance.entered_at >= limit
