@@ -1,14 +1,17 @@
 """Interpreter benchmarks: steps per second, live-update latency, and step cost vs program size.
 
 Run: `make bench` (or `python bench/interpreter_bench.py`). Prints numbers measured side by
-side in one run; the machine is shared and noisy, so read ratios, not absolutes.
+side in one run; the machine is shared and noisy, so read ratios, not absolutes. Step costs
+are this thread's CPU time (best round); latencies and the 1 kHz loop are wall time.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import queue
 import statistics
+import subprocess
 import sys
 import threading
 import time
@@ -53,12 +56,14 @@ def robot() -> dict[str, object]:
 
 
 def best_of(repeats: int, action) -> float:
-    """The fastest of `repeats` timings of `action()`, in seconds."""
+    """The fastest of `repeats` timings of `action()`, in seconds of this thread's CPU time:
+    on a shared machine, wall time also counts the time other processes took the core (on
+    an idle one the two agree)."""
     times = []
     for _ in range(repeats):
-        started = time.perf_counter()
+        started = time.thread_time()
         action()
-        times.append(time.perf_counter() - started)
+        times.append(time.thread_time() - started)
     return min(times)
 
 
@@ -74,19 +79,55 @@ def steps_per_second(source: str, steps: int = 20_000) -> float:
     return steps / best_of(3, run)
 
 
-def plain_steps_per_second(steps: int = 20_000) -> float:
-    """The hand-written plain-Python follower on the same scripted robot."""
+def side_by_side(rounds: int = 15, steps: int = 4_000) -> tuple[float, float]:
+    """Steps/s of the interpreter on the line follower and of the hand-written plain-Python
+    follower (bench/plain_follower.py) on the same scripted robot, in alternating rounds (so
+    a busy neighbour slows both alike); the best round of each."""
     from plain_follower import PlainFollower
 
     clock = lrp.ManualClock()
-    follower = PlainFollower(robot(), clock.now, clock.sleep)
+    interpreter = lrp.Interpreter(LINE_FOLLOWER, bindings=robot(), clock=clock)
+    plain_clock = lrp.ManualClock()
+    follower = PlainFollower(robot(), plain_clock.now, plain_clock.sleep)
 
-    def run() -> None:
+    def interpreted() -> None:
         for _ in range(steps):
-            follower.step()
+            interpreter.step()
             clock.advance(10)
 
-    return steps / best_of(3, run)
+    def plain() -> None:
+        for _ in range(steps):
+            follower.step()
+            plain_clock.advance(10)
+
+    best = [float("inf"), float("inf")]
+    for _ in range(rounds):
+        best[0] = min(best[0], best_of(1, interpreted))
+        best[1] = min(best[1], best_of(1, plain))
+    return steps / best[0], steps / best[1]
+
+
+BARE_RUN = """
+import resource, sys
+sys.path.insert(0, {bench!r})
+import lrp
+from interpreter_bench import LINE_FOLLOWER, robot
+clock = lrp.ManualClock()
+interpreter = lrp.Interpreter(LINE_FOLLOWER, bindings=robot(), clock=clock)
+for _ in range({steps}):
+    interpreter.step()
+    clock.advance(10)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+"""
+
+
+def bare_rss_mb(steps: int = 200_000) -> float:
+    """Peak RSS (MB) of a fresh Python process running only the interpreter on the line
+    follower for `steps` steps (33 simulated minutes at 10 ms a step)."""
+    code = BARE_RUN.format(bench=str(Path(__file__).resolve().parent), steps=steps)
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True)
+    return float(result.stdout.strip())
 
 
 def generated_program(states: int, with_blocks: bool = True) -> str:
@@ -152,14 +193,15 @@ def steps_at_1khz(with_observer: bool, seconds: float = 2.0) -> tuple[float, int
 
 
 def main() -> None:
-    print("lrp interpreter benchmark")
-    rate = steps_per_second(LINE_FOLLOWER)
-    plain = plain_steps_per_second()
+    print(f"lrp interpreter benchmark (load average {os.getloadavg()[0]:.1f} at the start)")
+    rate, plain = side_by_side()
     print(f"  line follower, scripted robot: {rate:,.0f} steps/s "
           f"({1e6 / rate:.1f} us/step)")
-    print(f"  the same machine in plain Python (bench/plain_follower.py): {plain:,.0f} steps/s "
-          f"({1e6 / plain:.2f} us/step); the interpreter takes {plain / rate:.0f}x as long "
-          "(target <= 12x)")
+    print(f"  the same machine in plain Python (bench/plain_follower.py), in alternating "
+          f"rounds: {plain:,.0f} steps/s ({1e6 / plain:.2f} us/step); the interpreter takes "
+          f"{plain / rate:.1f}x as long (target <= 12x)")
+    print(f"  bare interpreter on the line follower, 200,000 steps: peak RSS "
+          f"{bare_rss_mb():.1f} MB (budget 40 MB)")
 
     edited = LINE_FOLLOWER.replace("(var turn := [100])", "(var turn := [100]) (var extra := [1])")
     follower_ms = update_latency_ms(LINE_FOLLOWER, edited)
@@ -193,6 +235,7 @@ def main() -> None:
     print(f"  per step, 10 inactive extra states:    {1e6 / small:6.1f} us")
     print(f"  per step, 1,000 inactive extra states: {1e6 / large:6.1f} us  "
           f"(ratio {small / large:.2f}; flat is 1.00)")
+    print(f"  (load average {os.getloadavg()[0]:.1f} at the end)")
 
 
 if __name__ == "__main__":

@@ -19,11 +19,20 @@ from typing import Any
 
 from ..language.syntax import Block
 from .clock import Clock
+from .instances import Instance
 from .interrupts import BlockGuard, BlockInterrupted, RunningBlock
-from .namespaces import InstanceNamespace, LiveNamespace, Scope
+from .namespaces import InstanceNamespace, LiveNamespace, Scope, initial_names
 from .values import short_repr, timeout_ms
 
 _MISSING = object()
+#: What to make of a run that failed or overran the budget: (block, instance path, where,
+#: value, failure or None, ms spent) -> (ok, value), reporting it.
+Report = Callable[[Block, str, str, Any, "BaseException | None", float], tuple[bool, Any]]
+
+
+def _unreported(block: Block, path: str, where: str, value: Any,
+                failure: BaseException | None, spent: float) -> tuple[bool, Any]:
+    return failure is None, None if failure is not None else value
 
 
 def locate(error: BaseException, block: Block, filename: str) -> tuple[int, int]:
@@ -73,6 +82,15 @@ class Evaluator:
         self.slept_ms = 0.0  # real time spent in lrp.sleep, excluded from the slow-block budget
         self.guard = BlockGuard()  # the window in which Interpreter.interrupt() can strike
         self.sleeping_since: float | None = None  # on the timer, while in lrp.sleep
+        self.report: Report = _unreported  # see `run_kept`
+        self._initial = initial_names(self.base)
+        self._epoch = 0
+
+    def new_epoch(self) -> None:
+        """Variables may have been added or removed (an update, a restart), or the host
+        bindings changed: instances' kept namespaces are rebuilt when next used."""
+        self._epoch += 1
+        self._initial = initial_names(self.base)
 
     def busy_ms(self, block: RunningBlock) -> float:
         """How long `block` (running now) has been busy, in ms, not counting lrp.sleep;
@@ -112,10 +130,56 @@ class Evaluator:
             elif code.assigns:
                 self._write_back_names(namespace, scopes, code.assigns, globals_)
 
+    def run_kept(self, block: Block, instance: Instance, where: str) -> tuple[bool, Any]:
+        """Run a simple block (`namespaces.is_simple`) in `instance`'s kept namespace:
+        (True, its value), or what `report` makes of a failure or an overrun.
+
+        The hot path of every step: the window is opened and closed here without calls
+        (the protocol of `BlockGuard`)."""
+        namespace = instance.namespace
+        if namespace is None or namespace.epoch != self._epoch:
+            namespace = instance.namespace = InstanceNamespace(
+                self._initial, (*instance.scopes, self.globals), self._epoch)
+        guard = self.guard
+        if guard.window is not None:  # run from inside another block: share its window
+            value, failure, spent = self.run_in(block, namespace, where, instance.path)
+        else:
+            code = block.code
+            span = block.span
+            timer = self.timer
+            slept_before = self.slept_ms
+            started = timer()
+            value = None
+            failure = None
+            try:
+                try:
+                    guard.window = (where, instance.path, span.line, started, get_ident(),
+                                    slept_before, span.column)
+                    if code.body is not None:
+                        exec(code.body, namespace)
+                    if code.tail is not None:
+                        value = eval(code.tail, namespace)
+                finally:
+                    guard.window = None
+                    if guard.pending and guard.settle():
+                        failure = BlockInterrupted()
+            except BlockInterrupted as error:
+                guard.close()  # it may have struck before the window was closed
+                failure = error
+            except Exception as error:
+                failure = error
+            finally:
+                if code.assigns:
+                    namespace.forget(code.assigns)
+            spent = (timer() - started) * 1000.0 - (self.slept_ms - slept_before)
+        if failure is None and spent <= self.slow_block_ms:
+            return True, value
+        return self.report(block, instance.path, where, value, failure, spent)
+
     def run_in(self, block: Block, namespace: LiveNamespace | InstanceNamespace,
                where: str = "", path: str = "") -> tuple[Any, BaseException | None, float]:
-        """Run `block` in `namespace`, as `run` does: a simple block (`namespaces.is_simple`)
-        in its instance's kept namespace, which forgets what the block bound for itself."""
+        """Run `block` in `namespace`, as `run` does (a kept namespace forgets what the
+        block bound for itself)."""
         code = block.code
         span = block.span
         timer = self.timer

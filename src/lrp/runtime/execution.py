@@ -15,7 +15,7 @@ from ..language.syntax import Block, Code, Program
 from .evaluator import Evaluator, locate
 from .instances import Instance
 from .interrupts import BlockInterrupted
-from .namespaces import InstanceNamespace, initial_names, is_simple
+from .namespaces import is_simple
 from .notices import Notices
 from .records import NotificationKind as Kind
 from .values import describe_exception
@@ -32,16 +32,16 @@ class BlockRunner:
         self._evaluator = evaluator
         self._notices = notices
         self._program = program
-        self._initial = initial_names(evaluator.base)
         self._simple: dict[int, tuple[Code, bool]] = {}  # by id(code): is_simple(code)
-        self._epoch = 0
+        evaluator.report = self._report
+        #: `run` for a block known to be `simple` (`Evaluator.run_kept`: one call per block).
+        self.run_kept = evaluator.run_kept
 
     def new_epoch(self) -> None:
         """Variables may have been added or removed (an update, a restart) or the host
         bindings changed: kept namespaces are rebuilt when next used."""
-        self._epoch += 1
         self._simple = {}
-        self._initial = initial_names(self._evaluator.base)
+        self._evaluator.new_epoch()
 
     def simple(self, code: Code) -> bool:
         """May `code` run in its instance's kept namespace (`namespaces.is_simple`)?"""
@@ -54,22 +54,10 @@ class BlockRunner:
         """Run a block in `instance`'s scope; (True, its value), or (False, None) once the
         failure is reported. `where` names it in notifications."""
         if self.simple(block.code):
-            return self.run_kept(block, instance, where)
+            return self._evaluator.run_kept(block, instance, where)
         value, failure, spent = self._evaluator.run(block, instance.scopes, where,
                                                     instance.path)
         if failure is None and spent <= self._evaluator.slow_block_ms:
-            return True, value
-        return self._report(block, instance.path, where, value, failure, spent)
-
-    def run_kept(self, block: Block, instance: Instance, where: str) -> tuple[bool, Any]:
-        """`run` for a block known to be `simple`: in the instance's kept namespace."""
-        namespace = instance.namespace
-        if namespace is None or namespace.epoch != self._epoch:
-            namespace = instance.namespace = InstanceNamespace(
-                self._initial, (*instance.scopes, self._evaluator.globals), self._epoch)
-        evaluator = self._evaluator
-        value, failure, spent = evaluator.run_in(block, namespace, where, instance.path)
-        if failure is None and spent <= evaluator.slow_block_ms:
             return True, value
         return self._report(block, instance.path, where, value, failure, spent)
 

@@ -6,10 +6,13 @@ Instance paths alternate machine and state names from the root: ``follower``,
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..language.syntax import Machine, State
 from .namespaces import InstanceNamespace
+
+if TYPE_CHECKING:
+    from .triggers import StatePlan
 
 
 class Instance:
@@ -21,7 +24,7 @@ class Instance:
 
     __slots__ = (
         "path", "machine", "state", "entered_at", "variables", "children", "owner",
-        "lexical", "scopes", "last_transition", "namespace",
+        "lexical", "scopes", "last_transition", "namespace", "plan",
     )
 
     def __init__(self, path: str, machine: Machine, owner: Instance | None,
@@ -37,6 +40,7 @@ class Instance:
         self.scopes: list[dict[str, Any]] = [i.variables for i in self.lexical]
         self.last_transition: str | None = None
         self.namespace: InstanceNamespace | None = None  # for its simple blocks (namespaces.py)
+        self.plan: StatePlan | None = None  # of its active state (triggers.py)
 
     @property
     def state_path(self) -> str:

@@ -401,7 +401,9 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
     def step(self) -> StepRecord:
         """One interpretation step (R8). While paused, it counts as one step period."""
         with self._lock:
-            self._claim("step()")
+            if self._busy:
+                self._claim("step()")  # raises
+            self._busy = True
             records: list[Record | Notification] = []
             self._notices.step_records = records
             self._triggers.new_step()
@@ -419,19 +421,29 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
                     self._break()
                 self._notices.step_records = None
                 self._busy = False
-                self._publish(every_s=VIEW_EVERY_S)
-            self._released()
-            return StepRecord(self.step_count, self.time(), tuple(records))
+                self._changes += 1  # `_publish(every_s=VIEW_EVERY_S)`, written out
+                now = _time.perf_counter()
+                if now - self._built_at >= VIEW_EVERY_S:
+                    self._build_view(now)
+            if self._holdings.active:
+                self._released()
+            return StepRecord(self.step_count, self._times.now(), tuple(records))
 
     def _process(self, instance: Instance) -> None:
-        plan = self._triggers.plan(instance.machine.path, instance.state)
+        plan = self._triggers.plan_of(instance)
         if plan.checks:
             transition = self._triggers.first(instance, plan.checks)
             if transition is not None:
                 self._fire(instance, transition)
                 return
-        if plan.running is not None:
-            self._blocks.act(plan.running, instance, plan.running_where)
+        running = plan.running
+        if running is not None:
+            if plan.running_simple:
+                ok, _ = self._blocks.run_kept(running, instance, plan.running_where)
+            else:
+                ok, _ = self._blocks.run(running, instance, plan.running_where)
+            if ok and self._notices.reported:
+                self._notices.succeeded(running.span, instance.path)
         if instance.children:
             for child in tuple(instance.children):
                 self._process(child)

@@ -12,8 +12,8 @@ have to be closed, and `BlockGuard` closes both with one small lock:
   block). An interrupt that arrives while the window is closing still counts for the block.
 
 Opening and closing cost no lock when no interrupt is under way: an interrupter raises
-`_pending` before it looks at the window, and the closer empties the window before it looks
-at `_pending`, so either the interrupter sees the window closed or the closer sees the flag
+`pending` before it looks at the window, and the closer empties the window before it looks
+at `pending`, so either the interrupter sees the window closed or the closer sees the flag
 and settles it under the lock.
 
 Code blocked inside C (`time.sleep`, a socket read) gets the exception only when it returns
@@ -66,21 +66,28 @@ Run = tuple[str, str, int, float, int, float, int]
 
 
 class BlockGuard:
-    """The window during which a block runs, and the only way into it from outside."""
+    """The window during which a block runs, and the only way into it from outside.
+
+    The evaluator opens the window by setting `window` (when it is None: a block run inside
+    another shares the outer window, see `open`) and closes it by setting it back to None
+    and then, only if `pending` is set, calling `settle()`; `open` and `close` do the same
+    for callers that need not count nanoseconds.
+    """
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
-        self._run: Run | None = None
+        self.window: Run | None = None  # the run of the block running now
         self._asked: tuple[Run, RunningBlock] | None = None  # the last `running` answer
-        self._thread = 0
-        self._pending = False  # an interrupter is looking, or has delivered: only it or
-        self._depth = 0        # `close` (both under the lock) set it back
+        # An interrupter is looking, or has delivered: only it or `settle` (both under the
+        # lock) set it back. Read by the evaluator, written only here.
+        self.pending = False
+        self._nested = 0  # blocks run inside the one whose window is open
         self.reason = ""  # why the pending or last interrupt was made
 
     @property
     def running(self) -> RunningBlock | None:
         """The block running now, or None; the same object for the whole of one run."""
-        run = self._run
+        run = self.window
         if run is None:
             return None
         asked = self._asked
@@ -88,47 +95,53 @@ class BlockGuard:
             asked = self._asked = (run, RunningBlock._make(run))
         return asked[1]
 
-    def open(self, run: Run) -> None:
-        """The block starts (on its own thread, whose ident is ``run[4]``). Nested blocks
-        share the outer window."""
-        self._depth += 1
-        if self._depth == 1:
-            self._thread = run[4]
-            self._run = run
+    def open(self, run: Run) -> bool:
+        """The block starts, on its own thread (``run[4]``); False when it runs inside
+        another block and shares its window."""
+        if self.window is None:
+            self.window = run
+            return True
+        self._nested += 1
+        return False
 
     def close(self) -> bool:
-        """The block is over: no interrupt can reach it any more. Returns True if one was
-        delivered during the window (the caller treats the block as interrupted, whether
-        the exception was raised in it or cancelled here before it could be)."""
+        """The block is over (called on its thread): no interrupt can reach it any more.
+        Returns True if one was delivered during the window (the caller treats the block as
+        interrupted, whether the exception was raised in it or cancelled here before it
+        could be)."""
+        if self._nested:
+            self._nested -= 1
+            return False
         arrived = False
-        if self._depth > 1:
-            self._depth -= 1
-            return arrived
         while True:
             try:
-                self._run = None
-                self._depth = 0
-                if not self._pending:  # no interrupter can see the window open any more
-                    return arrived
-                with self._lock:  # one is looking or has delivered: wait for it, settle
-                    if self._pending:  # delivered in the window; raised or not, it counts
-                        self._pending = False
-                        arrived = True
-                        _deliver(self._thread, None)  # if not raised yet: cancel it
-                return arrived
+                self.window = None
+                return self.settle() or arrived
             except BlockInterrupted:  # raised just now, inside the window's edge
                 arrived = True
+
+    def settle(self) -> bool:
+        """After the window was emptied: True if an interrupt was delivered in it (one not
+        raised yet is cancelled, so it cannot surface later)."""
+        if not self.pending:  # no interrupter can see the window open any more
+            return False
+        with self._lock:  # one is looking or has delivered: wait for it, then settle
+            if self.pending:  # delivered in the window; raised or not, it counts
+                self.pending = False
+                _deliver(threading.get_ident(), None)  # if not raised yet: cancel it
+                return True
+        return False
 
     def interrupt(self, reason: str) -> RunningBlock | None:
         """Make the running block fail; returns it, or None when no block is running (or an
         interrupt of it is already on its way)."""
         with self._lock:
-            if self._pending:
+            if self.pending:
                 return None
-            self._pending = True  # before looking: a closer that misses it was closed first
+            self.pending = True  # before looking: a closer that misses it was closed first
             running = self.running
             if running is None:
-                self._pending = False
+                self.pending = False
                 return None
             self.reason = reason
             _deliver(running.thread, BlockInterrupted)

@@ -161,14 +161,50 @@ class UpdateResult:
         }
 
 
-@dataclass(frozen=True, slots=True)
 class StepRecord:
-    """What one interpretation step did, in order."""
+    """What one interpretation step did, in order: `index` is the step's number, `time` the
+    interpreter time (ms) at its end, `records` its records and notifications.
 
-    index: int
-    time: float
-    records: tuple[Record | Notification, ...]
+    Immutable like the other records, but a slotted class with read-only fields rather than
+    a frozen dataclass: one is made per step, and a frozen dataclass costs three times as
+    much to make."""
+
+    __slots__ = ("_index", "_time", "_records")
+
+    def __init__(self, index: int, time: float,
+                 records: tuple[Record | Notification, ...]) -> None:
+        self._index = index
+        self._time = time
+        self._records = records
+
+    @property
+    def index(self) -> int:
+        return self._index
+
+    @property
+    def time(self) -> float:
+        return self._time
+
+    @property
+    def records(self) -> tuple[Record | Notification, ...]:
+        return self._records
 
     @property
     def fired(self) -> tuple[Record, ...]:
-        return tuple(r for r in self.records if isinstance(r, Record) and r.kind == "transition")
+        return tuple(r for r in self._records
+                     if isinstance(r, Record) and r.kind == "transition")
+
+    def _fields(self) -> tuple[int, float, tuple[Record | Notification, ...]]:
+        return (self._index, self._time, self._records)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, StepRecord):
+            return NotImplemented
+        return self._fields() == other._fields()
+
+    def __hash__(self) -> int:
+        return hash(self._fields())
+
+    def __repr__(self) -> str:
+        return (f"StepRecord(index={self._index!r}, time={self._time!r}, "
+                f"records={self._records!r})")

@@ -31,19 +31,24 @@ EPS, ONTIME, INLINE, EVENT, OWN_EVENT, NO_TARGET, NO_EVENT = range(7)
 #: event; the literal limit (ms, None when invalid) or variable name of an ontime. `where`
 #: names the block in notifications; `simple` says it runs in the kept namespace.
 Check = tuple[Transition, int, Any, str, bool]
+_MISSING = object()
 
 
 class StatePlan:
     """One state of one machine, as a step sees it: its candidate transitions in lexical
     order, prepared (`checks`), and its running block with the name it is reported under."""
 
-    __slots__ = ("state", "checks", "running", "running_where")
+    __slots__ = ("state", "generation", "checks", "running", "running_where",
+                 "running_simple")
 
-    def __init__(self, state: State, checks: tuple[Check, ...]) -> None:
+    def __init__(self, state: State, generation: int, checks: tuple[Check, ...],
+                 running_simple: bool) -> None:
         self.state = state
+        self.generation = generation  # of the `Triggers` plans: valid while it is current
         self.checks = checks
         self.running = state.running
         self.running_where = f"running of state '{state.name}'"
+        self.running_simple = running_simple
 
 
 class Triggers:
@@ -60,6 +65,7 @@ class Triggers:
         self._globals = globals_
         self._cache: dict[tuple[str, str], bool] = {}
         self._plans: dict[str, dict[str, StatePlan]] = {}
+        self.generation = 0  # grows with every program version
         self._uses: dict[tuple[str, str], int] = {}  # (declaring machine, event): how often named
 
     @property
@@ -71,12 +77,21 @@ class Triggers:
         """The program changed: plan every state afresh."""
         self._plans = {}
         self._uses = {}
+        self.generation += 1
 
     def new_step(self) -> None:
         """Forget the events' values: each is evaluated at most once per instance per step."""
         self._cache = {}
 
     # -- planning --------------------------------------------------------------------------
+
+    def plan_of(self, instance: Instance) -> StatePlan:
+        """The plan of `instance`'s active state, kept on the instance while it is valid."""
+        plan = instance.plan
+        if plan is None or plan.state is not instance.state or plan.generation != \
+                self.generation:
+            plan = instance.plan = self.plan(instance.machine.path, instance.state)
+        return plan
 
     def plan(self, machine_path: str, state: State) -> StatePlan:
         """The plan of `state` (of the machine at `machine_path`) in the running version."""
@@ -94,7 +109,9 @@ class Triggers:
         checks: list[Check] = []
         for transition in index.candidates.get((machine_path, state.name), ()):
             checks.append(self._check(index, machine_path, states, transition))
-        return StatePlan(state, tuple(checks))
+        running = state.running
+        return StatePlan(state, self.generation, tuple(checks),
+                         running is not None and self._blocks.simple(running.code))
 
     def _check(self, index: ProgramIndex, machine_path: str, states: dict[str, State],
                transition: Transition) -> Check:
@@ -145,8 +162,20 @@ class Triggers:
         event never does)."""
         for check in checks:
             transition, what, data, where, simple = check
-            if what == OWN_EVENT:
-                if self._condition(data.block, instance, where, simple):
+            if what == OWN_EVENT:  # the usual case: `_condition`, written out
+                block = data.block
+                if simple:
+                    ok, value = self._blocks.run_kept(block, instance, where)
+                else:
+                    ok, value = self._blocks.run(block, instance, where)
+                if not ok:
+                    continue
+                if value is True or value is False:
+                    if self._notices.reported:
+                        self._notices.succeeded(block.span, instance.path)
+                    if value:
+                        return transition
+                elif self._judge(block, instance, where, value):
                     return transition
             elif what == EVENT:
                 if self._event(instance, check):
@@ -199,8 +228,10 @@ class Triggers:
             ok, value = self._blocks.run_kept(block, instance, where)
         else:
             ok, value = self._blocks.run(block, instance, where)
-        if not ok:
-            return False
+        return ok and self._judge(block, instance, where, value)
+
+    def _judge(self, block: Block, instance: Instance, where: str, value: object) -> bool:
+        """Does an event that gave `value` occur? A boolean is a success (E3)."""
         if value is True or value is False or is_boolean(value):
             if self._notices.reported:
                 self._notices.succeeded(block.span, instance.path)
@@ -219,11 +250,16 @@ class Triggers:
         site = transition.span
         value: object = transition.trigger
         if isinstance(limit, str):
-            for scope in (*instance.scopes, self._globals):
+            for scope in instance.scopes:
                 if limit in scope:
                     value = scope[limit]
                     break
             else:
+                if limit in self._globals:
+                    value = self._globals[limit]
+                else:
+                    value = _MISSING
+            if value is _MISSING:
                 span = transition.trigger_span or site
                 self._notices.notify(
                     Kind.MISSING_VARIABLE, f"ontime of '{transition.label()}' reads unknown "
