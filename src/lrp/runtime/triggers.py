@@ -24,11 +24,11 @@ from .records import NotificationKind as Kind
 from .values import is_boolean, short_repr, timeout_ms
 
 # What a check does (the second item of a `Check`).
-EPS, ONTIME, INLINE, EVENT, OWN_EVENT, NO_TARGET, NO_EVENT = range(7)
+EPS, ONTIME, ONTIME_VARIABLE, INLINE, EVENT, OWN_EVENT, NO_TARGET, NO_EVENT = range(8)
 #: (transition, what, data, where, simple): data is the inline block; the (declaring machine
 #: path, event) of a named event; for OWN_EVENT (declared by the machine itself and named by
 #: no other transition, so it is evaluated at most once per step without a cache) the
-#: event; the literal limit (ms, None when invalid) or variable name of an ontime. `where`
+#: event; the literal limit of an ontime (ms, None when invalid) or its variable's name. `where`
 #: names the block in notifications; `simple` says it runs in the kept namespace.
 Check = tuple[Transition, int, Any, str, bool]
 _MISSING = object()
@@ -122,8 +122,9 @@ class Triggers:
             return (transition, EPS, None, "", False)
         trigger = transition.trigger
         if kind == "ontime":
-            limit = trigger if isinstance(trigger, str) else timeout_ms(trigger)
-            return (transition, ONTIME, limit, "", False)
+            if isinstance(trigger, str):
+                return (transition, ONTIME_VARIABLE, trigger, "", False)
+            return (transition, ONTIME, timeout_ms(trigger), "", False)
         if isinstance(trigger, Block):
             return (transition, INLINE, trigger, "inline event", self._blocks.simple(trigger.code))
         assert isinstance(trigger, str)
@@ -180,8 +181,14 @@ class Triggers:
             elif what == EVENT:
                 if self._event(instance, check):
                     return transition
+            elif what == ONTIME_VARIABLE:
+                limit = self._read(instance, transition, data)
+                if limit is not None and self._elapsed(instance, transition, limit):
+                    return transition
             elif what == ONTIME:
-                if self._timeout(instance, transition, data):
+                if data is None:
+                    self._bad_timeout(instance, transition, transition.trigger)
+                elif self._elapsed(instance, transition, data):
                     return transition
             elif what == INLINE:
                 if self._condition(data, instance, where, simple):
@@ -243,38 +250,37 @@ class Triggers:
         )
         return False
 
-    def _timeout(self, instance: Instance, transition: Transition,
-                 limit: float | str | None) -> bool:
-        """An ontime holds once its value in ms has passed since the state's entry; a
-        variable's value is read now."""
-        site = transition.span
-        value: object = transition.trigger
-        if isinstance(limit, str):
-            for scope in instance.scopes:
-                if limit in scope:
-                    value = scope[limit]
-                    break
-            else:
-                if limit in self._globals:
-                    value = self._globals[limit]
-                else:
-                    value = _MISSING
-            if value is _MISSING:
-                span = transition.trigger_span or site
-                self._notices.notify(
-                    Kind.MISSING_VARIABLE, f"ontime of '{transition.label()}' reads unknown "
-                    f"variable '{limit}'", instance.path, site, span.line, span.column,
-                )
-                return False
-            limit = timeout_ms(value)
-        if limit is None:
-            span = transition.trigger_span or site
+    def _read(self, instance: Instance, transition: Transition, name: str) -> float | None:
+        """The limit (ms) an ontime's variable gives now; None, once reported, when there
+        is no such variable or its value is not a duration (E3)."""
+        for scope in instance.scopes:
+            value = scope.get(name, _MISSING)
+            if value is not _MISSING:
+                break
+        else:
+            value = self._globals.get(name, _MISSING)
+        if value is _MISSING:
+            span = transition.trigger_span or transition.span
             self._notices.notify(
-                Kind.BAD_TIMEOUT, f"ontime of '{transition.label()}' needs a non-negative "
-                f"number of ms, got {short_repr(value)}; it never fires", instance.path, site,
-                span.line, span.column,
+                Kind.MISSING_VARIABLE, f"ontime of '{transition.label()}' reads unknown "
+                f"variable '{name}'", instance.path, transition.span, span.line, span.column,
             )
-            return False
+            return None
+        limit = timeout_ms(value)
+        if limit is None:
+            self._bad_timeout(instance, transition, value)
+        return limit
+
+    def _elapsed(self, instance: Instance, transition: Transition, limit: float) -> bool:
+        """An ontime holds once its limit in ms has passed since the state's entry."""
         if self._notices.reported:
-            self._notices.succeeded(site, instance.path)
+            self._notices.succeeded(transition.span, instance.path)
         return self._now() - instance.entered_at >= limit
+
+    def _bad_timeout(self, instance: Instance, transition: Transition, value: object) -> None:
+        span = transition.trigger_span or transition.span
+        self._notices.notify(
+            Kind.BAD_TIMEOUT, f"ontime of '{transition.label()}' needs a non-negative "
+            f"number of ms, got {short_repr(value)}; it never fires", instance.path,
+            transition.span, span.line, span.column,
+        )
