@@ -141,6 +141,43 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) ->
             stop(process)
 
 
+def server_round_trips(text: str, keys: int, *extra: str) -> list[float]:
+    """Edit -> `program` back over the WebSocket, without a browser (ms): the server's part."""
+    import json
+    from urllib.parse import urlsplit
+
+    from websockets.sync.client import connect
+
+    with tempfile.TemporaryDirectory() as folder:
+        file = Path(folder) / "program.lrp"
+        file.write_text(text)
+        process, url = start(file, *extra)
+        try:
+            parts = urlsplit(url)
+            origin = f"http://{parts.netloc}"
+            with connect(f"ws://{parts.netloc}/ws?{parts.query}", origin=origin,
+                         max_size=None) as socket:
+                version = json.loads(socket.recv(timeout=60))["text_version"]
+                name, times = "k0", []
+                for seq in range(1, keys + 1):
+                    name += str((seq - 1) % 9 + 1)
+                    edit = text.replace("(state k0)", f"(state {name})")
+                    started = time.perf_counter()
+                    socket.send(json.dumps({"type": "edit", "seq": seq, "text": edit,
+                                            "base_version": version}))
+                    while True:
+                        message = json.loads(socket.recv(timeout=30))
+                        if message["type"] == "check":
+                            version = message["text_version"]
+                        elif message["type"] == "program":
+                            break
+                    times.append((time.perf_counter() - started) * 1000.0)
+                    time.sleep(0.15)
+            return times
+        finally:
+            stop(process)
+
+
 def frames(browser: Any, seconds: float) -> tuple[list[float], int]:
     with tempfile.TemporaryDirectory() as folder:
         file = Path(folder) / "big.lrp"
@@ -196,6 +233,13 @@ def main() -> None:
             print(f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}"
                   f"{max(t):>9.1f}" + "".join(f"{p:>{8 if i == 2 else 7}.1f}"
                                               for i, p in enumerate(parts)))
+        print()
+        print("the server alone: edit -> program message back over the WebSocket (ms, no browser)")
+        print(f"{'program':<28}{'edits':>6}{'median':>9}{'p95':>9}")
+        for label, text, extra in (("line follower (--sim line)", follower, ("--sim", "line")),
+                                   ("300-state machine", big, ())):
+            t = server_round_trips(text, args.keys, *extra)
+            print(f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}")
         times, changes = frames(browser, args.seconds)
         fps = len(times) / (sum(times) / 1000.0)
         print()
