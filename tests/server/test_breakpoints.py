@@ -53,15 +53,16 @@ def test_a_breakpoint_set_by_one_page_is_shared_hit_and_cleared(ticker):
     third = ticker.page()  # a page opened now sees the breakpoint and the pause
     assert third.hello["breakpoints"] == reply["breakpoints"]
     assert third.hello["state"]["paused_at"][0]["breakpoint"] == "m/b"
-    second.send("command", action="resume")
-    first.until(lambda m: m["type"] == "state" and m["status"] == "running"
-                and m["paused_at"] is None, "running again")
+    # cleared before resuming: still set, it would stop the run again at the next entry
     seq = second.send("remove_breakpoint", where="m/b")
     assert second.of("breakpoints", in_reply_to=seq)["breakpoints"] == []
     assert first.of("breakpoints")["breakpoints"] == []
+    second.send("command", action="resume")
+    first.until(lambda m: m["type"] == "state" and m["status"] == "running"
+                and m["paused_at"] is None, "running again")
     seq = first.send("add_breakpoint", where="t-ab")
     first.of("breakpoints", in_reply_to=seq)
-    hit = first.of("breakpoint_hit")
+    hit = first.of("breakpoint_hit", breakpoint="t-ab")
     assert (hit["kind"], hit["transition"], hit["state"]) == ("transition", "t-ab", None)
     assert hit["message"] == "transition t-ab (a->b) in m"
     paused_at(first, "t-ab")
