@@ -42,7 +42,8 @@ def test_removing_a_subscriber_variable_unsubscribes(interpreter, backend):
 
 
 def test_a_thousand_edits_leave_the_publisher_and_subscription_counts_unchanged(
-        interpreter, backend):
+        interpreter, backend, peer):
+    peer("publish", "/edit_sensor", "5")  # traffic on the subscriptions being replaced
     run = interpreter(PROGRAM)
     wait_until(lambda: publisher_count(backend, "/edit_a") == 1
                and subscriber_count(backend, "/edit_sensor") == 1, what="the first handles")
@@ -58,6 +59,8 @@ def test_a_thousand_edits_leave_the_publisher_and_subscription_counts_unchanged(
     wait_until(lambda: publisher_count(backend, "/edit_a") == 1
                and subscriber_count(backend, "/edit_sensor") == 1,
                what="the counts to settle at one publisher and one subscription")
+    # and the node still hears (ROS 2: its spin thread survived the destroyed entities)
+    wait_until(lambda: run.variables()["sensor"].count >= 2, what="messages after the edits")
 
 
 def test_a_restart_closes_the_old_handles_and_keeps_the_node(interpreter, backend):

@@ -71,12 +71,20 @@ class Ros2Node:
         self._thread.start()
 
     def _spin(self) -> None:
+        from rclpy.exceptions import InvalidHandle
         from rclpy.executors import ExternalShutdownException
 
-        try:
-            self._executor.spin()
-        except ExternalShutdownException:
-            pass
+        while True:
+            try:
+                self._executor.spin()
+                return
+            except ExternalShutdownException:
+                return
+            except InvalidHandle:
+                # rclpy's executor met an entity the interpreter's thread destroyed while it
+                # waited (a live edit closed a handle); it does not catch this everywhere.
+                # Seen: the spin thread died and the node stopped hearing anything.
+                continue
 
     def wait_for_clock(self, timeout: float = 20.0) -> bool:
         """Under use_sim_time: wait until a /clock message has set the time."""
