@@ -6,13 +6,13 @@ The trace, the UI and the tests all read these. Each has a `kind` and a JSON-rea
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from ..language.errors import Codes, LRPSyntaxError
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, init=False)
 class Record:
     """A transition fired, or a state entered or exited, in instance `path` at `time` (ms).
 
@@ -32,6 +32,23 @@ class Record:
     message: str | None = None
     step: int | None = None
 
+    def __init__(self, kind: str, time: float, path: str, name: str | None = None,
+                 source: str | None = None, target: str | None = None,
+                 state: str | None = None, message: str | None = None,
+                 step: int | None = None) -> None:
+        # Records are made several times a step: the slots are set through their
+        # descriptors, not through object.__setattr__ as a frozen dataclass's own __init__
+        # does (a third of the cost).
+        _KIND(self, kind)
+        _TIME(self, time)
+        _PATH(self, path)
+        _NAME(self, name)
+        _SOURCE(self, source)
+        _TARGET(self, target)
+        _STATE(self, state)
+        _MESSAGE(self, message)
+        _STEP(self, step)
+
     def to_dict(self) -> dict[str, Any]:
         data: dict[str, Any] = {"time": self.time, "kind": self.kind, "instance": self.path}
         for key in ("name", "source", "target", "state", "message", "step"):
@@ -39,6 +56,10 @@ class Record:
             if value is not None:
                 data["from" if key == "source" else "to" if key == "target" else key] = value
         return data
+
+
+_KIND, _TIME, _PATH, _NAME, _SOURCE, _TARGET, _STATE, _MESSAGE, _STEP = (
+    vars(Record)[member.name].__set__ for member in fields(Record))
 
 
 @dataclass(frozen=True, slots=True)
