@@ -136,3 +136,22 @@ def test_under_the_paper_policy_renames_still_drop():
     assert shown(it) == []
     assert [m.split(":")[0] for m in dropped(it)] == ["breakpoint walker/a dropped",
                                                      "breakpoint t-ab dropped"]
+
+
+TWINS = """
+(machine one (state s (machine inner (state x) (state y)) (onentry (spawn inner x))))
+(machine two (state s (machine inner (state x) (state y)) (onentry (spawn inner x))))
+(spawn one s)
+(spawn two s)
+"""
+
+
+def test_a_machine_state_form_moves_only_when_every_machine_of_that_name_agrees():
+    it, _ = start(TWINS, "local", "inner/y", "one/s/inner/y")
+    first = TWINS.replace("(state x) (state y)) (onentry (spawn inner x))))\n(machine two",
+                          "(state x) (state z)) (onentry (spawn inner x))))\n(machine two")
+    result = it.update(first)
+    assert ("state", "one/s/inner/y", "one/s/inner/z") in result.renamed
+    assert shown(it) == ["inner/y", "one/s/inner/z"]  # two's inner still has y
+    it.update(first.replace("(state x) (state y))", "(state x) (state z))"))
+    assert shown(it) == ["inner/z", "one/s/inner/z"] and dropped(it) == []
