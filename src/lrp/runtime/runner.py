@@ -291,7 +291,10 @@ class Runner:
         self.backend.after_step(self.step_ms)
         if self.between_steps is not None:
             self.between_steps(self)
-        self._publish(fresh=self._paused)
+        if self._paused or self._view.run is not interpreter.last_view():
+            # Paused: the exact view. Running: only when the interpreter published a new
+            # one (at most every few ms), so a fast loop does not build a view per step.
+            self._publish(fresh=self._paused)
         return record
 
     def _apply_commands(self) -> bool:
