@@ -127,7 +127,8 @@ class Runner:
     # -- reading, from any thread ---------------------------------------------------------
 
     def view(self) -> RunnerView:
-        """The last published view; never waits."""
+        """The last published view; never waits. While the loop runs it is at most a few ms
+        old (steps included); paused, after a command, and once the loop ended, exact."""
         return self._view
 
     @property
