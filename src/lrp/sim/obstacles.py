@@ -1,7 +1,9 @@
-"""Solid geometry of a world: boxes, walls and the arena border as one prepared shapely shape.
+"""Solid geometry of a world: boxes, walls and the arena border as one shapely shape.
 
 Answers the three questions the physics and the sensors ask: how far is the nearest obstacle,
-where is it (for contact normals and the bumper), and how far does a ray travel before hitting one.
+where is it (for contact normals and the bumper), and how far does a ray travel before hitting
+one. shapely builds the shape once per world; the questions, asked every step, are answered
+on plain floats by `lrp.sim.segments`, with the same results.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from typing import NamedTuple
 import shapely
 from shapely.geometry.base import BaseGeometry
 
+from .segments import SegmentIndex
 from .world import Box, Point, Pose, Wall, World
 
 #: Thickness of the walls generated around the arena when `border` is on, mm.
@@ -54,31 +57,34 @@ class ObstacleMap:
         self.empty = not self.shapes
         self.geometry = shapely.union_all(self.shapes) if self.shapes else shapely.Polygon()
         shapely.prepare(self.geometry)
+        self._index: SegmentIndex | None = None
+        if not self.empty:
+            xmin, ymin, xmax, ymax = (float(v) for v in shapely.bounds(self.geometry))
+            width, height = world.size
+            margin = BORDER_THICKNESS
+            self._index = SegmentIndex(self.geometry, (
+                min(xmin, 0.0) - margin, min(ymin, 0.0) - margin,
+                max(xmax, width) + margin, max(ymax, height) + margin))
 
     def clearance(self, x: float, y: float) -> float:
         """Distance from (`x`, `y`) to the nearest obstacle (0 inside one, inf if none)."""
-        if self.empty:
+        if self._index is None:
             return math.inf
-        return float(shapely.distance(self.geometry, shapely.Point(x, y)))
+        return self._index.distance(x, y)
 
     def nearest(self, x: float, y: float) -> tuple[float, float, float]:
         """The obstacle point nearest to (`x`, `y`) and its distance, as ``(px, py, distance)``."""
-        if self.empty:
+        if self._index is None:
             return (math.nan, math.nan, math.inf)
-        line = shapely.shortest_line(self.geometry, shapely.Point(x, y))
-        (px, py), (qx, qy) = line.coords
-        return (px, py, math.hypot(qx - px, qy - py))
+        return self._index.nearest(x, y)
 
     def ray(self, x: float, y: float, theta: float, length: float) -> float:
         """How far a ray from (`x`, `y`) along `theta` gets before an obstacle, at most `length`."""
-        if self.empty or length <= 0:
+        if self._index is None or length <= 0:
             return max(length, 0.0)
-        end = (x + length * math.cos(theta), y + length * math.sin(theta))
-        segment = shapely.LineString([(x, y), end])
-        if not self.geometry.intersects(segment):
-            return length
-        hit = segment.intersection(self.geometry)
-        return min(float(shapely.distance(shapely.Point(x, y), hit)), length)
+        end_x, end_y = x + length * math.cos(theta), y + length * math.sin(theta)
+        hit = self._index.ray(x, y, end_x, end_y)
+        return length if hit is None else min(hit, length)
 
     def push_out(self, x: float, y: float, radius: float) -> Contact | None:
         """Move a disc of `radius` at (`x`, `y`) the least distance so it does not overlap.
