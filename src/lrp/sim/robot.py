@@ -115,7 +115,18 @@ class Drive:
             travel = speed * piece
             dl = _consume(left, travel) if left else 0.0
             dr = _consume(right, travel) if right else 0.0
-            moved_x, moved_y, moved_theta = arc_xy(x, y, theta, dl, dr, wheel_base)
+            # `arc_xy`, written out: this loop runs once or twice per substep
+            turn = (dr - dl) / wheel_base
+            forward = (dl + dr) / 2
+            if abs(turn) < 1e-12:
+                moved_x, moved_y, moved_theta = (x + forward * cos(theta),
+                                                 y + forward * sin(theta), theta)
+            else:
+                radius = forward / turn
+                heading = theta + turn
+                moved_x = x + radius * (sin(heading) - sin(theta))
+                moved_y = y - radius * (cos(heading) - cos(theta))
+                moved_theta = heading
             x, y, theta = constrain(x, y, moved_x, moved_y, moved_theta)
             duration -= piece
         return x, y, theta

@@ -132,6 +132,7 @@ class Simulation:
         self.dt_ms = float(dt_ms)
         self.noise = noise
         self.clock = SimClock(self)
+        self._light_offset = self.spec.light_offset
         self._floor = floor_map(self.world, self.spec.light_radius)
         self._obstacles = obstacle_map(self.world)
         self._drive = Drive(self.spec)
@@ -168,19 +169,21 @@ class Simulation:
         target = self._time + ms
         dt = self.dt_ms
         drive = self._drive
-        record = self._trajectory.record
         while True:
             boundary = (self._tick + 1) * dt
-            crossing = boundary <= target + 1e-9
-            end = boundary if crossing else target
-            if end > self._time and drive.busy:
-                self._move(end - self._time)
-            self._time = end
-            if not crossing:
+            if boundary > target + 1e-9:  # the rest of `ms` ends inside this substep
+                if target > self._time and drive.busy:
+                    self._move(target - self._time)
+                self._time = target
                 return
+            if boundary > self._time and drive.busy:
+                self._move(boundary - self._time)
+            self._time = boundary
             self._tick += 1
             x, y, theta = self._pose
-            record(end, x, y, theta, self._label)
+            self._trajectory.record(boundary, x, y, theta, self._label)
+            if boundary == target:  # the usual case: whole substeps
+                return
 
     def _move(self, duration: float) -> None:
         old = self._pose
@@ -280,7 +283,7 @@ class Simulation:
     def _look_at_floor(self) -> None:
         """Read the floor under the light spot at the current pose, noise-free."""
         x, y, theta = self._pose
-        offset = self.spec.light_offset
+        offset = self._light_offset
         value = self._floor.brightness(x + offset * math.cos(theta), y + offset * math.sin(theta))
         self._light = value
         self._light_reading = min(255, max(0, round(value)))
