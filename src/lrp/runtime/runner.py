@@ -20,8 +20,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
-from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 from ..language import LRPSyntaxError, Program, parse
 from ..language.modules import link
@@ -44,11 +43,13 @@ RATE_WINDOW_S = 1.0
 RUNNING, PAUSED, STOPPED = "running", "paused", "stopped"
 
 
-@dataclass(frozen=True, slots=True)
-class RunnerView:
+class RunnerView(NamedTuple):
     """The run as the runner last published it: `status` is ``running``, ``paused`` or
     ``stopped`` (no program started yet, or the loop has ended); `run` is the
-    interpreter's view (None before a program started)."""
+    interpreter's view (None before a program started).
+
+    A named tuple rather than a frozen dataclass because one is published after every step:
+    it is just as immutable, and several times cheaper to make."""
 
     status: str
     run: RunView | None
@@ -69,6 +70,13 @@ class UpdateFuture(Future[UpdateResult]):
     def __init__(self, number: int) -> None:
         super().__init__()
         self.number = number
+
+
+def _runner_view(fields: tuple[str, RunView | None, int, float, float, float, str | None, int],
+                 ) -> RunnerView:
+    """`RunnerView(*fields)` without the named tuple's Python-level constructor."""
+    view: RunnerView = tuple.__new__(RunnerView, fields)
+    return view
 
 
 Make = Callable[[Program, Sequence[Observer]], Interpreter]
@@ -300,6 +308,8 @@ class Runner:
 
     def _apply_commands(self) -> bool:
         """Apply every queued command; True if one asked to end a wait."""
+        if self._commands.empty():  # the usual case between two steps: no exception raised
+            return False
         woken = False
         while True:
             try:
@@ -422,11 +432,11 @@ class Runner:
             status = STOPPED
         else:
             status = PAUSED if self._paused else RUNNING
-        self._view = RunnerView(
+        self._view = _runner_view((
             status,
             None if interpreter is None
             else interpreter.view() if fresh else interpreter.last_view(),
             self.steps,
             0.0 if status != RUNNING else self._rate(), self._delay(), self._speed(),
             self._stop_reason, self.last_update_number,
-        )
+        ))
