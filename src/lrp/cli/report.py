@@ -79,8 +79,9 @@ class Log:
         if self.failed is not None:
             return
         try:
-            with self._lock:
-                print(line, file=self.stream, flush=True)
+            with self._lock:  # one write and one flush: a line per transition at --speed max
+                self.stream.write(line + "\n")
+                self.stream.flush()
         except OSError as error:  # stderr on a full disk or a closed pipe: the robot goes on
             self.failed = error
             if self.stream is sys.stderr:

@@ -7,6 +7,7 @@ load numpy, shapely or matplotlib. Each interpretation step is `STEP_MS` of simu
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -87,6 +88,7 @@ class SimBackend:
         self.noise = noise
         self.plot = plot
         self._simulation: Simulation | None = None
+        self._advance: Callable[[float], None] | None = None  # the simulation's, after setup
         self._root_states: dict[str, str] = {}
 
     def setup(self) -> None:
@@ -101,6 +103,7 @@ class SimBackend:
             )
         except WorldError as error:
             raise BackendError(f"error: {error}") from None
+        self._advance = self._simulation.advance
 
     @property
     def simulation(self) -> Simulation:
@@ -111,7 +114,10 @@ class SimBackend:
 
     @property
     def clock(self) -> Clock:
-        return self.simulation.clock
+        simulation = self._simulation  # read by the pacing after every step
+        if simulation is None:
+            raise RuntimeError("SimBackend.setup() has not been called")
+        return simulation.clock
 
     def bindings(self) -> dict[str, Any]:
         return self.simulation.bindings()
@@ -155,7 +161,10 @@ class SimBackend:
         self.simulation.set_label(label or None)
 
     def after_step(self, dt_ms: float) -> None:
-        self.simulation.advance(dt_ms)
+        advance = self._advance  # after every step: no property chain
+        if advance is None:
+            raise RuntimeError("SimBackend.setup() has not been called")
+        advance(dt_ms)
 
     def distance_mm(self) -> float:
         return self.simulation.distance_mm
