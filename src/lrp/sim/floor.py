@@ -169,7 +169,14 @@ class FloorMap:
         if edge >= radius:
             return self.white
         width = tile[1][index + round(fv) * _TILE_NODES + round(fu)]
-        covered = _disc_fraction(-edge / radius)
+        near_side = -edge / radius  # `_disc_fraction` of it, written out
+        if near_side <= -1.0:
+            covered = 0.0
+        elif near_side >= 1.0:
+            covered = 1.0
+        else:
+            covered = (math.acos(-near_side)
+                       + near_side * math.sqrt(1.0 - near_side * near_side)) / math.pi
         far_side = (-edge - width) / radius
         if far_side > -1.0:  # the spot also reaches past the stroke's other edge
             covered -= _disc_fraction(far_side)

@@ -113,8 +113,23 @@ class Drive:
                 if reach < piece:
                     piece = reach
             travel = speed * piece
-            dl = _consume(left, travel) if left else 0.0
-            dr = _consume(right, travel) if right else 0.0
+            dl = dr = 0.0
+            if left:  # `_consume`, written out
+                head = left[0]
+                if abs(head) <= travel + TRAVEL_EPSILON:
+                    left.popleft()
+                    dl = head
+                else:
+                    dl = copysign(travel, head)
+                    left[0] = head - dl
+            if right:
+                head = right[0]
+                if abs(head) <= travel + TRAVEL_EPSILON:
+                    right.popleft()
+                    dr = head
+                else:
+                    dr = copysign(travel, head)
+                    right[0] = head - dr
             # `arc_xy`, written out: this loop runs once or twice per substep
             turn = (dr - dl) / wheel_base
             forward = (dl + dr) / 2
@@ -130,14 +145,3 @@ class Drive:
             x, y, theta = constrain(x, y, moved_x, moved_y, moved_theta)
             duration -= piece
         return x, y, theta
-
-
-def _consume(commands: deque[float], travel: float) -> float:
-    """Take up to `travel` mm from the head command (there is one); the signed distance driven."""
-    head = commands[0]
-    if abs(head) <= travel + TRAVEL_EPSILON:
-        commands.popleft()
-        return head
-    step = copysign(travel, head)
-    commands[0] = head - step
-    return step

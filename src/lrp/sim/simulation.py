@@ -177,7 +177,12 @@ class Simulation:
                 self._time = target
                 return
             if boundary > self._time and drive.busy:
-                self._move(boundary - self._time)
+                old = self._pose  # `_move`, written out: the usual substep
+                moved = drive.advance(old[0], old[1], old[2], boundary - self._time,
+                                      self._constrain)
+                if moved != old:
+                    self._pose = _pose(moved)
+                    self._version += 1
             self._time = boundary
             self._tick += 1
             x, y, theta = self._pose
