@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 import lrp
 from lrp.language.errors import Span
 from lrp.language.incremental import reparse
+from lrp.language.positions import same_node
 from lrp.language.syntax import Code
 
 FOLLOWER = (Path(__file__).resolve().parents[2] / "examples" / "line_follower.lrp").read_text()
@@ -93,3 +94,70 @@ def test_retyping_a_machine_name_on_its_header_line_reuses_every_item():
         except lrp.LRPSyntaxError as error:
             got = str(error)
         assert got == expected
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, len(FOLLOWER)), st.integers(0, len(FOLLOWER)), st.integers(0, 6),
+       PIECES, PIECES)
+def test_reparse_equals_a_full_parse_after_two_edits_far_apart(at, other, removed, piece,
+                                                               second):
+    first, last = sorted((at, other))
+    old = lrp.parse(FOLLOWER)
+    new = (FOLLOWER[:first] + piece + FOLLOWER[first + removed:last]
+           + second + FOLLOWER[max(last, first + removed):])
+    assert outcome(lambda: reparse(old, new)) == outcome(lambda: lrp.parse(new))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 10_000), st.integers(0, 8), PIECES), min_size=2,
+                max_size=5))
+def test_a_chain_of_reparses_equals_full_parses(edits):
+    """Each re-parse starts from the last one's program, whose later items were moved
+    lazily: moving them again must still give every position a full parse gives."""
+    program = lrp.parse(FOLLOWER)
+    text = FOLLOWER
+    for at, removed, piece in edits:
+        at %= len(text) + 1
+        text = text[:at] + piece + text[at + removed:]
+        try:
+            program = reparse(program, text)
+        except lrp.LRPSyntaxError as error:
+            assert outcome(lambda: lrp.parse(text)) == ("error", str(error))  # noqa: B023
+            text = program.source
+            continue
+        assert everything(program) == everything(lrp.parse(text))
+
+
+BIG = "\n".join([
+    "(var limit := [100])",
+    "(machine big",
+    "  (var count := [0])",
+    *(f"  (state s{n} (running [count = count + {n}]))" for n in range(30)),
+    *(f"  (ontime limit s{n} -> s{(n + 1) % 30} t{n})" for n in range(30)),
+    ")",
+    "(machine other (state a) (state b) (eps a -> b))",
+    "(spawn big s0)",
+]) + "\n"
+
+
+def test_an_edit_on_a_machine_header_after_its_name_is_followed_inside_it():
+    old = lrp.parse(BIG, "big.lrp")
+    for text in (BIG.replace("(machine big", "(machine big (var early := [1])"),
+                 BIG.replace("(machine big", "(machine big ; a comment"),
+                 BIG.replace("(machine big", "(machine big (state x)\n  (state y)")):
+        new = reparse(old, text)
+        assert everything(new) == everything(lrp.parse(text, "big.lrp"))
+        assert same_node(new.machines[1], old.machines[1])  # not re-read: maybe moved
+        assert new.machines[0].states[-1].running is not None
+    for text in (BIG.replace("(machine big", "(machine bigger (var q := [1])"),
+                 BIG.replace("(machine big", "(machine big)")):
+        assert outcome(lambda: reparse(old, text)) == outcome(  # noqa: B023
+            lambda: lrp.parse(text, "big.lrp"))  # noqa: B023
+
+
+def test_a_machine_and_its_spawn_renamed_in_one_edit_reuse_every_state():
+    old = lrp.parse(BIG, "big.lrp")
+    text = BIG.replace("(machine big", "(machine bigger").replace("(spawn big", "(spawn bigger")
+    new = reparse(old, text)
+    assert everything(new) == everything(lrp.parse(text, "big.lrp"))
+    assert new.machines[0].states[5] is old.machines[0].states[5]

@@ -42,17 +42,6 @@ def _normalize(dedented: str) -> str:
     return "\n".join(line.rstrip() for line in dedented.strip("\n").split("\n")).strip()
 
 
-def shift_code_lines(code: CodeType, delta: int) -> CodeType:
-    """The code object with every line number, nested code included, moved by `delta`."""
-    if delta == 0:
-        return code
-    consts = tuple(
-        shift_code_lines(const, delta) if isinstance(const, CodeType) else const
-        for const in code.co_consts
-    )
-    return code.replace(co_firstlineno=code.co_firstlineno + delta, co_consts=consts)
-
-
 _TOP_STORES = {"STORE_NAME", "DELETE_NAME"}
 _NESTED_STORES = {"STORE_GLOBAL", "DELETE_GLOBAL"}
 _OPAQUE = {"globals", "vars", "locals", "exec", "eval", "__import__"}

@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from .positions import same_node, same_nodes
 from .printer import format_item
 from .syntax import Block, Machine, Program, Spawn, State
 
@@ -249,7 +250,7 @@ class _Found:
 
 def _diff_scope(found: _Found, kind: str, machine: str, before: tuple[Any, ...],
                 after: tuple[Any, ...], content: Callable[[Any], Content]) -> None:
-    if before is after or before == after:
+    if same_nodes(before, after) or before == after:
         return  # equal blocks have equal sources, hence equal texts
     found.compare(kind, machine, {i.name: content(i) for i in before},
                   {i.name: content(i) for i in after})
@@ -278,12 +279,12 @@ def _subtree(machine: Machine, parent: str) -> list[Element]:
 
 
 def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
-    if old is new:
+    if same_node(old, new):
         return
     path = new.path
     _diff_scope(found, "var", path, old.variables, new.variables, lambda v: v.init.text)
     _diff_scope(found, "event", path, old.events, new.events, lambda e: e.block.text)
-    if old.transitions != new.transitions:
+    if not same_nodes(old.transitions, new.transitions) and old.transitions != new.transitions:
         before: dict[Element, Content] = {}
         after: dict[Element, Content] = {}
         _transition_elements(old, before)
@@ -297,7 +298,7 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
             found.added.append(Element("state", path, state.name))
             for nested in state.machines:
                 found.added.extend(_subtree(nested, f"{path}/{state.name}"))
-        elif previous is not state and previous != state:
+        elif not same_node(previous, state) and previous != state:
             if state_content(previous) != state_content(state):
                 found.changed.append(Element("state", path, state.name))
             _diff_machines(found, f"{path}/{state.name}", previous.machines, state.machines)

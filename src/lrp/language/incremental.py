@@ -3,27 +3,35 @@
 A live edit usually changes a few characters of a large text. `reparse` finds the lines the
 edit touched, the innermost container (the program, or a top-level machine) whose items
 cover them, and parses just those items again; items before them are reused as they are,
-items after them are reused with their line numbers moved. The result equals
-``parse(new_text)`` in every field, positions included (a property test checks this); when
-the edit changes the structure in a way this cannot follow, it falls back to a full parse.
+items after them are reused moved to their new lines (lazily: `positions`). Edits far apart
+(a machine's name and the spawn naming it) are followed one line at a time. The result
+equals ``parse(new_text)`` in every field, positions included (a property test checks
+this); when the edit changes the structure in a way this cannot follow, it falls back to a
+full parse that still reuses every compiled block whose text and position it knows.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import re
+import threading
 from bisect import bisect_right
+from collections import OrderedDict
+from collections.abc import Callable, Sequence
 from typing import Any
 
-from .blocks import program_blocks, shift_code_lines
+from .blocks import program_blocks
 from .errors import LRPSyntaxError, Span
 from .lexer import Lexer, normalize_newlines
-from .parser import MachineItem, Parser, TopItem, build_machine, build_program
-from .syntax import Block, Code, Event, Machine, Program, State, Var
+from .parser import Parser
+from .positions import shifted
+from .syntax import Block, Event, Export, Import, Machine, Program, Spawn, State, Transition, Var
 
 
 class _Fallback(Exception):
     """The edit cannot be followed item by item: parse the whole text."""
+
+
+HUNKS = 4  # separate edits followed one by one before the whole edited stretch is re-read
 
 
 def reparse(old: Program, text: str) -> Program:
@@ -34,13 +42,26 @@ def reparse(old: Program, text: str) -> Program:
     text = normalize_newlines(text)
     if text == old.source:
         return old
-    reader = _Reparse(old, text)
     try:
-        return reader.program()
+        return _follow(old, text, HUNKS)
     except (_Fallback, LRPSyntaxError):
         # A full parse, but blocks whose text and position are unchanged are not compiled
         # again: with 2,000 states that is most of a parse's time.
-        return Parser(text, old.filename, reuse=reader.reusable).program()
+        return Parser(text, old.filename, reuse=_Reparse(old, text).reusable).program()
+
+
+def _follow(old: Program, text: str, hunks: int) -> Program:
+    """The edit followed item by item; when it spans several lines and `hunks` allows,
+    its first edited line first, then the rest (each step a valid program, or this fails)."""
+    reader = _Reparse(old, text)
+    if hunks > 1 and reader.last_line - reader.first_line >= 2:
+        first = reader.first_line_only()
+        if first is not None:
+            try:
+                return _follow(_follow(old, first, 1), text, hunks - 1)
+            except (_Fallback, LRPSyntaxError):
+                pass  # the first line alone does not parse: read the whole stretch
+    return reader.program()
 
 
 def common_prefix(a: str, b: str) -> int:
@@ -72,12 +93,15 @@ def common_suffix(a: str, b: str, limit: int) -> int:
     return low
 
 
+_NEWLINE = re.compile("\n")
+
+
 class _Lines:
     """Offsets of line starts, to turn spans into offsets and back."""
 
-    def __init__(self, text: str) -> None:
-        self.starts = [0] + [match.end() for match in re.finditer("\n", text)]
-        self.length = len(text)
+    def __init__(self, starts: list[int], length: int) -> None:
+        self.starts = starts
+        self.length = length
 
     def offset(self, line: int, column: int) -> int:
         return self.starts[line - 1] + column - 1
@@ -89,41 +113,24 @@ class _Lines:
         return self.starts[line] if line < len(self.starts) else self.length
 
 
-def shift(node: Any, lines: int) -> Any:
-    """A copy of a syntax node with every position and code line moved by `lines`."""
-    kind = type(node)
-    if lines == 0 or kind in _PLAIN:
-        return node
-    if kind is Span:  # _make builds the tuple in C; a named tuple's __new__ is Python
-        return _make_span((node.line + lines, node.column, node.end_line + lines,
-                           node.end_column, node.file))
-    if kind is tuple:
-        return tuple([shift(item, lines) for item in node])
-    if kind is Code:
-        return Code(
-            shift_code_lines(node.body, lines) if node.body is not None else None,
-            shift_code_lines(node.tail, lines) if node.tail is not None else None,
-            node.column_offset, node.normalized, node.assigns, node.warnings,
-        )
-    names = _FIELDS.get(kind)
-    if names is None:
-        if not (dataclasses.is_dataclass(node) and not isinstance(node, type)):
-            return node
-        names = _FIELDS[kind] = tuple(f.name for f in dataclasses.fields(node))
-    return kind(*[shift(getattr(node, name), lines) for name in names])
+# The line starts of the last programs re-read, so the next edit need not scan their text.
+_KNOWN_LINES: OrderedDict[int, tuple[Program, list[int]]] = OrderedDict()
+_KNOWN_LOCK = threading.Lock()
 
 
-_FIELDS: dict[type, tuple[str, ...]] = {}
-_make_span = Span._make
-_PLAIN = {str, int, bool, type(None)}
+def _line_starts(program: Program) -> list[int]:
+    with _KNOWN_LOCK:
+        known = _KNOWN_LINES.get(id(program))
+    if known is not None and known[0] is program:
+        return known[1]
+    return [0] + [match.end() for match in _NEWLINE.finditer(program.source)]
 
 
-def _in_order(items: list[Any]) -> list[Any]:
-    return sorted(items, key=lambda item: (item.span.line, item.span.column))
-
-
-def _machine_items(machine: Machine) -> list[Any]:
-    return [*machine.states, *machine.variables, *machine.events, *machine.transitions]
+def _remember_lines(program: Program, starts: list[int]) -> None:
+    with _KNOWN_LOCK:
+        _KNOWN_LINES[id(program)] = (program, starts)
+        while len(_KNOWN_LINES) > 8:
+            _KNOWN_LINES.popitem(last=False)
 
 
 def _repath(machine: Machine, name: str, path: str, name_span: Span | None) -> Machine:
@@ -141,35 +148,66 @@ def _repath(machine: Machine, name: str, path: str, name_span: Span | None) -> M
 
 # "(machine NAME" with the layout the lexer allows between them.
 _MACHINE_HEADER = re.compile(r"\((?:\s+|;[^\n]*)*machine(?:\s+|;[^\n]*)+(?:[^\W]|-(?!>))+")
-_UNIQUE_KINDS = (Var, Machine, State, Event)
+# The kinds of items of the program and of a machine, in the order of their fields.
+_TOP_KINDS: tuple[type, ...] = (Var, Machine, Spawn, Import, Export)
+_MACHINE_KINDS: tuple[type, ...] = (State, Var, Event, Transition)
+_UNIQUE_KINDS = (Var, Machine, State, Event)  # one name per scope
+
+
+def _end(item: Any) -> tuple[int, int]:
+    span = item.span
+    return (span.end_line, span.end_column)
+
+
+def _start_line(item: Any) -> int:
+    return item.span.line  # type: ignore[no-any-return]
 
 
 class _Reparse:
     def __init__(self, old: Program, text: str) -> None:
         self.old = old
         self.text = text
-        self.old_lines = _Lines(old.source)
-        self.new_lines = _Lines(text)
-        self.line_delta = len(self.new_lines.starts) - len(self.old_lines.starts)
+        old_starts = _line_starts(old)
+        self.old_lines = _Lines(old_starts, len(old.source))
         self.char_delta = len(text) - len(old.source)
         prefix = common_prefix(old.source, text)
         limit = min(len(old.source), len(text)) - prefix
         suffix = common_suffix(old.source, text, limit)
         self.prefix, self.suffix = prefix, suffix
+        old_end = len(old.source) - suffix
+        # Line starts of the new text: those up to the edit kept, those after it moved.
+        new_starts = old_starts[:bisect_right(old_starts, prefix)]
+        new_starts += [match.end() for match in _NEWLINE.finditer(text, prefix, old_end
+                                                                    + self.char_delta)]
+        delta = self.char_delta
+        new_starts += [start + delta for start in old_starts[bisect_right(old_starts, old_end):]]
+        self.new_lines = _Lines(new_starts, len(text))
+        self.line_delta = len(new_starts) - len(old_starts)
         # The edit, widened to whole lines of the old text: [start, stop).
         first_line = self.old_lines.line_of(prefix)
-        last_line = self.old_lines.line_of(max(len(old.source) - suffix, prefix))
+        last_line = self.old_lines.line_of(max(old_end, prefix))
         self.start = self.old_lines.starts[first_line - 1]
         self.stop = self.old_lines.line_end(last_line)
         self.first_line, self.last_line = first_line, last_line
         self._blocks: dict[tuple[str, Span], tuple[Block, int]] | None = None
-        self.lexer = Lexer(text, old.filename, self.new_lines.starts)
+        self.lexer = Lexer(text, old.filename, new_starts)
 
-    def extent(self, node: Any) -> tuple[int, int]:
-        """Offsets of a node of the old program in the old text."""
+    def first_line_only(self) -> str | None:
+        """The old text with only the edit's first line changed as in the new text (the
+        rest as it was), when the rest of the edit lies on later lines; else None."""
+        old, new = self.old.source, self.text
+        old_end, new_end = old.find("\n", self.prefix), new.find("\n", self.prefix)
+        if old_end < 0 or new_end < 0 or old_end >= len(old) - self.suffix:
+            return None
+        middle = new[:new_end] + old[old_end:]
+        return middle if middle not in (old, new) else None
+
+    def offset_of(self, node: Any, end: bool = False) -> int:
+        """The offset in the old text where a node of the old program starts (or ends)."""
         span = node.span
-        return (self.old_lines.offset(span.line, span.column),
-                self.old_lines.offset(span.end_line, span.end_column))
+        if end:
+            return self.old_lines.offset(span.end_line, span.end_column)
+        return self.old_lines.offset(span.line, span.column)
 
     def reusable(self, text: str, span: Span) -> Block | None:
         """The old program's block with this text at this span of the new text, if any:
@@ -190,46 +228,62 @@ class _Reparse:
         if found is None:
             return None
         block, lines = found
-        return block if lines == 0 else shift(block, lines)
+        return block if lines == 0 else shifted(block, lines)
 
-    def touched(self, items: list[Any]) -> range:
-        """The indices of the items (in textual order) that overlap the edited lines, found
-        by bisection: an item overlaps unless it ends before the first edited line or starts
-        after the last one. Empty ranges start where the edit falls between items."""
-        first = bisect_right(items, (self.first_line, 1),
-                             key=lambda item: (item.span.end_line, item.span.end_column))
-        last = bisect_right(items, self.last_line, key=lambda item: item.span.line)
-        return range(first, max(first, last))
+    def touched(self, items: Sequence[Any]) -> tuple[int, int]:
+        """The indices [first, last) of the items (one kind, in textual order) that overlap
+        the edited lines, by bisection: an item overlaps unless it ends before the first
+        edited line or starts after the last one."""
+        first = bisect_right(items, (self.first_line, 1), key=_end)
+        last = bisect_right(items, self.last_line, key=_start_line)
+        return first, max(first, last)
+
+    # -- the program ------------------------------------------------------------------
 
     def program(self) -> Program:
         old = self.old
-        items: list[Any] = _in_order(
-            [*old.variables, *old.machines, *old.spawns, *old.imports, *old.exports])
-        touched = self.touched(items)
-        if len(touched) == 1 and isinstance(items[touched[0]], Machine):
-            position = touched[0]
-            renamed = self.renamed_machine(items[position], items)
-            if renamed is not None:
-                return build_program([*items[:position], renamed, *items[position + 1:]],
-                                     self.text, old.filename)
-            start, stop = self.extent(items[position])
-            if start < self.start and self.stop < stop:
-                rebuilt = [*items[:position], self.machine(items[position]),
-                           *(shift(item, self.line_delta) for item in items[position + 1:])]
-                return build_program(rebuilt, self.text, old.filename)
-        fresh = self.splice(items, lambda parser: parser.program_items(), 0, len(old.source))
-        return build_program(fresh, self.text, old.filename)
+        groups = (old.variables, old.machines, old.spawns, old.imports, old.exports)
+        cuts = [self.touched(items) for items in groups]
+        first, last = cuts[1]
+        if last - first == 1 and all(a == b for a, b in cuts[:1] + cuts[2:]):
+            machine = old.machines[first]  # the only item the edit touched
+            edited = self.renamed_machine(machine) or self.machine(machine)
+            if edited is not None:
+                machines = (*old.machines[:first], edited, *old.machines[last:])
+                return self.build_program(old.variables, machines, old.spawns, old.imports,
+                                          old.exports, cuts)
+        variables, machines, spawns, imports, exports = self.splice(
+            groups, cuts, _TOP_KINDS, lambda parser: parser.program_items(), 0, len(old.source))
+        return self.build_program(variables, machines, spawns, imports, exports, None)
 
-    def renamed_machine(self, machine: Machine, items: list[Any]) -> Machine | None:
+    def build_program(self, variables: tuple[Any, ...], machines: tuple[Any, ...],
+                      spawns: tuple[Any, ...], imports: tuple[Any, ...],
+                      exports: tuple[Any, ...], cuts: list[tuple[int, int]] | None
+                      ) -> Program:
+        """The new program; with `cuts`, the groups are the old ones (one machine replaced)
+        whose items after the edit still have to be moved."""
+        if cuts is not None:
+            variables, machines, spawns, imports, exports = (
+                _moved_after(items, cut[1], self.line_delta)
+                for items, cut in zip((variables, machines, spawns, imports, exports), cuts,
+                                      strict=True)
+            )
+        program = Program(variables, machines, spawns, self.text, self.old.filename,
+                          imports, exports)
+        _remember_lines(program, self.new_lines.starts)
+        return program
+
+    def renamed_machine(self, machine: Machine) -> Machine | None:
         """The machine under a new name, when the edit only retyped the name on its header
         line (nothing else on that line moves); None when it did more."""
         if self.line_delta != 0 or machine.name_span is None:
             return None
         name_span = machine.name_span
-        if name_span.line == machine.span.end_line or any(
-            item.span.line == name_span.line for item in _machine_items(machine)
-        ):
+        if name_span.line == machine.span.end_line:
             return None
+        kinds = (machine.states, machine.variables, machine.events, machine.transitions)
+        if any(items and items[0].span.line == name_span.line for items in kinds):
+            return None  # an item starts on the header line
         begin = self.old_lines.offset(name_span.line, name_span.column)
         end = self.old_lines.offset(name_span.end_line, name_span.end_column)
         if not (begin <= self.prefix and len(self.old.source) - self.suffix <= end):
@@ -239,51 +293,67 @@ class _Reparse:
         if len(tokens) != 2 or tokens[0].kind != "name" or tokens[1].kind != "eof":
             return None
         name = tokens[0].text
-        if any(isinstance(item, Machine) and item.name == name for item in items):
+        if any(item.name == name for item in self.old.machines):
             return None  # a duplicate: the full parse names both
         return _repath(machine, name, name, tokens[0].span)
 
-    def machine(self, machine: Machine) -> Machine:
-        """The machine with its touched items re-read; the edit lies strictly inside it."""
-        start, stop = self.extent(machine)
+    def machine(self, machine: Machine) -> Machine | None:
+        """The machine with its touched items re-read, when the edit lies inside it: after
+        its name (on the header line, say) and before the line of its closing ``)``."""
+        start, stop = self.offset_of(machine), self.offset_of(machine, end=True)
+        if machine.name_span is None or not self.stop < stop:
+            return None
         header = _MACHINE_HEADER.match(self.text, start)
-        if header is None or header.end() > self.start:
-            raise _Fallback
-        items: list[Any] = _in_order(
-            [*machine.states, *machine.variables, *machine.events, *machine.transitions]
-        )
-        fresh = self.splice(
-            items, lambda parser: parser.machine_items(machine.path, machine.name),
-            header.end(), stop - 1,
-        )
+        name_end = self.old_lines.offset(machine.name_span.end_line,
+                                         machine.name_span.end_column)
+        if header is None or header.end() != name_end or name_end > self.prefix:
+            return None  # the name itself changed
+        groups = (machine.states, machine.variables, machine.events, machine.transitions)
+        cuts = [self.touched(items) for items in groups]
+        states, variables, events, transitions = self.splice(
+            groups, cuts, _MACHINE_KINDS,
+            lambda parser: parser.machine_items(machine.path, machine.name), name_end, stop - 1)
         span = machine.span
         moved = Span(span.line, span.column, span.end_line + self.line_delta, span.end_column)
-        return build_machine(machine.name, machine.path, fresh, moved, machine.name_span)
+        return Machine(machine.name, machine.path, states, variables, events, transitions,
+                       moved, machine.name_span)
 
-    def splice(self, items: list[Any], read: Any, content_start: int, content_stop: int
-               ) -> list[Any]:
-        """The items before the edit as they are, the touched ones re-read, the ones after
-        it moved. `content_start`/`content_stop` bound the container's items (old text)."""
-        touched = self.touched(items)
-        if touched:
-            before, after = touched[0], touched[-1] + 1
-        else:
-            before = after = touched.start
-        old_start = self.extent(items[before - 1])[1] if before > 0 else content_start
-        old_stop = self.extent(items[after])[0] if after < len(items) else content_stop
+    def splice(self, groups: Sequence[tuple[Any, ...]], cuts: list[tuple[int, int]],
+               kinds: tuple[type, ...], read: Callable[[Parser], list[Any]],
+               content_start: int, content_stop: int) -> list[tuple[Any, ...]]:
+        """Each group (the items of one kind, in textual order) with its touched items
+        re-read: the items before the edit as they are, those after it moved.
+        `content_start`/`content_stop` bound the container's items (old text)."""
+        old_start, old_stop = content_start, content_stop
+        for items, (first, last) in zip(groups, cuts, strict=True):
+            if first > 0:
+                old_start = max(old_start, self.offset_of(items[first - 1], end=True))
+            if last < len(items):
+                old_stop = min(old_stop, self.offset_of(items[last]))
         tokens = self.lexer.tokens(old_start, old_stop + self.char_delta)
         many = old_stop - old_start > 20_000  # re-reading a large region: reuse its blocks
         parser = Parser(self.text, self.old.filename, tokens,
                         reuse=self.reusable if many else None)
-        fresh: list[TopItem | MachineItem] = read(parser)
+        fresh = read(parser)
         if parser.peek().kind != "eof":
             raise _Fallback
-        result = [*items[:before], *fresh, *(shift(i, self.line_delta) for i in items[after:])]
-        seen: set[tuple[str, str]] = set()
-        for item in result:
-            if isinstance(item, _UNIQUE_KINDS):
-                key = (type(item).__name__, item.name)
-                if key in seen:
-                    raise _Fallback  # the full parse names both positions
-                seen.add(key)
+        result = []
+        for items, (first, last), kind in zip(groups, cuts, kinds, strict=True):
+            new: list[Any] = [item for item in fresh if type(item) is kind]
+            if new and kind in _UNIQUE_KINDS:
+                names = {item.name for item in new}
+                if any(item.name in names for item in (*items[:first], *items[last:])):
+                    raise _Fallback  # a duplicate: the full parse names both positions
+            if not new and first == last:
+                result.append(_moved_after(items, last, self.line_delta))
+            else:
+                result.append((*items[:first], *new,
+                               *(shifted(item, self.line_delta) for item in items[last:])))
         return result
+
+
+def _moved_after(items: tuple[Any, ...], index: int, lines: int) -> tuple[Any, ...]:
+    """The items, those from `index` on moved by `lines`."""
+    if lines == 0 or index >= len(items):
+        return items
+    return (*items[:index], *(shifted(item, lines) for item in items[index:]))

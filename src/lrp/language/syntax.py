@@ -3,7 +3,8 @@
 Nodes are frozen, slotted dataclasses that never change once parsed. Positions (`Span`) are
 excluded from equality, so two parses of texts that differ only in layout compare equal.
 Machines carry their lexical path (``follower/looking/lookalgo``), the stable key the runtime
-uses for everything it keeps about them.
+uses for everything it keeps about them. A node that a re-parse moved to other lines
+computes its positions when they are first read (`positions`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from types import CodeType
 from typing import Literal
 
 from .errors import Span
+from .positions import Positioned, shift_code_lines
 
 TransitionKind = Literal["on", "wildcard", "eps", "ontime"]
 
@@ -37,9 +39,17 @@ class Code:
     assigns: frozenset[str] | None = None
     warnings: tuple[tuple[str, int, int], ...] = ()  # Python's: (message, line, column)
 
+    def moved(self, lines: int) -> Code:
+        """The code with its line numbers moved by `lines` (a block that moved)."""
+        return Code(
+            shift_code_lines(self.body, lines) if self.body is not None else None,
+            shift_code_lines(self.tail, lines) if self.tail is not None else None,
+            self.column_offset, self.normalized, self.assigns, self.warnings,
+        )
+
 
 @dataclass(frozen=True, slots=True)
-class Block:
+class Block(Positioned):
     """Python source between ``[`` and ``]``; its value is that of its last expression."""
 
     source: str
@@ -53,7 +63,7 @@ class Block:
 
 
 @dataclass(frozen=True, slots=True)
-class Var:
+class Var(Positioned):
     """``(var NAME := [init])``: a global, or a variable of each instance of its machine."""
 
     name: str
@@ -63,7 +73,7 @@ class Var:
 
 
 @dataclass(frozen=True, slots=True)
-class Event:
+class Event(Positioned):
     """``(event NAME [condition])``: occurs when the condition is a boolean true."""
 
     name: str
@@ -73,7 +83,7 @@ class Event:
 
 
 @dataclass(frozen=True, slots=True)
-class Spawn:
+class Spawn(Positioned):
     """``(spawn MACHINE STATE)``: start an instance of a machine in a start state."""
 
     machine: str
@@ -84,7 +94,7 @@ class Spawn:
 
 
 @dataclass(frozen=True, slots=True)
-class Transition:
+class Transition(Positioned):
     """A transition of a machine.
 
     `kind` is ``on`` (an event, named or an inline block), ``wildcard`` (``*->``, from every
@@ -127,7 +137,7 @@ class Transition:
 
 
 @dataclass(frozen=True, slots=True)
-class State:
+class State(Positioned):
     """A state: entry items (blocks and spawns, in order), running and exit blocks, and the
     machines nested in it."""
 
@@ -141,7 +151,7 @@ class State:
 
 
 @dataclass(frozen=True, slots=True)
-class Machine:
+class Machine(Positioned):
     """A state machine; `path` is its lexical path, e.g. ``follower/looking/lookalgo``."""
 
     name: str
@@ -167,7 +177,7 @@ class Machine:
 
 
 @dataclass(frozen=True, slots=True)
-class Import:
+class Import(Positioned):
     """``(import 'path.lrp')``: the exported machines and the globals of a module; `path` is
     relative to the importing file."""
 
@@ -177,7 +187,7 @@ class Import:
 
 
 @dataclass(frozen=True, slots=True)
-class Export:
+class Export(Positioned):
     """``(export name ...)``: the machines a module offers to the programs importing it."""
 
     names: tuple[str, ...]
