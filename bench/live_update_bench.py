@@ -2,13 +2,16 @@
 
 Run: `python bench/live_update_bench.py` (part of `make bench`). Each figure is the median of
 20 updates (parse + plan + apply), each applied to a fresh interpreter that runs the original
-program, so restarts and renames are measured as they happen. Budgets: 16 ms (one frame of
-the editor) for 2,000 states, 0.5 ms for the line follower. The figures of the policies
-`local` and `paper` are printed side by side; the machine is shared and noisy.
+program, so restarts and renames are measured as they happen; one line applies 20 edits in a
+row to one interpreter, as typing does. Budgets, printed beside each figure: 16 ms (one frame
+of the editor) for 2,000 states, 0.5 ms for the line follower, for the default policy
+`local`; `paper`'s figures are printed beside them. The load average is printed too: the
+machine may be shared and noisy.
 """
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from collections.abc import Callable
@@ -122,17 +125,46 @@ def letter_by_letter(source: str) -> tuple[int, bool, float]:
     return restarts, kept, statistics.median(timings)
 
 
+def consecutive(source: str, count: int = REPEATS) -> tuple[float, bool]:
+    """Median ms of `count` states inserted mid-machine one after another into one running
+    interpreter, each edit made to the text of the last: what typing in an editor does."""
+    clock = lrp.ManualClock()
+    interpreter = lrp.Interpreter(source, clock=clock)
+    interpreter.step()
+    timings = []
+    mid = "  (state s1000 "
+    continued = True
+    for number in range(count):
+        source = source.replace(mid, f"  (state added{number})\n{mid}")
+        started = time.perf_counter()
+        result = interpreter.update(source)
+        timings.append((time.perf_counter() - started) * 1000)
+        continued = continued and result.applied and not result.restarted
+    return statistics.median(timings), continued
+
+
+def verdict(ms: float, budget: float) -> str:
+    return f"{budget:g} ms  {'ok' if ms < budget else 'OVER'}"
+
+
 def main() -> None:
-    print(f"lrp live-update benchmark (median of {REPEATS} updates, ms)")
+    load = ", ".join(f"{figure:.2f}" for figure in os.getloadavg())
+    print(f"lrp live-update benchmark (median of {REPEATS} updates, ms; load average {load})")
     big = big_program()
-    print("  2,000 states (budget 16 ms)                          local    paper")
+    print(f"  2,000 states{'local':>47}    paper   budget (local)")
     for name, edited in edits_of_big(big).items():
         local, summary = median_update_ms(big, edited, "local")
         paper, _ = median_update_ms(big, edited, "paper")
-        print(f"    {name:<52} {local:6.2f}   {paper:6.2f}   [{summary[16:80]}]")
+        print(f"    {name:<52} {local:6.2f}   {paper:6.2f}   {verdict(local, 16)}"
+              f"   [{summary[16:70]}]")
+    ms, continued = consecutive(big)
+    print(f"    {'20 states inserted one after another (each edit':<52} {ms:6.2f}"
+          f"            {verdict(ms, 16)}   [{'continued' if continued else 'RESTARTED'}]")
+    print(f"    {'  of the last program, as typing does)':<52}")
     restarts, kept, ms = letter_by_letter(big)
-    print(f"  active state renamed letter by letter, 10 updates: {restarts} restarts, "
-          f"state and timers {'kept' if kept else 'LOST'}, {ms:.2f} ms median")
+    print(f"    {'the active state renamed letter by letter (10)':<52} {ms:6.2f}"
+          f"            {verdict(ms, 16)}   [{restarts} restarts, state and timers "
+          f"{'kept' if kept else 'LOST'}]")
     follower = {
         "a global added": LINE_FOLLOWER.replace(
             "(var turn := [100])", "(var turn := [100]) (var extra := [1])"),
@@ -140,11 +172,11 @@ def main() -> None:
         "a running block edited": LINE_FOLLOWER.replace(
             "(running [motors.forward(step)])", "(running [motors.forward(step * 2)])"),
     }
-    print("  line follower (budget 0.5 ms)                        local    paper")
+    print(f"  line follower{'local':>46}    paper   budget (local)")
     for name, edited in follower.items():
         local, _ = median_update_ms(LINE_FOLLOWER, edited, "local", follower_bindings)
         paper, _ = median_update_ms(LINE_FOLLOWER, edited, "paper", follower_bindings)
-        print(f"    {name:<52} {local:6.2f}   {paper:6.2f}")
+        print(f"    {name:<52} {local:6.2f}   {paper:6.2f}   {verdict(local, 0.5)}")
 
 
 if __name__ == "__main__":

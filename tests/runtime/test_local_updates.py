@@ -101,6 +101,18 @@ def test_a_renamed_machine_continues_under_its_new_path(make, clock):
     assert snapshot["instances"][0]["children"][0]["path"] == "robot/a/k"
 
 
+def test_a_rename_lists_the_renamed_element_not_everything_it_holds(make, clock):
+    edited = NESTED.replace("(machine m ", "(machine robot ").replace("(spawn m a)",
+                                                                      "(spawn robot a)")
+    local = started(make, clock, "local").update(edited)
+    assert (local.removed, local.added) == (("machine m", "spawn m"),
+                                            ("machine robot", "spawn robot"))
+    paper = started(make, clock, "paper").update(edited)  # no renames: every element moved
+    assert "state robot/a/k/i" in paper.added and "var m/a/k:c" in paper.removed
+    state = started(make, clock, "local").update(NESTED.replace("(state a", "(state alpha"))
+    assert (state.removed, state.added) == (("state m/a",), ("state m/alpha",))
+
+
 def test_a_renamed_nested_machine_with_its_spawn_continues(make, clock):
     it = started(make, clock, "local")
     result = it.update(NESTED.replace("(machine k", "(machine sweep")

@@ -17,7 +17,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import lrp
-from lrp.language.diff import diff, diff_elements, elements
+from lrp.language.diff import Element, ProgramDiff, diff, diff_elements, elements
+from lrp.language.syntax import Program
+from lrp.runtime.renames import same_content
 
 from .test_properties import (
     EVENTS,
@@ -121,6 +123,27 @@ def machine_path_of(program: Structure, target: Structure) -> str | None:
     return None
 
 
+def accounted(changes: ProgramDiff, before: Program, after: Program) -> bool:
+    """The old elements, moved by the renamed pairs and less the removed ones, plus the
+    added and changed ones, are exactly the new elements."""
+    moves = sorted(((old.key, new.key) for old, new in changes.renamed),
+                   key=lambda pair: -len(pair[0]))
+
+    def moved(path: str) -> str:
+        for old, new in moves:
+            if path == old or path.startswith(old + "/"):
+                return new + path[len(old):]
+        return path
+
+    removed = set(changes.removed)
+    rebuilt = {}
+    for element, content in elements(before).items():
+        if element not in removed:
+            rebuilt[Element(element.kind, moved(element.machine), element.name)] = content
+    rebuilt.update({key: changes.new[key] for key in (*changes.added, *changes.changed)})
+    return rebuilt == elements(after)
+
+
 def outside(it: lrp.Interpreter, machine_path: str) -> dict[str, tuple[Any, ...]]:
     """The instances outside the subtree of the machine at `machine_path`: state, variables
     and entry time by path."""
@@ -164,6 +187,9 @@ def test_random_edits_with_renames_keep_every_instance_in_one_existing_state(
         fast = diff(before, it.program)
         assert (fast.added, fast.removed, fast.changed) == (full.added, full.removed,
                                                             full.changed)
+        # with the rename rule, the renamed containers move what they hold: nothing else
+        # is missing or extra
+        assert accounted(diff(before, it.program, same_content), before, it.program)
         clock.advance(data.draw(st.integers(0, 300)))
         it.step()
         check_invariants(it)

@@ -114,12 +114,19 @@ def _machine_elements(machine: Machine, parent: str, found: dict[Element, Conten
 
 def _transition_elements(machine: Machine, found: dict[Element, Content]) -> None:
     path = machine.path
+    for name in _transition_names(machine):
+        found[Element("transition", path, name)] = None
+
+
+def _transition_names(machine: Machine) -> list[str]:
+    """The transitions' element names: their canonical texts, ``#2`` on a repeat."""
+    names = []
     counts: dict[str, int] = {}
     for transition in machine.transitions:
         text = transition.text()
         counts[text] = counts.get(text, 0) + 1
-        suffix = f" #{counts[text]}" if counts[text] > 1 else ""
-        found[Element("transition", path, f"{text}{suffix}")] = None
+        names.append(f"{text} #{counts[text]}" if counts[text] > 1 else text)
+    return names
 
 
 class Contents(Mapping[Element, Content]):
@@ -194,27 +201,38 @@ def _named(items: Iterable[Any], name: str, content: Callable[[Any], Content],
 @dataclass(frozen=True, slots=True)
 class ProgramDiff:
     """What changed between two programs; `changed` elements kept their key. `old` and
-    `new` map each program's elements to their contents."""
+    `new` map each program's elements to their contents. `renamed` pairs the machines and
+    states a diff with a rename rule recognised (old element, new element), outer first:
+    each is listed once as removed and once as added, what it holds not at all."""
 
     added: tuple[Element, ...]
     removed: tuple[Element, ...]
     changed: tuple[Element, ...]
     old: Mapping[Element, Content]
     new: Mapping[Element, Content]
+    renamed: tuple[tuple[Element, Element], ...] = ()
 
     @property
     def empty(self) -> bool:
         return not (self.added or self.removed or self.changed)
 
 
-def diff(old: Program, new: Program) -> ProgramDiff:
+Container = State | Machine
+RenameRule = Callable[[Container, Container], bool]
+
+
+def diff(old: Program, new: Program, renamed: RenameRule | None = None) -> ProgramDiff:
     """The elements added, removed and changed from `old` to `new`.
 
     The trees are compared machine by machine: subtrees that an incremental re-parse
-    reused (the same objects), or that compare equal, are passed over without listing
-    their elements, so an edit costs little more than the parts it touched.
+    reused (the same objects, or the same moved), or that compare equal, are passed over
+    without listing their elements, so an edit costs little more than the parts it touched.
+
+    With `renamed`, when one machine (or state) of a scope is removed and one added and
+    `renamed(old, new)` holds, the pair is a rename: both are listed, and their contents
+    are compared with each other rather than listed as removed and added.
     """
-    found = _Found()
+    found = _Found(renamed)
     _diff_scope(found, "var", "", old.variables, new.variables, lambda v: v.init.text)
     old_spawns: dict[str, str] = {}
     for spawn in old.spawns:
@@ -223,53 +241,83 @@ def diff(old: Program, new: Program) -> ProgramDiff:
     for spawn in new.spawns:
         new_spawns.setdefault(spawn.machine, spawn.state)
     found.compare("spawn", "", old_spawns, new_spawns)
-    _diff_machines(found, "", old.machines, new.machines)
+    _diff_machines(found, "", "", old.machines, new.machines)
     order = Element.sort_key
     return ProgramDiff(
         tuple(sorted(found.added, key=order)), tuple(sorted(found.removed, key=order)),
         tuple(sorted(found.changed, key=order)), Contents(old), Contents(new),
+        tuple(found.renamed),
     )
 
 
 class _Found:
-    def __init__(self) -> None:
+    def __init__(self, rule: RenameRule | None = None) -> None:
         self.added: list[Element] = []
         self.removed: list[Element] = []
         self.changed: list[Element] = []
+        self.rule = rule
+        self.renamed: list[tuple[Element, Element]] = []
 
-    def compare(self, kind: str, machine: str, before: dict[str, Any], after: dict[str, Any]
-                ) -> None:
-        """Elements of one kind in one scope, by name: `before` and `after` hold contents."""
+    def compare(self, kind: str, machine: str, before: dict[str, Any], after: dict[str, Any],
+                old_machine: str | None = None) -> None:
+        """Elements of one kind in one scope, by name: `before` and `after` hold contents;
+        the scope is `old_machine` in the old program when a rename moved it."""
         for name, content in after.items():
             if name not in before:
                 self.added.append(Element(kind, machine, name))
             elif before[name] != content:
                 self.changed.append(Element(kind, machine, name))
-        self.removed.extend(Element(kind, machine, name) for name in before if name not in after)
+        scope = machine if old_machine is None else old_machine
+        self.removed.extend(Element(kind, scope, name) for name in before if name not in after)
+
+    def pair(self, kind: str, gone: list[Container], came: list[Container], old_scope: str,
+             new_scope: str) -> tuple[Container, Container] | None:
+        """The one removed and the one added container of a scope, if the rule makes them
+        a rename (then both are listed, and recorded as renamed)."""
+        if self.rule is None or len(gone) != 1 or len(came) != 1:
+            return None
+        if not self.rule(gone[0], came[0]):
+            return None
+        before, after = Element(kind, old_scope, gone[0].name), Element(kind, new_scope,
+                                                                        came[0].name)
+        self.removed.append(before)
+        self.added.append(after)
+        self.renamed.append((before, after))
+        return gone[0], came[0]
 
 
 def _diff_scope(found: _Found, kind: str, machine: str, before: tuple[Any, ...],
-                after: tuple[Any, ...], content: Callable[[Any], Content]) -> None:
+                after: tuple[Any, ...], content: Callable[[Any], Content],
+                old_machine: str | None = None) -> None:
     if same_nodes(before, after) or before == after:
         return  # equal blocks have equal sources, hence equal texts
     found.compare(kind, machine, {i.name: content(i) for i in before},
-                  {i.name: content(i) for i in after})
+                  {i.name: content(i) for i in after}, old_machine)
 
 
-def _diff_machines(found: _Found, parent: str, before: tuple[Machine, ...],
+def _diff_machines(found: _Found, old_parent: str, parent: str, before: tuple[Machine, ...],
                    after: tuple[Machine, ...]) -> None:
-    if before is after:
+    """The machines of one scope (top level, or one state), at `old_parent` in the old
+    program and `parent` in the new one (they differ inside a renamed state)."""
+    if before is after and old_parent == parent:
         return
     old = {machine.name: machine for machine in before}
     new = {machine.name: machine for machine in after}
     for name, machine in new.items():
         if name in old:
             _diff_machine(found, old[name], machine)
-        else:
-            found.added.extend(_subtree(machine, parent))
-    for name, machine in old.items():
-        if name not in new:
-            found.removed.extend(_subtree(machine, parent))
+    gone = [machine for name, machine in old.items() if name not in new]
+    came = [machine for name, machine in new.items() if name not in old]
+    paired = found.pair("machine", gone, came, old_parent, parent)  # type: ignore[arg-type]
+    if paired is not None:
+        renamed_from, renamed_to = paired
+        assert isinstance(renamed_from, Machine) and isinstance(renamed_to, Machine)
+        _diff_machine(found, renamed_from, renamed_to)
+        return
+    for machine in came:
+        found.added.extend(_subtree(machine, parent))
+    for machine in gone:
+        found.removed.extend(_subtree(machine, old_parent))
 
 
 def _subtree(machine: Machine, parent: str) -> list[Element]:
@@ -279,33 +327,48 @@ def _subtree(machine: Machine, parent: str) -> list[Element]:
 
 
 def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
+    """Two versions of one machine, its elements keyed by the new one's path (which differs
+    from the old one's inside a rename)."""
     if same_node(old, new):
         return
     path = new.path
-    _diff_scope(found, "var", path, old.variables, new.variables, lambda v: v.init.text)
-    _diff_scope(found, "event", path, old.events, new.events, lambda e: e.block.text)
+    _diff_scope(found, "var", path, old.variables, new.variables, lambda v: v.init.text,
+                old.path)
+    _diff_scope(found, "event", path, old.events, new.events, lambda e: e.block.text,
+                old.path)
     if not same_nodes(old.transitions, new.transitions) and old.transitions != new.transitions:
-        before: dict[Element, Content] = {}
-        after: dict[Element, Content] = {}
-        _transition_elements(old, before)
-        _transition_elements(new, after)
-        found.added.extend(e for e in after if e not in before)
-        found.removed.extend(e for e in before if e not in after)
+        before, after = _transition_names(old), _transition_names(new)
+        kept, dropped = set(before), set(after)
+        found.added.extend(Element("transition", path, t) for t in after if t not in kept)
+        found.removed.extend(Element("transition", old.path, t) for t in before
+                             if t not in dropped)
     old_states = {state.name: state for state in old.states}
+    came: list[State] = []
     for state in new.states:
         previous = old_states.pop(state.name, None)
         if previous is None:
-            found.added.append(Element("state", path, state.name))
-            for nested in state.machines:
-                found.added.extend(_subtree(nested, f"{path}/{state.name}"))
+            came.append(state)
         elif not same_node(previous, state) and previous != state:
             if state_content(previous) != state_content(state):
                 found.changed.append(Element("state", path, state.name))
-            _diff_machines(found, f"{path}/{state.name}", previous.machines, state.machines)
-    for name, state in old_states.items():
-        found.removed.append(Element("state", path, name))
+            _diff_machines(found, f"{old.path}/{state.name}", f"{path}/{state.name}",
+                           previous.machines, state.machines)
+    gone = list(old_states.values())
+    paired = found.pair("state", gone, came, old.path, path)  # type: ignore[arg-type]
+    if paired is not None:
+        renamed_from, renamed_to = paired
+        assert isinstance(renamed_from, State) and isinstance(renamed_to, State)
+        _diff_machines(found, f"{old.path}/{renamed_from.name}", f"{path}/{renamed_to.name}",
+                       renamed_from.machines, renamed_to.machines)
+        return
+    for state in came:
+        found.added.append(Element("state", path, state.name))
         for nested in state.machines:
-            found.removed.extend(_subtree(nested, f"{path}/{name}"))
+            found.added.extend(_subtree(nested, f"{path}/{state.name}"))
+    for state in gone:
+        found.removed.append(Element("state", old.path, state.name))
+        for nested in state.machines:
+            found.removed.extend(_subtree(nested, f"{old.path}/{state.name}"))
 
 
 def diff_elements(before: Mapping[Element, Content], after: Mapping[Element, Content]

@@ -20,7 +20,7 @@ from typing import Literal
 
 from ..language.diff import Element, ProgramDiff, diff
 from ..language.syntax import Program, Spawn
-from .renames import Renames, find_renames, same_onentry
+from .renames import Renames, find_renames, same_content, same_onentry
 from .version import ProgramVersion
 
 Policy = Literal["local", "paper"]
@@ -94,7 +94,7 @@ def plan_update(old: ProgramVersion | Program, new: ProgramVersion | Program,
         raise ValueError(f"update_policy must be one of {', '.join(POLICIES)}, got {policy!r}")
     old = old if isinstance(old, ProgramVersion) else ProgramVersion.of(old)
     new = new if isinstance(new, ProgramVersion) else ProgramVersion.of(new)
-    changes = diff(old.program, new.program)
+    changes = diff(old.program, new.program, same_content if policy == "local" else None)
     live = tuple(live)
     if changes.empty:
         moves = tuple(Move(i.path, i.machine, i.state) for i in live)
@@ -106,7 +106,7 @@ def plan_update(old: ProgramVersion | Program, new: ProgramVersion | Program,
         renames = Renames()
         restarts: tuple[Restart, ...] = ()
     else:
-        renames = find_renames(changes, old, new)
+        renames = find_renames(changes)
         restarts = _local_restarts(renames, old, new, live)
     return _continue(policy, changes, renames, restarts, new, live)
 

@@ -1,11 +1,12 @@
 """Recognising renames in a program diff: the first rule of the update planner.
 
 A state (or machine) is renamed when, in one container, exactly one is removed and exactly
-one is added and both have the same content (`body_text`: everything but the name). A
-variable or event is renamed when exactly one is removed and one added in the same scope
-with the same initialiser or condition. Containers are matched outer before inner, so
-everything inside a renamed machine or state is mapped to its new path and is neither
-removed nor added. `Renames` maps old paths to new ones; it is pure data.
+one is added and both have the same content (`same_content`: everything but the name). The
+diff applies that rule as it walks the trees, outer before inner, so what a renamed machine
+or state holds is compared with its old self under the new path and is neither removed nor
+added, nor even listed. A variable or event is renamed when exactly one is removed and one
+added in the same scope with the same initialiser or condition. `Renames` maps old paths to
+new ones; it is pure data.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from collections import defaultdict
 from dataclasses import dataclass, field
 
 from ..language.diff import Element, ProgramDiff, body_text
+from ..language.positions import same_node, same_nodes
 from ..language.syntax import Block, Machine, Spawn, State
 from .version import ProgramVersion
 
@@ -59,24 +61,15 @@ class Renames:
             self.prefixes.sort(key=lambda pair: -len(pair[0]))
 
 
-def _depth(element: Element) -> int:
-    return element.key.count("/")
-
-
-def _node(version: ProgramVersion, element: Element) -> State | Machine | None:
-    index = version.index
-    if element.kind == "machine":
-        return index.machines.get(element.key)
-    return index.states.get(element.machine, {}).get(element.name)
-
-
 def _same_body(old: State | Machine, new: State | Machine) -> bool:
     """Equal but for the node's own name (and the paths it implies), by comparing the
     trees; False may still be a rename whose blocks differ only in layout (`body_text`)."""
     if isinstance(old, Machine) and isinstance(new, Machine):
         return (old.variables == new.variables and old.events == new.events
-                and old.transitions == new.transitions and len(old.states) == len(new.states)
-                and all(a.name == b.name and _same_body(a, b)
+                and (same_nodes(old.transitions, new.transitions)
+                     or old.transitions == new.transitions)
+                and len(old.states) == len(new.states)
+                and all(same_node(a, b) or (a.name == b.name and _same_body(a, b))
                         for a, b in zip(old.states, new.states, strict=True)))
     if isinstance(old, State) and isinstance(new, State):
         return (old.onentry == new.onentry and old.running == new.running
@@ -86,35 +79,18 @@ def _same_body(old: State | Machine, new: State | Machine) -> bool:
     return False
 
 
-def find_renames(changes: ProgramDiff, old: ProgramVersion, new: ProgramVersion) -> Renames:
-    """Every rename in `changes` (old to new), containers outer before inner."""
+def same_content(old: State | Machine, new: State | Machine) -> bool:
+    """The rename rule for containers: one state (or machine) removed and one added in a
+    scope are a rename when everything but their names is the same, layout aside."""
+    return type(old) is type(new) and (_same_body(old, new) or body_text(old) == body_text(new))
+
+
+def find_renames(changes: ProgramDiff) -> Renames:
+    """Every rename in `changes` (old to new), containers outer before inner: the machines
+    and states the diff paired by `same_content`, then variables and events."""
     renames = Renames()
-    containers = ("machine", "state")
-    removed = [e for e in changes.removed if e.kind in containers]
-    added = [e for e in changes.added if e.kind in containers]
-    for depth in sorted({_depth(e) for e in removed} & {_depth(e) for e in added}):
-        gone: dict[tuple[str, str], list[Element]] = defaultdict(list)
-        carried: set[Element] = set()
-        for element in removed:
-            if _depth(element) != depth:
-                continue
-            moved = Element(element.kind, renames.path(element.machine), element.name)
-            if moved in changes.new:
-                carried.add(moved)  # inside a renamed container: not removed at all
-            else:
-                gone[(element.kind, moved.machine)].append(element)
-        came: dict[tuple[str, str], list[Element]] = defaultdict(list)
-        for element in added:
-            if _depth(element) == depth and element not in carried:
-                came[(element.kind, element.machine)].append(element)
-        for group, before in gone.items():
-            after = came.get(group, [])
-            if len(before) == 1 and len(after) == 1:
-                old_node, new_node = _node(old, before[0]), _node(new, after[0])
-                if old_node is not None and new_node is not None and (
-                    _same_body(old_node, new_node) or body_text(old_node) == body_text(new_node)
-                ):
-                    renames.add(Rename(group[0], before[0], after[0]))
+    for before, after in changes.renamed:
+        renames.add(Rename(before.kind, before, after))
     _match_scoped(changes, renames, "var")
     _match_scoped(changes, renames, "event")
     return renames
