@@ -4,6 +4,11 @@ the modules it imports.
 The thread only reads the file and hands its text to the runner through a queue; the
 runner applies it as a live update between two steps, on its own thread, so the
 interpreter and the robot are only ever touched by one thread.
+
+watchfiles can drop a change: when its wait times out (every `WAKE_MS` without changes) it
+reads the number of pending changes and then, under a second lock, clears them, so a change
+recorded between the two is lost. So every time-out also compares the files' identity,
+modification time and size with those last read, and reads them again if they differ.
 """
 
 from __future__ import annotations
@@ -21,6 +26,17 @@ from .source import InputError, read_text
 
 #: How often (ms) the watching thread wakes up without changes, to notice `close()`.
 WAKE_MS = 200
+
+
+Stamp = tuple[int, int, int] | None  # a file's inode, modification time (ns) and size
+
+
+def _stamp(path: Path) -> Stamp:
+    try:
+        status = path.stat()
+    except OSError:
+        return None
+    return (status.st_ino, status.st_mtime_ns, status.st_size)
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,6 +62,7 @@ class FileWatcher:
         self._last = last_text
         self._stop = threading.Event()
         self._ready = threading.Event()
+        self._read_stamps: dict[Path, Stamp] = {}
         self._thread = threading.Thread(target=self._watch, name="lrp-watch", daemon=True)
 
     def start(self, ready_timeout_s: float = 5.0) -> bool:
@@ -76,12 +93,27 @@ class FileWatcher:
                 elif changes:
                     module = any(Path(p).resolve() in self._modules for _, p in changes)
                     self._reload(module)
+                elif unread := self._unread():  # a change watchfiles dropped
+                    self._reload(any(path in self._modules for path in unread))
         except Exception as error:  # the watch failing must not take the run down
             self.edits.put(Edit(None, f"error: watching '{self.path}' stopped: {error}"))
         finally:
             self._ready.set()
 
+    def _unread(self) -> list[Path]:
+        """The files (the program's, the modules') changed since they were last read."""
+        changed = []
+        for path in (self._target, *self._modules):
+            stamp = _stamp(path)
+            if path not in self._read_stamps:  # a module linked since: from now on
+                self._read_stamps[path] = stamp
+            elif self._read_stamps[path] != stamp:
+                changed.append(path)
+        return changed
+
     def _reload(self, module: bool = False) -> None:
+        # Stamped before reading: a save after the stamp shows at the next time-out.
+        self._read_stamps = {path: _stamp(path) for path in (self._target, *self._modules)}
         try:
             text = read_text(self.path)
         except InputError as error:

@@ -1,0 +1,45 @@
+"""lrp run --watch's file watcher delivers every save, even one watchfiles drops."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from lrp.cli.watch import FileWatcher
+
+TEXT = "(machine m (state a))\n(spawn m a)\n"
+
+
+def save(path: Path, text: str) -> None:
+    """As editors save: a temporary file renamed over the original."""
+    temporary = path.with_name(f".{path.name}.tmp")
+    temporary.write_text(text)
+    os.replace(temporary, path)
+
+
+def test_a_save_whose_change_watchfiles_drops_is_still_delivered(tmp_path):
+    """watchfiles clears its pending changes when its wait times out, so a change recorded
+    just then is lost (under load it happens); here every change is dropped on purpose."""
+    path = tmp_path / "main.lrp"
+    path.write_text(TEXT)
+    watcher = FileWatcher(str(path), TEXT)
+    yielded: list[Any] = []
+
+    def drop_everything(change: Any, name: str) -> bool:
+        yielded.append(name)
+        return False  # as if the change had been cleared before it was yielded
+
+    watcher._matches = drop_everything  # type: ignore[method-assign]
+    assert watcher.start()
+    try:
+        save(path, TEXT.replace("(state a)", "(state a) (state b)"))
+        edit = watcher.edits.get(timeout=30)
+        assert edit.text is not None and "(state b)" in edit.text
+        assert yielded  # watchfiles did see it: the filter threw it away
+        path.touch()  # the same text again: no edit
+        save(path, TEXT.replace("(state a)", "(state c)"))
+        edit = watcher.edits.get(timeout=30)
+        assert edit.text is not None and "(state c)" in edit.text
+    finally:
+        watcher.close()
