@@ -6,6 +6,7 @@ import pytest
 
 import lrp
 from lrp.language.check import check
+from lrp.language.modules import load
 
 WARNED = """(var x := [True])
 (machine m
@@ -68,3 +69,25 @@ def test_a_number_with_other_unicode_digits_is_a_syntax_error(text):
 def test_a_timeout_too_long_for_int_is_a_syntax_error():
     with pytest.raises(lrp.LRPSyntaxError, match="too large"):
         lrp.parse("(machine m (state a) (ontime " + "9" * 5000 + " a -> a))")
+
+
+MODULE = "(export m)\n(machine m\n\t(state a (running [y = 1if x else 2]))\n  (state b))\n"
+IMPORTER = "(import 'parts.lrp')\n(var x := [True]) ; a line longer than the module's lines\n" \
+           "(spawn m a)\n"
+
+
+def test_warnings_in_an_imported_module_point_at_the_module_file(tmp_path):
+    """Line 3 of the module starts with a tab: its column (25, the "1") counts the tab as
+    one character of the module's line, whatever line 3 of the importing file holds."""
+    (tmp_path / "parts.lrp").write_text(MODULE)
+    main = tmp_path / "main.lrp"
+    main.write_text(IMPORTER)
+    module = str(tmp_path / "parts.lrp")
+    program = load(str(main))
+    [finding] = [d for d in check(program) if d.code == "python-warning"]
+    assert finding.headline() == (
+        f"{module}:3:25: warning: Python SyntaxWarning: invalid decimal literal in block")
+    assert "1if" in str(finding)  # the excerpt is the module's line
+    it = lrp.Interpreter(program)
+    assert [(n.kind, n.file, n.line, n.column) for n in it.notifications] == [
+        ("python-warning", module, 3, 25)]

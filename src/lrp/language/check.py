@@ -102,12 +102,12 @@ class _Checker:
     def _python_warnings(self) -> None:
         """Python's own compile warnings in blocks (``invalid decimal literal``), where
         Python points."""
-        source = self.program.source
         for block in program_blocks(self.program):
-            if block.code.warnings:
+            source = self.program.source_of(block.span)  # a module's block: its file's text
+            if block.code.warnings and source is not None:
                 for message, line, column in block_warnings(block, source):
                     self.report("warning", f"Python {message} in block",
-                                Span(line, column, line, column + 1),
+                                Span(line, column, line, column + 1, block.span.file),
                                 code=Codes.PYTHON_WARNING)
 
     def _index(self) -> None:
@@ -135,13 +135,9 @@ class _Checker:
     def report(self, severity: str, message: str, span: Span, hint: str | None = None,
                *, code: str) -> None:
         width = span.end_column - span.column if span.end_line == span.line else 1
-        source: str | None = self.program.source
-        if span.file is not None:  # in an imported module
-            source = next((m.source for m in self.program.modules if m.filename == span.file),
-                          None)
         self.diagnostics.append(Diagnostic(
             severity, message, span.line, span.column, self.program.file_of(span),
-            source, max(width, 1), hint, code, span,
+            self.program.source_of(span), max(width, 1), hint, code, span,
         ))
 
     @staticmethod

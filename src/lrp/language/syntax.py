@@ -226,6 +226,12 @@ class Program:
         """The file a span of this program is in."""
         return span.file or self.filename
 
+    def source_of(self, span: Span) -> str | None:
+        """The text of the file a span of this program is in (None: a module not linked)."""
+        if span.file is None:
+            return self.source
+        return next((m.source for m in self.modules if m.filename == span.file), None)
+
     def all_machines(self) -> list[Machine]:
         """Every machine, nested ones included, outer before inner, in textual order."""
         return machines_within(self.machines)

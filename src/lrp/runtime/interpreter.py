@@ -214,8 +214,9 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
     def _notify(
         self, kind: str, message: str, path: str, site: object,
         line: int | None = None, column: int | None = None, severity: str = "error",
+        file: str | None = None,
     ) -> None:
-        self._notices.notify(kind, message, path, site, line, column, severity)
+        self._notices.notify(kind, message, path, site, line, column, severity, file=file)
 
     def _claim(self, what: str) -> None:
         """Mark a step, update or restart as running (the lock held); refuse one nested

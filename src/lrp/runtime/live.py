@@ -60,7 +60,7 @@ class LiveUpdates:
         def _stop_root(self, root: Instance) -> None: ...
         def _notify(self, kind: str, message: str, path: str, site: object,
                     line: int | None = None, column: int | None = None,
-                    severity: str = "error") -> None: ...
+                    severity: str = "error", file: str | None = None) -> None: ...
         def _init_variables(self, variables: tuple[Var, ...], instance: Instance | None,
                             target: dict[str, Any], where: str,
                             declared: tuple[Var, ...] | None = None) -> None: ...
@@ -118,14 +118,17 @@ class LiveUpdates:
 
     def _report_python_warnings(self, blocks: Iterable[Block]) -> None:
         """Python's compile warnings in these blocks, as warnings at their line and column."""
-        source = self._version.program.source
-        found = [warning for block in blocks if block.code.warnings
-                 for warning in block_warnings(block, source)]
-        if found:
-            for message, line, column in sorted(found, key=lambda w: (w[1], w[2])):
-                self._notify(NotificationKind.PYTHON_WARNING, f"Python {message} in block",
-                             "", ("python-warning", line, column, message), line, column,
-                             severity="warning")
+        program = self._version.program
+        found: list[tuple[str, int, int, str]] = []
+        for block in blocks:
+            source = program.source_of(block.span)  # a module's block: its file's text
+            if block.code.warnings and source is not None:
+                found.extend((block.span.file or "", line, column, message)
+                             for message, line, column in block_warnings(block, source))
+        for file, line, column, message in sorted(found):
+            self._notify(NotificationKind.PYTHON_WARNING, f"Python {message} in block",
+                         "", ("python-warning", file, line, column, message), line, column,
+                         severity="warning", file=file or None)
 
     # -- applying a plan -------------------------------------------------------------------
 

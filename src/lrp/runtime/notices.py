@@ -61,11 +61,13 @@ class Notices:
     def notify(
         self, kind: str, message: str, path: str, site: object,
         line: int | None = None, column: int | None = None, severity: str = "error",
-        *, repeat: bool = False,
+        *, repeat: bool = False, file: str | None = None,
     ) -> None:
         """Report a problem at `site` in instance `path`, unless already reported; a
-        `repeat` one (the answer to a request, such as an interrupt) always is."""
-        file = site.file if isinstance(site, Span) else None  # a module's element
+        `repeat` one (the answer to a request, such as an interrupt) always is. The problem
+        is in `file` (an imported module), or in the file of `site` when it is a span."""
+        if file is None and isinstance(site, Span):
+            file = site.file  # a module's element
         if repeat:
             self._add(Notification(kind, message, path, line, column, self._now(), severity,
                                    file))
