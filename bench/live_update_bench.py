@@ -1,12 +1,13 @@
 """Live-update budgets: every kind of edit to a 2,000-state program, and to the line follower.
 
 Run: `python bench/live_update_bench.py` (part of `make bench`). Each figure is the median of
-20 updates (parse + plan + apply), each applied to a fresh interpreter that runs the original
-program, so restarts and renames are measured as they happen; one line applies 20 edits in a
-row to one interpreter, as typing does. Budgets, printed beside each figure: 16 ms (one frame
-of the editor) for 2,000 states, 0.5 ms for the line follower, for the default policy
-`local`; `paper`'s figures are printed beside them. The load average is printed too: the
-machine may be shared and noisy.
+20 updates (parse + plan + apply), wall time with the CPU time of the updating thread beside
+it (a loaded machine inflates the first, hardly the second), each applied to a fresh
+interpreter running the original program, so restarts and renames are measured as they
+happen; one line applies 20 edits in a row to one interpreter, as typing does. Budgets,
+printed beside each figure, are for the default policy `local`: 16 ms (one frame of the
+editor) for 2,000 states, 0.5 ms for the line follower; `paper`'s figures are beside them.
+The load average is printed too: the machine may be shared and noisy.
 """
 
 from __future__ import annotations
@@ -54,8 +55,12 @@ def edits_of_big(source: str) -> dict[str, str]:
             "(machine big", "(machine bigger"),
         "the machine and its spawn renamed in one edit": source.replace(
             "(machine big", "(machine bigger").replace("(spawn big s0)", "(spawn bigger s0)"),
-        "a header edit the re-parse cannot follow": source.replace(
+        "a variable added on the machine's header line": source.replace(
             "(machine big", "(machine big (var early := [1])"),
+        "a transition added on the machine's closing line": source.replace(
+            "t1999)\n)", "t1999)\n  (eps s1 -> s2))"),
+        "an edit the re-parse cannot follow (a full parse)": source.replace(
+            "(machine big", "(machine  big"),
         "a variable renamed": source.replace("(var count := [0])", "(var total := [0])"),
         "the active state's onentry changed (re-enter)": source.replace(
             "(onentry [count = 0])", "(onentry [count = 1])"),
@@ -64,22 +69,43 @@ def edits_of_big(source: str) -> dict[str, str]:
     }
 
 
+class Timings:
+    """Wall and CPU (this thread's) milliseconds of some updates: on a loaded machine the
+    wall time waits for a core, the CPU time does not."""
+
+    def __init__(self) -> None:
+        self.wall: list[float] = []
+        self.cpu: list[float] = []
+
+    def measure(self, update: Callable[[], lrp.UpdateResult]) -> lrp.UpdateResult:
+        wall, cpu = time.perf_counter(), time.thread_time()
+        result = update()
+        self.cpu.append((time.thread_time() - cpu) * 1000)
+        self.wall.append((time.perf_counter() - wall) * 1000)
+        return result
+
+    @property
+    def median(self) -> float:
+        return statistics.median(self.wall)
+
+    def shown(self) -> str:
+        return f"{self.median:6.2f} ({statistics.median(self.cpu):5.2f})"
+
+
 def median_update_ms(source: str, edited: str, policy: str,
-                     bindings: Callable[[], dict[str, object]] = dict) -> tuple[float, str]:
-    """Median ms of `update(edited)` on fresh interpreters running `source`."""
+                     bindings: Callable[[], dict[str, object]] = dict) -> tuple[Timings, str]:
+    """Timings of `update(edited)` on fresh interpreters running `source`."""
     program = lrp.parse(source, "bench.lrp")
-    timings = []
+    timings = Timings()
     summary = ""
     for _ in range(REPEATS):
         interpreter = lrp.Interpreter(program, bindings=bindings(), clock=lrp.ManualClock(),
                                       update_policy=policy)
         interpreter.step()
-        started = time.perf_counter()
-        result = interpreter.update(edited)
-        timings.append((time.perf_counter() - started) * 1000)
+        result = timings.measure(lambda: interpreter.update(edited))  # noqa: B023
         assert result.applied, result.summary()
         summary = result.summary()
-    return statistics.median(timings), summary
+    return timings, summary
 
 
 def follower_bindings() -> dict[str, object]:
@@ -100,7 +126,7 @@ def follower_bindings() -> dict[str, object]:
     return {name: device for name in ("light", "bumper", "motors", "leftmotor", "rightmotor")}
 
 
-def letter_by_letter(source: str) -> tuple[int, bool, float]:
+def letter_by_letter(source: str) -> tuple[int, bool, Timings]:
     """Type `s0` -> `s0abcdefghij` one letter at a time into the active state's name."""
     clock = lrp.ManualClock()
     interpreter = lrp.Interpreter(source, clock=clock)
@@ -110,60 +136,55 @@ def letter_by_letter(source: str) -> tuple[int, bool, float]:
               interpreter.variables("big"))
     restarts = 0
     name = "s0"
-    timings = []
+    timings = Timings()
     for letter in "abcdefghij":
         source = source.replace(f"(state {name} ", f"(state {name}{letter} ")
         name += letter
-        started = time.perf_counter()
-        result = interpreter.update(source)
-        timings.append((time.perf_counter() - started) * 1000)
+        result = timings.measure(lambda: interpreter.update(source))  # noqa: B023
         restarts += len(result.restarts)
     after = (interpreter.active_states(), interpreter.instance("big").entered_at,
              interpreter.variables("big"))
     expected = [s.replace("big/s0", f"big/{name}") for s in before[0]]
     kept = after[0] == expected and after[1:] == before[1:]
-    return restarts, kept, statistics.median(timings)
+    return restarts, kept, timings
 
 
-def consecutive(source: str, count: int = REPEATS) -> tuple[float, bool]:
-    """Median ms of `count` states inserted mid-machine one after another into one running
-    interpreter, each edit made to the text of the last: what typing in an editor does."""
-    clock = lrp.ManualClock()
-    interpreter = lrp.Interpreter(source, clock=clock)
+def consecutive(source: str, count: int = REPEATS) -> tuple[Timings, bool]:
+    """`count` states inserted mid-machine one after another into one running interpreter,
+    each edit made to the text of the last: what typing in an editor does."""
+    interpreter = lrp.Interpreter(source, clock=lrp.ManualClock())
     interpreter.step()
-    timings = []
+    timings = Timings()
     mid = "  (state s1000 "
     continued = True
     for number in range(count):
         source = source.replace(mid, f"  (state added{number})\n{mid}")
-        started = time.perf_counter()
-        result = interpreter.update(source)
-        timings.append((time.perf_counter() - started) * 1000)
+        result = timings.measure(lambda: interpreter.update(source))  # noqa: B023
         continued = continued and result.applied and not result.restarted
-    return statistics.median(timings), continued
+    return timings, continued
 
 
-def verdict(ms: float, budget: float) -> str:
-    return f"{budget:g} ms  {'ok' if ms < budget else 'OVER'}"
+def verdict(timings: Timings, budget: float) -> str:
+    return f"{budget:g} ms  {'ok' if timings.median < budget else 'OVER'}"
 
 
 def main() -> None:
     load = ", ".join(f"{figure:.2f}" for figure in os.getloadavg())
-    print(f"lrp live-update benchmark (median of {REPEATS} updates, ms; load average {load})")
+    print(f"lrp live-update benchmark: median of {REPEATS} updates, wall ms (CPU ms of the "
+          f"updating thread); load average {load}")
     big = big_program()
-    print(f"  2,000 states{'local':>47}    paper   budget (local)")
+    print(f"  2,000 states{'local':>49}{'paper':>16}   budget (local)")
     for name, edited in edits_of_big(big).items():
         local, summary = median_update_ms(big, edited, "local")
         paper, _ = median_update_ms(big, edited, "paper")
-        print(f"    {name:<52} {local:6.2f}   {paper:6.2f}   {verdict(local, 16)}"
+        print(f"    {name:<52} {local.shown()}  {paper.shown()}   {verdict(local, 16)}"
               f"   [{summary[16:70]}]")
-    ms, continued = consecutive(big)
-    print(f"    {'20 states inserted one after another (each edit':<52} {ms:6.2f}"
-          f"            {verdict(ms, 16)}   [{'continued' if continued else 'RESTARTED'}]")
-    print(f"    {'  of the last program, as typing does)':<52}")
-    restarts, kept, ms = letter_by_letter(big)
-    print(f"    {'the active state renamed letter by letter (10)':<52} {ms:6.2f}"
-          f"            {verdict(ms, 16)}   [{restarts} restarts, state and timers "
+    timings, continued = consecutive(big)
+    print(f"    {'20 states inserted one by one into one run':<52} {timings.shown()}"
+          f"{'':16}   {verdict(timings, 16)}   [{'continued' if continued else 'RESTARTED'}]")
+    restarts, kept, timings = letter_by_letter(big)
+    print(f"    {'the active state renamed letter by letter (10)':<52} {timings.shown()}"
+          f"{'':16}   {verdict(timings, 16)}   [{restarts} restarts, state and timers "
           f"{'kept' if kept else 'LOST'}]")
     follower = {
         "a global added": LINE_FOLLOWER.replace(
@@ -172,11 +193,11 @@ def main() -> None:
         "a running block edited": LINE_FOLLOWER.replace(
             "(running [motors.forward(step)])", "(running [motors.forward(step * 2)])"),
     }
-    print(f"  line follower{'local':>46}    paper   budget (local)")
+    print(f"  line follower{'local':>48}{'paper':>16}   budget (local)")
     for name, edited in follower.items():
         local, _ = median_update_ms(LINE_FOLLOWER, edited, "local", follower_bindings)
         paper, _ = median_update_ms(LINE_FOLLOWER, edited, "paper", follower_bindings)
-        print(f"    {name:<52} {local:6.2f}   {paper:6.2f}   {verdict(local, 0.5)}")
+        print(f"    {name:<52} {local.shown()}  {paper.shown()}   {verdict(local, 0.5)}")
 
 
 if __name__ == "__main__":

@@ -161,3 +161,15 @@ def test_a_machine_and_its_spawn_renamed_in_one_edit_reuse_every_state():
     new = reparse(old, text)
     assert everything(new) == everything(lrp.parse(text, "big.lrp"))
     assert new.machines[0].states[5] is old.machines[0].states[5]
+
+
+def test_an_edit_on_a_machine_closing_line_before_its_paren_is_followed_inside_it():
+    old = lrp.parse(BIG, "big.lrp")
+    closing = "  (ontime limit s29 -> s0 t29)\n)\n"
+    for text in (BIG.replace(closing, closing[:-2] + "  (eps s1 -> s2)\n)\n"),
+                 BIG.replace(closing, closing[:-2] + "  (state extra) )\n"),
+                 BIG.replace(closing, closing[:-2] + "  (state extra))\n)\n")):
+        assert outcome(lambda: reparse(old, text)) == outcome(  # noqa: B023
+            lambda: lrp.parse(text, "big.lrp"))  # noqa: B023
+    new = reparse(old, BIG.replace(closing, closing[:-2] + "  (eps s1 -> s2)\n)\n"))
+    assert new.machines[0].states[3] is old.machines[0].states[3]  # not re-read

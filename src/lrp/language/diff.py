@@ -321,9 +321,18 @@ def _diff_machines(found: _Found, old_parent: str, parent: str, before: tuple[Ma
 
 
 def _subtree(machine: Machine, parent: str) -> list[Element]:
-    listed: dict[Element, Content] = {}
-    _machine_elements(machine, parent, listed)
-    return list(listed)
+    """The elements of a machine and of everything in it (keys only: contents are looked
+    up on demand, in `Contents`)."""
+    path = machine.path
+    found = [Element("machine", parent, machine.name)]
+    for state in machine.states:
+        found.append(Element("state", path, state.name))
+        for nested in state.machines:
+            found.extend(_subtree(nested, f"{path}/{state.name}"))
+    found.extend(Element("var", path, var.name) for var in machine.variables)
+    found.extend(Element("event", path, event.name) for event in machine.events)
+    found.extend(Element("transition", path, name) for name in _transition_names(machine))
+    return found
 
 
 def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:

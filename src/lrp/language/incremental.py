@@ -299,9 +299,9 @@ class _Reparse:
 
     def machine(self, machine: Machine) -> Machine | None:
         """The machine with its touched items re-read, when the edit lies inside it: after
-        its name (on the header line, say) and before the line of its closing ``)``."""
+        its name (on the header line, say) and before its closing ``)``."""
         start, stop = self.offset_of(machine), self.offset_of(machine, end=True)
-        if machine.name_span is None or not self.stop < stop:
+        if machine.name_span is None or len(self.old.source) - self.suffix > stop - 1:
             return None
         header = _MACHINE_HEADER.match(self.text, start)
         name_end = self.old_lines.offset(machine.name_span.end_line,
@@ -313,8 +313,11 @@ class _Reparse:
         states, variables, events, transitions = self.splice(
             groups, cuts, _MACHINE_KINDS,
             lambda parser: parser.machine_items(machine.path, machine.name), name_end, stop - 1)
+        closing = stop - 1 + self.char_delta  # where its ")" now is: the edit may share its line
+        end_line = self.new_lines.line_of(closing)
+        end_column = closing - self.new_lines.starts[end_line - 1] + 2
         span = machine.span
-        moved = Span(span.line, span.column, span.end_line + self.line_delta, span.end_column)
+        moved = Span(span.line, span.column, end_line, end_column)
         return Machine(machine.name, machine.path, states, variables, events, transitions,
                        moved, machine.name_span)
 
