@@ -7,7 +7,8 @@ slice, insert characters from an alphabet of LRP punctuation, Python operators, 
 Unicode (other digits, combining marks, NUL, surrogates), swap two tokens, splice from another
 example), then parses it in full and as an incremental re-parse of the original, and checks
 it. Anything but `LRPSyntaxError` escaping, a compile warning leaking, or the two parses
-disagreeing is a failure, printed with the text that caused it.
+disagreeing (in any field, positions included) is a failure, printed with the text that
+caused it.
 """
 
 from __future__ import annotations
@@ -108,6 +109,8 @@ def run_case(original: str, text: str) -> str | None:
             return f"reparse or check raised {type(escaped).__name__}: {escaped}"
         if again_program != program:
             return "the incremental re-parse gives another program"
+        if repr(again_program) != repr(program):  # every field, positions included
+            return "the incremental re-parse gives other positions"
     if leaked:
         return f"a warning leaked: {leaked[0].message}"
     return None

@@ -59,8 +59,10 @@ def edits_of_big(source: str) -> dict[str, str]:
             "(machine big", "(machine big (var early := [1])"),
         "a transition added on the machine's closing line": source.replace(
             "t1999)\n)", "t1999)\n  (eps s1 -> s2))"),
-        "an edit the re-parse cannot follow (a full parse)": source.replace(
+        "a space added before the machine's name": source.replace(
             "(machine big", "(machine  big"),
+        "the machine split in two mid-way (a full parse)": source.replace(
+            mid, ")\n(machine second\n" + mid),
         "a variable renamed": source.replace("(var count := [0])", "(var total := [0])"),
         "the active state's onentry changed (re-enter)": source.replace(
             "(onentry [count = 0])", "(onentry [count = 1])"),

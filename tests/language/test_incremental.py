@@ -149,7 +149,13 @@ def test_an_edit_on_a_machine_header_after_its_name_is_followed_inside_it():
         assert everything(new) == everything(lrp.parse(text, "big.lrp"))
         assert same_node(new.machines[1], old.machines[1])  # not re-read: maybe moved
         assert new.machines[0].states[-1].running is not None
-    for text in (BIG.replace("(machine big", "(machine bigger (var q := [1])"),
+    for text in (BIG.replace("(machine big", "(machine  big"),
+                 BIG.replace("(machine big", "(machine\n  big"),
+                 BIG.replace("(machine big", "( machine ; the robot\n big2"),
+                 BIG.replace("(machine big", "(machine other"),
+                 BIG.replace("(machine big", "(machine 12"),
+                 BIG.replace("(machine big", "(machine big2 x"),
+                 BIG.replace("(machine big", "(machine bigger (var q := [1])"),
                  BIG.replace("(machine big", "(machine big)")):
         assert outcome(lambda: reparse(old, text)) == outcome(  # noqa: B023
             lambda: lrp.parse(text, "big.lrp"))  # noqa: B023
@@ -173,3 +179,13 @@ def test_an_edit_on_a_machine_closing_line_before_its_paren_is_followed_inside_i
             lambda: lrp.parse(text, "big.lrp"))  # noqa: B023
     new = reparse(old, BIG.replace(closing, closing[:-2] + "  (eps s1 -> s2)\n)\n"))
     assert new.machines[0].states[3] is old.machines[0].states[3]  # not re-read
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 14), st.integers(0, 4), st.sampled_from(
+    ["", " ", "\n", "x", "2", ";c\n", "(", ")", "-", "big", " (var q := [1])", "(state t)"]))
+def test_reparse_equals_a_full_parse_after_any_edit_of_a_machine_header(at, removed, piece):
+    header = BIG.index("(machine big")
+    old = lrp.parse(BIG)
+    new = BIG[:header + at] + piece + BIG[header + at + removed:]
+    assert outcome(lambda: reparse(old, new)) == outcome(lambda: lrp.parse(new))

@@ -129,7 +129,7 @@ def _line_starts(program: Program) -> list[int]:
 def _remember_lines(program: Program, starts: list[int]) -> None:
     with _KNOWN_LOCK:
         _KNOWN_LINES[id(program)] = (program, starts)
-        while len(_KNOWN_LINES) > 8:
+        while len(_KNOWN_LINES) > 4:
             _KNOWN_LINES.popitem(last=False)
 
 
@@ -247,7 +247,7 @@ class _Reparse:
         first, last = cuts[1]
         if last - first == 1 and all(a == b for a, b in cuts[:1] + cuts[2:]):
             machine = old.machines[first]  # the only item the edit touched
-            edited = self.renamed_machine(machine) or self.machine(machine)
+            edited = self.header(machine) or self.machine(machine)
             if edited is not None:
                 machines = (*old.machines[:first], edited, *old.machines[last:])
                 return self.build_program(old.variables, machines, old.spawns, old.imports,
@@ -273,29 +273,38 @@ class _Reparse:
         _remember_lines(program, self.new_lines.starts)
         return program
 
-    def renamed_machine(self, machine: Machine) -> Machine | None:
-        """The machine under a new name, when the edit only retyped the name on its header
-        line (nothing else on that line moves); None when it did more."""
-        if self.line_delta != 0 or machine.name_span is None:
-            return None
+    def header(self, machine: Machine) -> Machine | None:
+        """The machine after an edit inside its header ``(machine NAME`` (its name retyped,
+        a line break or comment added in it): its items as they were, moved by the lines
+        the edit added, renamed if the name changed; None when the edit did more."""
         name_span = machine.name_span
-        if name_span.line == machine.span.end_line:
+        if name_span is None or name_span.line == machine.span.end_line:
             return None
         kinds = (machine.states, machine.variables, machine.events, machine.transitions)
         if any(items and items[0].span.line == name_span.line for items in kinds):
-            return None  # an item starts on the header line
-        begin = self.old_lines.offset(name_span.line, name_span.column)
-        end = self.old_lines.offset(name_span.end_line, name_span.end_column)
-        if not (begin <= self.prefix and len(self.old.source) - self.suffix <= end):
+            return None  # an item starts on the header line: its column may move
+        start = self.offset_of(machine)
+        name_end = self.old_lines.offset(name_span.end_line, name_span.end_column)
+        if not (start < self.prefix and len(self.old.source) - self.suffix <= name_end):
             return None
-        new_end = end + self.char_delta
-        tokens = self.lexer.tokens(begin, new_end)
-        if len(tokens) != 2 or tokens[0].kind != "name" or tokens[1].kind != "eof":
-            return None
-        name = tokens[0].text
-        if any(item.name == name for item in self.old.machines):
+        new_end = name_end + self.char_delta
+        tokens = self.lexer.tokens(start, new_end)
+        if ([token.kind for token in tokens] != ["(", "name", "name", "eof"]
+                or tokens[1].text != "machine" or tokens[2].span.end_line != tokens[3].span.line
+                or tokens[2].span.end_column != tokens[3].span.column):
+            return None  # the name must still end where the unchanged text resumes
+        name = tokens[2]
+        if name.text != machine.name and any(m.name == name.text for m in self.old.machines):
             return None  # a duplicate: the full parse names both
-        return _repath(machine, name, name, tokens[0].span)
+        lines, span = self.line_delta, machine.span
+        states, variables, events, transitions = (_moved_after(items, 0, lines)
+                                                  for items in kinds)
+        moved = Machine(machine.name, machine.path, states, variables, events, transitions,
+                        Span(span.line, span.column, span.end_line + lines, span.end_column),
+                        name.span)
+        if name.text == machine.name:
+            return moved
+        return _repath(moved, name.text, name.text, name.span)
 
     def machine(self, machine: Machine) -> Machine | None:
         """The machine with its touched items re-read, when the edit lies inside it: after
