@@ -174,7 +174,11 @@ def test_an_edit_on_a_machine_closing_line_before_its_paren_is_followed_inside_i
     closing = "  (ontime limit s29 -> s0 t29)\n)\n"
     for text in (BIG.replace(closing, closing[:-2] + "  (eps s1 -> s2)\n)\n"),
                  BIG.replace(closing, closing[:-2] + "  (state extra) )\n"),
-                 BIG.replace(closing, closing[:-2] + "  (state extra))\n)\n")):
+                 BIG.replace(closing, closing[:-2] + "  (state extra))\n)\n"),
+                 BIG.replace(closing, closing[:-2] + ";)\n"),  # the ')' commented out
+                 BIG.replace(closing, closing[:-2] + "(state x (running [a = 1; b = 2])))\n"),
+                 BIG.replace(closing, closing[:-2] + "'x)'\n"),
+                 BIG.replace(closing, closing[:-2] + "[)\n")):
         assert outcome(lambda: reparse(old, text)) == outcome(  # noqa: B023
             lambda: lrp.parse(text, "big.lrp"))  # noqa: B023
     new = reparse(old, BIG.replace(closing, closing[:-2] + "  (eps s1 -> s2)\n)\n"))

@@ -21,7 +21,7 @@ from typing import Any
 
 from .blocks import program_blocks
 from .errors import LRPSyntaxError, Span
-from .lexer import Lexer, normalize_newlines
+from .lexer import Lexer, Token, normalize_newlines
 from .parser import Parser
 from .positions import shifted
 from .syntax import Block, Event, Export, Import, Machine, Program, Spawn, State, Transition, Var
@@ -319,10 +319,11 @@ class _Reparse:
             return None  # the name itself changed
         groups = (machine.states, machine.variables, machine.events, machine.transitions)
         cuts = [self.touched(items) for items in groups]
+        closing = stop - 1 + self.char_delta  # where its ")" now is: the edit may share its line
         states, variables, events, transitions = self.splice(
             groups, cuts, _MACHINE_KINDS,
-            lambda parser: parser.machine_items(machine.path, machine.name), name_end, stop - 1)
-        closing = stop - 1 + self.char_delta  # where its ")" now is: the edit may share its line
+            lambda parser: parser.machine_items(machine.path, machine.name), name_end, stop - 1,
+            closing if self.stop >= stop else None)
         end_line = self.new_lines.line_of(closing)
         end_column = closing - self.new_lines.starts[end_line - 1] + 2
         span = machine.span
@@ -330,19 +331,36 @@ class _Reparse:
         return Machine(machine.name, machine.path, states, variables, events, transitions,
                        moved, machine.name_span)
 
+    def tokens_to(self, start: int, closing: int) -> list[Token]:
+        """The tokens of the new text from `start` up to the ``)`` at offset `closing`, read
+        to the end of its line so that nothing before it (a comment) swallows it."""
+        line = self.new_lines.line_of(closing)
+        tokens = self.lexer.tokens(start, self.new_lines.line_end(line))
+        column = closing - self.new_lines.starts[line - 1] + 1
+        for index, token in enumerate(tokens):
+            if token.kind == ")" and token.span.line == line and token.span.column == column:
+                return [*tokens[:index], Token("eof", "", Span(line, column, line, column))]
+        raise _Fallback
+
     def splice(self, groups: Sequence[tuple[Any, ...]], cuts: list[tuple[int, int]],
                kinds: tuple[type, ...], read: Callable[[Parser], list[Any]],
-               content_start: int, content_stop: int) -> list[tuple[Any, ...]]:
+               content_start: int, content_stop: int, closing: int | None = None
+               ) -> list[tuple[Any, ...]]:
         """Each group (the items of one kind, in textual order) with its touched items
         re-read: the items before the edit as they are, those after it moved.
-        `content_start`/`content_stop` bound the container's items (old text)."""
+        `content_start`/`content_stop` bound the container's items (old text). `closing`
+        is the offset in the new text of the container's ``)`` when the edit shares its
+        line: it must still be a ``)`` token there (a ``;`` typed before it comments it)."""
         old_start, old_stop = content_start, content_stop
         for items, (first, last) in zip(groups, cuts, strict=True):
             if first > 0:
                 old_start = max(old_start, self.offset_of(items[first - 1], end=True))
             if last < len(items):
                 old_stop = min(old_stop, self.offset_of(items[last]))
-        tokens = self.lexer.tokens(old_start, old_stop + self.char_delta)
+        if closing is not None and old_stop == content_stop:
+            tokens = self.tokens_to(old_start, closing)
+        else:
+            tokens = self.lexer.tokens(old_start, old_stop + self.char_delta)
         many = old_stop - old_start > 20_000  # re-reading a large region: reuse its blocks
         parser = Parser(self.text, self.old.filename, tokens,
                         reuse=self.reusable if many else None)
