@@ -154,8 +154,8 @@ def test_watch_applies_saved_edits_and_keeps_the_last_good_program(write, policy
         assert process.interrupt() == 0
     finally:
         process.close()
-    assert "summary: interrupted (Ctrl-C)" in process.seen
-    assert f"  active states      {active}" in process.seen
+    assert "summary: interrupted (Ctrl-C)" in process.seen, process.seen
+    assert f"  active states      {active}" in process.seen, process.seen
     assert not any("Traceback" in line for line in process.seen)
 
 
