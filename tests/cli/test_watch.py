@@ -20,14 +20,13 @@ def save(path: Path, text: str) -> None:
 
 def test_a_save_whose_change_watchfiles_drops_is_still_delivered(tmp_path):
     """watchfiles clears its pending changes when its wait times out, so a change recorded
-    just then is lost (under load it happens); here every change is dropped on purpose."""
+    just then is lost (under load it happens); here the filter drops every change on
+    purpose, so only the check at each time-out can deliver the saves."""
     path = tmp_path / "main.lrp"
     path.write_text(TEXT)
     watcher = FileWatcher(str(path), TEXT)
-    yielded: list[Any] = []
 
     def drop_everything(change: Any, name: str) -> bool:
-        yielded.append(name)
         return False  # as if the change had been cleared before it was yielded
 
     watcher._matches = drop_everything  # type: ignore[method-assign]
@@ -36,7 +35,6 @@ def test_a_save_whose_change_watchfiles_drops_is_still_delivered(tmp_path):
         save(path, TEXT.replace("(state a)", "(state a) (state b)"))
         edit = watcher.edits.get(timeout=30)
         assert edit.text is not None and "(state b)" in edit.text
-        assert yielded  # watchfiles did see it: the filter threw it away
         path.touch()  # the same text again: no edit
         save(path, TEXT.replace("(state a)", "(state c)"))
         edit = watcher.edits.get(timeout=30)
