@@ -133,12 +133,19 @@ def _local_restarts(renames: Renames, old: ProgramVersion, new: ProgramVersion,
     """Local restarts, outermost first; nothing is planned below an instance that has one."""
     restarts: list[Restart] = []
     placed: dict[str, tuple[str, str, str]] = {}  # old path: new path, machine, state
+    # Instance paths stay unique (R5, R6): the instances that keep their machine's name hold
+    # their place under their owner; one whose machine was renamed onto a name another
+    # instance there holds (an outer machine of that name that its owner state spawned) is
+    # stopped instead of taking the same path.
+    held = {(i.owner, _name(i.machine)) for i in live
+            if renames.path(i.machine) in new.index.machines
+            and _name(renames.path(i.machine)) == _name(i.machine)}
     for instance in live:
         owner = placed.get(instance.owner) if instance.owner is not None else None
         if instance.owner is not None and owner is None:
             continue  # below an instance that restarts: it goes with it
         machine = renames.path(instance.machine)
-        name = machine.rsplit("/", 1)[-1]
+        name = _name(machine)
         path = f"{owner[0]}/{owner[2]}/{name}" if owner is not None else name
         old_state = f"{instance.path}/{instance.state}"
         if machine not in new.index.machines:
@@ -146,6 +153,16 @@ def _local_restarts(renames: Renames, old: ProgramVersion, new: ProgramVersion,
                                     f"machine '{instance.machine}' of live instance "
                                     f"'{instance.path}' was removed"))
             continue
+        if name != _name(instance.machine):
+            if (instance.owner, name) in held:
+                kept = _name(instance.machine)
+                here = f"{owner[0]}/{owner[2]}/{kept}" if owner is not None else kept
+                restarts.append(Restart(instance.path, here, "stopped",
+                                        f"machine '{instance.machine}' was renamed to "
+                                        f"'{machine}', but another live instance has the "
+                                        f"path '{path}'"))
+                continue
+            held.add((instance.owner, name))
         state = renames.path(f"{instance.machine}/{instance.state}").rsplit("/", 1)[-1]
         states = new.index.states[machine]
         if state not in states:
@@ -168,6 +185,10 @@ def _local_restarts(renames: Renames, old: ProgramVersion, new: ProgramVersion,
             continue
         placed[instance.path] = (path, machine, state)
     return tuple(restarts)
+
+
+def _name(machine_path: str) -> str:
+    return machine_path.rsplit("/", 1)[-1]
 
 
 def _creating_spawn(new: ProgramVersion, machine: str,
