@@ -107,3 +107,56 @@ def test_a_ros_run_records_its_topics_and_replays_without_ros(peer, spawn, write
                 if r.get("kind") == "command"]
     assert commands and commands[0]["topic"] == "/rec_cmd"
     assert commands[0]["message"] == {"linear": {"x": 0.1}}
+
+
+# Time-based (ontime) transitions and a topic's value and count decide together; entering
+# `dark` creates a subscriber, which takes real (ROS) time inside the block, and time passes
+# between steps too. The replay's clock returns the clock readings the run took.
+TIMED = """
+(var light := [ros.subscriber("/rec_timed", "std_msgs/Int32")])
+(var cmd := [ros.publisher("/rec_timed_cmd", "geometry_msgs/Twist")])
+(var cycles := [0])
+(machine m
+  (state wait (running [cmd.publish(linear={"x": 0.1})]))
+  (state dark (onentry [probe = ros.subscriber("/rec_timed_probe", "std_msgs/Int32")
+                        probe.close()
+                        cycles = cycles + 1]))
+  (state lit (onentry [cmd.publish(angular={"z": 1.0 * light.count})]))
+  (event isdark [light.value is not None and light.value.data < 100 and light.count % 2 == 1])
+  (on isdark wait -> dark t-dark)
+  (ontime 40 dark -> lit t-lit)
+  (ontime 25 lit -> wait t-wait))
+(spawn m wait)
+"""
+
+
+def transitions(path):
+    return [(r["instance"], r["name"], r["time"])
+            for r in map(json.loads, path.read_text().splitlines())
+            if r.get("kind") == "transition"]
+
+
+def test_an_unchanged_program_with_ontime_and_a_topic_replays_exactly(peer, spawn, write,
+                                                                        tmp_path):
+    peer("publish", "/rec_timed", "42")
+    recording = tmp_path / "timed.mcap"
+    trace = tmp_path / "trace.jsonl"
+    run = spawn(*lrp_args("run", write(TIMED), ros_flag(), "--record", str(recording),
+                          "--duration", "4", "--trace", str(trace), "-q"))
+    assert run.wait() == 0, run.stderr
+    recorded = transitions(trace)
+    names = {name for _, name, _ in recorded}
+    assert {"t-dark", "t-lit", "t-wait"} <= names and len(recorded) >= 6, recorded
+    found, _ = messages(recording)
+    assert found["/lrp/program"][0]["format"] == 2
+    steps = found["/lrp/step"]
+    assert all(step["clock"] for step in steps)  # every step's clock readings
+    # on ROS time passes between steps: a step starts after the one before ended
+    assert any(b["start"] > a["end"] for a, b in zip(steps, steps[1:], strict=False))
+
+    out = tmp_path / "replayed.jsonl"
+    same = replay(str(recording), "--speed", "max", "--trace", str(out))
+    assert same.returncode == 0, same.stderr
+    assert f"same behaviour: {len(recorded)} transitions" in same.stderr, same.stderr
+    assert "ROS modules loaded: []" in same.stderr
+    assert transitions(out) == recorded  # the same transitions at the very same times

@@ -13,7 +13,7 @@ from typing import IO, Any
 
 from ..runtime import Interpreter
 from ..runtime.backend import BackendError, RobotBackend, RunEvent
-from ..runtime.clock import Clock
+from ..runtime.clock import Clock, ManualClock
 from .guard import describe_os_error
 
 
@@ -28,9 +28,13 @@ class RecordedBackend:
         self.problem: str | None = None
         self._interpreter: Interpreter | None = None
         self._tap: Any = None
+        self._clock: Any = None  # a ClockTap on a clock that moves by itself
+        self._paused_before = False
 
     @property
     def clock(self) -> Clock:
+        if self._clock is not None:
+            return self._clock  # type: ignore[no-any-return]
         return self.inner.clock
 
     def setup(self) -> None:
@@ -43,6 +47,12 @@ class RecordedBackend:
             raise BackendError(f"error: cannot write recording '{self.path}': "
                                f"{describe_os_error(error)}") from None
         self.recorder = Recorder(self._stream, robot=hasattr(self.inner, "simulation"))
+        if not isinstance(self.inner.clock, ManualClock) and not self.recorder.robot:
+            # ROS time, real time: time passes inside steps and between them by itself, not
+            # only by lrp.sleep (as on a manual clock or the simulator's)
+            from ..recording.clock_tap import ClockTap
+
+            self._clock = ClockTap(self.inner.clock)
         ros = getattr(self.inner, "ros", None)
         if ros is not None:  # a ROS node: record its topics
             from ..recording.ros_topics import RosTap
@@ -65,8 +75,14 @@ class RecordedBackend:
 
     def started(self, interpreter: Interpreter) -> None:
         self._interpreter = interpreter
+        tap = self._clock
         if self.recorder is not None:
-            self.recorder.started(interpreter)
+            start = None
+            if tap is not None:  # the readings the interpreter took as it started
+                start = tap.segment(interpreter.time, interpreter.paused)
+            self.recorder.started(interpreter, start)
+            if tap is not None:
+                self.recorder.now = lambda: tap.quietly(interpreter.time)
         if self._tap is not None:
             inner: Any = self.inner
             self._tap.started(inner.version, inner.node_path, inner.clock.origin_s)
@@ -76,14 +92,29 @@ class RecordedBackend:
         if self.recorder is not None:
             self._guarded(self.recorder, event)
 
+    def before_step(self) -> None:
+        """A step begins (the runner says so): its start, and its clock readings."""
+        it, tap = self._interpreter, self._clock
+        if it is None or self.recorder is None:
+            return
+        self._paused_before = it.paused
+        if tap is not None:
+            self.recorder.step_start = tap.quietly(it.time)
+            tap.open()
+
     def after_step(self, dt_ms: float) -> None:
-        it = self._interpreter
-        end = it.time() if it is not None else 0.0
+        it, tap = self._interpreter, self._clock
+        reads = None
+        if it is not None and tap is not None:
+            reads = tap.segment(it.time, it.paused, skip_first=self._paused_before)
+            end = tap.quietly(it.time)
+        else:
+            end = it.time() if it is not None else 0.0
         simulation = getattr(self.inner, "simulation", None)
         pose = simulation.pose if simulation is not None else None
         self.inner.after_step(dt_ms)
         if it is not None and self.recorder is not None:
-            self._guarded(self.recorder.after_step, it, end, pose)
+            self._guarded(self.recorder.after_step, it, end, pose, reads)
 
     def _guarded(self, action: Any, *args: Any) -> None:
         """A full disk stops the recording, not the robot."""

@@ -12,6 +12,10 @@ import json
 from typing import Any
 
 PROFILE = "lrp"
+# The recording's format, in `/lrp/program`: 2 adds `clock` to `/lrp/program` (the start)
+# and `/lrp/step` on clocks that move by themselves (ROS time, real time): every clock
+# reading the interpreter took, in interpreter ms and in order. A file without it is 1.
+FORMAT = 2
 LIBRARY = "lrp recorder"
 
 PROGRAM = "/lrp/program"
@@ -37,6 +41,8 @@ ROS_READ = "/ros/read"
 ROS_PUBLISH = "/ros/publish"
 
 _TIME = {"type": "number", "description": "interpreter time, ms"}
+_CLOCK = {"type": "array", "items": _TIME,
+          "description": "the clock readings the interpreter took, in order (format 2)"}
 
 
 def schema(title: str, properties: dict[str, Any], required: list[str]) -> dict[str, Any]:
@@ -55,9 +61,11 @@ SCHEMAS: dict[str, tuple[str, dict[str, Any]]] = {
         "version": {"type": "integer"}, "step": {"type": "integer"},
         "filename": {"type": "string"}, "text": {"type": "string"},
         "update": {"type": ["object", "null"]},
+        "format": {"type": "integer", "description": "recording format (absent: 1)"},
+        "clock": _CLOCK,
     }, ["version", "step", "text"])),
     STEP: ("lrp.Step", _schema("lrp.Step", {
-        "step": {"type": "integer"}, "start": _TIME, "end": _TIME,
+        "step": {"type": "integer"}, "start": _TIME, "end": _TIME, "clock": _CLOCK,
     }, ["step", "start", "end"])),
     RECORD: ("lrp.Record", _schema("lrp.Record", {
         "kind": {"type": "string"}, "instance": {"type": "string"},

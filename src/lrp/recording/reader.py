@@ -50,6 +50,11 @@ class Recording:
     topics: dict[str, list[tuple[float, int, tuple[Any, float, int]]]] = field(
         default_factory=dict)
     params: dict[str, Any] = field(default_factory=dict)  # the first value read of each
+    format: int = 1  # the recording's format (`channels.FORMAT`)
+    # format 2 on a clock that moves by itself: the clock readings (interpreter ms) of the
+    # start, and of each step (parallel to `steps`); None where not recorded
+    start_clock: list[float] | None = None
+    step_clocks: list[list[float] | None] = field(default_factory=list)
 
     def transitions(self) -> list[dict[str, Any]]:
         return [r for r in self.records if r.get("kind") == "transition"]
@@ -105,12 +110,19 @@ def read_recording(path: str | Path) -> Recording:
     for topic, message in messages:
         if topic == ch.PROGRAM:
             recording.robot = recording.robot or bool(message.get("robot"))
+            if not recording.programs:
+                recording.format = int(message.get("format", 1))
+                clock = message.get("clock")
+                recording.start_clock = [float(t) for t in clock] if clock else None
             recording.programs.append(ProgramVersion(
                 int(message["version"]), int(message["step"]), float(message["t"]),
                 str(message["text"]), str(message.get("filename", "<program>"))))
         elif topic == ch.STEP:
             recording.steps.append((int(message["step"]), float(message["start"]),
                                     float(message["end"])))
+            clock = message.get("clock")
+            recording.step_clocks.append([float(t) for t in clock]
+                                         if clock is not None else None)
         elif topic in ch.SENSORS:
             value = message["value"] if topic != ch.POSE_READ else (
                 message["x"], message["y"], message["theta"])

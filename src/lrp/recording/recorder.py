@@ -47,7 +47,7 @@ class Recorder:
         for topic, (name, schema) in ch.SCHEMAS.items():
             self.channel(topic, name, schema)
         self._interpreter: Interpreter | None = None
-        self._step_start = 0.0
+        self.step_start = 0.0  # when the next step starts (set by `before_step` if known)
         self._values: dict[str, dict[str, Any]] = {}  # path ('' globals) -> name -> last
         self.closed = False
         self.now: Callable[[], float] = lambda: 0.0
@@ -84,31 +84,42 @@ class Recorder:
             if event.applied:
                 self._program(it, event.to_dict())
 
-    def started(self, interpreter: Interpreter) -> None:
-        """The program started: its first version, and the variables it starts with."""
+    def started(self, interpreter: Interpreter, clock: list[float] | None = None) -> None:
+        """The program started: its first version, and the variables it starts with.
+        `clock`: the clock readings (interpreter ms) it took as it started, on a clock
+        that moves by itself (`lrp.recording.clock_tap`)."""
         self._interpreter = interpreter
         self.now = interpreter.time
-        self._program(interpreter, None)
-        self._step_start = interpreter.time()
-        self._variables(interpreter, 0, self._step_start)
+        self._program(interpreter, None, clock)
+        self.step_start = interpreter.time()
+        self._variables(interpreter, 0, self.step_start)
 
-    def _program(self, it: Interpreter, update: dict[str, Any] | None) -> None:
+    def _program(self, it: Interpreter, update: dict[str, Any] | None,
+                 clock: list[float] | None = None) -> None:
         program = it.program
-        self.write(ch.PROGRAM, it.time(), {
+        message = {
             "version": it.program_version, "step": it.step_count,
             "filename": program.filename, "text": program.source, "update": update,
-            "robot": self.robot,
-        })
+            "robot": self.robot, "format": ch.FORMAT,
+        }
+        if clock is not None:
+            message["clock"] = clock
+        self.write(ch.PROGRAM, self.now(), message)
 
-    def after_step(self, interpreter: Interpreter, end_ms: float, pose: Pose | None) -> None:
-        """Step `interpreter.step_count` ended at `end_ms`; the next starts now."""
+    def after_step(self, interpreter: Interpreter, end_ms: float, pose: Pose | None,
+                   clock: list[float] | None = None) -> None:
+        """Step `interpreter.step_count` ended at `end_ms`, having read `clock` (the
+        readings in interpreter ms, when its clock moves by itself); unless `before_step`
+        says otherwise, the next starts now."""
         step = interpreter.step_count
-        self.write(ch.STEP, self._step_start, {"step": step, "start": self._step_start,
-                                               "end": end_ms})
+        message: dict[str, Any] = {"step": step, "start": self.step_start, "end": end_ms}
+        if clock is not None:
+            message["clock"] = clock
+        self.write(ch.STEP, self.step_start, message)
         self._variables(interpreter, step, end_ms)
         if pose is not None:
             self.write(ch.POSE, end_ms, {"x": pose.x, "y": pose.y, "theta": pose.theta})
-        self._step_start = interpreter.time()
+        self.step_start = end_ms if clock is not None else interpreter.time()
 
     def _variables(self, it: Interpreter, step: int, time_ms: float) -> None:
         scopes = {"": it.variables()}

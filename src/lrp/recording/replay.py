@@ -1,7 +1,9 @@
 """Replaying a recording open-loop, and saying where an edited program first diverges.
 
-The interpreter's clock follows the recording: before each recorded step it is set to that
-step's start time (`lrp.sleep` moves it on as it did). Each sensor read returns the value the
+The interpreter's clock follows the recording: it returns the clock readings the recorded
+run took, one after the other (recordings of format 2 on a clock that moves by itself: ROS
+time, real time), or else it is set to each recorded step's start time (`lrp.sleep` moves
+it on as it did). Each sensor read returns the value the
 recorded program read at that time: reads at the same instant are handed out in recorded
 order (so an unchanged program, even with sensor noise, sees exactly what it saw), and a read
 with no recorded value at its instant gets the latest one before it. Motor commands go
@@ -26,12 +28,27 @@ EPSILON_MS = 1e-6  # two times this close are the same instant (float sums diffe
 
 
 class ReplayClock:
-    """A manual clock the replay sets to each recorded step's start."""
+    """A manual clock the replay sets to each recorded step's start, or (format 2) that
+    returns the clock readings the recorded run took, one per reading, in order (`follow`):
+    an unchanged program reads exactly the recorded times. Once a step's readings are used
+    up (an edited program reads more often) it stays at the last; it never goes back."""
 
     def __init__(self) -> None:
         self._now = 0.0
+        self._reads: list[float] = []
+        self._next = 0
 
     def now(self) -> float:
+        index = self._next
+        if index < len(self._reads):
+            self._next = index + 1
+            value = self._reads[index]
+            if value > self._now:
+                self._now = value
+        return self._now
+
+    def current(self) -> float:
+        """The time now, without taking a reading (for the replay's own reads)."""
         return self._now
 
     def sleep(self, ms: float) -> None:
@@ -39,7 +56,12 @@ class ReplayClock:
             self._now += ms
 
     def set(self, ms: float) -> None:
+        self._reads, self._next = [], 0
         self._now = max(self._now, ms)
+
+    def follow(self, reads: list[float]) -> None:
+        """Hand out `reads` (a recorded segment's clock readings) from now on."""
+        self._reads, self._next = reads, 0
 
 
 class Series:
@@ -170,15 +192,27 @@ def replay(
                                 lambda: horizon[0])
     else:
         bindings = make_bindings(port) if recording.robot else {}
+    if recording.start_clock is not None:
+        clock.follow(recording.start_clock)
     it = Interpreter(text, bindings, clock,
                      filename=filename if program is not None else first.filename,
                      subscribers=[keep])
-    port_now[0] = it.time
-    for step, start, end in recording.steps:
+    # the replay's own reads (a sensor's, a ROS subscriber's) take no recorded reading; a
+    # replay never pauses, so interpreter time is the clock (less its start, 0)
+    origin = it.time() if recording.start_clock is None else 0.0
+    port_now[0] = clock.current if recording.start_clock is not None else it.time
+    clocks = recording.step_clocks
+    for index, (step, start, end) in enumerate(recording.steps):
         horizon[0] = start
         while updates and updates[0].step < step:
-            it.update(updates.pop(0).text)
-        clock.set(start)
+            version = updates.pop(0)
+            if recording.format >= 2:  # at the time it was applied (format 1: as before)
+                clock.set(version.time - origin)
+            it.update(version.text)
+        clock.set(start)  # the replay's own reads before the step's first reading: its start
+        reads = clocks[index] if index < len(clocks) else None
+        if reads is not None:
+            clock.follow(reads)
         if pace is not None:
             pace(start)
         horizon[0] = end

@@ -86,7 +86,8 @@ class Runner:
     """Runs `program` (or, when None, the first program an `update` gives) on `backend`.
 
     Each step is `step_ms` of backend time (`backend.after_step`). `pacing` decides the wall
-    time between steps. `should_stop` is asked before every step (a reason ends the loop);
+    time between steps; a backend with a `before_step()` hears of each step just before it.
+    `should_stop` is asked before every step (a reason ends the loop);
     `between_steps` runs on the loop's thread between steps. Everything the interpreter
     tells its subscribers also goes to `feed` and to `observers`.
     """
@@ -106,6 +107,8 @@ class Runner:
         wall: Callable[[], float] = time.perf_counter,
     ) -> None:
         self.backend = backend
+        # optional: a backend that wants to know when a step begins (a recording's clock)
+        self._before_step: Callable[[], None] | None = getattr(backend, "before_step", None)
         self.step_ms = step_ms
         self.pacing: Pacer = pacing if pacing is not None else Pacing()
         self.feed: Feed[RunEvent] = feed if feed is not None else Feed()
@@ -290,6 +293,8 @@ class Runner:
         return self.should_stop(self) if self.should_stop is not None else None
 
     def _take_step(self, interpreter: Interpreter) -> StepRecord:
+        if self._before_step is not None:
+            self._before_step()
         self._step_started = self._wall()
         try:
             record = interpreter.step()
