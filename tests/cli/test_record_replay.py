@@ -224,3 +224,14 @@ def test_live_updates_are_recorded_and_replayed_where_they_happened(tmp_path):
     assert result.records == [{k: v for k, v in r.items() if k != "t"}
                               for r in recording.records]
     assert "t-back" in [t["name"] for t in result.transitions()]
+
+
+def test_the_divergence_wording_tells_close_times_apart():
+    old = [{"kind": "transition", "instance": "m", "name": "t-lit", "time": 587.0}]
+    close = [{"kind": "transition", "instance": "m", "name": "t-lit", "time": 593.0}]
+    assert divergence(old, close) == [
+        "first divergence, transition 1: t-lit at 0.593 s instead of 0.587 s [instance m]"]
+    closer = [{"kind": "transition", "instance": "m", "name": "t-lit", "time": 587.4}]
+    assert divergence(old, closer, [3], [4]) == [
+        "first divergence, transition 1: t-lit at 0.587 s instead of 0.587 s, "
+        "step 4 instead of 3 [instance m]"]

@@ -226,8 +226,17 @@ def replay(
     return result
 
 
-def _seconds(ms: float) -> str:
-    return f"{ms / 1000.0:.2f} s"
+def _seconds(ms: float, digits: int = 2) -> str:
+    return f"{ms / 1000.0:.{digits}f} s"
+
+
+def _both(new_ms: float, old_ms: float) -> tuple[str, str]:
+    """Two times in seconds, with as many decimals (2, up to 3) as it takes to tell them
+    apart: `0.593 s instead of 0.587 s`, never `0.59 s instead of 0.59 s`."""
+    digits = 2
+    while digits < 3 and _seconds(new_ms, digits) == _seconds(old_ms, digits):
+        digits += 1
+    return _seconds(new_ms, digits), _seconds(old_ms, digits)
 
 
 def record_steps(records: list[dict[str, Any]],
@@ -258,14 +267,16 @@ def divergence(recorded: list[dict[str, Any]], replayed: list[dict[str, Any]],
                      or (a_step is not None and a_step == b_step)):
             continue
         if same:
+            new_at, old_at = _both(float(b["time"]), float(a["time"]))
+            steps = (f", step {b_step} instead of {a_step}"
+                     if a_step is not None and b_step is not None and new_at == old_at else "")
             lines.append(f"first divergence, transition {index + 1}: {b['name']} at "
-                         f"{_seconds(b['time'])} instead of {_seconds(a['time'])} "
-                         f"[instance {b['instance']}]")
+                         f"{new_at} instead of {old_at}{steps} [instance {b['instance']}]")
         else:
             lines.append(f"first divergence, transition {index + 1}: at "
                          f"{_seconds(min(a['time'], b['time']))}, {b['instance']}: "
-                         f"{b['name']} at {_seconds(b['time'])} instead of {a['name']} at "
-                         f"{_seconds(a['time'])}")
+                         f"{b['name']} at {_both(b['time'], a['time'])[0]} instead of "
+                         f"{a['name']} at {_both(b['time'], a['time'])[1]}")
         break
     else:
         if len(new) != len(old):
