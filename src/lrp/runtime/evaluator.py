@@ -17,11 +17,11 @@ from threading import get_ident
 from types import TracebackType
 from typing import Any
 
-from ..language.syntax import Block
+from ..language.syntax import Block, Code
 from .clock import Clock
 from .instances import Instance
 from .interrupts import BlockGuard, BlockInterrupted, RunningBlock
-from .namespaces import InstanceNamespace, LiveNamespace, Scope, initial_names
+from .namespaces import InstanceNamespace, LiveNamespace, Scope, initial_names, read_names
 from .values import short_repr, timeout_ms
 
 _MISSING = object()
@@ -175,6 +175,81 @@ class Evaluator:
         if failure is None and spent <= self.slow_block_ms:
             return True, value
         return self.report(block, instance.path, where, value, failure, spent)
+
+    def run_fast(self, block: Block, instance: Instance, where: str,
+                 reads: tuple[tuple[str, int], ...]) -> tuple[bool, Any]:
+        """`run_kept` for a reading block (`namespaces.is_reader`), in `instance`'s exact-dict
+        namespace, where Python finds every name without a call: each variable the block
+        may read (`reads`: its name and the index of its scope in `instance.chain`) is put
+        there first, at its value of now. Only valid while nothing else can assign a
+        variable during the block (the program keeps no function of its own; see
+        `BlockRunner.fast`): between blocks every change is seen."""
+        if self.guard.window is not None:  # run from inside another block: share its window
+            return self.run_kept(block, instance, where)
+        namespace = instance.fast
+        if namespace is None or instance.fast_epoch != self._epoch:
+            namespace = self._fast_namespace(instance)
+        chain = instance.chain
+        guard = self.guard
+        code = block.code
+        span = block.span
+        timer = self.timer
+        slept_before = self.slept_ms
+        started = timer()
+        value: Any = None
+        failure: BaseException | None = None
+        try:
+            try:
+                guard.window = (where, instance.path, span.line, started, get_ident(),
+                                slept_before, span.column)
+                for name, depth in reads:
+                    namespace[name] = chain[depth][name]
+                if code.body is not None:
+                    exec(code.body, namespace)
+                if code.tail is not None:
+                    value = eval(code.tail, namespace)
+            finally:
+                guard.window = None
+                if guard.pending and guard.settle():
+                    failure = BlockInterrupted()
+        except BlockInterrupted as error:
+            guard.close()  # it may have struck before the window was closed
+            failure = error
+        except Exception as error:
+            failure = error
+        spent = (timer() - started) * 1000.0 - (self.slept_ms - slept_before)
+        if failure is None and spent <= self.slow_block_ms:
+            return True, value
+        return self.report(block, instance.path, where, value, failure, spent)
+
+    def _fast_namespace(self, instance: Instance) -> dict[str, Any]:
+        namespace = instance.fast = dict(self._initial)
+        instance.chain = (*instance.scopes, self.globals)
+        instance.fast_epoch = self._epoch
+        return namespace
+
+    def reads_of(self, code: Code, instance: Instance) -> tuple[tuple[str, int], ...]:
+        """What `run_fast` puts into the namespace before `code` runs in an instance laid
+        out as `instance` is (the same for every instance of its machine in an epoch):
+        each variable it may read, with the index of the scope that holds it."""
+        chain = (*instance.scopes, self.globals)
+        reads = []
+        for name in sorted(read_names(code)):
+            for depth, scope in enumerate(chain):
+                if name in scope:
+                    reads.append((name, depth))
+                    break
+        return tuple(reads)
+
+    def refresh(self, instance: Instance, name: str) -> None:
+        """A variable was set from outside a block while a step may be running (a host
+        callback calling `set_variable`): a reading block running now sees it too."""
+        namespace = instance.fast
+        if namespace is not None and name in namespace:
+            for scope in instance.chain:
+                if name in scope:
+                    namespace[name] = scope[name]
+                    return
 
     def run_in(self, block: Block, namespace: LiveNamespace | InstanceNamespace,
                where: str = "", path: str = "") -> tuple[Any, BaseException | None, float]:

@@ -11,11 +11,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from ..language.blocks import program_blocks
 from ..language.syntax import Block, Code, Program
 from .evaluator import Evaluator, locate
 from .instances import Instance
 from .interrupts import BlockInterrupted
-from .namespaces import is_simple
+from .namespaces import is_reader, is_simple
 from .notices import Notices
 from .records import NotificationKind as Kind
 from .values import describe_exception
@@ -33,15 +34,34 @@ class BlockRunner:
         self._notices = notices
         self._program = program
         self._simple: dict[int, tuple[Code, bool]] = {}  # by id(code): is_simple(code)
+        self._fast: bool | None = None  # may reading blocks run fast (`fast`)? None: unknown
         evaluator.report = self._report
         #: `run` for a block known to be `simple` (`Evaluator.run_kept`: one call per block).
         self.run_kept = evaluator.run_kept
+        #: `run` for a block `reads` gave a plan for (`Evaluator.run_fast`).
+        self.run_fast = evaluator.run_fast
 
     def new_epoch(self) -> None:
         """Variables may have been added or removed (an update, a restart) or the host
         bindings changed: kept namespaces are rebuilt when next used."""
         self._simple = {}
+        self._fast = None
         self._evaluator.new_epoch()
+
+    def fast(self) -> bool:
+        """May reading blocks run with their variables copied in (`Evaluator.run_fast`)?
+        Only when no block of the program can leave a function behind (every block is
+        simple): then nothing but a block itself assigns a variable while it runs."""
+        if self._fast is None:
+            self._fast = all(self.simple(block.code) for block in program_blocks(self._program()))
+        return self._fast
+
+    def reads(self, code: Code, instance: Instance) -> tuple[tuple[str, int], ...] | None:
+        """The plan `run_fast` needs for `code` in instances laid out as `instance`, or
+        None when `code` cannot run that way (it binds a name, or `fast` says no)."""
+        if not (is_reader(code) and self.fast()):
+            return None
+        return self._evaluator.reads_of(code, instance)
 
     def simple(self, code: Code) -> bool:
         """May `code` run in its instance's kept namespace (`namespaces.is_simple`)?"""

@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
+from .evaluator import Evaluator
 from .instances import Instance
 from .view import RunView
 
@@ -24,6 +25,8 @@ class Inspection:
     roots: list[Instance]
     _lock: threading.RLock
     _globals: dict[str, Any]
+    _busy: bool
+    _evaluator: Evaluator
 
     def _publish(self) -> None:
         raise NotImplementedError  # the Interpreter's
@@ -89,6 +92,9 @@ class Inspection:
                 known = ", ".join(scope) or "none"
                 raise KeyError(f"no {where} '{name}' (known: {known})")
             scope[name] = value
+            if self._busy:  # from inside a step (a host callback): a block running now
+                for each in self.instances():  # sees it at once (`Evaluator.refresh`)
+                    self._evaluator.refresh(each, name)
             self._publish()
 
     def last_transition(self, instance: str) -> str | None:

@@ -439,7 +439,10 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
                 return
         running = plan.running
         if running is not None:
-            if plan.running_simple:
+            reads = plan.running_reads
+            if reads is not None:
+                ok, _ = self._blocks.run_fast(running, instance, plan.running_where, reads)
+            elif plan.running_simple:
                 ok, _ = self._blocks.run_kept(running, instance, plan.running_where)
             else:
                 ok, _ = self._blocks.run(running, instance, plan.running_where)

@@ -124,6 +124,21 @@ def _has_nested_code(code: CodeType | None) -> bool:
     return code is not None and any(isinstance(const, CodeType) for const in code.co_consts)
 
 
+def is_reader(code: Code) -> bool:
+    """Can a block run in its instance's exact-dict namespace (`Evaluator.run_fast`)? Only a
+    simple block that binds no name at all (an event, `[motors.forward(step)]`)."""
+    return code.assigns is not None and not code.assigns and is_simple(code)
+
+
+def read_names(code: Code) -> frozenset[str]:
+    """Every name `code` may read (a superset: attribute names are among them)."""
+    names: set[str] = set()
+    for part in (code.body, code.tail):
+        if part is not None:
+            names.update(part.co_names)
+    return frozenset(names)
+
+
 def is_simple(code: Code) -> bool:
     """Can a block run in its instance's kept namespace? Only if nothing it runs can keep
     a reference to the namespace (no nested code: functions, lambdas, classes and

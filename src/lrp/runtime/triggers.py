@@ -29,8 +29,10 @@ EPS, ONTIME, ONTIME_VARIABLE, INLINE, EVENT, OWN_EVENT, NO_TARGET, NO_EVENT = ra
 #: path, event) of a named event; for OWN_EVENT (declared by the machine itself and named by
 #: no other transition, so it is evaluated at most once per step without a cache) the
 #: event; the literal limit of an ontime (ms, None when invalid) or its variable's name. `where`
-#: names the block in notifications; `simple` says it runs in the kept namespace.
-Check = tuple[Transition, int, Any, str, bool]
+#: names the block in notifications; `simple` says it runs in the kept namespace; `reads`,
+#: when not None, that it runs in the exact-dict one with these variables put in
+#: (`Evaluator.run_fast`).
+Check = tuple[Transition, int, Any, str, bool, Any]
 _MISSING = object()
 
 
@@ -39,16 +41,18 @@ class StatePlan:
     order, prepared (`checks`), and its running block with the name it is reported under."""
 
     __slots__ = ("state", "generation", "checks", "running", "running_where",
-                 "running_simple")
+                 "running_simple", "running_reads")
 
     def __init__(self, state: State, generation: int, checks: tuple[Check, ...],
-                 running_simple: bool) -> None:
+                 running_simple: bool,
+                 running_reads: tuple[tuple[str, int], ...] | None = None) -> None:
         self.state = state
         self.generation = generation  # of the `Triggers` plans: valid while it is current
         self.checks = checks
         self.running = state.running
         self.running_where = f"running of state '{state.name}'"
         self.running_simple = running_simple
+        self.running_reads = running_reads
 
 
 class Triggers:
@@ -90,53 +94,60 @@ class Triggers:
         plan = instance.plan
         if plan is None or plan.state is not instance.state or plan.generation != \
                 self.generation:
-            plan = instance.plan = self.plan(instance.machine.path, instance.state)
+            plan = instance.plan = self.plan(instance.machine.path, instance.state, instance)
         return plan
 
-    def plan(self, machine_path: str, state: State) -> StatePlan:
-        """The plan of `state` (of the machine at `machine_path`) in the running version."""
+    def plan(self, machine_path: str, state: State, instance: Instance) -> StatePlan:
+        """The plan of `state` (of the machine at `machine_path`, laid out as `instance`,
+        as every instance of that machine is) in the running version."""
         plans = self._plans.get(machine_path)
         if plans is None:
             plans = self._plans[machine_path] = {}
         plan = plans.get(state.name)
         if plan is None or plan.state is not state:
-            plan = plans[state.name] = self._make_plan(machine_path, state)
+            plan = plans[state.name] = self._make_plan(machine_path, state, instance)
         return plan
 
-    def _make_plan(self, machine_path: str, state: State) -> StatePlan:
+    def _make_plan(self, machine_path: str, state: State, instance: Instance) -> StatePlan:
         index = self.index
         states = index.states.get(machine_path, {})
         checks: list[Check] = []
         for transition in index.candidates.get((machine_path, state.name), ()):
-            checks.append(self._check(index, machine_path, states, transition))
+            checks.append(self._check(index, machine_path, states, transition, instance))
         running = state.running
         return StatePlan(state, self.generation, tuple(checks),
-                         running is not None and self._blocks.simple(running.code))
+                         running is not None and self._blocks.simple(running.code),
+                         None if running is None else self._blocks.reads(running.code,
+                                                                         instance))
 
     def _check(self, index: ProgramIndex, machine_path: str, states: dict[str, State],
-               transition: Transition) -> Check:
+               transition: Transition, instance: Instance) -> Check:
         if transition.target not in states:
-            return (transition, NO_TARGET, None, "", False)
+            return (transition, NO_TARGET, None, "", False, None)
         kind = transition.kind
         if kind == "eps":
-            return (transition, EPS, None, "", False)
+            return (transition, EPS, None, "", False, None)
         trigger = transition.trigger
         if kind == "ontime":
             if isinstance(trigger, str):
-                return (transition, ONTIME_VARIABLE, trigger, "", False)
-            return (transition, ONTIME, timeout_ms(trigger), "", False)
+                return (transition, ONTIME_VARIABLE, trigger, "", False, None)
+            return (transition, ONTIME, timeout_ms(trigger), "", False, None)
         if isinstance(trigger, Block):
-            return (transition, INLINE, trigger, "inline event", self._blocks.simple(trigger.code))
+            return (transition, INLINE, trigger, "inline event",
+                    self._blocks.simple(trigger.code), self._blocks.reads(trigger.code, instance))
         assert isinstance(trigger, str)
         resolved = index.resolve_event(machine_path, trigger)
         if resolved is None:
-            return (transition, NO_EVENT, trigger, "", False)
+            return (transition, NO_EVENT, trigger, "", False, None)
         declarer, event = resolved
         where = f"event '{event.name}'"
         simple = self._blocks.simple(event.block.code)
         if declarer == machine_path and self._named(index, declarer, event.name) == 1:
-            return (transition, OWN_EVENT, event, where, simple)
-        return (transition, EVENT, resolved, where, simple)
+            return (transition, OWN_EVENT, event, where, simple,
+                    self._blocks.reads(event.block.code, instance))
+        # A named event runs in the instance that declares it, laid out differently: the
+        # cached value is computed in the kept namespace.
+        return (transition, EVENT, resolved, where, simple, None)
 
     def _named(self, index: ProgramIndex, declarer: str, name: str) -> int:
         """How many transitions name the event `name` of the machine at `declarer` (its own
@@ -162,10 +173,12 @@ class Triggers:
         """The first of `checks` whose trigger holds now, or None (E1: a missing target or
         event never does)."""
         for check in checks:
-            transition, what, data, where, simple = check
+            transition, what, data, where, simple, reads = check
             if what == OWN_EVENT:  # the usual case: `_condition`, written out
                 block = data.block
-                if simple:
+                if reads is not None:
+                    ok, value = self._blocks.run_fast(block, instance, where, reads)
+                elif simple:
                     ok, value = self._blocks.run_kept(block, instance, where)
                 else:
                     ok, value = self._blocks.run(block, instance, where)
@@ -191,7 +204,11 @@ class Triggers:
                 elif self._elapsed(instance, transition, data):
                     return transition
             elif what == INLINE:
-                if self._condition(data, instance, where, simple):
+                if reads is not None:
+                    ok, value = self._blocks.run_fast(data, instance, where, reads)
+                    if ok and self._judge(data, instance, where, value):
+                        return transition
+                elif self._condition(data, instance, where, simple):
                     return transition
             elif what == EPS:
                 return transition
@@ -207,7 +224,7 @@ class Triggers:
         return None
 
     def _event(self, instance: Instance, check: Check) -> bool:
-        transition, _, (declarer, event), where, simple = check
+        transition, _, (declarer, event), where, simple, _ = check
         owner = None
         for candidate in instance.lexical:  # the instance itself first: the usual case
             if candidate.machine.path == declarer:
