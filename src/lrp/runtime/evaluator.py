@@ -85,6 +85,7 @@ class Evaluator:
         self.report: Report = _unreported  # see `run_kept`
         self._initial = initial_names(self.base)
         self._epoch = 0
+        self.thread = get_ident()  # of the step running now (`run_fast`)
 
     def new_epoch(self) -> None:
         """Variables may have been added or removed (an update, a restart), or the host
@@ -183,7 +184,8 @@ class Evaluator:
         may read (`reads`: its name and the index of its scope in `instance.chain`) is put
         there first, at its value of now. Only valid while nothing else can assign a
         variable during the block (the program keeps no function of its own; see
-        `BlockRunner.fast`): between blocks every change is seen."""
+        `BlockRunner.fast`): between blocks every change is seen. Only called by a step,
+        which sets `thread` to its own thread's id."""
         if self.guard.window is not None:  # run from inside another block: share its window
             return self.run_kept(block, instance, where)
         namespace = instance.fast
@@ -200,7 +202,7 @@ class Evaluator:
         failure: BaseException | None = None
         try:
             try:
-                guard.window = (where, instance.path, span.line, started, get_ident(),
+                guard.window = (where, instance.path, span.line, started, self.thread,
                                 slept_before, span.column)
                 for name, depth in reads:
                     namespace[name] = chain[depth][name]

@@ -16,6 +16,7 @@ import math
 import threading
 import time as _time
 from collections.abc import Callable, Iterable, Mapping
+from threading import get_ident
 from typing import Any
 
 from ..language.blocks import program_blocks
@@ -407,7 +408,9 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
             self._busy = True
             records: list[Record | Notification] = []
             self._notices.step_records = records
-            self._triggers.new_step()
+            if self._triggers.cache:
+                self._triggers.new_step()
+            self._evaluator.thread = get_ident()
             try:
                 if self._times.paused:  # one step period passes (time_control.py)
                     with self._times.stepping():

@@ -67,7 +67,9 @@ class Triggers:
         self._notices = notices
         self._now = now
         self._globals = globals_
-        self._cache: dict[tuple[str, str], bool] = {}
+        #: Events' values of this step, by (instance path, event): cleared by `new_step`
+        #: (the interpreter skips that while it is empty).
+        self.cache: dict[tuple[str, str], bool] = {}
         self._plans: dict[str, dict[str, StatePlan]] = {}
         self.generation = 0  # grows with every program version
         self._uses: dict[tuple[str, str], int] = {}  # (declaring machine, event): how often named
@@ -85,7 +87,7 @@ class Triggers:
 
     def new_step(self) -> None:
         """Forget the events' values: each is evaluated at most once per instance per step."""
-        self._cache = {}
+        self.cache = {}
 
     # -- planning --------------------------------------------------------------------------
 
@@ -195,6 +197,18 @@ class Triggers:
                 if self._event(instance, check):
                     return transition
             elif what == ONTIME_VARIABLE:
+                for scope in instance.scopes:  # `_read`, written out for the usual case
+                    limit = scope.get(data, _MISSING)
+                    if limit is not _MISSING:
+                        break
+                else:
+                    limit = _MISSING
+                if (type(limit) is float or type(limit) is int) and 0 <= limit <= 1e300:
+                    if self._notices.reported:
+                        self._notices.succeeded(transition.span, instance.path)
+                    if self._now() - instance.entered_at >= limit:
+                        return transition
+                    continue
                 limit = self._read(instance, transition, data)
                 if limit is not None and self._elapsed(instance, transition, limit):
                     return transition
@@ -234,9 +248,9 @@ class Triggers:
             self._missing_event(instance, transition, event.name)
             return False
         key = (owner.path, event.name)
-        cached = self._cache.get(key)
+        cached = self.cache.get(key)
         if cached is None:
-            cached = self._cache[key] = self._condition(event.block, owner, where, simple)
+            cached = self.cache[key] = self._condition(event.block, owner, where, simple)
         return cached
 
     def _missing_event(self, instance: Instance, transition: Transition, name: str) -> None:
