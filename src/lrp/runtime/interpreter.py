@@ -434,7 +434,10 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
             return StepRecord(self.step_count, self._times.now(), tuple(records))
 
     def _process(self, instance: Instance) -> None:
-        plan = self._triggers.plan_of(instance)
+        plan = instance.plan  # `Triggers.plan_of`, written out for a plan still valid
+        if plan is None or plan.state is not instance.state or plan.generation != \
+                self._triggers.generation:
+            plan = self._triggers.plan_of(instance)
         if plan.checks:
             transition = self._triggers.first(instance, plan.checks)
             if transition is not None:
