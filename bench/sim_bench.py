@@ -9,7 +9,9 @@ from the first step to ``follower/end``; then the split of that figure between t
 (the same device calls and clock moves replayed on a fresh simulation, nothing else) and the
 interpreter with the run glue (the rest); (c) the whole command as a process, for reference
 (start-up, imports and building the world included). Each figure is the best of a few
-repeats. Run: ``python bench/sim_bench.py [--plot out.png]``.
+repeats. ``--cpu`` times with the thread's CPU time instead of the wall clock: on a machine
+shared with other work it is the steadier figure (the wall clock also counts the time other
+processes hold the cores). Run: ``python bench/sim_bench.py [--cpu] [--plot out.png]``.
 """
 
 from __future__ import annotations
@@ -34,6 +36,9 @@ LIMIT_MS = 600_000.0
 PROGRAM = ROOT / "examples" / "line_follower.lrp"
 COMMAND = ["run", str(PROGRAM), "--sim", "line", "--speed", "max", "--until", "follower/end"]
 
+#: What (a), (b) and the split are timed with: the wall clock, or (``--cpu``) thread CPU time.
+timer: Callable[[], float] = time.perf_counter
+
 
 def scripted_run(sim_seconds: float = 120.0) -> float:
     """Wall seconds for `sim_seconds` of the scripted controller on the `line` world."""
@@ -42,7 +47,7 @@ def scripted_run(sim_seconds: float = 120.0) -> float:
     light, bumper = devices["light"], devices["bumper"]
     left, right = devices["leftmotor"], devices["rightmotor"]
     advance = simulation.clock.advance
-    start = time.perf_counter()
+    start = timer()
     for _ in range(int(sim_seconds * 1000 / DT_MS)):
         dark = light.read() + light.read() < 2 * 128
         if bumper.is_pressed() or bumper.is_pressed():
@@ -52,7 +57,7 @@ def scripted_run(sim_seconds: float = 120.0) -> float:
         else:
             right.forward(1)
         advance(DT_MS)
-    return time.perf_counter() - start
+    return timer() - start
 
 
 # -- (b): the run loop of `lrp run ... --sim line --speed max` ------------------------------
@@ -128,9 +133,9 @@ def command_loop(log: list[Call] | None = None) -> tuple[float, float, int]:
         try:
             backend.setup()  # built before the clock starts, as `lrp run` does before step 1
             backend.setup = lambda: None
-            start = time.perf_counter()
+            start = timer()
             status = session.run(text, step_ms, pacer)
-            wall = time.perf_counter() - start
+            wall = timer() - start
         finally:
             sys.stderr = saved
     if status != 0 or session.interpreter is None:
@@ -148,10 +153,10 @@ def replay_simulator_calls(log: list[Call]) -> float:
     devices: dict[str, Any] = dict(simulation.bindings(), clock=simulation.clock)
     calls: list[tuple[Callable[..., Any], tuple[Any, ...]]] = [
         (getattr(devices[name], method), args) for name, method, args in log]
-    start = time.perf_counter()
+    start = timer()
     for function, args in calls:
         function(*args)
-    return time.perf_counter() - start
+    return timer() - start
 
 
 def whole_command() -> float:
@@ -195,22 +200,29 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--plot", type=Path, help="write the line follower's trajectory PNG")
+    parser.add_argument("--cpu", action="store_true",
+                        help="time (a), (b) and the split with thread CPU time, not wall time")
     options = parser.parse_args()
+    global timer
+    if options.cpu:
+        timer = time.thread_time
+    per = "CPU-s" if options.cpu else "wall-s"
     load = os.getloadavg()[0]
-    print(f"load average {load:.2f} on {os.cpu_count()} cores")
+    print(f"load average {load:.2f} on {os.cpu_count()} cores; (a), (b) and the split timed "
+          f"with {'thread CPU time' if options.cpu else 'the wall clock'}")
 
     sim_seconds = 120.0
     wall = min(scripted_run(sim_seconds) for _ in range(options.repeats))
     steps = sim_seconds * 1000 / DT_MS
-    print(f"(a) bare sim, scripted controller:      {sim_seconds / wall:6.0f} sim-s per wall-s "
+    print(f"(a) bare sim, scripted controller:      {sim_seconds / wall:6.0f} sim-s per {per} "
           f"({wall / steps * 1e6:.1f} µs per {DT_MS:g} ms step)")
 
     command_loop()  # warm: the world's maps are memoised, the code paths are loaded
     wall, simulated, interpreter_steps = min(command_loop() for _ in range(options.repeats))
     sim_steps = simulated * 1000 / DT_MS
     print(f"(b) line follower end to end (lrp run --sim line --speed max, the run loop): "
-          f"{simulated / wall:6.0f} sim-s per wall-s")
-    print(f"    follower/end after {simulated:.1f} s simulated in {wall * 1000:.0f} ms wall: "
+          f"{simulated / wall:6.0f} sim-s per {per}")
+    print(f"    follower/end after {simulated:.1f} s simulated in {wall * 1000:.0f} ms {per[:-2]}: "
           f"{wall / sim_steps * 1e6:.1f} µs per simulated {DT_MS:g} ms "
           f"({interpreter_steps} interpreter steps)")
     log: list[Call] = []
