@@ -62,3 +62,13 @@ def test_any_sequence_of_edits_gives_what_a_full_parse_and_check_give(edits):
         position = min(position, len(text))
         text = text[:position] + inserted + text[position + length:]
         assert seen(document.update(text)) == expected(text)
+
+
+def test_a_bracket_typed_inside_a_block_that_closes_it_early_is_not_the_quick_path():
+    """`[];n = n + 1]`: the block ends at the new `]`, and the `;` comments out the rest of
+    the line, so the text no longer parses; hypothesis found the quick path calling it fine."""
+    document = Document("file:///d.lrp", "d.lrp")
+    document.update(BASE)
+    edited = BASE.replace("[n = n + 1]", "[];n = n + 1]")
+    assert seen(document.update(edited)) == expected(edited)
+    assert expected(edited)[0][0] == "syntax-error"

@@ -126,6 +126,8 @@ class Document:
         if len(tokens) != 1 or tokens[0].kind != "block":
             return None
         token = tokens[0]
+        if len(token.text) + 2 != end + delta + 1 - start:
+            return None  # a "]" typed inside closed the block early (`[];rest]`: a comment)
         try:
             compile_block(token.text, token.span.line, token.first_column,
                           filename=program.filename, source=text)
