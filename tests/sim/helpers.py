@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from lrp.sim import Box, FloorLine, Pose, Wall, World
+from lrp.sim import Box, FloorLine, Pose, Sample, Simulation, Wall, World
 
 
 def empty_world(**changes: Any) -> World:
@@ -32,3 +32,21 @@ def box_ahead_world(gap: float = 200.0) -> World:
 def wall_world() -> World:
     """A horizontal wall whose lower face is at y = 2000."""
     return empty_world(walls=(Wall(((500.0, 2005.0), (2500.0, 2005.0)), thickness=10.0),))
+
+
+def edge_follow(simulation: Simulation, steps: int) -> tuple[tuple[Sample, ...], list[int]]:
+    """A scripted controller that follows the line's edge (and backs off when bumped);
+    returns the trajectory and the light readings."""
+    devices = simulation.bindings()
+    readings = []
+    for _ in range(steps):
+        reading = devices["light"].read()
+        readings.append(reading)
+        if devices["bumper"].is_pressed():
+            devices["motors"].backward(1)
+        elif reading < 128:
+            devices["leftmotor"].forward(1)
+        else:
+            devices["rightmotor"].forward(1)
+        simulation.clock.advance(10)
+    return simulation.trajectory(), readings

@@ -2,39 +2,26 @@
 
 from __future__ import annotations
 
-from lrp.sim import Sample, SensorNoise, Simulation
+from lrp.sim import SensorNoise, Simulation
 
+from .helpers import edge_follow
 
-def _edge_follow(simulation: Simulation, steps: int = 1500) -> tuple[tuple[Sample, ...], list[int]]:
-    """A scripted controller that follows the line's edge; returns the trajectory and readings."""
-    devices = simulation.bindings()
-    readings = []
-    for _ in range(steps):
-        reading = devices["light"].read()
-        readings.append(reading)
-        if devices["bumper"].is_pressed():
-            devices["motors"].backward(1)
-        elif reading < 128:
-            devices["leftmotor"].forward(1)
-        else:
-            devices["rightmotor"].forward(1)
-        simulation.clock.advance(10)
-    return simulation.trajectory(), readings
+STEPS = 1500
 
 
 def test_same_world_and_seed_give_identical_trajectories() -> None:
-    first = _edge_follow(Simulation("line", seed=7))
-    second = _edge_follow(Simulation("line", seed=7))
+    first = edge_follow(Simulation("line", seed=7), STEPS)
+    second = edge_follow(Simulation("line", seed=7), STEPS)
     assert first == second
     assert len({(s.x, s.y) for s in first[0]}) > 100  # it really moved
 
 
 def test_noise_with_a_seed_is_reproducible_and_differs_from_no_noise() -> None:
     noise = SensorNoise(light=6.0)
-    noisy = _edge_follow(Simulation("line", seed=11, noise=noise))
-    again = _edge_follow(Simulation("line", seed=11, noise=noise))
-    clean = _edge_follow(Simulation("line", seed=11))
-    other_seed = _edge_follow(Simulation("line", seed=12, noise=noise))
+    noisy = edge_follow(Simulation("line", seed=11, noise=noise), STEPS)
+    again = edge_follow(Simulation("line", seed=11, noise=noise), STEPS)
+    clean = edge_follow(Simulation("line", seed=11), STEPS)
+    other_seed = edge_follow(Simulation("line", seed=12, noise=noise), STEPS)
     assert noisy == again
     assert noisy[1] != clean[1] and noisy[0] != clean[0]
     assert noisy[1] != other_seed[1]

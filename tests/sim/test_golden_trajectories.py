@@ -13,27 +13,16 @@ import random
 
 from lrp.sim import Sample, Simulation
 
+from .helpers import edge_follow
+
 
 def digest(samples: tuple[Sample, ...]) -> str:
     return hashlib.sha256(repr([tuple(s)[:4] for s in samples]).encode()).hexdigest()[:16]
 
 
-def edge_follow(steps: int = 3000) -> tuple[tuple[Sample, ...], list[int]]:
-    """A scripted controller that follows the line's edge, then pushes into the far box."""
-    simulation = Simulation("line", trajectory_max_samples=None)
-    devices = simulation.bindings()
-    readings = []
-    for _ in range(steps):
-        reading = devices["light"].read()
-        readings.append(reading)
-        if devices["bumper"].is_pressed():
-            devices["motors"].backward(1)
-        elif reading < 128:
-            devices["leftmotor"].forward(1)
-        else:
-            devices["rightmotor"].forward(1)
-        simulation.clock.advance(10)
-    return simulation.trajectory(), readings
+def edge_follower(steps: int = 3000) -> tuple[tuple[Sample, ...], list[int]]:
+    """The edge follower of `helpers`, long enough to push into the far box."""
+    return edge_follow(Simulation("line", trajectory_max_samples=None), steps)
 
 
 def wander(world: str, steps: int, seed: int) -> tuple[tuple[Sample, ...], list[object]]:
@@ -59,7 +48,7 @@ def wander(world: str, steps: int, seed: int) -> tuple[tuple[Sample, ...], list[
 
 
 def test_the_edge_follower_and_its_push_into_the_box_are_unchanged() -> None:
-    samples, readings = edge_follow()
+    samples, readings = edge_follower()
     assert len(samples) == 3001
     assert tuple(samples[-1])[:4] == (30000.0, 1242.1032099815582, 1207.5862741233532,
                                       0.25132741228718336)
