@@ -25,14 +25,29 @@ Scope = dict[str, Any]
 _MISSING = object()
 
 
-class LiveNamespace(dict[str, Any]):
+class _ScopedNamespace(dict[str, Any]):
+    """What both namespaces share: assigning a name a scope holds writes to that scope (the
+    innermost first), at once; any other name is bound in the namespace itself."""
+
+    __slots__ = ("scopes",)
+    scopes: tuple[Scope, ...]
+
+    def __setitem__(self, name: str, value: Any) -> None:
+        for scope in self.scopes:
+            if name in scope:
+                scope[name] = value
+                return
+        dict.__setitem__(self, name, value)
+
+
+class LiveNamespace(_ScopedNamespace):
     """The globals dict a block runs in: host bindings and the block's own names are stored
     in it; declared variables are not copied in but read from, and assigned to, the scopes
     that hold them (innermost first) at the moment of use. So a function the block defines
     (a lambda kept in a variable, say) reads the variables' current values when it is called
     later, not those of the execution that defined it."""
 
-    __slots__ = ("scopes",)
+    __slots__ = ()
 
     def __init__(self, base: Scope, scopes: tuple[Scope, ...]) -> None:
         super().__init__(base)
@@ -44,19 +59,12 @@ class LiveNamespace(dict[str, Any]):
                 return scope[name]
         return dict.__getitem__(self, name)
 
-    def __setitem__(self, name: str, value: Any) -> None:
-        for scope in self.scopes:
-            if name in scope:
-                scope[name] = value
-                return
-        dict.__setitem__(self, name, value)
-
     def forget(self, names: Iterable[str]) -> None:
         """Nothing to undo: a fresh namespace is dropped after its one execution (and the
         interpreter writes back what it bound, see `Evaluator.run`)."""
 
 
-class InstanceNamespace(dict[str, Any]):
+class InstanceNamespace(_ScopedNamespace):
     """One instance's namespace for its simple blocks, valid for one layout of the scopes
     (`epoch`: the interpreter makes a new one when a live update or restart may have added
     or removed variables).
@@ -66,7 +74,7 @@ class InstanceNamespace(dict[str, Any]):
     for a name) looks in the scopes, innermost first, at that moment; assigning a name a
     scope holds writes to that scope, at once."""
 
-    __slots__ = ("scopes", "initial", "hidden", "epoch")
+    __slots__ = ("initial", "hidden", "epoch")
 
     def __init__(self, initial: Scope, scopes: tuple[Scope, ...], epoch: int) -> None:
         super().__init__(initial)
@@ -90,13 +98,6 @@ class InstanceNamespace(dict[str, Any]):
         if value is _MISSING:
             raise KeyError(name)
         return value
-
-    def __setitem__(self, name: str, value: Any) -> None:
-        for scope in self.scopes:
-            if name in scope:
-                scope[name] = value
-                return
-        dict.__setitem__(self, name, value)
 
     def forget(self, names: Iterable[str]) -> None:
         """Undo what one execution bound (or deleted) for itself: each of `names` goes back
