@@ -114,7 +114,7 @@ class Drive:
                     piece = reach
             travel = speed * piece
             dl = dr = 0.0
-            if left:  # `_consume`, written out
+            if left:  # each wheel takes `travel` off its head command (written out: hot loop)
                 head = left[0]
                 if abs(head) <= travel + TRAVEL_EPSILON:
                     left.popleft()
