@@ -221,3 +221,35 @@ def test_stop_conditions_and_hooks_run_on_the_loop():
     assert runner.run() == "enough"
     assert seen == [1, 2, 3, 4, 5] and runner.view().stop_reason == "enough"
     assert runner.feed.last > 0  # the records of the start went to the feed
+
+
+def test_a_live_update_runs_inside_around_update_and_only_it():
+    from contextlib import contextmanager
+
+    from lrp import parse
+
+    inside = False
+    seen: list[tuple[str, bool]] = []
+
+    @contextmanager
+    def around():
+        nonlocal inside
+        inside = True
+        try:
+            yield
+        finally:
+            inside = False
+
+    def observe(event: object) -> None:
+        kind = getattr(event, "kind", type(event).__name__)
+        seen.append((str(kind), inside))
+
+    runner = Runner(Backend(), parse(PROGRAM), pacing=Pacing(), observers=[observe],
+                    around_update=around,
+                    should_stop=lambda r: "enough" if r.steps >= 3 else None)
+    done = runner.update(PROGRAM + "(machine extra (state e))\n(spawn extra e)\n")
+    assert runner.run() == "enough"
+    assert done.result(0).applied and runner.view().last_update_number == 1
+    start = seen.index(("spawn", False))  # the program's own start: not an update
+    assert ("spawn", True) in seen and ("enter", True) in seen
+    assert all(not held for kind, held in seen[:start + 1])

@@ -73,7 +73,8 @@ def make_runner(
     """The runner of one `lrp run`: `observers` subscribed before the program starts;
     `update_policy` is the interpreter's (``local`` or ``paper``).
 
-    Each live update runs inside `holding()`, which lets the observers see the update
+    Saved edits (`edits`, from ``--watch``) go through `Runner.update` like every other
+    live update; each runs inside `holding()`, which lets the observers see the update
     before the records it caused (`lrp.cli.report.InOrder`)."""
 
     def stop_reason(runner: Runner) -> str | None:
@@ -88,8 +89,10 @@ def make_runner(
         return None
 
     def apply_edits(runner: Runner) -> None:
-        """Apply saved versions of the file as live updates (the log shows what they did)."""
-        if edits is None or runner.interpreter is None:
+        """Hand saved versions of the file to the runner as live updates (`Runner.update`,
+        as `lrp edit` does): it applies them before the next step, and the log shows what
+        they did."""
+        if edits is None:
             return
         while True:
             try:
@@ -97,11 +100,9 @@ def make_runner(
             except queue.Empty:
                 return
             if edit.program is not None:  # linked with its modules by the watcher
-                with holding():
-                    runner.interpreter.update(edit.program)
+                runner.update(edit.program)
             elif edit.text is not None:
-                with holding():
-                    runner.interpreter.update(edit.text)
+                runner.update(edit.text, program.filename)
             elif edit.problem is not None:
                 say(edit.problem)
 
@@ -121,7 +122,8 @@ def make_runner(
         return interpreter
 
     return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
-                  should_stop=stop_reason, between_steps=apply_edits, make=make)
+                  should_stop=stop_reason, between_steps=apply_edits, around_update=holding,
+                  make=make)
 
 
 #: The interpreter's slow-block budget (`Interpreter(slow_block_ms=...)`'s default), and how

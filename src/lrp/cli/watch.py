@@ -1,9 +1,10 @@
 """``lrp run --watch``: a background thread that notices saves of the program file and of
 the modules it imports.
 
-The thread only reads the file and hands its text to the runner through a queue; the
-runner applies it as a live update between two steps, on its own thread, so the
-interpreter and the robot are only ever touched by one thread.
+The thread only reads the file and puts its text on a queue; between two steps the run
+hands each one to `Runner.update` (`lrp.cli.runner`), the way `lrp edit` applies a page's
+edit, and the runner applies it before the next step, on its own thread: the interpreter
+and the robot are only ever touched by one thread, and there is one run loop.
 
 watchfiles can drop a change: when its wait times out (every `WAKE_MS` without changes) it
 reads the number of pending changes and then, under a second lock, clears them, so a change

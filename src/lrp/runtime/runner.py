@@ -20,6 +20,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
+from contextlib import AbstractContextManager, nullcontext
 from typing import Any, NamedTuple, TypeVar
 
 from ..language import LRPSyntaxError, Program, parse
@@ -89,7 +90,9 @@ class Runner:
     time between steps; a backend with a `before_step()` hears of each step just before it.
     `should_stop` is asked before every step (a reason ends the loop);
     `between_steps` runs on the loop's thread between steps. Everything the interpreter
-    tells its subscribers also goes to `feed` and to `observers`.
+    tells its subscribers also goes to `feed` and to `observers`. Each live update of a
+    running program is applied inside `around_update()` (`lrp run` holds its log's records
+    there, so the update prints before the records it caused).
     """
 
     def __init__(
@@ -102,6 +105,7 @@ class Runner:
         observers: Sequence[Observer] = (),
         should_stop: Callable[[Runner], str | None] | None = None,
         between_steps: Callable[[Runner], None] | None = None,
+        around_update: Callable[[], AbstractContextManager[None]] = nullcontext,
         make: Make | None = None,
         feed: Feed[RunEvent] | None = None,
         wall: Callable[[], float] = time.perf_counter,
@@ -115,6 +119,7 @@ class Runner:
         self.observers: tuple[Observer, ...] = (self.feed, *observers)
         self.should_stop = should_stop
         self.between_steps = between_steps
+        self._around_update = around_update
         self.interpreter: Interpreter | None = None
         self.steps = 0
         self._program = program
@@ -367,7 +372,8 @@ class Runner:
         self.last_update_number = number
         interpreter = self.interpreter
         if interpreter is not None:
-            result = interpreter.update(source)
+            with self._around_update():
+                result = interpreter.update(source)
         else:
             try:
                 program = (source if isinstance(source, Program)
