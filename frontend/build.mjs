@@ -25,7 +25,7 @@ for (const name of readdirSync(outdir)) rmSync(join(outdir, name), { recursive: 
 await esbuild.build({
   entryPoints: { app: join(here, "src", "main.ts") },
   bundle: true,
-  minify: true,
+  minify: !process.env.LRP_NO_MINIFY, // LRP_NO_MINIFY=1: readable names in a profile (never committed)
   format: "iife",
   target: "es2020",
   outdir,

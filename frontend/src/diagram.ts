@@ -1,6 +1,7 @@
 /** The machine diagram (SVG): states as nodes, transitions as edges styled by kind, the active
  * state, the last fired transition fading over a second, ontime progress, pan and zoom.
  * Structure changes re-draw; live changes (active state, fired, timers) touch only what changed. */
+import { EdgeCurves } from "./edge-geometry";
 import type { Box } from "./layout";
 import { WILDCARD, diagramNodes } from "./layout";
 import type { Fired, InstanceView, MachineDef, TransitionDef } from "./protocol";
@@ -46,7 +47,7 @@ export function edgeLabel(t: TransitionDef, values: (name: string) => unknown): 
   }
 }
 
-interface EdgeView { t: TransitionDef; group: SVGGElement; d: string; lx: number; ly: number; barWidth: number; sig: string }
+interface EdgeView { t: TransitionDef; group: SVGGElement; title: SVGTitleElement; d: string; lx: number; ly: number; barWidth: number; sig: string }
 
 export interface DiagramHooks {
   /** A state node was clicked (after a drag, not called). */
@@ -73,7 +74,8 @@ export class Diagram {
   /** Every node shape drawn (states and the wildcard), with what it was drawn from: an edit
    * re-draws only the shapes whose drawing changed, so a keystroke in a 300-state machine
    * costs the browser one node's layout, not 300. */
-  private shapes = new Map<string, { g: SVGGElement; sig: string }>();
+  private shapes = new Map<string, { g: SVGGElement; title: SVGTitleElement; sig: string }>();
+  private curves = new EdgeCurves();
   private gEdges: SVGGElement | null = null;
   private gNodes: SVGGElement | null = null;
   private edges: EdgeView[] = [];
@@ -132,6 +134,7 @@ export class Diagram {
     if (key !== this.key || !this.gEdges || !this.gNodes) {
       this.root.textContent = "";
       this.shapes.clear();
+      this.curves = new EdgeCurves();
       this.edges = [];
       this.gEdges = el("g", { class: "lrp-edges" }, this.root);
       this.gNodes = el("g", { class: "lrp-nodes" }, this.root);
@@ -150,26 +153,25 @@ export class Diagram {
     this.hitRect.setAttribute("visibility", "hidden");
     for (const bar of this.bars.values()) bar.remove();
     this.bars.clear();
-    const spawning = new Map(def.states.map((s) => [s.name, s.machines.length > 0 || (s.spawns ?? []).length > 0]));
+    const states = new Map(def.states.map((s) => [s.name, s]));
     const drawn = new Set<string>();
     for (const name of diagramNodes(def)) {
       const b = boxes.get(name);
       if (!b) continue;
       drawn.add(name);
-      const spawns = spawning.get(name) ?? false;
-      const state = def.states.find((s) => s.name === name);
+      const state = states.get(name);
+      const spawns = state ? state.machines.length > 0 || (state.spawns ?? []).length > 0 : false;
       const sig = `${b.x},${b.y},${b.w},${b.h}|${spawns}`;
       let shape = this.shapes.get(name);
       if (!shape || shape.sig !== sig) {
         shape?.g.remove();
-        shape = { g: this.drawNode(name, b, spawns, this.gNodes), sig };
+        shape = { ...this.drawNode(name, b, spawns, this.gNodes), sig };
         this.shapes.set(name, shape);
       }
       const title = name === WILDCARD ? "every state (wildcard transitions start here)" : spawns
         ? `state ${name} (line ${state?.line}): spawns ${(state?.machines ?? []).map((m) => m.split("/").pop()).join(", ")}; click to open`
         : `state ${name} (line ${state?.line})`;
-      const t = shape.g.querySelector(":scope > title");
-      if (t && t.textContent !== title) t.textContent = title;
+      if (shape.title.textContent !== title) shape.title.textContent = title;
       if (name !== WILDCARD) this.nodes.set(name, shape.g);
     }
     for (const [name, shape] of this.shapes) {
@@ -184,14 +186,13 @@ export class Diagram {
 
   /** One node shape; its click reads the machine drawn now (`this.def`), so a shape kept
    * across edits never acts on an old definition. */
-  private drawNode(name: string, b: Box, spawns: boolean, parent: SVGGElement): SVGGElement {
+  private drawNode(name: string, b: Box, spawns: boolean, parent: SVGGElement): { g: SVGGElement; title: SVGTitleElement } {
     if (name === WILDCARD) {
       const g = el("g", { class: "lrp-wildcard-node" }, parent);
       el("circle", { cx: b.x + b.w / 2, cy: b.y + b.h / 2, r: b.w / 2 }, g);
       const t = el("text", { x: b.x + b.w / 2, y: b.y + b.h / 2 + 6, "text-anchor": "middle" }, g);
       t.textContent = "∗";
-      el("title", {}, g);
-      return g;
+      return { g, title: el("title", {}, g) };
     }
     const g = el("g", {
       class: "lrp-node" + (spawns ? " lrp-spawns" : ""),
@@ -207,7 +208,7 @@ export class Diagram {
     }
     const label = el("text", { x: spawns ? (b.w - 16) / 2 : b.w / 2, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
     label.textContent = name;
-    el("title", {}, g);
+    const title = el("title", {}, g);
     g.addEventListener("click", (ev) => {
       if ((ev as MouseEvent).detail >= 0 && !this.dragged && this.def) this.hooks.onState(name, this.def);
     });
@@ -218,7 +219,7 @@ export class Diagram {
       ev.stopPropagation();
       if (!this.dragged && this.def) this.hooks.onToggleState?.(name, this.def);
     });
-    return g;
+    return { g, title };
   }
 
   /** Same structure and instance as drawn now? Then only `update` is needed. */
@@ -236,7 +237,7 @@ export class Diagram {
       index.set(t, pairs.get(k) ?? 0);
       pairs.set(k, (pairs.get(k) ?? 0) + 1);
     }
-    const grid = new BoxGrid(boxes);
+    this.curves.begin(boxes);
     const old = new Map<string, EdgeView[]>();
     for (const e of this.edges) {
       const same = old.get(e.sig);
@@ -253,14 +254,13 @@ export class Diagram {
       const reverse = s !== t.target && pairs.has(count(t.target, s));
       const i = index.get(t) ?? 0;
       const bend = (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0);
-      const geometry = s === t.target ? selfLoop(a, i) : avoiding(a, b, bend, s, t.target, grid);
+      const geometry = this.curves.curve(s, t.target, a, b, bend, i);
       const text = edgeLabel(t, values);
       const title = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line}); click to set or clear a breakpoint`;
       const sig = [kind, t.label, t.name, t.source, t.target, geometry.d, text].join("\u0000");
       const kept = old.get(sig)?.pop();
       if (kept) { // drawn the same: keep it (only its title, with the line, may change)
-        const tip = kept.group.querySelector(":scope > title");
-        if (tip && tip.textContent !== title) tip.textContent = title;
+        if (kept.title.textContent !== title) kept.title.textContent = title;
         this.edges.push({ ...kept, t });
         continue;
       }
@@ -279,8 +279,9 @@ export class Diagram {
         label.textContent = text;
         barWidth = w;
       }
-      el("title", {}, group).textContent = title;
-      this.edges.push({ t, group, d: geometry.d, lx: geometry.lx, ly: geometry.ly, barWidth, sig });
+      const tip = el("title", {}, group);
+      tip.textContent = title;
+      this.edges.push({ t, group, title: tip, d: geometry.d, lx: geometry.lx, ly: geometry.ly, barWidth, sig });
     }
     for (const gone of old.values()) for (const e of gone) e.group.remove();
   }
@@ -428,105 +429,4 @@ export class Diagram {
       this.applyView();
     }, { passive: false });
   }
-}
-
-interface Geometry { d: string; lx: number; ly: number }
-
-function centre(b: Box): [number, number] { return [b.x + b.w / 2, b.y + b.h / 2]; }
-
-/** Where the ray from the centre of `b` towards (tx, ty) leaves the box. */
-function clip(b: Box, tx: number, ty: number): [number, number] {
-  const [cx, cy] = centre(b);
-  const dx = tx - cx, dy = ty - cy;
-  if (dx === 0 && dy === 0) return [cx, cy];
-  const sx = dx !== 0 ? (b.w / 2 + 2) / Math.abs(dx) : Infinity;
-  const sy = dy !== 0 ? (b.h / 2 + 2) / Math.abs(dy) : Infinity;
-  const s = Math.min(sx, sy);
-  return [cx + dx * s, cy + dy * s];
-}
-
-function curve(a: Box, b: Box, bend: number): Geometry & { c: number[] } {
-  const [ax, ay] = centre(a), [bx, by] = centre(b);
-  const mx = (ax + bx) / 2, my = (ay + by) / 2;
-  const len = Math.hypot(bx - ax, by - ay) || 1;
-  const nx = -(by - ay) / len, ny = (bx - ax) / len;
-  const cx = mx + nx * bend * 2, cy = my + ny * bend * 2;
-  const [sx, sy] = clip(a, cx, cy);
-  const [ex, ey] = clip(b, cx, cy);
-  const lx = 0.25 * sx + 0.5 * cx + 0.25 * ex, ly = 0.25 * sy + 0.5 * cy + 0.25 * ey;
-  return { d: `M${sx.toFixed(1)},${sy.toFixed(1)} Q${cx.toFixed(1)},${cy.toFixed(1)} ${ex.toFixed(1)},${ey.toFixed(1)}`, lx, ly, c: [sx, sy, cx, cy, ex, ey] };
-}
-
-/** Boxes (other than the ends) that the quadratic curve passes through, sampled. */
-function hits(g: Geometry & { c: number[] }, others: Box[]): number {
-  const [sx, sy, cx, cy, ex, ey] = g.c;
-  let n = 0;
-  for (const o of others) {
-    for (let k = 1; k < 12; k++) {
-      const t = k / 12, u = 1 - t;
-      const x = u * u * sx + 2 * u * t * cx + t * t * ex, y = u * u * sy + 2 * u * t * cy + t * t * ey;
-      if (x > o.x - 4 && x < o.x + o.w + 4 && y > o.y - 4 && y < o.y + o.h + 4) { n++; break; }
-    }
-  }
-  return n;
-}
-
-/** The node boxes bucketed by 200-pixel cells: what lies near an edge is found by looking at
- * a few cells, not at every node (a 300-state machine has 300 edges). */
-class BoxGrid {
-  static readonly CELL = 200;
-  private cells = new Map<string, [string, Box][]>();
-  constructor(readonly boxes: Map<string, Box>) {
-    for (const entry of boxes) {
-      const b = entry[1];
-      this.span(b.x, b.y, b.x + b.w, b.y + b.h, (key) => {
-        const cell = this.cells.get(key);
-        if (cell) cell.push(entry);
-        else this.cells.set(key, [entry]);
-      });
-    }
-  }
-  private span(x0: number, y0: number, x1: number, y1: number, visit: (key: string) => void): void {
-    const c = BoxGrid.CELL;
-    for (let i = Math.floor(x0 / c); i <= Math.floor(x1 / c); i++)
-      for (let j = Math.floor(y0 / c); j <= Math.floor(y1 / c); j++) visit(`${i},${j}`);
-  }
-  /** The boxes, but `from` and `to`, that overlap the rectangle (each once). */
-  near(x0: number, y0: number, x1: number, y1: number, from: string, to: string): Box[] {
-    const found = new Set<Box>();
-    this.span(x0, y0, x1, y1, (key) => {
-      for (const [name, o] of this.cells.get(key) ?? []) {
-        if (name === from || name === to || found.has(o)) continue;
-        if (o.x + o.w < x0 || o.x > x1 || o.y + o.h < y0 || o.y > y1) continue;
-        found.add(o);
-      }
-    });
-    return [...found];
-  }
-}
-
-/** The curve from a to b with the smallest extra bend that crosses no other node (checked
- * for machines of up to 400 nodes; bigger ones keep the plain bend). */
-function avoiding(a: Box, b: Box, bend: number, from: string, to: string, grid: BoxGrid): Geometry {
-  const first = curve(a, b, bend);
-  if (grid.boxes.size > 400) return first;
-  const [ax, ay] = centre(a), [bx, by] = centre(b);
-  const others = grid.near(Math.min(ax, bx) - 200, Math.min(ay, by) - 200, Math.max(ax, bx) + 200, Math.max(ay, by) + 200, from, to);
-  if (!others.length || hits(first, others) === 0) return first;
-  let best = first, bestHits = hits(first, others);
-  for (const extra of [30, 60, 90, 130, 180]) {
-    for (const sign of [1, -1]) {
-      const g = curve(a, b, bend + sign * extra);
-      const h = hits(g, others);
-      if (h === 0) return g;
-      if (h < bestHits) { best = g; bestHits = h; }
-    }
-  }
-  return best;
-}
-
-function selfLoop(b: Box, i: number): Geometry {
-  const r = 16 + i * 10;
-  const x0 = b.x + b.w * 0.3, x1 = b.x + b.w * 0.7, y = b.y;
-  return { d: `M${x0},${y} C${x0 - r},${y - 2.5 * r} ${x1 + r},${y - 2.5 * r} ${x1},${y}`, lx: (x0 + x1) / 2, ly: y - 1.9 * r - 4 };
 }

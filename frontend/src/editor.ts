@@ -63,6 +63,7 @@ export class ProgramEditor {
   /** The newest text the user made, to be sent. */
   private unsent: Text = EditorState.create().doc;
   private notices = new Map<number, { severity: string; title: string }>();
+  private diagnosticsShown = false;
 
   constructor(parent: HTMLElement, private readonly hooks: EditorHooks) {
     this.view = new EditorView({
@@ -134,6 +135,9 @@ export class ProgramEditor {
   }
 
   showDiagnostics(diagnostics: Diagnostic[]): void {
+    // none shown and none to show: no transaction (CodeMirror would update the view for it)
+    if (!diagnostics.length && !this.diagnosticsShown) return;
+    this.diagnosticsShown = diagnostics.length > 0;
     const doc = this.view.state.doc;
     const at = (line: number, column: number) => {
       const l = doc.line(Math.max(1, Math.min(line, doc.lines)));

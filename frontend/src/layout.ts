@@ -22,9 +22,19 @@ export function textWidth(text: string, font = "13px sans-serif"): number {
   return measureCtx.measureText(text).width;
 }
 
+/** Label widths by state name: a machine is laid out again after every edit, and measuring
+ * 300 labels each time costs more than the rest of the layout. */
+const labelWidths = new Map<string, number>();
+
 export function nodeSize(name: string, spawns: boolean): { w: number; h: number } {
   if (name === WILDCARD) return { w: 30, h: 30 };
-  return { w: Math.max(70, Math.ceil(textWidth(name, "600 13px sans-serif")) + (spawns ? 44 : 28)), h: NODE_H };
+  let width = labelWidths.get(name);
+  if (width === undefined) {
+    width = Math.ceil(textWidth(name, "600 13px sans-serif"));
+    if (labelWidths.size > 10_000) labelWidths.clear();
+    labelWidths.set(name, width);
+  }
+  return { w: Math.max(70, width + (spawns ? 44 : 28)), h: NODE_H };
 }
 
 /** Node names of a machine's diagram: its states, and `*` when it has wildcards. */

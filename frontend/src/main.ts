@@ -1,5 +1,6 @@
 /** The page of `lrp edit`: connects to the server (docs/protocol.md) and wires the panes. */
 import "./app.css";
+import { AfterDraw } from "./after-draw";
 import { PageBreakpoints, hitsEdge } from "./breakpoints";
 import { Connection } from "./connection";
 import { Controls } from "./controls";
@@ -20,6 +21,8 @@ interface Page {
   clientId: string | null;
   textVersion: number;
   lastEditSeq: number;
+  /** The `program_version` of `machines`. */
+  programVersion: number;
   machines: Map<string, MachineDef>;
   instances: InstanceView[];
   selected: string | null;
@@ -33,7 +36,7 @@ interface Page {
 }
 
 const page: Page = {
-  clientId: null, textVersion: 0, lastEditSeq: 0, machines: new Map(), instances: [], selected: null,
+  clientId: null, textVersion: 0, lastEditSeq: 0, programVersion: 0, machines: new Map(), instances: [], selected: null,
   selectedMachine: null, fired: [], status: null, structureDirty: true, fit: true, sim: false,
 };
 
@@ -62,6 +65,9 @@ const layouts = new LayoutStore();
 const breakpoints = new PageBreakpoints();
 let pausedAt: BreakpointHit[] = [];
 let marked = ""; // what the diagram's breakpoint markers show now
+let crumbsOf: string | null = null; // the selection the breadcrumbs show
+/** A keystroke's diagnostics and update summary wait for its diagram (after-draw.ts). */
+const afterDraw = new AfterDraw();
 const diagram = new Diagram($("lrp-diagram"), {
   onToggleState(state, def) {
     const { add, where } = breakpoints.toggleState(currentInstance(), def, state);
@@ -158,12 +164,14 @@ function render(): void {
     page.structureDirty = false;
     if (!def || page.selected === null) {
       diagram.clear(page.machines.size ? "no machine instance is running" : "nothing runs yet: the program has not parsed");
+      afterDraw.flush();
     } else {
       const laid = layouts.layout(def);
       const draw = (boxes: Map<string, Box>, inFrame: boolean) => {
         const t0 = performance.now();
         diagram.render(def, page.selected!, boxes, values, page.fit);
-        marked = "";
+        // nodes drawn anew carry no markers: with none set, the ones kept need no visit either
+        if (breakpoints.list.length || pausedAt.length) marked = "";
         markBreakpoints();
         page.fit = false;
         diagram.update(instance, []);
@@ -174,6 +182,7 @@ function render(): void {
         const painted = () => setTimeout(() => { latency.paintedAt = performance.now(); }, 0);
         if (inFrame) painted();
         else requestAnimationFrame(painted);
+        afterDraw.drawn();
       };
       if (laid instanceof Promise) {
         const want = def;
@@ -210,6 +219,8 @@ function markBreakpoints(): void {
 }
 
 function renderCrumbs(): void {
+  if (page.selected === crumbsOf) return;
+  crumbsOf = page.selected;
   const host = $("lrp-crumbs");
   host.textContent = "";
   if (!page.selected) return;
@@ -293,13 +304,19 @@ function receive(msg: ServerMsg): void {
         editor.setText(msg.text);
       }
       return;
-    case "check":
-      if (msg.in_reply_to !== null && msg.in_reply_to === page.lastEditSeq) latency.checkAt = performance.now();
+    case "check": {
+      const mine = msg.in_reply_to !== null && msg.in_reply_to === page.lastEditSeq;
+      if (mine) latency.checkAt = performance.now();
       page.textVersion = Math.max(page.textVersion, msg.text_version);
-      if (msg.in_reply_to === null ? !editor.pending : msg.in_reply_to === page.lastEditSeq) showCheck(msg);
+      if (msg.in_reply_to === null ? editor.pending : !mine) return;
+      // A syntax error is underlined at once; an applied edit's warnings wait for its diagram.
+      if (mine && msg.applied) afterDraw.expect();
+      afterDraw.run("check", () => showCheck(msg));
       return;
+    }
     case "program":
       probe.programAt = performance.now();
+      page.programVersion = msg.program_version;
       page.machines = new Map(msg.machines.map((m) => [m.path, m]));
       page.structureDirty = true;
       schedule();
@@ -309,7 +326,10 @@ function receive(msg: ServerMsg): void {
       notifier.add(msg.items, true);
       editor.addNotices(msg.items);
       return;
-    case "update": return showUpdate(msg, true);
+    case "update":
+      afterDraw.run(`update ${msg.program_version} ${msg.text_version}`, () => showUpdate(msg, true));
+      if (msg.program_version <= page.programVersion) afterDraw.flush(); // no program is coming
+      return;
     case "breakpoints":
       breakpoints.set(msg.breakpoints);
       schedule();
@@ -363,6 +383,7 @@ function hello(h: HelloMsg): void {
   $("lrp-file").textContent = h.file;
   document.title = `${h.file.split("/").pop()} · lrp edit`;
   editor.setText(h.text);
+  page.programVersion = h.program?.program_version ?? 0;
   page.machines = new Map((h.program?.machines ?? []).map((m) => [m.path, m]));
   page.structureDirty = true;
   if (h.check) showCheck(h.check);
