@@ -7,14 +7,19 @@ rendered the diagram, so style, layout and paint are in), median and p95, for th
 follower and for a 300-state machine (target: median under 50 ms). Keys are typed one at a
 time, 150 ms apart: the editor sends a change at once when none went out in the last 40 ms
 (its light debounce, which only coalesces faster typing), so no debounce wait is in these
-figures. The parts (medians): key -> edit sent (CodeMirror), sent -> `check` back (network,
-server reads, re-parses and checks), `check` -> `program` (the runner's queue, the live
-update, the structure message), `program` -> diagram drawn (waiting for the next frame,
-layout, SVG), drawn -> painted (the browser's style, layout and paint).
+figures; three keystrokes before them warm the page up. The parts (medians): key -> edit
+sent (CodeMirror), sent -> `check` back (network, server reads, re-parses and checks),
+`check` -> `program` (the runner's queue, the live update, the structure message),
+`program` -> diagram drawn (waiting for the next frame, layout, SVG), drawn -> painted (the
+browser's style, layout and paint).
+With ``--cpu``, also the CPU time the page's main thread spent from each keydown to its
+painted frame (Chromium's trace: thread time of its tasks, so a loaded machine inflates it
+far less than the wall-clock figures): what the page's own work costs a keystroke.
 (b) frames of a 1,000-state machine whose active state changes 100 times a second: frame
 times measured in the page (target 30 fps).
-Run: ``python bench/page_bench.py [--keys 40] [--seconds 5]`` (needs `lrp edit` and
-/usr/bin/chromium; `make browser` installs it).
+Run: ``python bench/page_bench.py [--keys 40] [--seconds 5] [--cpu]`` (needs `lrp edit`
+and /usr/bin/chromium; `make browser` installs it). ``LRP_EDIT_COMMAND`` replaces
+``python -m lrp`` (e.g. to measure another checkout side by side).
 """
 
 from __future__ import annotations
@@ -85,8 +90,10 @@ WAIT_FOR_NODE = """(name) => { window.__drawn = new Promise((resolve) => {
               p.programAt - l.checkAt, p.lastDiagramRender - p.programAt,
               l.paintedAt - p.lastDiagramRender, p.renderMs]; };
     const painted = () => {
-      if (window.lrpLatency.paintedAt >= window.lrpPage.lastDiagramRender) resolve(figures());
-      else setTimeout(painted, 1);
+      if (window.lrpLatency.paintedAt >= window.lrpPage.lastDiagramRender) {
+        performance.mark("lrp-painted");
+        resolve(figures());
+      } else setTimeout(painted, 1);
     };
     const seen = new MutationObserver(() => {
       if (!host.querySelector(selector)) return;
@@ -98,7 +105,38 @@ WAIT_FOR_NODE = """(name) => { window.__drawn = new Promise((resolve) => {
   }); }"""
 
 
-def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) -> list[list[float]]:
+#: Trace categories for `--cpu`: every task of every thread, and the page's marks.
+CPU_CATEGORIES = "toplevel,blink.user_timing"
+
+
+def main_thread_cpu(events: list[dict[str, Any]]) -> list[float]:
+    """Per keystroke, the CPU ms of the page's main thread from its `lrp-keydown` mark to
+    its `lrp-painted` mark: the thread time (`tdur`) of the tasks run meanwhile, a task
+    that straddles an end counted in proportion to its part inside."""
+    marks = [e for e in events if e.get("name") in ("lrp-keydown", "lrp-painted")]
+    if not marks:
+        return []
+    thread = (marks[0]["pid"], marks[0]["tid"])
+    tasks = [e for e in events if e.get("ph") == "X" and "tdur" in e and e.get("dur")
+             and e.get("name") == "ThreadControllerImpl::RunTask"
+             and (e["pid"], e["tid"]) == thread]
+    times, start = [], None
+    for mark in sorted(marks, key=lambda e: e["ts"]):
+        if mark["name"] == "lrp-keydown":
+            start = mark["ts"]
+        elif start is not None:
+            end, cpu = mark["ts"], 0.0
+            for task in tasks:
+                inside = min(end, task["ts"] + task["dur"]) - max(start, task["ts"])
+                if inside > 0:
+                    cpu += task["tdur"] * inside / task["dur"]
+            times.append(cpu / 1000.0)
+            start = None
+    return times
+
+
+def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str,
+               cpu: bool = False) -> tuple[list[list[float]], list[float]]:
     with tempfile.TemporaryDirectory() as folder:
         file = Path(folder) / "program.lrp"
         # the state whose name the keystrokes change, last in its machine
@@ -109,7 +147,8 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) ->
             page.goto(url)
             page.wait_for_selector(f'[data-lrp-state^="{machine}/"]', timeout=120_000)
             page.evaluate("document.addEventListener('keydown', () => {"
-                          " window.__keydown = performance.now(); }, true)")
+                          " window.__keydown = performance.now();"
+                          " performance.mark('lrp-keydown'); }, true)")
             marker = "(state k0)"
             line = next(i for i, x in enumerate(text.splitlines()) if marker in x)
             row = text.splitlines()[line]
@@ -121,8 +160,15 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) ->
             page.keyboard.press("End")
             for _ in range(back):  # to just after "k0"
                 page.keyboard.press("ArrowLeft")
-            name, times = "k0", []
-            for i in range(keys):
+            name, times, warm = "k0", [], 3  # the first keystrokes warm the page up
+            cdp, events, traced = None, [], []
+            if cpu:
+                cdp = page.context.new_cdp_session(page)
+                cdp.on("Tracing.dataCollected", lambda e: events.extend(e["value"]))
+                cdp.on("Tracing.tracingComplete", lambda e: traced.append(True))
+            for i in range(keys + warm):
+                if cdp is not None and i == warm:
+                    cdp.send("Tracing.start", {"categories": CPU_CATEGORIES})
                 digit = str((i % 9) + 1)
                 name += digit
                 # Wait in the page without polling it (Playwright's wait_for_selector queries
@@ -133,10 +179,15 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str) ->
                 figures = page.evaluate("window.__drawn")
                 if figures is None:
                     raise SystemExit(f"the diagram never showed {machine}/{name} (30 s)")
-                times.append(figures)
-                time.sleep(0.15)  # one keystroke at a time: the figure is the latency of one
+                if i >= warm:
+                    times.append(figures)
+                page.wait_for_timeout(150)  # one keystroke at a time: the latency of one
+            if cdp is not None:
+                cdp.send("Tracing.end")
+                while not traced:
+                    page.wait_for_timeout(50)  # Playwright hands events over while it waits
             page.close()
-            return times
+            return times, main_thread_cpu(events)
         finally:
             stop(process)
 
@@ -209,6 +260,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--keys", type=int, default=40)
     parser.add_argument("--seconds", type=float, default=5.0)
+    parser.add_argument("--cpu", action="store_true",
+                        help="also the page's main-thread CPU time per keystroke (a trace)")
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
 
@@ -220,19 +273,22 @@ def main() -> None:
                                              args=CHROMIUM_ARGS)
         print(f"keystroke -> updated diagram, ms in the page (load {os.getloadavg()[0]:.1f});"
               " medians of its parts: key -> edit sent, sent -> check back, check -> program,"
-              " program -> drawn (of which drawing the SVG), drawn -> painted")
+              " program -> drawn (of which drawing the SVG), drawn -> painted"
+              + ("; cpu: the page's main-thread CPU ms, keydown -> painted" if args.cpu else ""))
         print(f"{'program':<28}{'keys':>6}{'median':>9}{'p95':>9}{'max':>9}"
-              f"{'send':>7}{'check':>7}{'update':>8}{'page':>7}{'draw':>7}{'paint':>7}")
+              f"{'send':>7}{'check':>7}{'update':>8}{'page':>7}{'draw':>7}{'paint':>7}"
+              + (f"{'cpu':>7}{'cpu p95':>9}" if args.cpu else ""))
         for label, text, machine, extra in (
             ("line follower (--sim line)", follower, "follower", ("--sim", "line")),
             ("300-state machine", big, "big", ()),
         ):
-            rows = keystrokes(browser, text, machine, args.keys, *extra)
+            rows, cpu = keystrokes(browser, text, machine, args.keys, *extra, cpu=args.cpu)
             t = [r[0] for r in rows]
             parts = [statistics.median(r[i] for r in rows) for i in (1, 2, 3, 4, 6, 5)]
             print(f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}"
                   f"{max(t):>9.1f}" + "".join(f"{p:>{8 if i == 2 else 7}.1f}"
-                                              for i, p in enumerate(parts)))
+                                              for i, p in enumerate(parts))
+                  + (f"{statistics.median(cpu):>7.1f}{pct(cpu, 0.95):>9.1f}" if cpu else ""))
         print()
         print("the server alone: edit -> program message back over the WebSocket (ms, no browser)")
         print(f"{'program':<28}{'edits':>6}{'median':>9}{'p95':>9}")
