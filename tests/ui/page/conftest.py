@@ -117,9 +117,23 @@ def server(program: Path, request: pytest.FixtureRequest) -> Iterator[Server]:
     stop_server(running)
 
 
+# Every toast the page shows, recorded as it is added (`helpers.toasted`): a toast closes by
+# itself after a few seconds, which a test on a loaded machine can take to get round to it.
+RECORD_TOASTS = """
+window.lrpToasts = [];
+new MutationObserver((changes) => {
+  for (const change of changes)
+    for (const node of change.addedNodes)
+      if (node instanceof Element && node.hasAttribute("data-lrp-toast"))
+        window.lrpToasts.push(node.getAttribute("data-lrp-toast"));
+}).observe(document, {childList: true, subtree: true});
+"""
+
+
 @pytest.fixture
 def page(browser, server: Server) -> Iterator[object]:  # type: ignore[no-untyped-def]
     context = browser.new_context(viewport=VIEWPORT)
+    context.add_init_script(RECORD_TOASTS)
     page = context.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda error: errors.append(str(error)))

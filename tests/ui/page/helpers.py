@@ -33,6 +33,11 @@ def active_state(page: Any, instance: str) -> str:
     return value.rsplit("/", 1)[1]
 
 
+def toasted(page: Any, kind: str) -> bool:
+    """Whether the page has shown a toast of `kind` (still showing or closed since)."""
+    return bool(page.evaluate(f"window.lrpToasts.includes({kind!r})"))
+
+
 def wait_until(predicate: Any, what: str, timeout_s: float = 20.0) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:

@@ -7,7 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 from .conftest import VIEWPORT, Server
-from .helpers import TIMEOUT_MS, active_state, status, step_count, wait_until
+from .helpers import TIMEOUT_MS, active_state, status, step_count, toasted, wait_until
 
 PAUSE_S = 90.0  # the follower loses the line every few seconds of real time
 
@@ -18,7 +18,11 @@ def fired(page: Any, instance: str, label: str) -> int:
 
 
 def resume(page: Any) -> None:
-    """Resume and see steps taken (the run may stop again at the next hit: it is still set)."""
+    """Resume and see steps taken (the run may stop again at the next hit: it is still set).
+
+    Only ever click Resume on a pause no click has resumed yet: the status line still shows
+    the pause until the server's next state message, and a second click then waits for a
+    button that the running state has disabled."""
     steps = step_count(page)
     page.locator('[data-lrp-action="resume"]').click()
     wait_until(lambda: step_count(page) > steps, "steps after resuming")
@@ -31,7 +35,7 @@ def runs_past(page: Any, label: str) -> None:
 
     def past() -> bool:
         if status(page).startswith("paused at breakpoint"):
-            page.locator('[data-lrp-action="resume"]').click()
+            resume(page)  # once, and waits until the page shows the run going on
             return False
         return fired(page, "follower", label) > seen + 1
 
@@ -84,7 +88,7 @@ def test_clicking_an_edge_sets_a_breakpoint_the_run_pauses_when_it_fires(page: A
     assert "transition t-moving (looking->moving) in follower" in detail
     assert active_state(page, "follower") == "moving"
     wait_until(lambda: edge.get_attribute("data-breakpoint-hit") == "true", "the hit edge")
-    page.locator('[data-lrp-toast="breakpoint"]').first.wait_for(timeout=TIMEOUT_MS)
+    wait_until(lambda: toasted(page, "breakpoint"), "a breakpoint toast")
 
     resume(page)
     edge.locator(".lrp-edge-label").click()  # clear it

@@ -17,6 +17,7 @@ from .helpers import (
     replace_text,
     status,
     step_count,
+    toasted,
     wait_until,
     without_state,
 )
@@ -80,7 +81,7 @@ def test_deleting_the_active_state_reports_a_restart(page: Any, server: Server) 
     replace_text(page, without_state(server.file.read_text(), "moving"))
     update = page.locator("[data-lrp-update]")
     wait_until(lambda: update.get_attribute("data-lrp-update") == "restarted", "a restart")
-    page.locator('[data-lrp-toast="restarted"]').first.wait_for(timeout=TIMEOUT_MS)
+    wait_until(lambda: toasted(page, "restarted"), "a restart toast")
     wait_until(lambda: page.locator('[data-lrp-state="follower/moving"]').count() == 0,
                "moving gone from the diagram")
     assert page.locator('[data-lrp-instance="follower"]').is_visible()
