@@ -1,6 +1,7 @@
 """``python -m lrp`` as a real process: runs, syntax errors, --watch on a real file, Ctrl-C.
 
-Waits are bounded: each waits for one expected line of stderr, for a few seconds at most.
+Waits are bounded: each waits for one expected line of stderr, with a deadline generous enough
+for a loaded machine (a process's start alone can take seconds there).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import pytest
 
 from .helpers import BLINK, CI_ENV, lrp_process
 
-WAIT_S = 10.0  # the most a single expected line may take; they normally take milliseconds
+WAIT_S = 60.0  # the most a single expected line may take; they normally take milliseconds
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="sends SIGINT")
 

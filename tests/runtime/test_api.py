@@ -15,7 +15,7 @@ from lrp import NotificationKind as Kind
 
 from .helpers import kinds, only, steps
 
-WAIT_S = 5.0  # the most a thread test waits for an event; it normally takes milliseconds
+WAIT_S = 60.0  # the most a thread test waits for an event; it normally takes milliseconds
 LINE_FOLLOWER = (Path(__file__).parents[2] / "examples" / "line_follower.lrp").read_text()
 
 

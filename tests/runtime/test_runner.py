@@ -12,7 +12,7 @@ from lrp.runtime.pacing import Pacing
 from lrp.runtime.records import UpdateResult
 from lrp.runtime.runner import PAUSED, RUNNING, STOPPED, Runner
 
-WAIT_S = 5.0  # the most a test waits for a thread; it normally takes milliseconds
+WAIT_S = 60.0  # the most a test waits for a thread; it normally takes milliseconds
 
 PROGRAM = """
 (var count := [0])

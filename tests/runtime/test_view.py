@@ -9,7 +9,7 @@ import pytest
 
 import lrp
 
-WAIT_S = 5.0  # how long a thread test waits for something that normally takes milliseconds
+WAIT_S = 60.0  # how long a thread test waits for something that normally takes milliseconds
 
 PROGRAM = """
 (var count := [0])

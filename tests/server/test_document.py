@@ -18,7 +18,7 @@ from lrp.ui.document import Document, Stale
 
 from .conftest import COUNTER
 
-WAIT_S = 10.0
+WAIT_S = 60.0  # the most a test waits for the document or the run; it normally takes ms
 
 
 class Sent:
