@@ -209,3 +209,27 @@ def test_edits_are_read_incrementally_and_run_what_a_full_parse_gives(tmp_path, 
     assert running == whole
     spans = [(s.name, s.span) for s in whole.machines[0].states]
     assert [(s.name, s.span) for s in running.machines[0].states] == spans
+
+
+def test_a_save_on_disk_whose_change_watchfiles_drops_is_still_taken(tmp_path, monkeypatch):
+    """watchfiles clears its pending changes when its wait times out, so a save recorded
+    just then is lost (under load it happens): here the filter drops every change on
+    purpose, so only the check at each time-out can see the save."""
+    real_awatch = document_module.watchfiles.awatch
+
+    def dropping_everything(*paths, **options):
+        return real_awatch(*paths, **{**options, "watch_filter": lambda change, path: False})
+
+    monkeypatch.setattr(document_module.watchfiles, "awatch", dropping_everything)
+    path = tmp_path / "counter.lrp"
+    path.write_text(COUNTER)
+    saved = COUNTER.replace("(state other)", "(state saved)").replace("-> other", "-> saved")
+
+    async def body(document, sent):
+        temporary = tmp_path / ".counter.lrp.tmp"  # as editors save: write, then rename
+        temporary.write_text(saved)
+        os.replace(temporary, path)
+        await until(lambda: document.text == saved, "the save on disk taken")
+        return [m["origin"] for m in sent.of("text")]
+
+    assert scenario(path, body) == ["disk"]

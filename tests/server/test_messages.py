@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import ast
 import json
-import time
 
 import pytest
 
@@ -152,7 +151,6 @@ def test_a_change_on_disk_reaches_the_pages(server):
     page = server.page()
     changed = COUNTER.replace("(state other)", "(state fromdisk)").replace(
         "counting -> other", "counting -> fromdisk")
-    time.sleep(0.2)
     server.file.write_text(changed)
     seen = page.until(lambda m: m["type"] == "text" and m["origin"] == "disk", "disk text")
     assert seen["text"] == changed

@@ -37,6 +37,15 @@ Send = Callable[[dict[str, Any], str | None, str | None], None]
 Notify = Callable[[str, str, str], None]  # (kind, severity, message)
 
 
+def _stamp(path: Path) -> tuple[int, int, int] | None:
+    """A file's inode, modification time (ns) and size; None if it cannot be read."""
+    try:
+        status = path.stat()
+    except OSError:
+        return None
+    return (status.st_ino, status.st_mtime_ns, status.st_size)
+
+
 class Stale(Exception):
     """An edit based on a text someone else has replaced since."""
 
@@ -77,7 +86,8 @@ class Document:
         """Check the text FILE held at the start (and hand it to the run unless the run
         already started with it); start watching FILE."""
         self._apply(self.text, None, None, run=not self._started_with_program)
-        self._spawn(self._watch())
+        # stamped now: a save from here on is seen even before the watch is in place
+        self._spawn(self._watch(self._stamps()))
 
     def edit(self, client: str, seq: int, text: str, base_version: int) -> None:
         """A page's new text (Stale if another writer replaced the text after
@@ -247,9 +257,17 @@ class Document:
 
     # -- the file on disk ---------------------------------------------------------------
 
-    async def _watch(self) -> None:
+    def _stamps(self) -> dict[Path, tuple[int, int, int] | None]:
+        return {path: _stamp(path) for path in (self.path.resolve(), *self.modules)}
+
+    async def _watch(self, stamps: dict[Path, tuple[int, int, int] | None]) -> None:
         """Watch FILE and every module its text imports (restarted when a module in another
-        folder is imported)."""
+        folder is imported).
+
+        watchfiles drops a change recorded just as its wait times out (it reads the number
+        of pending changes, then clears them under a second lock) or as the watch restarts:
+        so every time-out also compares the files' identity, modification time and size
+        with those last seen, as `lrp run --watch` does."""
         target = self.path.resolve()
 
         def matches(change: watchfiles.Change, path: str) -> bool:
@@ -262,9 +280,16 @@ class Document:
                 folders = sorted({target.parent, *(m.parent for m in self.modules)})
                 async for changes in watchfiles.awatch(
                     *folders, watch_filter=matches, stop_event=self._rewatch,
-                    step=50, recursive=False, rust_timeout=500, yield_on_timeout=False,
+                    step=50, recursive=False, rust_timeout=500, yield_on_timeout=True,
                 ):
                     changed = {Path(path).resolve() for _, path in changes}
+                    seen = self._stamps()
+                    if not changes:  # a time-out: what changed without being yielded
+                        changed = {path for path, stamp in seen.items()
+                                   if path in stamps and stamps[path] != stamp}
+                    # a path yielded is read now; any other keeps its stamp until it is read
+                    stamps = {path: stamp if path in changed or path not in stamps
+                              else stamps[path] for path, stamp in seen.items()}
                     if target in changed:
                         await self.disk_changed()
                     if changed & self.modules:
