@@ -9,6 +9,7 @@ one per process); every other node is a subprocess.
 from __future__ import annotations
 
 import json
+import math
 import os
 import queue
 import shutil
@@ -28,7 +29,7 @@ import pytest
 VERSION = int(os.environ.get("LRP_ROS_TESTS", "0") or 0)
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
-TIMEOUT = 30.0  # generous: the machine is shared and slow; nothing asserts on time
+TIMEOUT = 120.0  # generous: a ROS process can take tens of seconds to start under load
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -236,11 +237,16 @@ def peer(spawn: Callable[..., Process]) -> Callable[..., Process]:
 
 @pytest.fixture
 def interpreter(backend: Any, ros: Any) -> Callable[[str], Any]:
-    """``interpreter(program)``: an Interpreter in this process on the session node."""
+    """``interpreter(program)``: an Interpreter in this process on the session node.
+
+    It has no slow-block budget: a block calling ROS takes wall time (discovery, a first
+    import, a loaded machine), and a slow-block warning beside the notifications a test
+    expects would make the test depend on how busy the machine is."""
     import lrp
 
     def make(program: str) -> Any:
-        made = lrp.Interpreter(program, backend.bindings(), backend.clock, filename="t.lrp")
+        made = lrp.Interpreter(program, backend.bindings(), backend.clock, filename="t.lrp",
+                               slow_block_ms=math.inf)
         backend.attach(made)
         return made
 

@@ -9,12 +9,20 @@ from __future__ import annotations
 
 import json
 import math
+from typing import Any
 
 import pytest
 
 from .conftest import VERSION, lrp_args, ros_flag, step_until, wait_until
 
 pytestmark = [pytest.mark.ros2, pytest.mark.ros1]
+
+
+def notifications(run: Any) -> str:
+    """Every notification of `run`, for a failing assertion's message."""
+    return "; ".join(f"{n.kind} ({n.severity}) at {n.line}:{n.column}: {n.message}"
+                     for n in run.notifications)
+
 
 TWIST = """
 (var cmd := [ros.publisher("/cmd_vel", "geometry_msgs/Twist")])
@@ -36,7 +44,7 @@ SENSOR = """
 def test_a_twist_published_by_lrp_reaches_another_process_with_its_fields(peer, spawn, write):
     echo = peer("echo", "/cmd_vel")
     run = spawn(*lrp_args("run", write(TWIST), ros_flag(), "--duration", "60", "-q"))
-    received = echo.json_line(timeout=60)
+    received = echo.json_line()
     assert received == {"linear": [0.2, 0.0, 0.0], "angular": [0.0, 0.0, -0.5]}
     run.finish()
 
@@ -73,14 +81,14 @@ def test_a_service_call_from_a_block_round_trips(peer, interpreter):
     call, check = SERVICE[VERSION]
     run = interpreter(f"(var answer := [None])\n(machine m (state s (onentry [answer = {call}])))"
                       "\n(spawn m s)\n")
-    # discovery can make the call take over the slow-block budget: a warning, not an error
-    assert [n for n in run.notifications if n.severity == "error"] == []
+    assert run.notifications == [], notifications(run)
     assert check(run.variables()["answer"])
 
 
 def test_a_service_nobody_offers_is_a_clear_timeout_notification(interpreter):
     kind = "test_msgs/srv/BasicTypes" if VERSION == 2 else "std_srvs/SetBool"
     run = interpreter(f'(var answer := [ros.call("/nobody", "{kind}", timeout=0.2)])\n')
+    assert len(run.notifications) == 1, notifications(run)
     [problem] = run.notifications
     assert "service /nobody is not available (waited 0.2 s)" in problem.message
     assert problem.line == 1
@@ -97,13 +105,12 @@ def test_a_service_nobody_offers_is_a_clear_timeout_notification(interpreter):
 ])
 def test_bad_types_and_fields_are_notifications_naming_the_type(interpreter, init, expected):
     run = interpreter(f"(var p := [{init}])\n(machine m (state s))\n(spawn m s)\n")
-    # Exactly one error, and it names the bad type or field. Warnings may come with it (a
-    # slow block: the first use of a message package imports it, which takes wall time on
-    # a cold machine); every notification is listed if this fails.
-    seen = "; ".join(f"{n.kind} ({n.severity}) at {n.line}:{n.column}: {n.message}"
-                     for n in run.notifications)
+    # Exactly one error, and it names the bad type or field; every notification is listed
+    # if this fails. (Twice on a clean CI run a second notification came with it, its kind
+    # not recorded; the `interpreter` fixture now has no slow-block budget, so it cannot be
+    # a slow-block warning any more.)
     errors = [n for n in run.notifications if n.severity == "error"]
-    assert len(errors) == 1 and expected in errors[0].message, f"notifications: {seen}"
+    assert len(errors) == 1 and expected in errors[0].message, notifications(run)
     run.step()  # the interpreter goes on
     assert run.active_states() == ["m/s"]
 
@@ -123,7 +130,7 @@ def test_an_action_goal_round_trips_against_a_fibonacci_server(peer, interpreter
 """)
     step_until(run, lambda: run.active_states() == ["m/done"], "the goal to finish")
     goal = run.variables()["goal"]
-    assert [n for n in run.notifications if n.severity == "error"] == []
+    assert run.notifications == [], notifications(run)
     assert goal.status == "succeeded"
     assert list(goal.result.sequence) == [0, 1, 1, 2, 3, 5, 8]
     assert goal.feedback is not None and list(goal.feedback.sequence)[:3] == [0, 1, 1]
@@ -144,7 +151,7 @@ def test_an_actionlib_goal_round_trips_against_a_simple_action_server(peer, inte
 """)
     step_until(run, lambda: run.active_states() == ["m/done"], "the goal to finish")
     goal = run.variables()["goal"]
-    assert [n for n in run.notifications if n.severity == "error"] == []
+    assert run.notifications == [], notifications(run)
     assert goal.status == "succeeded"
     assert goal.result.result == 40  # the Goal field called goal was set (4 * 10)
     assert goal.feedback is not None and 1 <= goal.feedback.feedback <= 4
@@ -170,5 +177,5 @@ def test_parameters_pass_through_the_ros_arguments(peer, spawn, write):
     # --ros-args takes every word after it, so it comes last
     run = spawn(*lrp_args("run", write(PARAM % name), ros_flag(), "--duration", "60", "-q",
                           *passed))
-    assert echo.json_line(timeout=60)["linear"] == [0.3, 0.0, 0.0], run.finish()
+    assert echo.json_line()["linear"] == [0.3, 0.0, 0.0], run.finish()
     run.finish()
