@@ -18,12 +18,19 @@ LINE_FOLLOWER = ROOT / "examples" / "ros" / "line_follower.lrp"
 
 def test_the_line_follower_drives_the_sim_node_to_the_first_obstacle_and_turns(
         spawn, tmp_path):
-    sim = spawn(*lrp_args("sim-node", "--world", "line", ros_flag(), "--speed", "5"))
+    # --lockstep: a closed loop across two processes; without it a busy machine lets the
+    # world run ahead of the controller, which then loses the line (seen under load)
+    sim = spawn(*lrp_args("sim-node", "--world", "line", ros_flag(), "--speed", "5",
+                          "--lockstep"))
     trace = tmp_path / "trace.jsonl"
     run = spawn(*lrp_args("run", str(LINE_FOLLOWER), ros_flag(), "--use-sim-time",
                           "--until", "follower/bumpturn", "--duration", "300",
                           "--trace", str(trace), "-q"))
-    assert run.wait(timeout=240) == 0, run.stderr
+    try:
+        status = run.wait(timeout=600)
+    except AssertionError as error:
+        raise AssertionError(f"{error}; the sim-node said: {sim.finish()}") from None
+    assert status == 0, run.stderr
     assert "follower/bumpturn became active" in run.stderr
     names = [r["name"] for r in map(json.loads, trace.read_text().splitlines())
              if r["kind"] == "transition"]

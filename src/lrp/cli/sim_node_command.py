@@ -33,9 +33,13 @@ MAX_ROBOTS = 16
 @click.option("--namespace", default="", metavar="NS", help="The node's namespace.")
 @click.option("--duration", type=click.FloatRange(min=0, min_open=True), metavar="S",
               help="Stop after S seconds of simulated time.")
+@click.option("--lockstep", is_flag=True,
+              help="Wait for the controllers: never run more than 50 ms of simulated time "
+                   "past a robot's latest cmd_vel (waiting up to 0.25 s a step).")
 @click.option("-q", "--quiet", is_flag=True, help="No summary at the end.")
 def sim_node(world: str, ros2: bool, ros1: bool, speed: float | None, robots: int,
-             node_name: str, namespace: str, duration: float | None, quiet: bool) -> None:
+             node_name: str, namespace: str, duration: float | None, lockstep: bool,
+             quiet: bool) -> None:
     """Run the simulator as a ROS node: cmd_vel in; light, bumper, range, odom, /clock out.
 
     Topics and rates are in docs/ros.md. A robot with no command for 0.5 s stops.
@@ -61,7 +65,8 @@ def sim_node(world: str, ros2: bool, ros1: bool, speed: float | None, robots: in
     previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
     node: SimNode | None = None
     try:
-        node = SimNode(transport, fleet, version, speed=1.0 if speed is None else speed)
+        node = SimNode(transport, fleet, version, speed=1.0 if speed is None else speed,
+                       lockstep=lockstep)
         node.run(None if duration is None else duration * 1000.0, stop)
     except KeyboardInterrupt:
         pass

@@ -5,7 +5,8 @@ Per robot (topics relative to the node's namespace; with ``--robots N`` under ``
 and ``range`` (sensor_msgs/Range) out every physics step (100 Hz of simulated time),
 ``odom`` (nav_msgs/Odometry) at 20 Hz. ``/clock`` (rosgraph_msgs/Clock) every step. A robot
 that gets no command for 0.5 s of simulated time stops. ROS callbacks only store the latest
-command; the simulation runs on the calling thread.
+command; the simulation runs on the calling thread. With `lockstep` the world waits for the
+controllers instead of running ahead of them on a busy machine.
 """
 
 from __future__ import annotations
@@ -22,6 +23,10 @@ from .messages import build
 STEP_MS = 10.0
 ODOM_EVERY = 5  # physics steps: 20 Hz
 COMMAND_TIMEOUT_MS = 500.0
+#: lockstep: the most simulated time the world runs past a robot's latest command, and the
+#: longest (wall s) it waits for one before it takes a step anyway.
+LOCKSTEP_LEAD_MS = 50.0
+LOCKSTEP_WAIT_S = 0.25
 
 
 def stamp(version: int, seconds: float) -> Any:
@@ -35,8 +40,10 @@ def stamp(version: int, seconds: float) -> Any:
 class _Robot:
     """The topics of one simulated robot, and its latest command."""
 
-    def __init__(self, node: Any, prefix: str, classes: dict[str, type]) -> None:
+    def __init__(self, node: Any, prefix: str, classes: dict[str, type],
+                 arrived: threading.Event) -> None:
         self.prefix = prefix
+        self.arrived = arrived
         self._lock = threading.Lock()
         self.command = (0.0, 0.0, -math.inf)  # linear m/s, angular rad/s, arrival ms
         self.publishers = {name: node.create_publisher(prefix + name, classes[name], {})
@@ -48,20 +55,23 @@ class _Robot:
     def _arrived(self, twist: Any) -> None:  # on a ROS thread
         with self._lock:
             self.command = (float(twist.linear.x), float(twist.angular.z), self.now_ms())
+        self.arrived.set()
 
 
 class SimNode:
     """Runs `fleet` (an `lrp.sim.fleet.Fleet`) on `transport` (a ROS 2 or ROS 1 node)."""
 
     def __init__(self, transport: Any, fleet: Any, version: int, *, speed: float = 1.0,
-                 say: Callable[[str], None] = print) -> None:
+                 lockstep: bool = False, say: Callable[[str], None] = print) -> None:
         from .messages import resolve
 
         self.transport = transport
         self.fleet = fleet
         self.version = version
         self.speed = speed
+        self.lockstep = lockstep
         self.say = say
+        self._arrived = threading.Event()  # a command came (for lockstep's wait)
         classes = {"cmd_vel": resolve("geometry_msgs/Twist"), "light": resolve("std_msgs/Int32"),
                    "bumper": resolve("std_msgs/Bool"), "range": resolve("sensor_msgs/Range"),
                    "odom": resolve("nav_msgs/Odometry")}
@@ -69,8 +79,8 @@ class SimNode:
         self._clock_class = resolve("rosgraph_msgs/Clock")
         self._clock = transport.create_publisher("/clock", self._clock_class, {})
         count = len(fleet.robots)
-        self.robots = [_Robot(transport, f"robot{k}/" if count > 1 else "", classes)
-                       for k in range(count)]
+        self.robots = [_Robot(transport, f"robot{k}/" if count > 1 else "", classes,
+                              self._arrived) for k in range(count)]
         for robot in self.robots:
             robot.now_ms = lambda: float(self.fleet.time_ms)
         self.steps = 0
@@ -84,6 +94,8 @@ class SimNode:
         while not stop.is_set():
             if duration_ms is not None and self.fleet.time_ms >= duration_ms:
                 return
+            if self.lockstep:
+                self._wait_for_controllers(stop)
             self.step()
             if math.isinf(self.speed):
                 continue
@@ -93,6 +105,26 @@ class SimNode:
                 stop.wait(ahead)
             elif ahead < -1.0:  # fell behind by more than a second: do not rush
                 wall_origin, sim_origin = time.perf_counter(), self.fleet.time_ms
+
+    def _behind(self) -> bool:
+        """Whether a robot's controller is behind: its latest command is more than
+        `LOCKSTEP_LEAD_MS` old, but not so old that the robot has stopped (a robot that
+        never got a command, or whose controller went away, holds nothing back)."""
+        now = self.fleet.time_ms
+        return any(LOCKSTEP_LEAD_MS < now - robot.command[2] <= COMMAND_TIMEOUT_MS
+                   for robot in self.robots)
+
+    def _wait_for_controllers(self, stop: threading.Event) -> None:
+        """Lockstep: before the next step, wait (up to `LOCKSTEP_WAIT_S` of wall time) until
+        every controller that is behind has sent a command; a step that publishes nothing
+        (one that only changes state) cannot hold the world back for longer."""
+        deadline = time.perf_counter() + LOCKSTEP_WAIT_S
+        while not stop.is_set():
+            self._arrived.clear()
+            left = deadline - time.perf_counter()
+            if not self._behind() or left <= 0:
+                return
+            self._arrived.wait(min(left, 0.05))  # and look at `stop` now and then
 
     def step(self) -> None:
         """Apply the commands, advance one physics step, publish the readings."""
