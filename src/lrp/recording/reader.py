@@ -4,22 +4,41 @@ The file is read as a stream, record by record, so a recording cut short (the pr
 killed) yields everything up to its last complete chunk; `Recording.complete` says whether
 the file had its end. A file that is not MCAP, or not an lrp recording, raises
 `RecordingError` with one line.
+
+Reading is the larger part of a replay, so it takes the short way through the file: it
+walks the MCAP records itself (opcode, length, body), skips the message indexes and every
+message of a channel the replay does not use (variables, motor commands, poses) without
+looking inside it, and decodes the JSON of each channel it keeps in one go, as one array.
+The `mcap` package wrote the file and reads its rarer records (channels).
 """
 
 from __future__ import annotations
 
 import json
+import os
+import struct
 from dataclasses import dataclass, field
+from io import BytesIO
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
-from mcap.records import Channel, Chunk, DataEnd, Footer, Message
-from mcap.stream_reader import StreamReader, breakup_chunk
+import zstandard
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import Channel
 
 from . import channels as ch
 
 NEEDED = frozenset({ch.PROGRAM, ch.STEP, ch.RECORD, *ch.SENSORS, ch.ROS_NODE, ch.ROS_PARAM})
 _ROS_READS = ch.ROS_READ + "/"
+MAGIC = b"\x89MCAP0\r\n"  # the start (and end) of every MCAP file
+_MAGIC = len(MAGIC)
+_RECORD = struct.Struct("<BQ")  # a record's opcode and the length of its body
+_CHUNK = struct.Struct("<QQQII")  # start and end time, uncompressed size, crc, compression
+_LENGTH = struct.Struct("<Q")
+_CHANNEL_ID = struct.Struct("<H")
+_MESSAGE_HEAD = 2 + 4 + 8 + 8  # channel id, sequence, log time, publish time; then data
+_ENDS = frozenset({Opcode.DATA_END, Opcode.FOOTER})
 
 
 class RecordingError(Exception):
@@ -60,84 +79,209 @@ class Recording:
         return [r for r in self.records if r.get("kind") == "transition"]
 
 
-def _messages(stream: Any) -> tuple[list[tuple[str, dict[str, Any]]], bool]:
-    """(topic, message) in file order; and whether the file ended properly."""
-    topics: dict[int, str] = {}
-    found: list[tuple[str, dict[str, Any]]] = []
-    complete = False
+class _Messages:
+    """The decoded messages of the channels a replay needs, by topic, in file order (the
+    reads of every ROS topic in one list, `ch.ROS_READ`)."""
 
-    def take(record: Any) -> None:
-        if isinstance(record, Channel):
-            topics[record.id] = record.topic
-        elif isinstance(record, Message):
-            topic = topics.get(record.channel_id)
-            if topic in NEEDED or (topic is not None and topic.startswith(_ROS_READS)):
-                # the replay's inputs and the behaviour to compare with
-                found.append((topic, json.loads(record.data)))
+    def __init__(self) -> None:
+        self.by_topic: dict[str, list[Any]] = {}
+        self.kept: dict[int, str] = {}  # channel id -> the topic its messages go to
+        self.channels = 0
+        self.complete = False
 
-    reader = StreamReader(stream, skip_magic=False)
+    def channel(self, body: bytes) -> None:
+        record = Channel.read(ReadDataStream(BytesIO(body)))
+        self.channels += 1
+        topic = record.topic
+        if topic.startswith(_ROS_READS):
+            self.kept[record.id] = ch.ROS_READ
+        elif topic in NEEDED:
+            self.kept[record.id] = topic
+        else:
+            self.kept.pop(record.id, None)
+
+    def message(self, body: bytes) -> None:
+        """A message outside a chunk."""
+        topic = self.kept.get(_CHANNEL_ID.unpack_from(body)[0])
+        if topic is not None:
+            self.by_topic.setdefault(topic, []).append(json.loads(body[_MESSAGE_HEAD:]))
+
+    def chunk(self, records: bytes) -> None:
+        """The records of one (decompressed) chunk: channels, schemas and messages. In a
+        chunk damaged somewhere (a record that runs past its end, JSON that does not
+        decode), the messages before the damage; then ValueError: the file ends there."""
+        try:
+            found = self._walk(records)
+            # each channel's in order (of several ROS topics, one after the other: `topics`
+            # keeps them apart again, and a name the program reads is on one channel)
+            decoded = [(self.kept[channel], _decoded(data)) for channel, data in found.items()]
+        except (ValueError, struct.error):
+            self._salvage(records)
+            raise
+        for topic, messages in decoded:
+            self.by_topic.setdefault(topic, []).extend(messages)
+
+    def _walk(self, records: bytes) -> dict[int, list[bytes]]:
+        """The data of the messages of each kept channel in `records`, by channel id."""
+        kept = self.kept
+        found: dict[int, list[bytes]] = {}
+        unpack_record = _RECORD.unpack_from
+        unpack_id = _CHANNEL_ID.unpack_from
+        position, size = 0, len(records)
+        while position < size:
+            opcode, length = unpack_record(records, position)
+            body = position + 9
+            position = body + length
+            if opcode == Opcode.MESSAGE:
+                channel = unpack_id(records, body)[0]
+                if channel in kept:
+                    data = found.get(channel)
+                    if data is None:
+                        data = found[channel] = []
+                    data.append(records[body + _MESSAGE_HEAD:position])
+            elif opcode == Opcode.CHANNEL:
+                self.channel(records[body:position])
+        if position != size:
+            raise ValueError("a record runs past the end of its chunk")
+        return found
+
+    def _salvage(self, records: bytes) -> None:
+        """The messages of a damaged chunk before the damage, one by one, in file order."""
+        position, size = 0, len(records)
+        while position + 9 <= size:
+            opcode, length = _RECORD.unpack_from(records, position)
+            body = position + 9
+            position = body + length
+            if position > size:
+                return
+            try:
+                if opcode == Opcode.MESSAGE:
+                    self.message(records[body:position])
+                elif opcode == Opcode.CHANNEL:
+                    self.channel(records[body:position])
+            except (ValueError, struct.error):
+                return
+
+
+def _decompress(compression: str, data: bytes, size: int) -> bytes:
+    if compression == "zstd":
+        return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+    if compression == "lz4":
+        import lz4.frame  # type: ignore[import-untyped]
+
+        return bytes(lz4.frame.decompress(data))
+    if compression == "":
+        return data
+    raise ValueError(f"unknown chunk compression {compression!r}")
+
+
+def _read(stream: IO[bytes]) -> _Messages:
+    """Walk the file's records after the magic; stop at its end, or where it is damaged
+    or cut short (RecordingError there if nothing of an MCAP file came before)."""
+    messages = _Messages()
+    left = os.fstat(stream.fileno()).st_size - _MAGIC
+    stream.seek(_MAGIC)
+    if left <= 0:
+        raise RecordingError("not an MCAP recording (nothing after the magic)")
     try:
-        for record in reader.records:
-            if isinstance(record, Chunk):
-                for inner in breakup_chunk(record):
-                    take(inner)
-            elif isinstance(record, DataEnd | Footer):
-                complete = True
-            else:
-                take(record)
-    except Exception as error:  # noqa: BLE001 - a damaged file ends here, whatever broke
-        if not found and not topics:
+        while left >= 9:
+            opcode, length = _RECORD.unpack(stream.read(9))
+            left -= 9
+            if length > left:
+                raise ValueError(f"it ends inside a record of {length} bytes, {left} left")
+            left -= length
+            if opcode == Opcode.CHUNK:
+                body = stream.read(length)
+                _, _, size, _, named = _CHUNK.unpack_from(body)
+                compression = body[32:32 + named].decode()
+                start = 32 + named + 8
+                (stored,) = _LENGTH.unpack_from(body, start - 8)
+                if start + stored > length:
+                    raise ValueError("a chunk's records run past its end")
+                messages.chunk(_decompress(compression, body[start:start + stored], size))
+            elif opcode == Opcode.MESSAGE:
+                messages.message(stream.read(length))
+            elif opcode == Opcode.CHANNEL:
+                messages.channel(stream.read(length))
+            else:  # the header, message indexes, the summary: nothing a replay needs
+                if opcode in _ENDS:
+                    messages.complete = True
+                    if opcode == Opcode.FOOTER:
+                        break
+                stream.seek(length, os.SEEK_CUR)
+        else:
+            if left > 0:
+                raise ValueError("it ends inside a record")
+    except (ValueError, struct.error, zstandard.ZstdError) as error:
+        # a damaged or cut-short file ends here, whatever broke
+        if not messages.channels:
             raise RecordingError(f"not an MCAP recording ({error})") from None
-    return found, complete
+    return messages
+
+
+def _decoded(data: list[bytes]) -> list[Any]:
+    """The JSON messages `data`, decoded as one array (one call, not one per message)."""
+    decoded = json.loads(b"[" + b",".join(data) + b"]")
+    if not isinstance(decoded, list) or len(decoded) != len(data):  # "1,2" is not a message
+        raise ValueError("a message is not one JSON value")
+    return decoded
 
 
 def read_recording(path: str | Path) -> Recording:
     """Read `path`; RecordingError (one line) if it is not an lrp recording."""
     try:
         with open(path, "rb") as stream:
-            head = stream.read(8)
-            if head[:5] != b"\x89MCAP":
+            if stream.read(_MAGIC) != MAGIC:
                 raise RecordingError(f"{path}: not an MCAP file (it does not start with the "
                                      "MCAP magic)")
-            stream.seek(0)
             try:
-                messages, complete = _messages(stream)
+                messages = _read(stream)
             except RecordingError as error:
                 raise RecordingError(f"{path}: {error}") from None
     except OSError as error:
         raise RecordingError(f"{path}: cannot read: {error.strerror or error}") from None
-    recording = Recording(complete=complete)
-    for topic, message in messages:
-        if topic == ch.PROGRAM:
-            recording.robot = recording.robot or bool(message.get("robot"))
-            if not recording.programs:
-                recording.format = int(message.get("format", 1))
-                clock = message.get("clock")
-                recording.start_clock = [float(t) for t in clock] if clock else None
-            recording.programs.append(ProgramVersion(
-                int(message["version"]), int(message["step"]), float(message["t"]),
-                str(message["text"]), str(message.get("filename", "<program>"))))
-        elif topic == ch.STEP:
-            recording.steps.append((int(message["step"]), float(message["start"]),
-                                    float(message["end"])))
-            clock = message.get("clock")
-            recording.step_clocks.append([float(t) for t in clock]
-                                         if clock is not None else None)
-        elif topic in ch.SENSORS:
-            value = message["value"] if topic != ch.POSE_READ else (
-                message["x"], message["y"], message["theta"])
-            recording.sensors.setdefault(topic, []).append((float(message["t"]), value))
-        elif topic == ch.RECORD:
-            recording.records.append(message)
-        elif topic == ch.ROS_NODE:
-            recording.ros = message
-        elif topic == ch.ROS_PARAM:
-            recording.params.setdefault(str(message["name"]), message.get("value"))
-        else:  # a topic's value, as the program read it
-            recording.topics.setdefault(str(message["name"]), []).append((
-                float(message["t"]), int(message.get("reads", 0)),
-                (message["message"], float(message.get("received", message["t"])),
-                 int(message.get("count", 0)))))
-    if not recording.programs:
-        raise RecordingError(f"{path}: not an lrp recording (no {ch.PROGRAM} channel)")
+    try:
+        return _recording(messages)
+    except RecordingError as error:
+        raise RecordingError(f"{path}: {error}") from None
+
+
+def _recording(messages: _Messages) -> Recording:
+    data = messages.by_topic
+    recording = Recording(complete=messages.complete)
+    programs = data.get(ch.PROGRAM, [])
+    if not programs:
+        raise RecordingError(f"not an lrp recording (no {ch.PROGRAM} channel)")
+    first = programs[0]
+    recording.format = int(first.get("format", 1))
+    clock = first.get("clock")
+    recording.start_clock = [float(t) for t in clock] if clock else None
+    for message in programs:
+        recording.robot = recording.robot or bool(message.get("robot"))
+        recording.programs.append(ProgramVersion(
+            int(message["version"]), int(message["step"]), float(message["t"]),
+            str(message["text"]), str(message.get("filename", "<program>"))))
+    steps = data.get(ch.STEP, [])
+    recording.steps = [(int(m["step"]), float(m["start"]), float(m["end"])) for m in steps]
+    recording.step_clocks = [None if (c := m.get("clock")) is None else [float(t) for t in c]
+                             for m in steps]
+    for topic in ch.SENSORS:
+        if data.get(topic):
+            recording.sensors[topic] = _series(topic, data[topic])
+    recording.records = data.get(ch.RECORD, [])
+    for message in data.get(ch.ROS_NODE, []):
+        recording.ros = message
+    for message in data.get(ch.ROS_PARAM, []):
+        recording.params.setdefault(str(message["name"]), message.get("value"))
+    for message in data.get(ch.ROS_READ, []):  # a topic's value, as read
+        recording.topics.setdefault(str(message["name"]), []).append((
+            float(message["t"]), int(message.get("reads", 0)),
+            (message["message"], float(message.get("received", message["t"])),
+             int(message.get("count", 0)))))
     return recording
+
+
+def _series(topic: str, messages: list[dict[str, Any]]) -> list[tuple[float, Any]]:
+    if topic == ch.POSE_READ:
+        return [(float(m["t"]), (m["x"], m["y"], m["theta"])) for m in messages]
+    return [(float(m["t"]), m["value"]) for m in messages]

@@ -14,8 +14,6 @@ import json
 from collections.abc import Callable
 from typing import IO, Any
 
-from mcap.writer import CompressionType, Writer
-
 from ..runtime import Interpreter, Notification, Record, UpdateResult
 from ..runtime.devices import Pose, RobotPort, Wheel
 from . import channels as ch
@@ -38,6 +36,8 @@ class Recorder:
     """Writes one run to `stream` (a binary file opened for writing)."""
 
     def __init__(self, stream: IO[bytes], *, robot: bool = False) -> None:
+        from mcap.writer import CompressionType, Writer  # not for a replay: 30 ms less
+
         self._stream = stream
         self.robot = robot  # the program ran on a robot (its devices are bound)
         self._writer = Writer(stream, chunk_size=CHUNK_BYTES, compression=CompressionType.ZSTD)

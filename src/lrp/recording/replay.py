@@ -15,7 +15,7 @@ from __future__ import annotations
 import time as _time
 from bisect import bisect_right
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,6 +25,7 @@ from . import channels as ch
 from .reader import Recording
 
 EPSILON_MS = 1e-6  # two times this close are the same instant (float sums differ slightly)
+_NO_READS: tuple[float, ...] = ()
 
 
 class ReplayClock:
@@ -35,7 +36,7 @@ class ReplayClock:
 
     def __init__(self) -> None:
         self._now = 0.0
-        self._reads: list[float] = []
+        self._reads: Sequence[float] = _NO_READS
         self._next = 0
 
     def now(self) -> float:
@@ -56,32 +57,38 @@ class ReplayClock:
             self._now += ms
 
     def set(self, ms: float) -> None:
-        self._reads, self._next = [], 0
-        self._now = max(self._now, ms)
+        self._reads, self._next = _NO_READS, 0
+        if ms > self._now:
+            self._now = ms
 
-    def follow(self, reads: list[float]) -> None:
+    def follow(self, reads: Sequence[float]) -> None:
         """Hand out `reads` (a recorded segment's clock readings) from now on."""
         self._reads, self._next = reads, 0
 
 
 class Series:
-    """One sensor's recorded reads, handed out as of the replay's time."""
+    """One sensor's recorded reads, handed out as of the replay's time: the times and the
+    values side by side, and a cursor that only moves on (replay time never goes back)."""
 
     def __init__(self, samples: list[tuple[float, Any]], default: Any) -> None:
-        self._samples = samples
+        self._times = [time for time, _ in samples]
+        self._values = [value for _, value in samples]
         self._next = 0
         self._current = samples[0][1] if samples else default
 
     def read(self, now: float) -> Any:
-        samples = self._samples
+        """The value as of `now`: every read recorded before it is passed, and the first
+        one recorded at it (within EPSILON_MS) is handed out."""
+        times = self._times
         index = self._next
-        while index < len(samples) and samples[index][0] < now - EPSILON_MS:
-            self._current = samples[index][1]
-            index += 1
-        if index < len(samples) and samples[index][0] <= now + EPSILON_MS:
-            self._current = samples[index][1]
-            index += 1
-        self._next = index
+        if index < len(times) and times[index] <= now + EPSILON_MS:  # else: the same value
+            before = now - EPSILON_MS
+            while index < len(times) and times[index] < before:
+                index += 1
+            if index < len(times) and times[index] <= now + EPSILON_MS:
+                index += 1
+            self._current = self._values[index - 1]
+            self._next = index
         return self._current
 
 
@@ -99,17 +106,18 @@ class ReplayPort:
         self._range = Series(sensors.get(ch.RANGE, []), 0.0)
         self._pose = Series(sensors.get(ch.POSE_READ, []), (0.0, 0.0, 0.0))
 
+    # a motor command: counted, and traced as a ``command`` record; it moves nothing
     def queue_travel(self, wheel: Wheel, travel: float) -> None:
-        self._command({"wheel": wheel.value, "travel": travel})
-
-    def stop_wheel(self, wheel: Wheel) -> None:
-        self._command({"wheel": wheel.value, "stop": True})
-
-    def _command(self, what: dict[str, Any]) -> None:
-        """A motor command: counted, and traced as a ``command`` record; it moves nothing."""
         self.commands += 1
         if self._on_command is not None:
-            self._on_command({"time": self.now(), "kind": "command", **what})
+            self._on_command({"time": self.now(), "kind": "command", "wheel": wheel.value,
+                              "travel": travel})
+
+    def stop_wheel(self, wheel: Wheel) -> None:
+        self.commands += 1
+        if self._on_command is not None:
+            self._on_command({"time": self.now(), "kind": "command", "wheel": wheel.value,
+                              "stop": True})
 
     def read_light(self) -> int:
         return int(self._light.read(self.now()))
@@ -165,7 +173,8 @@ def replay(
         if observer is not None:
             observer(data)
 
-    port = ReplayPort(recording, lambda: port_now[0](), command)
+    # without an observer a motor command is only counted: no record is made for nobody
+    port = ReplayPort(recording, clock.now, command if observer is not None else None)
     published = [0]
     # how far into the recording the reads of a ROS run may look (ROS time moves during a
     # step): the recorded step's end while it is replayed, the next step's start between
@@ -175,12 +184,12 @@ def replay(
         published[0] += 1
         command({"time": port_now[0](), "kind": "command", **what})
 
-    stepping = [False]
+    at = [0]  # the step a record belongs to: the one running, or else the steps done
 
     def keep(event: Any) -> None:
         if isinstance(event, Record):
             result.records.append(event.to_dict())
-            result.record_steps.append(result.steps + stepping[0])
+            result.record_steps.append(at[0])
         if observer is not None:
             observer(event)
 
@@ -197,11 +206,18 @@ def replay(
     it = Interpreter(text, bindings, clock,
                      filename=filename if program is not None else first.filename,
                      subscribers=[keep])
-    # the replay's own reads (a sensor's, a ROS subscriber's) take no recorded reading; a
-    # replay never pauses, so interpreter time is the clock (less its start, 0)
-    origin = it.time() if recording.start_clock is None else 0.0
-    port_now[0] = clock.current if recording.start_clock is not None else it.time
     clocks = recording.step_clocks
+    followed = recording.start_clock is not None or any(c is not None for c in clocks)
+    # the replay's own reads (a sensor's, a ROS subscriber's) take no recorded reading; a
+    # replay never pauses, so interpreter time is the clock less its start (0 when the
+    # clock was at 0; with no recorded readings to hand out, the clock's time itself)
+    origin = it.time() if recording.start_clock is None else 0.0
+    if recording.start_clock is not None or (not followed and origin == 0.0):
+        port_now[0] = clock.current
+    else:
+        port_now[0] = it.time
+    port.now = port_now[0]
+    step_once = it.step
     for index, (step, start, end) in enumerate(recording.steps):
         horizon[0] = start
         while updates and updates[0].step < step:
@@ -210,16 +226,16 @@ def replay(
                 clock.set(version.time - origin)
             it.update(version.text)
         clock.set(start)  # the replay's own reads before the step's first reading: its start
-        reads = clocks[index] if index < len(clocks) else None
-        if reads is not None:
-            clock.follow(reads)
+        if followed:
+            reads = clocks[index] if index < len(clocks) else None
+            if reads is not None:
+                clock.follow(reads)
         if pace is not None:
             pace(start)
         horizon[0] = end
-        stepping[0] = True
-        it.step()
-        stepping[0] = False
-        result.steps += 1
+        at[0] = index + 1
+        step_once()
+    result.steps = at[0]
     result.wall_s = _time.perf_counter() - started
     result.simulated_ms = recording.steps[-1][2] if recording.steps else 0.0
     result.commands = port.commands + published[0]
