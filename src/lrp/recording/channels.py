@@ -108,5 +108,9 @@ SCHEMAS: dict[str, tuple[str, dict[str, Any]]] = {
 }
 
 
+_ENCODER = json.JSONEncoder(default=repr, separators=(",", ":"))  # made once, not per message
+
+
 def encode(message: dict[str, Any]) -> bytes:
-    return json.dumps(message, default=repr, separators=(",", ":")).encode()
+    """`message` as compact JSON (repr text for what JSON cannot hold)."""
+    return _ENCODER.encode(message).encode()

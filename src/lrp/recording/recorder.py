@@ -3,9 +3,10 @@
 `Recorder` is a subscriber of the run (records, notifications, updates) plus two hooks:
 `started(interpreter)` and `after_step(interpreter, record)`. `RecordingPort` sits between
 the simulator and its devices and writes every sensor value the program reads and every
-motor command it gives. Messages go into chunks of about `CHUNK_BYTES`; a process killed
-mid-run leaves a file that reads back up to its last complete chunk. Memory stays flat: a
-chunk is written out as soon as it is full.
+motor command it gives. Messages go into chunks of about `CHUNK_BYTES` (`ChunkedWriter`:
+the `mcap` package's file, at less cost per message); a process killed mid-run leaves a
+file that reads back up to its last complete chunk. Memory stays flat: a chunk is written
+out as soon as it is full.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import IO, Any
 from ..runtime import Interpreter, Notification, Record, UpdateResult
 from ..runtime.devices import Pose, RobotPort, Wheel
 from . import channels as ch
+from .mcap_writer import ChunkedWriter
 
 CHUNK_BYTES = 256 * 1024
 _SCALARS = frozenset({int, float, str, bool, type(None)})
@@ -36,11 +38,9 @@ class Recorder:
     """Writes one run to `stream` (a binary file opened for writing)."""
 
     def __init__(self, stream: IO[bytes], *, robot: bool = False) -> None:
-        from mcap.writer import CompressionType, Writer  # not for a replay: 30 ms less
-
         self._stream = stream
         self.robot = robot  # the program ran on a robot (its devices are bound)
-        self._writer = Writer(stream, chunk_size=CHUNK_BYTES, compression=CompressionType.ZSTD)
+        self._writer = ChunkedWriter(stream, chunk_size=CHUNK_BYTES)
         self._writer.start(profile=ch.PROFILE, library=ch.LIBRARY)
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
@@ -68,8 +68,7 @@ class Recorder:
             return
         message = {"t": time_ms, **message}
         stamp = max(0, round(time_ms * 1e6))
-        self._writer.add_message(self._channels[topic], log_time=stamp, publish_time=stamp,
-                                 data=ch.encode(message))
+        self._writer.add_message(self._channels[topic], stamp, ch.encode(message), stamp)
 
     # -- the run --------------------------------------------------------------------------
 
@@ -156,7 +155,7 @@ class Recorder:
         """Write the summary and the end of the file (the stream stays open)."""
         if not self.closed:
             self.closed = True
-            self._writer.finish()  # type: ignore[no-untyped-call]
+            self._writer.finish()
 
 
 class RecordingPort:
