@@ -37,6 +37,8 @@ _RECORD = struct.Struct("<BQ")  # a record's opcode and the length of its body
 _CHUNK = struct.Struct("<QQQII")  # start and end time, uncompressed size, crc, compression
 _LENGTH = struct.Struct("<Q")
 _CHANNEL_ID = struct.Struct("<H")
+_MESSAGE_START = struct.Struct("<BQH")  # a message's opcode, length and channel id
+_MESSAGE, _CHANNEL = int(Opcode.MESSAGE), int(Opcode.CHANNEL)  # plain ints: no enum lookups
 _MESSAGE_HEAD = 2 + 4 + 8 + 8  # channel id, sequence, log time, publish time; then data
 _ENDS = frozenset({Opcode.DATA_END, Opcode.FOOTER})
 
@@ -89,7 +91,8 @@ class _Messages:
         self.channels = 0
         self.complete = False
 
-    def channel(self, body: bytes) -> None:
+    def channel(self, body: bytes) -> int:
+        """A channel record: keep its messages if the replay needs them; its id."""
         record = Channel.read(ReadDataStream(BytesIO(body)))
         self.channels += 1
         topic = record.topic
@@ -99,6 +102,7 @@ class _Messages:
             self.kept[record.id] = topic
         else:
             self.kept.pop(record.id, None)
+        return int(record.id)
 
     def message(self, body: bytes) -> None:
         """A message outside a chunk."""
@@ -123,27 +127,28 @@ class _Messages:
 
     def _walk(self, records: bytes) -> dict[int, list[bytes]]:
         """The data of the messages of each kept channel in `records`, by channel id."""
-        kept = self.kept
-        found: dict[int, list[bytes]] = {}
-        unpack_record = _RECORD.unpack_from
-        unpack_id = _CHANNEL_ID.unpack_from
+        found: dict[int, list[bytes]] = {channel: [] for channel in self.kept}
+        unpack = _MESSAGE_START.unpack_from
         position, size = 0, len(records)
+        last = size - _MESSAGE_START.size  # after it, a record too short to be a message
         while position < size:
-            opcode, length = unpack_record(records, position)
+            if position <= last:
+                opcode, length, channel = unpack(records, position)
+            else:
+                (opcode, length), channel = _RECORD.unpack_from(records, position), 0
             body = position + 9
             position = body + length
-            if opcode == Opcode.MESSAGE:
-                channel = unpack_id(records, body)[0]
-                if channel in kept:
-                    data = found.get(channel)
-                    if data is None:
-                        data = found[channel] = []
+            if opcode == _MESSAGE:
+                data = found.get(channel)
+                if data is not None:
                     data.append(records[body + _MESSAGE_HEAD:position])
-            elif opcode == Opcode.CHANNEL:
-                self.channel(records[body:position])
+            elif opcode == _CHANNEL:
+                channel = self.channel(records[body:position])
+                if channel in self.kept:
+                    found.setdefault(channel, [])
         if position != size:
             raise ValueError("a record runs past the end of its chunk")
-        return found
+        return {channel: data for channel, data in found.items() if data}
 
     def _salvage(self, records: bytes) -> None:
         """The messages of a damaged chunk before the damage, one by one, in file order."""
