@@ -41,10 +41,12 @@ def replay(recording: str, program: str | None, trace: str | None,
     if program is not None:
         inputs.append(Input("the program", program))
     check_outputs([Output("--trace", trace)] if trace is not None else [], inputs)
+    begin = time.perf_counter()
     try:
         recorded = read_recording(recording)
     except RecordingError as error:
         fail(f"error: {error}", 2)
+    read_s = time.perf_counter() - begin
     text = None
     if program is not None:
         text = read_or_exit(program)
@@ -82,9 +84,11 @@ def replay(recording: str, program: str | None, trace: str | None,
             "times")
     for line in lines:
         say(line)
-    rate = (end_ms / 1000.0) / result.wall_s if result.wall_s > 0 else math.inf
-    say(f"replayed {result.steps} steps in {result.wall_s:.3f} s ({rate:,.0f}x real time); "
-        f"{result.commands} motor commands went nowhere (open loop)")
+    total_s = read_s + result.wall_s
+    rate = (end_ms / 1000.0) / total_s if total_s > 0 else math.inf
+    say(f"replayed {result.steps} steps in {total_s:.3f} s, reading the file "
+        f"{read_s:.3f} s of it ({rate:,.0f}x real time); {result.commands} motor commands "
+        "went nowhere (open loop)")
 
 
 def _say(line: str) -> None:
