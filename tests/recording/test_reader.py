@@ -74,3 +74,20 @@ def test_a_file_with_only_the_magic_is_not_a_recording(tmp_path):
     path.write_bytes(b"\x89MCAP0\r\n")
     with pytest.raises(RecordingError, match="not an MCAP recording"):
         read_recording(path)
+
+
+def test_a_recording_reads_from_a_pipe_too(tmp_path):
+    import os
+    import threading
+
+    path = tmp_path / "run.mcap"
+    write(path, 50)
+    fifo = tmp_path / "fifo.mcap"
+    os.mkfifo(fifo)
+    feeder = threading.Thread(target=lambda: fifo.write_bytes(path.read_bytes()))
+    feeder.start()
+    try:
+        recording = read_recording(fifo)
+    finally:
+        feeder.join()
+    assert recording.complete and recording.steps == read_recording(path).steps

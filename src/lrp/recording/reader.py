@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import struct
 from dataclasses import dataclass, field
 from io import BytesIO
@@ -180,12 +181,11 @@ def _decompress(compression: str, data: bytes, size: int) -> bytes:
     raise ValueError(f"unknown chunk compression {compression!r}")
 
 
-def _read(stream: IO[bytes]) -> _Messages:
-    """Walk the file's records after the magic; stop at its end, or where it is damaged
-    or cut short (RecordingError there if nothing of an MCAP file came before)."""
+def _read(stream: IO[bytes], left: int) -> _Messages:
+    """Walk the file's records after the magic (`left` bytes); stop at its end, or where
+    it is damaged or cut short (RecordingError there if nothing of an MCAP file came
+    before)."""
     messages = _Messages()
-    left = os.fstat(stream.fileno()).st_size - _MAGIC
-    stream.seek(_MAGIC)
     if left <= 0:
         raise RecordingError("not an MCAP recording (nothing after the magic)")
     try:
@@ -239,8 +239,14 @@ def read_recording(path: str | Path) -> Recording:
             if stream.read(_MAGIC) != MAGIC:
                 raise RecordingError(f"{path}: not an MCAP file (it does not start with the "
                                      "MCAP magic)")
+            if stat.S_ISREG(os.fstat(stream.fileno()).st_mode):
+                left = os.fstat(stream.fileno()).st_size - _MAGIC
+                body: IO[bytes] = stream
+            else:  # a pipe, a FIFO: no size to know, no seeking
+                data = stream.read()
+                left, body = len(data), BytesIO(data)
             try:
-                messages = _read(stream)
+                messages = _read(body, left)
             except RecordingError as error:
                 raise RecordingError(f"{path}: {error}") from None
     except OSError as error:
