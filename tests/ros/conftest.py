@@ -264,6 +264,11 @@ def step_until(interpreter: Any, predicate: Callable[[], Any], what: str) -> Any
 
 
 def lrp_args(*args: str) -> list[str]:
+    """``python -m lrp ARGS``; `lrp run` without its block timeout (``--block-timeout 0``):
+    creating a ROS entity in a block takes wall time (seconds on a loaded machine), and the
+    default 2 s watchdog then interrupted an initialiser, leaving the program without it."""
+    if args and args[0] == "run":
+        args = ("run", "--block-timeout", "0", *args[1:])
     return ["-m", "lrp", *args]
 
 

@@ -18,14 +18,18 @@ from .conftest import ROOT, lrp_args, ros_flag
 
 pytestmark = [pytest.mark.ros2, pytest.mark.ros1]
 
+# `sent`: wait publishes at least once before t-dark can fire. On a loaded machine three
+# readings can arrive before the first step, which then took t-dark at once (seen).
 PROGRAM = """
 (var light := [ros.subscriber("/rec_light", "std_msgs/Int32")])
 (var cmd := [ros.publisher("/rec_cmd", "geometry_msgs/Twist")])
 (var seen := [None])
+(var sent := [0])
 (machine m
-  (state wait (running [cmd.publish(linear={"x": 0.1})]))
+  (state wait (running [cmd.publish(linear={"x": 0.1}); sent = sent + 1]))
   (state dark (onentry [seen = light.value.data; cmd.publish(angular={"z": 1.0 * light.count})]))
-  (event isdark [light.value is not None and light.value.data < 100 and light.count >= 3])
+  (event isdark [(sent > 0 and light.value is not None and light.value.data < 100
+                  and light.count >= 3)])
   (on isdark wait -> dark t-dark))
 (spawn m wait)
 """
