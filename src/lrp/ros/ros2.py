@@ -71,6 +71,7 @@ class Ros2Node:
         self._thread.start()
 
     def _spin(self) -> None:
+        from rclpy._rclpy_pybind11 import RCLError
         from rclpy.exceptions import InvalidHandle
         from rclpy.executors import ExternalShutdownException
 
@@ -84,6 +85,14 @@ class Ros2Node:
                 # rclpy's executor met an entity the interpreter's thread destroyed while it
                 # waited (a live edit closed a handle); it does not catch this everywhere.
                 # Seen: the spin thread died and the node stopped hearing anything.
+                continue
+            except RCLError as error:
+                # The same for an action client destroyed while the executor put its
+                # waitables in a wait set (seen under load): "Failed to add
+                # 'rcl_action_client_t' to wait set: action client pointer is invalid". The
+                # next wait no longer has it. Any other rcl error still ends the thread.
+                if "pointer is invalid" not in str(error):
+                    raise
                 continue
 
     def wait_for_clock(self, timeout: float = 20.0) -> bool:
