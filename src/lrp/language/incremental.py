@@ -22,8 +22,9 @@ from typing import Any
 from .blocks import program_blocks
 from .errors import LRPSyntaxError, Span
 from .lexer import Lexer, Token, normalize_newlines
-from .parser import Parser
+from .parser import Parser, ReusingParser
 from .positions import shifted
+from .reuse import ItemRuns
 from .syntax import Block, Event, Export, Import, Machine, Program, Spawn, State, Transition, Var
 
 
@@ -45,9 +46,19 @@ def reparse(old: Program, text: str) -> Program:
     try:
         return _follow(old, text, HUNKS)
     except (_Fallback, LRPSyntaxError):
-        # A full parse, but blocks whose text and position are unchanged are not compiled
-        # again: with 2,000 states that is most of a parse's time.
-        return Parser(text, old.filename, reuse=_Reparse(old, text).reusable).program()
+        return reread(old, text)
+
+
+def reread(old: Program, text: str) -> Program:
+    """`parse(text)`, edited from `old`'s source, reading only the text the edit changed:
+    the old items before and after it are taken as they are (`reuse`), and its blocks whose
+    text and position are unchanged are not compiled again."""
+    reader = _Reparse(old, text)
+    runs = ItemRuns(old, text, reader.prefix, reader.suffix, reader.old_lines.starts,
+                    reader.new_lines.starts)
+    program = ReusingParser(text, old.filename, reuse=reader.reusable, runs=runs).program()
+    _remember_lines(program, reader.new_lines.starts)
+    return program
 
 
 def _follow(old: Program, text: str, hunks: int) -> Program:

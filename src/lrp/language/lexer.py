@@ -8,17 +8,30 @@ from __future__ import annotations
 
 import re
 from bisect import bisect_right
-from typing import Literal, NamedTuple
+from typing import Literal, NamedTuple, Protocol
 
 from .errors import LRPSyntaxError, Span
 
-TokenKind = Literal["(", ")", "name", "int", "->", "*->", ":=", "block", "string", "eof"]
+TokenKind = Literal[
+    "(", ")", "name", "int", "->", "*->", ":=", "block", "string", "eof", "reused"
+]
 
 OPENERS = "([{"
 CLOSERS = ")]}"
 
 
+class Runs(Protocol):
+    """Where items of an earlier parse can be taken as they are (see `lrp.language.reuse`)."""
+
+    def at(self, offset: int, stop: int) -> int | None:
+        """The offset after the run of old items starting at `offset` in the text (a ``(``
+        the lexer just met), when there is one ending by `stop`; else None."""
+
+
 class Token(NamedTuple):
+    """A token; a ``reused`` one stands for a run of items an earlier parse read (its span
+    covers them; `Runs` knows them by where it starts)."""
+
     kind: TokenKind
     text: str
     span: Span
@@ -57,11 +70,13 @@ _BLOCK_STOP = re.compile(r"[\[\](){}'\"#]")
 class Lexer:
     """Scans normalised text into a list of tokens (see `tokenize`)."""
 
-    def __init__(self, text: str, filename: str, line_starts: list[int] | None = None) -> None:
+    def __init__(self, text: str, filename: str, line_starts: list[int] | None = None,
+                 runs: Runs | None = None) -> None:
         self.text = text
         self.filename = filename
         self._line_starts = line_starts  # offsets where lines start; computed when needed
         self._stop = len(text)
+        self.runs = runs  # items of an earlier parse that need no reading again
 
     def position(self, offset: int) -> tuple[int, int]:
         """1-based line and column of a character offset."""
@@ -85,6 +100,7 @@ class Lexer:
         pos = start
         line, column = self.position(start)
         line_start, last = start - column + 1, start
+        runs = self.runs
         scanning = True
         while scanning:
             scanning = False
@@ -108,6 +124,18 @@ class Lexer:
                     found.append(token)
                     last = pos
                     line, line_start = token.span.end_line, pos - token.span.end_column + 1
+                    scanning = True
+                    break
+                elif group == "open" and runs is not None and (
+                        (after := runs.at(start, stop)) is not None):
+                    # Old items, unchanged: one token, and lexing goes on after them.
+                    newlines = text.count("\n", start, after)
+                    end_line = line + newlines
+                    if newlines:
+                        line_start = text.rfind("\n", start, after) + 1
+                    span = Span(line, column, end_line, after - line_start + 1)
+                    found.append(Token("reused", "", span))
+                    line, pos, last = end_line, after, after
                     scanning = True
                     break
                 elif group == "bad":

@@ -7,10 +7,12 @@ in that place; duplicate names in one scope name both positions.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 from .blocks import compile_block
 from .errors import LRPSyntaxError, Span
-from .lexer import Token, normalize_newlines, tokenize
+from .lexer import Lexer, Token, normalize_newlines
+from .reuse import ItemRuns
 from .syntax import Block, Event, Export, Import, Machine, Program, Spawn, State, Transition, Var
 
 TOP_LEVEL = ("var", "machine", "spawn", "import", "export")
@@ -34,15 +36,21 @@ def _describe(token: Token) -> str:
 
 class Parser:
     """Reads tokens into syntax nodes. `reuse` finds blocks already compiled, by their text
-    and exact span (a re-parse passes the old program's, moved to where they now are)."""
+    and exact span (a re-parse passes the old program's, moved to where they now are);
+    `runs`, items of an old program the edit left as they were (see `ReusingParser`)."""
 
     def __init__(self, text: str, filename: str, tokens: list[Token] | None = None,
-                 reuse: Callable[[str, Span], Block | None] | None = None) -> None:
+                 reuse: Callable[[str, Span], Block | None] | None = None,
+                 runs: ItemRuns | None = None) -> None:
         self.source = text
         self.filename = filename
-        self.tokens = tokens if tokens is not None else tokenize(text, filename)
+        if tokens is None:
+            lines = runs.new_starts if runs is not None else None
+            tokens = Lexer(text, filename, lines, runs).tokens()
+        self.tokens = tokens
         self.index = 0
         self.reuse = reuse
+        self.runs = runs
 
     # -- token helpers -------------------------------------------------------------------
 
@@ -122,11 +130,32 @@ class Parser:
     def program(self) -> Program:
         return build_program(self.program_items(), self.source, self.filename)
 
+    def taken_run(self, items: list[Any], seen: Seen, path: str | None) -> bool:
+        """Take the run of old items the current ``reused`` token stands for, as top-level
+        items (`path` None) or as items of the machine at `path`, if they belong there and
+        name nothing `seen` holds; else leave the token (to be read as text)."""
+        assert self.runs is not None
+        run = self.runs.run(self.tokens[self.index].span)
+        taken = run.top_level() if path is None else run.in_machine(path)
+        if taken is None:
+            return False
+        keys = [(_UNIQUE[type(item)], item.name) for item in taken if type(item) in _UNIQUE]
+        if any(key in seen for key in keys):
+            return False  # a duplicate: reading the text names both, in textual order
+        seen.update(zip(keys, (item for item in taken if type(item) in _UNIQUE), strict=True))
+        items.extend(taken)
+        self.index += 1
+        return True
+
     def program_items(self) -> list[TopItem]:
         """Top-level items up to the end of the tokens, in textual order."""
         items: list[TopItem] = []
-        seen: dict[tuple[str, str], Span] = {}
-        while self.peek().kind != "eof":
+        seen: Seen = {}
+        while True:
+            if self.tokens[self.index].kind == "reused" and self.taken_run(items, seen, None):
+                continue
+            if self.peek().kind == "eof":
+                break
             opener, keyword = self.clause(TOP_LEVEL)
             if keyword.text == "var":
                 var = self.var(opener)
@@ -160,10 +189,11 @@ class Parser:
                       tuple(t.span for t in names))
 
     def unique(
-        self, seen: dict[tuple[str, str], Span], kind: str, name: str, span: Span, scope: str
+        self, seen: Seen, kind: str, name: str, span: Span, scope: str
     ) -> None:
-        first = seen.get((kind, name))
-        if first is not None:
+        found = seen.get((kind, name))
+        if found is not None:
+            first = found if type(found) is Span else found.span
             named = f"{kind} '{name}'" if name else kind
             raise self.error(
                 f"duplicate {named} {scope}: first defined at "
@@ -200,9 +230,13 @@ class Parser:
     def machine_items(self, path: str, name: str) -> list[MachineItem]:
         """The items of a machine body up to its ``)`` (or the end of the tokens)."""
         items: list[MachineItem] = []
-        seen: dict[tuple[str, str], Span] = {}
+        seen: Seen = {}
         scope = f"in machine '{name}'"
-        while self.peek().kind not in (")", "eof"):
+        while True:
+            if self.tokens[self.index].kind == "reused" and self.taken_run(items, seen, path):
+                continue
+            if self.peek().kind in (")", "eof"):
+                break
             item_opener, item = self.clause(IN_MACHINE)
             if item.text == "state":
                 state = self.state(item_opener, path)
@@ -226,7 +260,7 @@ class Parser:
         running: Block | None = None
         onexit: Block | None = None
         machines: list[Machine] = []
-        seen: dict[tuple[str, str], Span] = {}
+        seen: Seen = {}
         while self.peek().kind not in (")", "eof"):
             item_opener, item = self.clause(IN_STATE)
             if item.text == "onentry":
@@ -326,8 +360,27 @@ class Parser:
         )
 
 
+class ReusingParser(Parser):
+    """A parser given `runs`: a ``reused`` token where its items do not belong (a state in
+    a state, say: the edit changed the structure around it) is read as the text it covers,
+    so that the parse fails, or goes on, exactly as it would without runs."""
+
+    def peek(self) -> Token:
+        token = self.tokens[self.index]
+        if token.kind == "reused":
+            assert self.runs is not None
+            start = self.runs.new_starts[token.span.line - 1] + token.span.column - 1
+            end = self.runs.run(token.span).end
+            lexer = Lexer(self.source, self.filename, self.runs.new_starts)
+            self.tokens[self.index:self.index + 1] = lexer.tokens(start, end)[:-1]
+            token = self.tokens[self.index]
+        return token
+
+
 TopItem = Var | Machine | Spawn | Import | Export
 MachineItem = State | Var | Event | Transition
+Seen = dict[tuple[str, str], Any]  # (kind, name) -> the span, or the node, of its first
+_UNIQUE: dict[type, str] = {Var: "var", Machine: "machine", State: "state", Event: "event"}
 
 
 def build_program(items: list[TopItem], source: str, filename: str) -> Program:
