@@ -15,7 +15,7 @@ from types import CodeType
 from typing import Literal
 
 from .errors import Span
-from .positions import Positioned, shift_code_lines
+from .positions import Positioned, origin, shift_code_lines
 
 TransitionKind = Literal["on", "wildcard", "eps", "ontime"]
 
@@ -59,7 +59,8 @@ class Block(Positioned):
     @property
     def text(self) -> str:
         """The dedented source, as Python sees it: used for display and comparison."""
-        return self.code.normalized
+        code: Code = origin(self).code  # a moved block's code is moved when first read
+        return code.normalized
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,19 +122,16 @@ class Transition(Positioned):
     def text(self) -> str:
         """A canonical rendering of every part of the transition, used to compare programs."""
         trigger = self.trigger
-        if isinstance(trigger, Block):
-            shown = f"[{trigger.text}]"
-        elif trigger is None:
+        if trigger is None:
             shown = ""
+        elif type(trigger) is Block:
+            shown = f" [{trigger.text}]"
         else:
-            shown = str(trigger)
+            shown = f" {trigger}"
+        name = f" {self.name}" if self.name else ""
         if self.kind == "wildcard":
-            arrow = f"*-> {self.target}"
-        else:
-            arrow = f"{self.source} -> {self.target}"
-        keyword = "on" if self.kind == "wildcard" else self.kind
-        parts = [keyword, shown, arrow, self.name or ""]
-        return "(" + " ".join(p for p in parts if p) + ")"
+            return f"(on{shown} *-> {self.target}{name})"
+        return f"({self.kind}{shown} {self.source} -> {self.target}{name})"
 
 
 @dataclass(frozen=True, slots=True)

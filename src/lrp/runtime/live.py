@@ -18,6 +18,7 @@ from ..language.errors import LRPSyntaxError
 from ..language.incremental import reparse
 from ..language.modules import link
 from ..language.parser import parse
+from ..language.positions import origin
 from ..language.syntax import Block, Program, Spawn, State, Var
 from .instances import Instance
 from .planner import LiveInstance, UpdatePlan, plan_update
@@ -121,8 +122,10 @@ class LiveUpdates:
         program = self._version.program
         found: list[tuple[str, int, int, str]] = []
         for block in blocks:
+            if not origin(block).code.warnings:  # not `block.code`: a moved block's code is
+                continue  # moved when first read, and most blocks have no warnings
             source = program.source_of(block.span)  # a module's block: its file's text
-            if block.code.warnings and source is not None:
+            if source is not None:
                 found.extend((block.span.file or "", line, column, message)
                              for message, line, column in block_warnings(block, source))
         for file, line, column, message in sorted(found):
