@@ -60,10 +60,11 @@ _TOKEN = re.compile(
 )
 # `sblock` is the common block that needs no scanning: on one line, no strings, comments or
 # brackets, parentheses at most one deep. Any other "[" goes through `Lexer.block`.
-_KINDS: dict[str, TokenKind] = {
+_KINDS: dict[str, TokenKind] = {  # the tokens of one line and no content to scan
     "open": "(", "close": ")", "stararrow": "*->", "arrow": "->", "assign": ":=", "name": "name",
     "string": "string",
 }
+_new = tuple.__new__  # builds a Token or Span in C: a named tuple's __new__ is Python code
 _BLOCK_STOP = re.compile(r"[\[\](){}'\"#]")
 
 
@@ -94,66 +95,75 @@ class Lexer:
     def tokens(self, start: int = 0, stop: int | None = None) -> list[Token]:
         """Tokens of ``text[start:stop]``, with positions in the whole text."""
         found: list[Token] = []
+        append = found.append
         text = self.text
         stop = len(text) if stop is None else stop
         self._stop = stop
         pos = start
-        line, column = self.position(start)
+        line, column = self.position(start) if start else (1, 1)
         line_start, last = start - column + 1, start
         runs = self.runs
+        simple = _KINDS.get
+        count = text.count
         scanning = True
         while scanning:
             scanning = False
             for match in _TOKEN.finditer(text, pos, stop):
-                group = match.lastgroup
-                start = match.start()
-                newlines = text.count("\n", last, start)
-                if newlines:
-                    line += newlines
-                    line_start = text.rfind("\n", last, start) + 1
-                last = end = match.end()
-                column = start - line_start + 1
-                if group == "comment":
-                    continue
-                if group == "sblock":
-                    first = len(text[line_start:start + 1].expandtabs(8))
-                    span = Span(line, column, line, column + end - start)
-                    found.append(Token("block", text[start + 1:end - 1], span, first))
-                elif group == "block":
-                    token, pos = self.block(start, line, column, line_start)
-                    found.append(token)
-                    last = pos
-                    line, line_start = token.span.end_line, pos - token.span.end_column + 1
-                    scanning = True
-                    break
-                elif group == "open" and runs is not None and (
-                        (after := runs.at(start, stop)) is not None):
-                    # Old items, unchanged: one token, and lexing goes on after them.
-                    newlines = text.count("\n", start, after)
-                    end_line = line + newlines
+                start, end = match.span()
+                if start != last:  # layout before the token: count the lines it ends
+                    newlines = count("\n", last, start)
                     if newlines:
-                        line_start = text.rfind("\n", start, after) + 1
-                    span = Span(line, column, end_line, after - line_start + 1)
-                    found.append(Token("reused", "", span))
-                    line, pos, last = end_line, after, after
-                    scanning = True
-                    break
-                elif group == "bad":
-                    char = match.group()
-                    if char == "]":
-                        raise self.error("unexpected ']' outside a block", start)
-                    raise self.error(f"unexpected character {char!r}", start)
-                else:
-                    word = match.group()
-                    kind = _KINDS[group]  # type: ignore[index]
+                        line += newlines
+                        line_start = text.rfind("\n", last, start) + 1
+                last = end
+                column = start - line_start + 1
+                group = match.lastgroup
+                kind = simple(group)  # type: ignore[arg-type]
+                if kind is not None:  # a token of one line and no content to scan
+                    word = text[start:end]
                     if kind == "name" and word.isdigit():
                         if not word.isascii():  # e.g. '1₅5': Python's int() refuses it
                             raise self.error(f"number {word!r} has digits other than 0-9; "
                                              "write it with 0-9", start)
                         kind = "int"
-                    found.append(Token(kind, word, Span(line, column, line, column + end - start)))
-        end_line, end_column = self.position(stop)
-        found.append(Token("eof", "", Span(end_line, end_column, end_line, end_column)))
+                    elif kind == "(" and runs is not None and (
+                            (after := runs.at(start, stop)) is not None):
+                        # Old items, unchanged: one token, and lexing goes on after them.
+                        newlines = count("\n", start, after)
+                        end_line = line + newlines
+                        if newlines:
+                            line_start = text.rfind("\n", start, after) + 1
+                        span = _new(Span, (line, column, end_line, after - line_start + 1, None))
+                        append(_new(Token, ("reused", "", span, 0)))
+                        line, pos, last = end_line, after, after
+                        scanning = True
+                        break
+                    span = _new(Span, (line, column, line, column + end - start, None))
+                    append(_new(Token, (kind, word, span, 0)))
+                elif group == "comment":
+                    continue
+                elif group == "sblock":
+                    first = len(text[line_start:start + 1].expandtabs(8))
+                    span = _new(Span, (line, column, line, column + end - start, None))
+                    append(_new(Token, ("block", text[start + 1:end - 1], span, first)))
+                elif group == "block":
+                    token, pos = self.block(start, line, column, line_start)
+                    append(token)
+                    last = pos
+                    line, line_start = token.span.end_line, pos - token.span.end_column + 1
+                    scanning = True
+                    break
+                else:  # "bad"
+                    char = match.group()
+                    if char == "]":
+                        raise self.error("unexpected ']' outside a block", start)
+                    raise self.error(f"unexpected character {char!r}", start)
+        newlines = count("\n", last, stop)
+        if newlines:
+            line += newlines
+            line_start = text.rfind("\n", last, stop) + 1
+        column = stop - line_start + 1
+        append(_new(Token, ("eof", "", _new(Span, (line, column, line, column, None)), 0)))
         return found
 
     def block(self, start: int, line: int, column: int, line_start: int) -> tuple[Token, int]:
