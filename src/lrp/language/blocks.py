@@ -13,6 +13,7 @@ import re
 import warnings
 from functools import lru_cache
 from types import CodeType
+from typing import NamedTuple
 
 from .errors import LRPSyntaxError
 from .syntax import Block, Code, Machine, Program, State
@@ -74,9 +75,18 @@ _UNOPENABLE = ""
 Warnings = tuple[tuple[str, int, int], ...]
 
 
+class _Compiled(NamedTuple):
+    body: CodeType | None
+    tail: CodeType | None
+    warnings: Warnings
+    assigns: frozenset[str] | None
+    normalized: str
+
+
 @lru_cache(maxsize=8192)
-def _compile_at_line_one(dedented: str) -> tuple[CodeType | None, CodeType | None, Warnings]:
-    """Compile dedented block text as if it started on line 1 (cached: edits recompile little).
+def _compile_at_line_one(dedented: str) -> _Compiled:
+    """Compile dedented block text as if it started on line 1 (cached: edits recompile little),
+    with what depends on the text alone: the names it assigns and its normalised text.
 
     Python's compile warnings are captured, not printed: each with its line and column in
     the dedented text (see `_locate_warnings`).
@@ -84,9 +94,8 @@ def _compile_at_line_one(dedented: str) -> tuple[CodeType | None, CodeType | Non
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         body, tail = _compile_quietly(dedented)
-    if not caught:
-        return body, tail, ()
-    return body, tail, _locate_warnings(dedented, caught)
+    found = _locate_warnings(dedented, caught) if caught else ()
+    return _Compiled(body, tail, found, assigned_names(body, tail), _normalize(dedented))
 
 
 def _locate_warnings(dedented: str, caught: list[warnings.WarningMessage]) -> Warnings:
@@ -176,7 +185,7 @@ def compile_block(
     """
     dedented, removed = dedent_block(text, first_column)
     try:
-        body, tail, warned = _compile_at_line_one(dedented)
+        compiled = _compile_at_line_one(dedented)
     except SyntaxError as error:
         error_line = (error.lineno or 1) + line - 1
         error_column = source_column(source, error_line, _block_column(error, dedented) + removed)
@@ -202,13 +211,14 @@ def compile_block(
             filename=filename, source=source,
         ) from None
     shift = line - 1
+    body, tail = compiled.body, compiled.tail
     return Code(
         body=_relocate(body, shift, filename) if body is not None else None,
         tail=_relocate(tail, shift, filename) if tail is not None else None,
         column_offset=removed,
-        normalized=_normalize(dedented),
-        assigns=assigned_names(body, tail),
-        warnings=warned,
+        normalized=compiled.normalized,
+        assigns=compiled.assigns,
+        warnings=compiled.warnings,
     )
 
 
