@@ -5,10 +5,11 @@ thousand run in `make test` through tests/language/test_fuzz.py). Each case take
 the programs in examples/ and applies one to three mutations (delete, duplicate or move a
 slice, insert characters from an alphabet of LRP punctuation, Python operators, odd
 Unicode (other digits, combining marks, NUL, surrogates), swap two tokens, splice from another
-example), then parses it in full and as an incremental re-parse of the original, and checks
-it. Anything but `LRPSyntaxError` escaping, a compile warning leaking, or the two parses
-disagreeing (in any field, positions included) is a failure, printed with the text that
-caused it.
+example), then parses it in full, as an incremental re-parse of the original, and as a
+re-read of it that takes the unchanged items of the original as they are (the re-parse's
+fallback), and checks it. Anything but `LRPSyntaxError` escaping, a compile warning leaking,
+or the parses disagreeing (in any field, positions included) is a failure, printed with the
+text that caused it.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ sys.path.insert(0, str(ROOT / "src"))
 
 from lrp.language import LRPSyntaxError, parse  # noqa: E402
 from lrp.language.check import check  # noqa: E402
-from lrp.language.incremental import reparse  # noqa: E402
+from lrp.language.incremental import reparse, reread  # noqa: E402
 
 CORPUS = [path.read_text(encoding="utf-8") for path in sorted((ROOT / "examples").glob("*.lrp"))]
 ALPHABET = (
@@ -88,29 +89,33 @@ def run_case(original: str, text: str) -> str | None:
         try:
             program = parse(text, "fuzz.lrp")
         except LRPSyntaxError as error:
-            try:
-                reparse(PARSED[original], text)
-            except LRPSyntaxError as again:
-                if (again.line, again.column, again.message) != (
-                        error.line, error.column, error.message):
-                    return f"the incremental re-parse disagrees: {again} vs {error}"
-                return None
-            except Exception as escaped:
-                return f"reparse raised {type(escaped).__name__}: {escaped}"
-            return "the incremental re-parse accepted what parse refused"
+            for again_parse in (reparse, reread):
+                try:
+                    again_parse(PARSED[original], text)
+                except LRPSyntaxError as again:
+                    if (again.line, again.column, again.message) != (
+                            error.line, error.column, error.message):
+                        return f"{again_parse.__name__} disagrees: {again} vs {error}"
+                    continue
+                except Exception as escaped:
+                    return f"{again_parse.__name__} raised {type(escaped).__name__}: {escaped}"
+                return f"{again_parse.__name__} accepted what parse refused"
+            return None
         except RecursionError:
             return None  # a bounded, documented limit (nesting): the CLI reports it
         except Exception as escaped:
             return f"parse raised {type(escaped).__name__}: {escaped}"
         try:
             again_program = reparse(PARSED[original], text)
+            reread_program = reread(PARSED[original], text)
             check(program)
         except Exception as escaped:
-            return f"reparse or check raised {type(escaped).__name__}: {escaped}"
-        if again_program != program:
-            return "the incremental re-parse gives another program"
-        if repr(again_program) != repr(program):  # every field, positions included
-            return "the incremental re-parse gives other positions"
+            return f"reparse, reread or check raised {type(escaped).__name__}: {escaped}"
+        for name, other in (("reparse", again_program), ("reread", reread_program)):
+            if other != program:
+                return f"{name} gives another program"
+            if repr(other) != repr(program):  # every field, positions included
+                return f"{name} gives other positions"
     if leaked:
         return f"a warning leaked: {leaked[0].message}"
     return None
