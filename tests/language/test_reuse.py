@@ -98,3 +98,12 @@ def test_a_nested_machine_moved_under_another_path_is_read_again():
     new = reread(old, text)
     assert everything(new) == everything(lrp.parse(text, "n.lrp"))
     assert new.machines[0].states[0].machines[0].path == "outer2/a/inner"
+
+
+def test_items_after_an_edit_that_adds_no_line_are_taken_as_they_are():
+    old = lrp.parse(BIG, "big.lrp")
+    line = "  (state s14 (running [count = count + 14]))\n"
+    text = BIG.replace(line, line[:-1] + ") (machine second\n")
+    new = reread(old, text)
+    assert everything(new) == everything(lrp.parse(text, "big.lrp"))
+    assert new.machines[1].states[0] is old.machines[0].states[15]

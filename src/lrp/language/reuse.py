@@ -92,9 +92,9 @@ class ItemRuns:
     def at(self, offset: int, stop: int) -> int | None:
         """The end of the run of old items starting at `offset` of the new text, if any."""
         if offset < self.prefix:
-            old_offset, lines = offset, 0
+            old_offset, after, lines = offset, False, 0
         elif offset >= self.old_end + self.delta:
-            old_offset, lines = offset - self.delta, self.line_delta
+            old_offset, after, lines = offset - self.delta, True, self.line_delta
             new_line = bisect_right(self.new_starts, offset)
             old_line = bisect_right(self.old_starts, old_offset)
             new_start, old_start = self.new_starts[new_line - 1], self.old_starts[old_line - 1]
@@ -111,7 +111,7 @@ class ItemRuns:
         last = where
         for group in kinds:
             first = bisect_left(group, where, key=_start)
-            if lines:  # after the edit: every later sibling is unchanged
+            if after:  # after the edit: every later sibling is unchanged
                 stop_index = len(group)
             else:  # before it: those that end before it starts
                 stop_index = bisect_right(group, self.boundary, key=_end, lo=first)
@@ -120,7 +120,7 @@ class ItemRuns:
                 last = max(last, _end(group[stop_index - 1]))
         if last == where:
             return None  # the item starting here is one the edit touched
-        end = self.old_offset(last) + (self.delta if lines else 0)
+        end = self.old_offset(last) + (self.delta if after else 0)
         if end > stop:
             return None
         self.found[offset] = Run(items, lines, path, end)
