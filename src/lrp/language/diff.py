@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from .positions import same_node, same_nodes
 from .printer import format_item
@@ -19,14 +19,14 @@ from .syntax import Block, Machine, Program, Spawn, State
 KINDS = ("var", "machine", "state", "event", "transition", "spawn")
 
 
-@dataclass(frozen=True, slots=True)
-class Element:
+class Element(NamedTuple):
     """One element of a program: its kind, the machine it belongs to, and its name.
 
     `machine` is the path of the machine holding the element (``""`` for globals and
     top-level spawns); for a machine it is the path of the state it is nested in (``""``
     at top level). A transition's `name` is its canonical text (``#2`` for a repeat).
-    ``str(element)`` is the stable key, e.g. ``state follower/moving``.
+    ``str(element)`` is the stable key, e.g. ``state follower/moving``. A named tuple:
+    an edit that moves a machine lists thousands, hashed and sorted by the planner.
     """
 
     kind: str  # one of KINDS
