@@ -385,29 +385,29 @@ _UNIQUE: dict[type, str] = {Var: "var", Machine: "machine", State: "state", Even
 
 def build_program(items: list[TopItem], source: str, filename: str) -> Program:
     """A Program from its top-level items in textual order."""
-    return Program(
-        tuple(i for i in items if isinstance(i, Var)),
-        tuple(i for i in items if isinstance(i, Machine)),
-        tuple(i for i in items if isinstance(i, Spawn)),
-        source, filename,
-        tuple(i for i in items if isinstance(i, Import)),
-        tuple(i for i in items if isinstance(i, Export)),
-    )
+    variables, machines, spawns, imports, exports = _by_kind(items, _TOP_KINDS)
+    return Program(variables, machines, spawns, source, filename, imports, exports)
 
 
 def build_machine(
     name: str, path: str, items: list[MachineItem], span: Span, name_span: Span | None
 ) -> Machine:
     """A Machine from its items in textual order."""
-    return Machine(
-        name, path,
-        tuple(i for i in items if isinstance(i, State)),
-        tuple(i for i in items if isinstance(i, Var)),
-        tuple(i for i in items if isinstance(i, Event)),
-        tuple(i for i in items if isinstance(i, Transition)),
-        span,
-        name_span,
-    )
+    states, variables, events, transitions = _by_kind(items, _MACHINE_KINDS)
+    return Machine(name, path, states, variables, events, transitions, span, name_span)
+
+
+_TOP_KINDS = (Var, Machine, Spawn, Import, Export)
+_MACHINE_KINDS = (State, Var, Event, Transition)
+
+
+def _by_kind(items: list[Any], kinds: tuple[type, ...]) -> list[tuple[Any, ...]]:
+    """The items of each kind, in their order: one pass, as a machine has thousands."""
+    groups: list[list[Any]] = [[] for _ in kinds]
+    add = {kind: group.append for kind, group in zip(kinds, groups, strict=True)}
+    for item in items:
+        add[type(item)](item)
+    return [tuple(group) for group in groups]
 
 
 def parse(text: str, filename: str = "<program>") -> Program:
