@@ -28,19 +28,24 @@ class ProgramIndex:
         self.parent_state[machine.path] = parent
         self.states[machine.path] = {state.name: state for state in machine.states}
         # Each state's candidates in lexical order: its own transitions and the wildcards.
-        wildcards: list[tuple[int, Transition]] = []
         by_source: dict[str | None, list[tuple[int, Transition]]] = {}
+        wildcards: list[tuple[int, Transition]] = []
         for position, transition in enumerate(machine.transitions):
             if transition.kind == "wildcard":
                 wildcards.append((position, transition))
             else:
                 by_source.setdefault(transition.source, []).append((position, transition))
+        path, candidates = machine.path, self.candidates
+        if not wildcards:  # the usual case: a state's own transitions, already in order
+            plain = {source: tuple([t for _, t in pairs]) for source, pairs in by_source.items()}
         for state in machine.states:
-            own = by_source.get(state.name, [])
-            merged = sorted(own + wildcards, key=lambda pair: pair[0]) if wildcards else own
-            self.candidates[(machine.path, state.name)] = tuple(t for _, t in merged)
+            if wildcards:
+                merged = sorted(by_source.get(state.name, []) + wildcards, key=lambda p: p[0])
+                candidates[(path, state.name)] = tuple([t for _, t in merged])
+            else:
+                candidates[(path, state.name)] = plain.get(state.name, ())
             for nested in state.machines:
-                self._add(nested, (machine.path, state))
+                self._add(nested, (path, state))
 
     def enclosing_machines(self, path: str) -> list[str]:
         """The machine at `path` and its lexically enclosing machines, innermost first."""
