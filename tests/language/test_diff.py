@@ -109,3 +109,12 @@ def test_U2_diff_accounts_for_every_element(old, new):
                if key not in result.removed}
     rebuilt.update({key: elements(after)[key] for key in (*result.added, *result.changed)})
     assert rebuilt == elements(after)
+
+
+def test_elements_sort_by_kind_then_key_however_they_are_listed():
+    from lrp.language.diff import Element, _order
+
+    elements = [Element(kind, machine, name) for kind in ("var", "machine", "state", "event",
+                                                          "transition", "spawn")
+                for machine in ("", "m", "m/a/n") for name in ("x", "y #2")]
+    assert [_order(e) for e in elements] == [e.sort_key() for e in elements]

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
+from functools import partial
+from itertools import repeat
 from typing import Any, NamedTuple
 
 from .positions import same_node, same_nodes
@@ -50,6 +52,18 @@ class Element(NamedTuple):
 
     def sort_key(self) -> tuple[str, str]:
         return (self.kind, self.key)
+
+
+def _order(element: Element) -> tuple[str, str]:
+    """`Element.sort_key`, in one call: an edit that moves a machine sorts thousands."""
+    kind, machine, name = element
+    if not machine:
+        return (kind, name)
+    if kind == "state" or kind == "machine":
+        return (kind, f"{machine}/{name}")
+    if kind == "transition":
+        return (kind, f"{machine} {name}")
+    return (kind, f"{machine}:{name}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -120,13 +134,23 @@ def _transition_elements(machine: Machine, found: dict[Element, Content]) -> Non
 
 def _transition_names(machine: Machine) -> list[str]:
     """The transitions' element names: their canonical texts, ``#2`` on a repeat."""
+    texts = [transition.text() for transition in machine.transitions]
+    if len(set(texts)) == len(texts):
+        return texts  # the usual case: no transition repeats another
     names = []
     counts: dict[str, int] = {}
-    for transition in machine.transitions:
-        text = transition.text()
+    for text in texts:
         counts[text] = counts.get(text, 0) + 1
         names.append(f"{text} #{counts[text]}" if counts[text] > 1 else text)
     return names
+
+
+def _elements(kind: str, machine: str, names: Iterable[str]) -> list[Element]:
+    """Elements of one kind in one machine, built in C (thousands when a machine moves)."""
+    return list(map(_make_element, zip(repeat(kind), repeat(machine), names)))
+
+
+_make_element = partial(tuple.__new__, Element)
 
 
 class Contents(Mapping[Element, Content]):
@@ -242,7 +266,7 @@ def diff(old: Program, new: Program, renamed: RenameRule | None = None) -> Progr
         new_spawns.setdefault(spawn.machine, spawn.state)
     found.compare("spawn", "", old_spawns, new_spawns)
     _diff_machines(found, "", "", old.machines, new.machines)
-    order = Element.sort_key
+    order = _order
     return ProgramDiff(
         tuple(sorted(found.added, key=order)), tuple(sorted(found.removed, key=order)),
         tuple(sorted(found.changed, key=order)), Contents(old), Contents(new),
@@ -325,13 +349,13 @@ def _subtree(machine: Machine, parent: str) -> list[Element]:
     up on demand, in `Contents`)."""
     path = machine.path
     found = [Element("machine", parent, machine.name)]
+    found.extend(_elements("state", path, [state.name for state in machine.states]))
     for state in machine.states:
-        found.append(Element("state", path, state.name))
         for nested in state.machines:
             found.extend(_subtree(nested, f"{path}/{state.name}"))
-    found.extend(Element("var", path, var.name) for var in machine.variables)
-    found.extend(Element("event", path, event.name) for event in machine.events)
-    found.extend(Element("transition", path, name) for name in _transition_names(machine))
+    found.extend(_elements("var", path, [var.name for var in machine.variables]))
+    found.extend(_elements("event", path, [event.name for event in machine.events]))
+    found.extend(_elements("transition", path, _transition_names(machine)))
     return found
 
 
@@ -348,9 +372,9 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
     if not same_nodes(old.transitions, new.transitions) and old.transitions != new.transitions:
         before, after = _transition_names(old), _transition_names(new)
         kept, dropped = set(before), set(after)
-        found.added.extend(Element("transition", path, t) for t in after if t not in kept)
-        found.removed.extend(Element("transition", old.path, t) for t in before
-                             if t not in dropped)
+        found.added.extend(_elements("transition", path, [t for t in after if t not in kept]))
+        found.removed.extend(_elements("transition", old.path,
+                                       [t for t in before if t not in dropped]))
     old_states = {state.name: state for state in old.states}
     came: list[State] = []
     for state in new.states:
@@ -374,8 +398,8 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
         found.added.append(Element("state", path, state.name))
         for nested in state.machines:
             found.added.extend(_subtree(nested, f"{path}/{state.name}"))
+    found.removed.extend(_elements("state", old.path, [state.name for state in gone]))
     for state in gone:
-        found.removed.append(Element("state", old.path, state.name))
         for nested in state.machines:
             found.removed.extend(_subtree(nested, f"{old.path}/{state.name}"))
 
@@ -383,7 +407,7 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
 def diff_elements(before: Mapping[Element, Content], after: Mapping[Element, Content]
                   ) -> ProgramDiff:
     """`diff` for element sets already computed."""
-    order = Element.sort_key
+    order = _order
     added = tuple(sorted((element for element in after if element not in before), key=order))
     removed = tuple(sorted((element for element in before if element not in after), key=order))
     changed = tuple(
