@@ -61,7 +61,7 @@ def edits_of_big(source: str) -> dict[str, str]:
             "t1999)\n)", "t1999)\n  (eps s1 -> s2))"),
         "a space added before the machine's name": source.replace(
             "(machine big", "(machine  big"),
-        "the machine split in two mid-way (a full parse)": source.replace(
+        "the machine split in two mid-way (fallback re-read)": source.replace(
             mid, ")\n(machine second\n" + mid),
         "a variable renamed": source.replace("(var count := [0])", "(var total := [0])"),
         "the active state's onentry changed (re-enter)": source.replace(
@@ -166,6 +166,21 @@ def consecutive(source: str, count: int = REPEATS) -> tuple[Timings, bool]:
     return timings, continued
 
 
+def syntax_error(source: str) -> Timings:
+    """A '(' typed into a transition's target mid-machine: the update is refused and says
+    where, as when an editor sends each keystroke; the re-parse falls back to re-reading
+    the text around the edit."""
+    program = lrp.parse(source, "bench.lrp")
+    broken = source.replace("-> s1001 t1000)", "-> s(1001 t1000)")
+    timings = Timings()
+    for _ in range(REPEATS):
+        interpreter = lrp.Interpreter(program, clock=lrp.ManualClock())
+        interpreter.step()
+        result = timings.measure(lambda: interpreter.update(broken))  # noqa: B023
+        assert not result.applied and result.error is not None
+    return timings
+
+
 def verdict(timings: Timings, budget: float) -> str:
     return f"{budget:g} ms  {'ok' if timings.median < budget else 'OVER'}"
 
@@ -184,6 +199,9 @@ def main() -> None:
     timings, continued = consecutive(big)
     print(f"    {'20 states inserted one by one into one run':<52} {timings.shown()}"
           f"{'':16}   {verdict(timings, 16)}   [{'continued' if continued else 'RESTARTED'}]")
+    timings = syntax_error(big)
+    print(f"    {'a syntax error typed mid-machine (refused)':<52} {timings.shown()}"
+          f"{'':16}   {verdict(timings, 16)}")
     restarts, kept, timings = letter_by_letter(big)
     print(f"    {'the active state renamed letter by letter (10)':<52} {timings.shown()}"
           f"{'':16}   {verdict(timings, 16)}   [{restarts} restarts, state and timers "
