@@ -53,6 +53,7 @@ def reread(old: Program, text: str) -> Program:
     """`parse(text)`, edited from `old`'s source, reading only the text the edit changed:
     the old items before and after it are taken as they are (`reuse`), and its blocks whose
     text and position are unchanged are not compiled again."""
+    text = normalize_newlines(text)
     reader = _Reparse(old, text)
     runs = ItemRuns(old, text, reader.prefix, reader.suffix, reader.old_lines.starts,
                     reader.new_lines.starts)
