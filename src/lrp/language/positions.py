@@ -45,6 +45,7 @@ _LOCK = threading.Lock()  # two threads reading one moved field get the same obj
 _make_span = Span._make  # builds the tuple in C; a named tuple's __new__ is Python
 # Compared fields whose values hold no node: copied as they are.
 _PLAIN = {"str", "str | None", "int", "TransitionKind", "tuple[str, ...]"}
+_NODE_OR_NONE = {"Block | None"}  # a node or nothing: no isinstance needed
 
 
 def _shift_of(node: Any) -> tuple[Any, int] | None:
@@ -96,11 +97,14 @@ def _copier(kind: type) -> Any:
             continue
         namespace[f"_{field.name}"] = kind.__dict__[field.name].__set__
         annotation = str(field.type)
-        code.append(f"    value = origin.{field.name}")
         if annotation in _PLAIN:
-            moved = "value"
-        elif annotation.startswith("tuple["):  # of nodes
+            code.append(f"    _{field.name}(node, origin.{field.name})")
+            continue
+        code.append(f"    value = origin.{field.name}")
+        if annotation.startswith("tuple["):  # of nodes
             moved = "tuple([copies[type(item)](item, lines) for item in value]) if value else ()"
+        elif annotation in _NODE_OR_NONE:
+            moved = "None if value is None else copies[type(value)](value, lines)"
         else:
             moved = "copies[type(value)](value, lines) if isinstance(value, Positioned) else value"
         code.append(f"    _{field.name}(node, {moved})")
