@@ -48,7 +48,8 @@ class Element(NamedTuple):
         return f"{machine}:{name}"  # var, event
 
     def __str__(self) -> str:
-        return f"{self.kind} {self.key}"
+        kind, key = _order(self)  # `key`, in one call: updates print thousands
+        return f"{kind} {key}"
 
     def sort_key(self) -> tuple[str, str]:
         return (self.kind, self.key)

@@ -135,7 +135,9 @@ def _line_starts(program: Program) -> list[int]:
         known = _KNOWN_LINES.get(id(program))
     if known is not None and known[0] is program:
         return known[1]
-    return [0] + [match.end() for match in _NEWLINE.finditer(program.source)]
+    starts = [0] + [match.end() for match in _NEWLINE.finditer(program.source)]
+    _remember_lines(program, starts)  # a failed re-read's fallback reads them again
+    return starts
 
 
 def _remember_lines(program: Program, starts: list[int]) -> None:

@@ -249,13 +249,15 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> Iterator[Block]:
     """The blocks of the elements an update added or changed."""
     changes = plan.changes
     inline: set[str] = set()  # machines with added transitions: their inline events
+    states, machines = new.index.states, new.index.machines
     for element in (*changes.added, *changes.changed):
-        machine = new.index.machines.get(element.machine)
-        if element.kind == "state":
-            state = new.index.states.get(element.machine, {}).get(element.name)
+        if element.kind == "state":  # the most numerous when a machine moves
+            state = states.get(element.machine, _NO_STATES).get(element.name)
             if state is not None:
                 yield from state_blocks(state)
-        elif element.kind == "var":
+            continue
+        machine = machines.get(element.machine)
+        if element.kind == "var":
             scope = machine.variables if machine is not None else new.program.variables
             yield from (var.init for var in scope if var.name == element.name)
         elif element.kind == "event" and machine is not None:
@@ -267,6 +269,9 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> Iterator[Block]:
     for path in inline:
         transitions = new.index.machines[path].transitions
         yield from (t.trigger for t in transitions if isinstance(t.trigger, Block))
+
+
+_NO_STATES: dict[str, State] = {}
 
 
 def _var(var: Var, machine: str) -> Element:
