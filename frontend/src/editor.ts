@@ -62,7 +62,9 @@ export class ProgramEditor {
   private lastSent = 0;
   /** The newest text the user made, to be sent. */
   private unsent: Text = EditorState.create().doc;
-  private notices = new Map<number, { severity: string; title: string }>();
+  /** The gutter's notice markers by line, each with the order it arrived in (`seq`). */
+  private notices = new Map<number, { severity: string; title: string; seq: number }>();
+  private noticeSeq = 0;
   private diagnosticsShown = false;
 
   constructor(parent: HTMLElement, private readonly hooks: EditorHooks) {
@@ -158,18 +160,30 @@ export class ProgramEditor {
   addNotices(items: Notification[]): void {
     for (const n of items) {
       if (n.line == null || n.severity === "info") continue;
-      this.notices.set(n.line, { severity: n.severity, title: n.message });
+      this.notices.delete(n.line); // the newest last, so a clear keeps what came after it
+      this.notices.set(n.line, { severity: n.severity, title: n.message, seq: ++this.noticeSeq });
     }
     this.flushNotices();
   }
 
-  clearNotices(): void {
-    this.notices.clear();
-    this.flushNotices();
+  /** How many notices have arrived so far: a mark for `clearNotices`. */
+  noticeMark(): number {
+    return this.noticeSeq;
+  }
+
+  /** Drop the markers of the notices that arrived before `mark` (all of them by default). */
+  clearNotices(mark = Infinity): void {
+    let dropped = false;
+    for (const [line, n] of this.notices) {
+      if (n.seq > mark) continue;
+      this.notices.delete(line);
+      dropped = true;
+    }
+    if (dropped) this.flushNotices();
   }
 
   private flushNotices(): void {
-    const list = [...this.notices].map(([line, n]) => ({ line, ...n }));
+    const list = [...this.notices].map(([line, n]) => ({ line, severity: n.severity, title: n.title }));
     this.view.dispatch({ effects: setNotices.of(list) });
   }
 

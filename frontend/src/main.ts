@@ -52,11 +52,29 @@ const conn = new Connection(receive, (open) => {
   if (!open) controls.disconnected();
 });
 
+/**
+ * The notices that had arrived when each of this page's edits in flight was sent (by its
+ * `seq`). An applied update clears the gutter's markers of older programs, but the server may
+ * send a notification of the new program (a block failing in its first step) before the
+ * update itself: only what arrived before the edit was sent is certainly old.
+ */
+const noticeMarks = new Map<number, number>();
+let lastAnswered = 0; // the newest edit of this page that a `check` answered
+
+function clearOldNotices(): void {
+  const mark = noticeMarks.size ? Math.min(...noticeMarks.values()) : editor.noticeMark();
+  editor.clearNotices(mark);
+  for (const seq of noticeMarks.keys()) if (seq < lastAnswered) noticeMarks.delete(seq);
+}
+
 const editor = new ProgramEditor($("lrp-editor"), {
   onEdit(text) {
     probe.editSent = performance.now();
     const seq = conn.send({ type: "edit", text, base_version: page.textVersion });
-    if (seq) page.lastEditSeq = seq;
+    if (seq) {
+      page.lastEditSeq = seq;
+      noticeMarks.set(seq, editor.noticeMark());
+    }
   },
 });
 
@@ -258,7 +276,6 @@ function showCheck(c: CheckMsg): void {
 
 function showUpdate(u: UpdateMsg, toast: boolean): void {
   controls.showUpdate(u);
-  if (u.applied) editor.clearNotices();
   if (toast && (u.applied || u.reason)) {
     const detail = [...u.added.map((a) => `+ ${a}`), ...u.removed.map((r) => `− ${r}`), ...u.changed.map((c) => `~ ${c}`)];
     notifier.add([{
@@ -306,6 +323,10 @@ function receive(msg: ServerMsg): void {
       return;
     case "check": {
       const mine = msg.in_reply_to !== null && msg.in_reply_to === page.lastEditSeq;
+      if (msg.in_reply_to !== null && noticeMarks.has(msg.in_reply_to)) {
+        lastAnswered = Math.max(lastAnswered, msg.in_reply_to);
+        if (!msg.applied) noticeMarks.delete(msg.in_reply_to); // no update comes of it
+      }
       if (mine) latency.checkAt = performance.now();
       page.textVersion = Math.max(page.textVersion, msg.text_version);
       if (msg.in_reply_to === null ? editor.pending : !mine) return;
@@ -327,6 +348,7 @@ function receive(msg: ServerMsg): void {
       editor.addNotices(msg.items);
       return;
     case "update":
+      if (msg.applied) clearOldNotices(); // at once, not with the held summary
       afterDraw.run(`update ${msg.program_version} ${msg.text_version}`, () => showUpdate(msg, true));
       if (msg.program_version <= page.programVersion) afterDraw.flush(); // no program is coming
       return;
@@ -393,6 +415,8 @@ function hello(h: HelloMsg): void {
   $("lrp-sim-pane").hidden = !page.sim;
   sim.setWorld(h.sim?.world ?? null, h.sim?.frame ?? null);
   notifier.add(h.notifications, false);
+  editor.clearNotices(); // a reconnection: the recent notices below are what the run has now
+  noticeMarks.clear();
   editor.addNotices(h.notifications);
   if (h.last_update) showUpdate(h.last_update, false);
   if (h.save) receive(h.save);
