@@ -23,6 +23,11 @@ const lrpParser = parser.configure({
   wrap: parseMixed((node) =>
     node.name === "BlockContent" ? { parser: pythonLanguage.parser } : null,
   ),
+  // Small tree buffers, so a keystroke's re-parse reuses the untouched lists and their
+  // Python trees: with Lezer's default (1024 nodes) a whole machine sits in one buffer,
+  // and every keystroke re-parsed the program and every block in it (the line follower:
+  // 3-6 ms in CodeMirror's update, now under 0.3 ms).
+  bufferLength: 128,
 });
 
 export const lrpLanguage = LRLanguage.define({

@@ -10,7 +10,10 @@ import { Identifier, Integer, BlockContent } from "./lrp-parser.terms.js";
 const WORD = /[\p{L}\p{N}_]/u;
 
 function isWord(code: number): boolean {
-  return code >= 0 && WORD.test(String.fromCodePoint(code));
+  if (code < 128) { // ASCII without the regular expression: the tokenizer runs on every name
+    return (code >= 97 && code <= 122) || (code >= 65 && code <= 90) || (code >= 48 && code <= 57) || code === 95;
+  }
+  return WORD.test(String.fromCodePoint(code));
 }
 
 const MINUS = 45, GT = 62;
