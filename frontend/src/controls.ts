@@ -9,6 +9,10 @@ export interface ControlHooks {
   speed(factor: number | "max"): void;
 }
 
+/** One formatter for every state message (`toLocaleString` builds a new one per call, the
+ * dearest part of a status line at 30 messages a second). */
+const counts = new Intl.NumberFormat("en-US");
+
 function fmtTime(ms: number): string {
   const s = ms / 1000;
   if (s < 60) return `${s.toFixed(1)} s`;
@@ -106,8 +110,8 @@ export class Controls {
     this.status.classList.remove("offline");
     const hits = s.paused_at ?? [];
     const head = hits.length ? hitText(hits) : s.status; // "paused at breakpoint ...": still starts with the status
-    const rate = hits.length ? "" : ` · ${Math.round(s.steps_per_s).toLocaleString("en-US")} steps/s`;
-    const text = `${head} · step ${s.step.toLocaleString("en-US")}${rate} · t = ${fmtTime(s.time_ms)}`;
+    const rate = hits.length ? "" : ` · ${counts.format(Math.round(s.steps_per_s))} steps/s`;
+    const text = `${head} · step ${counts.format(s.step)}${rate} · t = ${fmtTime(s.time_ms)}`;
     if (this.status.textContent !== text) {
       this.status.textContent = text;
       this.status.title = hits.length ? `${text}\n${hitDetail(hits)}` : text;

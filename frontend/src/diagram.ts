@@ -395,6 +395,9 @@ export class Diagram {
 
   private applyView(): void {
     const t = `translate(${this.view.x},${this.view.y}) scale(${this.view.k})`;
+    // set only when it changed: every edit re-applies the view, and setting the root's
+    // transform, even to the value it has, invalidates it for the browser
+    if (this.root.getAttribute("transform") === t) return;
     this.root.setAttribute("transform", t);
     this.overlayRoot.setAttribute("transform", t);
   }
