@@ -14,7 +14,9 @@ sent (CodeMirror), sent -> `check` back (network, server reads, re-parses and ch
 browser's style, layout and paint).
 With ``--cpu``, also the CPU time the page's main thread spent from each keydown to its
 painted frame (Chromium's trace: thread time of its tasks, so a loaded machine inflates it
-far less than the wall-clock figures): what the page's own work costs a keystroke.
+far less than the wall-clock figures; work the page leaves for after the diagram is not in
+it), and the share of the thread's time its background work takes between keystrokes
+(state messages, animations, the simulator view), which a longer wait also counts.
 (b) frames of a 1,000-state machine whose active state changes 100 times a second: frame
 times measured in the page (target 30 fps).
 Run: ``python bench/page_bench.py [--keys 40] [--seconds 5] [--cpu]`` (needs `lrp edit`
@@ -107,36 +109,49 @@ WAIT_FOR_NODE = """(name) => { window.__drawn = new Promise((resolve) => {
 
 #: Trace categories for `--cpu`: every task of every thread, and the page's marks.
 CPU_CATEGORIES = "toplevel,blink.user_timing"
+#: The page's background work is measured from this long (ms) after a keystroke's frame.
+QUIET_AFTER_MS = 60.0
 
 
-def main_thread_cpu(events: list[dict[str, Any]]) -> list[float]:
+def main_thread_cpu(events: list[dict[str, Any]]) -> tuple[list[float], float]:
     """Per keystroke, the CPU ms of the page's main thread from its `lrp-keydown` mark to
     its `lrp-painted` mark: the thread time (`tdur`) of the tasks run meanwhile, a task
-    that straddles an end counted in proportion to its part inside."""
-    marks = [e for e in events if e.get("name") in ("lrp-keydown", "lrp-painted")]
+    that straddles an end counted in proportion to its part inside. Also the thread's CPU
+    ms per ms between keystrokes (from QUIET_AFTER_MS after a painted frame, when what the
+    page shows after its diagram is done, to the next keydown): the page's background work
+    (state messages, animations, the simulator view), which a longer wait for the frame
+    also counts."""
+    marks = sorted((e for e in events if e.get("name") in ("lrp-keydown", "lrp-painted")),
+                   key=lambda e: e["ts"])
     if not marks:
-        return []
+        return [], 0.0
     thread = (marks[0]["pid"], marks[0]["tid"])
     tasks = [e for e in events if e.get("ph") == "X" and "tdur" in e and e.get("dur")
              and e.get("name") == "ThreadControllerImpl::RunTask"
              and (e["pid"], e["tid"]) == thread]
-    times, start = [], None
-    for mark in sorted(marks, key=lambda e: e["ts"]):
-        if mark["name"] == "lrp-keydown":
-            start = mark["ts"]
-        elif start is not None:
-            end, cpu = mark["ts"], 0.0
-            for task in tasks:
-                inside = min(end, task["ts"] + task["dur"]) - max(start, task["ts"])
-                if inside > 0:
-                    cpu += task["tdur"] * inside / task["dur"]
-            times.append(cpu / 1000.0)
-            start = None
-    return times
+
+    def cpu(start: float, end: float) -> float:
+        total = 0.0
+        for task in tasks:
+            inside = min(end, task["ts"] + task["dur"]) - max(start, task["ts"])
+            if inside > 0:
+                total += task["tdur"] * inside / task["dur"]
+        return total / 1000.0
+
+    times, quiet_cpu, quiet_ms = [], 0.0, 0.0
+    for before, after in zip(marks, marks[1:], strict=False):
+        if before["name"] == "lrp-keydown" and after["name"] == "lrp-painted":
+            times.append(cpu(before["ts"], after["ts"]))
+        elif before["name"] == "lrp-painted" and after["name"] == "lrp-keydown":
+            start = before["ts"] + QUIET_AFTER_MS * 1000.0
+            if after["ts"] > start:
+                quiet_cpu += cpu(start, after["ts"])
+                quiet_ms += (after["ts"] - start) / 1000.0
+    return times, quiet_cpu / quiet_ms if quiet_ms else 0.0
 
 
 def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str,
-               cpu: bool = False) -> tuple[list[list[float]], list[float]]:
+               cpu: bool = False) -> tuple[list[list[float]], tuple[list[float], float]]:
     with tempfile.TemporaryDirectory() as folder:
         file = Path(folder) / "program.lrp"
         # the state whose name the keystrokes change, last in its machine
@@ -274,21 +289,25 @@ def main() -> None:
         print(f"keystroke -> updated diagram, ms in the page (load {os.getloadavg()[0]:.1f});"
               " medians of its parts: key -> edit sent, sent -> check back, check -> program,"
               " program -> drawn (of which drawing the SVG), drawn -> painted"
-              + ("; cpu: the page's main-thread CPU ms, keydown -> painted" if args.cpu else ""))
+              + ("; cpu: the page's main-thread CPU ms, keydown -> painted (median, p95), and"
+                 " the thread's busy share between keystrokes (its background work)"
+                 if args.cpu else ""))
         print(f"{'program':<28}{'keys':>6}{'median':>9}{'p95':>9}{'max':>9}"
               f"{'send':>7}{'check':>7}{'update':>8}{'page':>7}{'draw':>7}{'paint':>7}"
-              + (f"{'cpu':>7}{'cpu p95':>9}" if args.cpu else ""))
+              + (f"{'cpu':>7}{'cpu p95':>9}{'quiet':>9}" if args.cpu else ""))
         for label, text, machine, extra in (
             ("line follower (--sim line)", follower, "follower", ("--sim", "line")),
             ("300-state machine", big, "big", ()),
         ):
-            rows, cpu = keystrokes(browser, text, machine, args.keys, *extra, cpu=args.cpu)
+            rows, (cpu, rate) = keystrokes(browser, text, machine, args.keys, *extra,
+                                           cpu=args.cpu)
             t = [r[0] for r in rows]
             parts = [statistics.median(r[i] for r in rows) for i in (1, 2, 3, 4, 6, 5)]
             print(f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}"
                   f"{max(t):>9.1f}" + "".join(f"{p:>{8 if i == 2 else 7}.1f}"
                                               for i, p in enumerate(parts))
-                  + (f"{statistics.median(cpu):>7.1f}{pct(cpu, 0.95):>9.1f}" if cpu else ""))
+                  + (f"{statistics.median(cpu):>7.1f}{pct(cpu, 0.95):>9.1f}{rate * 100:>8.1f}%"
+                     if cpu else ""))
         print()
         print("the server alone: edit -> program message back over the WebSocket (ms, no browser)")
         print(f"{'program':<28}{'edits':>6}{'median':>9}{'p95':>9}")
