@@ -9,6 +9,7 @@ hardware can implement too. Standard library only: importing it loads no numpy o
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from enum import Enum
 from typing import Any, NamedTuple, Protocol
 
@@ -105,51 +106,54 @@ class Motor:
 
 
 class LightSensor:
-    """The ground-pointing light sensor: ``read()`` is 0..255, low on the dark line."""
+    """The ground-pointing light sensor: ``read()`` is 0..255, low on the dark line.
 
-    __slots__ = ("_port",)
+    ``read`` is the port's own ``read_light``, bound when the sensor is made: a program
+    reads its sensors every step, and a wrapper method would add a call to each read.
+    """
+
+    __slots__ = ("read",)
+
+    #: The brightness of the floor under the sensor's spot, 0 (black) .. 255 (white).
+    read: Callable[[], int]
 
     def __init__(self, port: RobotPort) -> None:
-        self._port = port
-
-    def read(self) -> int:
-        """The brightness of the floor under the sensor's spot, 0 (black) .. 255 (white)."""
-        return self._port.read_light()
+        self.read = port.read_light
 
     def __repr__(self) -> str:
         return "<light>"
 
 
 class Bumper:
-    """The front bumper: ``is_pressed()`` is True while the front of the robot touches something."""
+    """The front bumper: ``is_pressed()`` is True while the front of the robot touches something
+    (the port's ``read_bumper``, bound when the bumper is made)."""
 
-    __slots__ = ("_port",)
+    __slots__ = ("is_pressed",)
+
+    #: Whether the bumper is in contact with an obstacle.
+    is_pressed: Callable[[], bool]
 
     def __init__(self, port: RobotPort) -> None:
-        self._port = port
-
-    def is_pressed(self) -> bool:
-        """Whether the bumper is in contact with an obstacle."""
-        return self._port.read_bumper()
+        self.is_pressed = port.read_bumper
 
     def __repr__(self) -> str:
         return "<bumper>"
 
 
 class RangeSensor:
-    """A forward-pointing ranger: ``read()`` is the distance (mm) from the bumper to what is ahead.
+    """A forward-pointing ranger: ``read()`` is the distance (mm) from the bumper to what is ahead
+    (the port's ``read_range``, bound when the sensor is made).
 
     Its ray starts at the front of the body, so it reads 0 when the bumper touches.
     """
 
-    __slots__ = ("_port",)
+    __slots__ = ("read",)
+
+    #: Distance to the nearest obstacle along the heading, capped at the maximum range.
+    read: Callable[[], float]
 
     def __init__(self, port: RobotPort) -> None:
-        self._port = port
-
-    def read(self) -> float:
-        """Distance to the nearest obstacle along the heading, capped at the maximum range."""
-        return self._port.read_range()
+        self.read = port.read_range
 
     def __repr__(self) -> str:
         return "<range>"
