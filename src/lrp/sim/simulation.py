@@ -29,8 +29,12 @@ CONTACT_TOLERANCE = 0.5
 def _pose(values: tuple[float, float, float]) -> Pose:
     """A `Pose` of an ``(x, y, theta)`` tuple, made as the named tuple's own constructor
     makes it, without its Python-level call (a pose is made every substep the robot moves)."""
-    pose: Pose = tuple.__new__(Pose, values)
+    pose: Pose = _new_tuple(Pose, values)
     return pose
+
+
+#: `tuple.__new__`, looked up once: how poses are made in the substep loop.
+_new_tuple = tuple.__new__
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,6 +147,10 @@ class Simulation:
         self._label: str | None = None
         self._trajectory = Trajectory(Sample(0.0, *self._pose), limit=trajectory_limit,
                                       max_samples=trajectory_max_samples)
+        # What every substep calls, bound once.
+        self._record = self._trajectory.record
+        self._drive_advance = self._drive.advance
+        self._constrain_piece = self._constrain
         self._version = 0  # bumped whenever the pose changes; keys the sensor caches
         self._light_version = self._bumper_version = self._range_version = -1
         self._light = 0.0  # noise-free brightness before rounding, at `_light_version`
@@ -166,27 +174,28 @@ class Simulation:
         """Move the world forward by `ms` milliseconds of simulated time."""
         if not ms >= 0:
             raise ValueError(f"cannot advance time by {ms!r} ms")
+        # Called after every interpretation step: the substeps are written out on locals,
+        # with the drive, the constraint and the trajectory's recorder bound once (`__init__`).
         target = self._time + ms
         dt = self.dt_ms
-        drive = self._drive
+        drive, constrain, record = self._drive_advance, self._constrain_piece, self._record
         while True:
-            boundary = (self._tick + 1) * dt
+            tick = self._tick
+            boundary = (tick + 1) * dt
             if boundary > target + 1e-9:  # the rest of `ms` ends inside this substep
-                if target > self._time and drive.busy:
+                if target > self._time and self._drive.busy:
                     self._move(target - self._time)
                 self._time = target
                 return
-            if boundary > self._time and drive.busy:
-                old = self._pose  # `_move`, written out: the usual substep
-                moved = drive.advance(old[0], old[1], old[2], boundary - self._time,
-                                      self._constrain)
-                if moved != old:
-                    self._pose = _pose(moved)
+            pose = self._pose
+            if boundary > self._time:  # with nothing queued, the drive returns the pose
+                moved = drive(pose[0], pose[1], pose[2], boundary - self._time, constrain)
+                if moved != pose:  # a pose equals the plain tuple of its values
+                    self._pose = pose = _new_tuple(Pose, moved)
                     self._version += 1
             self._time = boundary
-            self._tick += 1
-            x, y, theta = self._pose
-            self._trajectory.record(boundary, x, y, theta, self._label)
+            self._tick = tick + 1
+            record(boundary, pose[0], pose[1], pose[2], self._label)
             if boundary == target:  # the usual case: whole substeps
                 return
 
