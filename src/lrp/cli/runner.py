@@ -121,9 +121,10 @@ def make_runner(
             slow_blocks.watch(interpreter)
         return interpreter
 
+    # Without --watch there is nothing to do between steps: no call per step for it.
     return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
-                  should_stop=stop_reason, between_steps=apply_edits, around_update=holding,
-                  make=make)
+                  should_stop=stop_reason, between_steps=apply_edits if edits is not None
+                  else None, around_update=holding, make=make)
 
 
 #: The interpreter's slow-block budget (`Interpreter(slow_block_ms=...)`'s default), and how

@@ -266,9 +266,15 @@ class Runner:
                 self.interpreter = self._make(self._program, self.observers)
                 self._follow_pause(self.interpreter)
                 self._publish()
+            commands = self._commands
             while True:
-                self._apply_commands()
-                reason = self._stop_reason if self._stopping else self._ask_stop()
+                if not commands.empty():  # the usual case between two steps: none queued
+                    self._apply_commands()
+                should_stop = self.should_stop
+                if self._stopping:
+                    reason = self._stop_reason
+                else:
+                    reason = should_stop(self) if should_stop is not None else None
                 if reason is not None:
                     self._stop_reason = reason
                     return reason
@@ -294,9 +300,6 @@ class Runner:
             self._paused = True
             self._rates.clear()
 
-    def _ask_stop(self) -> str | None:
-        return self.should_stop(self) if self.should_stop is not None else None
-
     def _take_step(self, interpreter: Interpreter) -> StepRecord:
         if self._before_step is not None:
             self._before_step()
@@ -305,7 +308,8 @@ class Runner:
             record = interpreter.step()
         finally:
             self._step_started = None
-        self._follow_pause(interpreter)
+        if interpreter.paused:  # the interpreter paused itself (a breakpoint)
+            self._follow_pause(interpreter)
         self.steps += 1
         self.backend.after_step(self.step_ms)
         if self.between_steps is not None:
