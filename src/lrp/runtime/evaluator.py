@@ -85,7 +85,9 @@ class Evaluator:
         self.report: Report = _unreported  # see `run_kept`
         self._initial = initial_names(self.base)
         self._epoch = 0
-        self.thread = get_ident()  # of the step running now (`run_fast`)
+        self._readers: dict[str, dict[str, Any]] = {}  # by machine path (`reader_namespace`)
+        self._readers_epoch = 0
+        self.thread = get_ident()  # of the step running now (read by the compiled steps)
 
     def new_epoch(self) -> None:
         """Variables may have been added or removed (an update, a restart), or the host
@@ -135,8 +137,9 @@ class Evaluator:
         """Run a simple block (`namespaces.is_simple`) in `instance`'s kept namespace:
         (True, its value), or what `report` makes of a failure or an overrun.
 
-        The hot path of every step: the window is opened and closed here without calls
-        (the protocol of `BlockGuard`)."""
+        On the path of most blocks that are not reading blocks (those run in compiled
+        steps, compiled.py): the window is opened and closed here without calls (the
+        protocol of `BlockGuard`)."""
         namespace = instance.namespace
         if namespace is None or namespace.epoch != self._epoch:
             namespace = instance.namespace = InstanceNamespace(
@@ -177,63 +180,26 @@ class Evaluator:
             return True, value
         return self.report(block, instance.path, where, value, failure, spent)
 
-    def run_fast(self, block: Block, instance: Instance, where: str,
-                 reads: tuple[tuple[str, int], ...]) -> tuple[bool, Any]:
-        """`run_kept` for a reading block (`namespaces.is_reader`), in `instance`'s exact-dict
-        namespace, where Python finds every name without a call: each variable the block
-        may read (`reads`: its name and the index of its scope in `instance.chain`) is put
-        there first, at its value of now. Only valid while nothing else can assign a
-        variable during the block (the program keeps no function of its own; see
-        `BlockRunner.fast`): between blocks every change is seen. Only called by a step,
-        which sets `thread` to its own thread's id."""
-        if self.guard.window is not None:  # run from inside another block: share its window
-            return self.run_kept(block, instance, where)
-        namespace = instance.fast
-        if namespace is None or instance.fast_epoch != self._epoch:
-            namespace = self._fast_namespace(instance)
-        chain = instance.chain
-        guard = self.guard
-        code = block.code
-        span = block.span
-        timer = self.timer
-        slept_before = self.slept_ms
-        started = timer()
-        value: Any = None
-        failure: BaseException | None = None
-        try:
-            try:
-                guard.window = (where, instance.path, span.line, started, self.thread,
-                                slept_before, span.column)
-                for name, depth in reads:
-                    namespace[name] = chain[depth][name]
-                if code.body is not None:
-                    exec(code.body, namespace)
-                if code.tail is not None:
-                    value = eval(code.tail, namespace)
-            finally:
-                guard.window = None
-                if guard.pending and guard.settle():
-                    failure = BlockInterrupted()
-        except BlockInterrupted as error:
-            guard.close()  # it may have struck before the window was closed
-            failure = error
-        except Exception as error:
-            failure = error
-        spent = (timer() - started) * 1000.0 - (self.slept_ms - slept_before)
-        if failure is None and spent <= self.slow_block_ms:
-            return True, value
-        return self.report(block, instance.path, where, value, failure, spent)
-
-    def _fast_namespace(self, instance: Instance) -> dict[str, Any]:
-        namespace = instance.fast = dict(self._initial)
-        instance.chain = (*instance.scopes, self.globals)
-        instance.fast_epoch = self._epoch
+    def reader_namespace(self, machine_path: str) -> dict[str, Any]:
+        """The exact-dict namespace the reading blocks (`namespaces.is_reader`) of the
+        machine's instances run in, in this epoch: the builtins and host bindings, where
+        the compiled step (compiled.py) puts each variable a block reads just before it
+        runs. Python finds every name in it without a call. One per machine is enough: the
+        instances of a machine are laid out alike, readers bind no name, and a reader runs
+        only when no other block does."""
+        if self._readers_epoch != self._epoch:
+            self._readers = {}
+            self._readers_epoch = self._epoch
+        namespace = self._readers.get(machine_path)
+        if namespace is None:
+            namespace = self._readers[machine_path] = dict(self._initial)
         return namespace
 
     def reads_of(self, code: Code, instance: Instance) -> tuple[tuple[str, int], ...]:
-        """What `run_fast` puts into the namespace before `code` runs in an instance laid
-        out as `instance` is (the same for every instance of its machine in an epoch):
-        each variable it may read, with the index of the scope that holds it."""
+        """What is put into the reader namespace before `code` runs in an instance laid
+        out as `instance` (the same for every instance of its machine in an epoch): each
+        variable it may read, with the index of the scope that holds it (the instance's
+        scopes, innermost first, then the globals)."""
         chain = (*instance.scopes, self.globals)
         reads = []
         for name in sorted(read_names(code)):
@@ -244,11 +210,12 @@ class Evaluator:
         return tuple(reads)
 
     def refresh(self, instance: Instance, name: str) -> None:
-        """A variable was set from outside a block while a step may be running (a host
-        callback calling `set_variable`): a reading block running now sees it too."""
-        namespace = instance.fast
+        """A variable was set from outside a block (a host callback calling `set_variable`)
+        while a block of `instance` runs: if that is a reading block, it sees the new value
+        at once too."""
+        namespace = self._readers.get(instance.machine.path)
         if namespace is not None and name in namespace:
-            for scope in instance.chain:
+            for scope in (*instance.scopes, self.globals):
                 if name in scope:
                     namespace[name] = scope[name]
                     return

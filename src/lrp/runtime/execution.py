@@ -3,7 +3,8 @@
 `BlockRunner` sits between the interpreter (and its triggers) and the `Evaluator`: it picks
 the namespace a block runs in (the instance's kept one for a simple block, see
 namespaces.py; a fresh one otherwise), and turns a failure, an interrupt or a slow run into
-a notification at the block's position. It is on the path of every block of every step.
+a notification at the block's position (`report`, also for the reading blocks a compiled
+step runs itself, see compiled.py).
 """
 
 from __future__ import annotations
@@ -35,11 +36,9 @@ class BlockRunner:
         self._program = program
         self._simple: dict[int, tuple[Code, bool]] = {}  # by id(code): is_simple(code)
         self._fast: bool | None = None  # may reading blocks run fast (`fast`)? None: unknown
-        evaluator.report = self._report
+        evaluator.report = self.report
         #: `run` for a block known to be `simple` (`Evaluator.run_kept`: one call per block).
         self.run_kept = evaluator.run_kept
-        #: `run` for a block `reads` gave a plan for (`Evaluator.run_fast`).
-        self.run_fast = evaluator.run_fast
 
     def new_epoch(self) -> None:
         """Variables may have been added or removed (an update, a restart) or the host
@@ -49,7 +48,7 @@ class BlockRunner:
         self._evaluator.new_epoch()
 
     def fast(self) -> bool:
-        """May reading blocks run with their variables copied in (`Evaluator.run_fast`)?
+        """May reading blocks run with their variables copied in (compiled.py)?
         Only when no block of the program can leave a function behind (every block is
         simple): then nothing but a block itself assigns a variable while it runs."""
         if self._fast is None:
@@ -57,8 +56,9 @@ class BlockRunner:
         return self._fast
 
     def reads(self, code: Code, instance: Instance) -> tuple[tuple[str, int], ...] | None:
-        """The plan `run_fast` needs for `code` in instances laid out as `instance`, or
-        None when `code` cannot run that way (it binds a name, or `fast` says no)."""
+        """What a compiled step copies in before `code` runs in an instance laid out as
+        `instance` (`Evaluator.reads_of`), or None when `code` cannot run that way (it
+        binds a name, or `fast` says no)."""
         if not (is_reader(code) and self.fast()):
             return None
         return self._evaluator.reads_of(code, instance)
@@ -79,7 +79,7 @@ class BlockRunner:
                                                     instance.path)
         if failure is None and spent <= self._evaluator.slow_block_ms:
             return True, value
-        return self._report(block, instance.path, where, value, failure, spent)
+        return self.report(block, instance.path, where, value, failure, spent)
 
     def act(self, block: Block, instance: Instance, where: str) -> None:
         """An onentry, running or onexit block: run it; a success clears its problems."""
@@ -99,9 +99,9 @@ class BlockRunner:
         value, failure, spent = self._evaluator.run(block, scopes, where, path, globals_)
         if failure is None and spent <= self._evaluator.slow_block_ms:
             return True, value
-        return self._report(block, path, where, value, failure, spent)
+        return self.report(block, path, where, value, failure, spent)
 
-    def _report(self, block: Block, path: str, where: str, value: Any,
+    def report(self, block: Block, path: str, where: str, value: Any,
                 failure: BaseException | None, spent: float) -> tuple[bool, Any]:
         site = block.span
         budget = self._evaluator.slow_block_ms

@@ -92,9 +92,11 @@ class Inspection:
                 known = ", ".join(scope) or "none"
                 raise KeyError(f"no {where} '{name}' (known: {known})")
             scope[name] = value
-            if self._busy:  # from inside a step (a host callback): a block running now
-                for each in self.instances():  # sees it at once (`Evaluator.refresh`)
-                    self._evaluator.refresh(each, name)
+            running = self._evaluator.guard.window if self._busy else None
+            if running is not None:  # from a host callback: the block running now sees it
+                for each in self.instances():  # at once (`Evaluator.refresh`)
+                    if each.path == running[1]:
+                        self._evaluator.refresh(each, name)
             self._publish()
 
     def last_transition(self, instance: str) -> str | None:

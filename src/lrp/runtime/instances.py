@@ -24,8 +24,7 @@ class Instance:
 
     __slots__ = (
         "path", "machine", "state", "entered_at", "variables", "children", "owner",
-        "lexical", "scopes", "last_transition", "namespace", "plan", "fast", "fast_epoch",
-        "chain",
+        "lexical", "scopes", "last_transition", "namespace", "plan",
     )
 
     def __init__(self, path: str, machine: Machine, owner: Instance | None,
@@ -41,12 +40,7 @@ class Instance:
         self.scopes: list[dict[str, Any]] = [i.variables for i in self.lexical]
         self.last_transition: str | None = None
         self.namespace: InstanceNamespace | None = None  # for its simple blocks (namespaces.py)
-        self.plan: StatePlan | None = None  # of its active state (triggers.py)
-        #: For its reading blocks (`Evaluator.run_fast`): an exact dict, valid in one epoch,
-        #: and the scopes the variables it is given are read from (`scopes`, then globals).
-        self.fast: dict[str, Any] | None = None
-        self.fast_epoch = -1
-        self.chain: tuple[dict[str, Any], ...] = ()
+        self.plan: StatePlan | None = None  # of its active state (triggers.py, compiled.py)
 
     @property
     def state_path(self) -> str:

@@ -8,6 +8,10 @@ its onexit; record the transition; enter the target: timer, then onentry items i
 and nothing more of that instance happens in this step. When none fires, the active state's
 running block runs, then its child instances are processed in spawn order. Program errors
 never stop a step: they become notifications.
+
+Processing an instance runs its active state's compiled step (compiled.py): the work above
+written out as Python once per state and program version. Instances come and go, enter and
+leave states in `Lifecycle` (lifecycle.py).
 """
 
 from __future__ import annotations
@@ -22,34 +26,34 @@ from typing import Any
 from ..language.blocks import program_blocks
 from ..language.modules import link
 from ..language.parser import parse
-from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
+from ..language.syntax import Program
 from .breakpoints import Breakpoints
 from .clock import Clock, MonotonicClock
+from .compiled import StepCompiler
 from .debugging import Debugging
 from .evaluator import Evaluator, Helper
 from .execution import BlockRunner
 from .holdings import Holdings
 from .index import ProgramIndex
 from .inspection import Inspection
-from .instances import Instance, lexical_owners, recursion_problem
+from .instances import Instance
+from .lifecycle import Lifecycle
 from .live import LiveUpdates
 from .notices import Notices, Observer
 from .planner import POLICIES
-from .records import Notification, NotificationKind, Record, StepRecord, UpdateResult
+from .records import Notification, Record, StepRecord, UpdateResult
 from .time_control import TimeControl, milliseconds
 from .triggers import Triggers
 from .values import expected_program
 from .version import ProgramVersion
 from .view import RunView, build_view
 
-Kind = NotificationKind
 #: After a step the view is rebuilt only when the last one is this old (s): at 1 kHz,
 #: 200 views a second, not 1000; `view()` between steps is always exact.
 VIEW_EVERY_S = 0.005
-MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawning itself)
 
 
-class Interpreter(Inspection, LiveUpdates, Debugging):
+class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
     """Runs an LRP program; constructing one starts it (initialises globals, runs spawns).
 
     `subscribers` are subscribed before the start, so they receive its records as well;
@@ -108,6 +112,8 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         self._version = ProgramVersion.of(program)  # program, index, elements: swapped whole
         self._triggers = Triggers(lambda: self._version.index, self._blocks, self._notices,
                                   self._times.now, self._evaluator.globals)
+        self._steps = StepCompiler(self._evaluator, self._blocks, self._triggers,
+                                   self._notices, self._times.now, self._fire, self._process)
         self.roots: list[Instance] = []
         self._holdings = Holdings()
         self.breakpoints = Breakpoints(lambda: self.program)
@@ -237,167 +243,6 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
         self._blocks.new_epoch()
         self._triggers.new_version()
 
-    def _run_block(self, block: Block, instance: Instance | None, where: str,
-                   scopes: list[dict[str, Any]] | None = None,
-                   globals_: dict[str, Any] | None = None) -> tuple[bool, Any]:
-        """Run a block in an instance's scope (globals only for None); report failures.
-
-        `scopes` and `globals_` replace the instance's scopes and the globals (R1)."""
-        if instance is not None and scopes is None and globals_ is None:
-            return self._blocks.run(block, instance, where)
-        return self._blocks.run_with(block, instance, where, scopes, globals_)
-
-    def _run_action(self, block: Block, instance: Instance, where: str) -> None:
-        """An onentry, running or onexit block: run it; a success clears its problems."""
-        self._blocks.act(block, instance, where)
-
-    def _init_variables(self, variables: tuple[Var, ...], instance: Instance | None,
-                        target: dict[str, Any], where: str,
-                        declared: tuple[Var, ...] | None = None) -> None:
-        """Initialise `variables` in textual order into `target` (E2: None on failure).
-
-        With `declared` (the scope's variables, when some are re-initialised by an update),
-        an initialiser sees only the variables declared before it in that scope (R1).
-        """
-        for var in variables:
-            where_var = f"initialiser of var '{var.name}'{where}"
-            if declared is None:
-                ok, value = self._run_block(var.init, instance, where_var)
-            else:
-                ok, value = self._run_hiding_later(var, declared, instance, target, where_var)
-            target[var.name] = value
-            if ok:
-                self._notices.succeeded(var.init.span, instance.path if instance else "")
-
-    def _run_hiding_later(self, var: Var, declared: tuple[Var, ...], instance: Instance | None,
-                          target: dict[str, Any], where: str) -> tuple[bool, Any]:
-        """Run `var`'s initialiser seeing, of its scope, only the variables declared before it
-        (R1); what it assigns to those is written back."""
-        earlier: list[str] = []
-        for other in declared:
-            if other.name == var.name:
-                break
-            earlier.append(other.name)
-        visible = {name: target[name] for name in earlier if name in target}
-        if instance is None:
-            result = self._run_block(var.init, None, where, globals_=visible)
-        else:
-            result = self._run_block(var.init, instance, where,
-                                     scopes=[visible, *instance.scopes[1:]])
-        for name, value in visible.items():
-            if target.get(name) is not value:
-                target[name] = value
-        return result
-
-    # -- lifecycle -----------------------------------------------------------------------
-
-    def _start(self) -> None:
-        """R5: initialise globals, then run each top-level spawn in order."""
-        self._new_epoch()
-        self._evaluator.globals.clear()
-        self._init_variables(self.program.variables, None, self._evaluator.globals, "")
-        self.roots = []
-        for spawn in self.program.spawns:
-            self._spawn_root(spawn)
-
-    def _spawn_root(self, spawn: Spawn) -> None:
-        machine = self._index.top_machines.get(spawn.machine)
-        site = spawn.span
-        if machine is None:
-            self._notify(
-                Kind.MISSING_MACHINE, f"spawn of unknown machine '{spawn.machine}'", "",
-                site, spawn.machine_span.line, spawn.machine_span.column,
-            )
-            return
-        if any(root.machine.path == machine.path for root in self.roots):
-            self._notify(
-                Kind.DUPLICATE_SPAWN, f"machine '{spawn.machine}' is already spawned at top "
-                "level; this second spawn is ignored", "", site, spawn.span.line, spawn.span.column,
-                severity="warning",  # ignored, nothing failed: as `lrp check` says
-            )
-            return
-        self._spawn(spawn, machine, None, site)
-
-    def _spawn(self, spawn: Spawn, machine: Machine, owner: Instance | None, site: object) -> None:
-        """R6: a new instance of `machine` owned by `owner`: variables, then the start state."""
-        start = self._index.states[machine.path].get(spawn.state)
-        where = owner.path if owner is not None else ""
-        if start is None:
-            self._notify(
-                Kind.MISSING_STATE, f"spawn of machine '{machine.name}' in unknown start state "
-                f"'{spawn.state}'", where, site, spawn.state_span.line, spawn.state_span.column,
-            )
-            return
-        problem = recursion_problem(machine, start, owner, self._entering, MAX_DEPTH)
-        if problem is not None:
-            self._notify(Kind.RECURSIVE_SPAWN, problem, where, site,
-                         spawn.span.line, spawn.span.column)
-            return
-        enclosing = self._index.enclosing_machines(machine.path)[1:]
-        prefix = f"{owner.state_path}/" if owner is not None else ""
-        instance = Instance(f"{prefix}{machine.name}", machine, owner,
-                            lexical_owners(owner, enclosing))
-        (owner.children if owner is not None else self.roots).append(instance)
-        self._emit(Record("spawn", self.time(), instance.path, state=start.name))
-        self._init_variables(machine.variables, instance, instance.variables,
-                             f" of machine '{machine.name}'")
-        self._enter(instance, start)
-
-    def _enter(self, instance: Instance, state: State) -> None:
-        """R6: the state becomes active, its timer starts, its onentry items run in order."""
-        instance.state = state
-        instance.entered_at = self.time()
-        self._emit(Record("enter", instance.entered_at, instance.path, state=state.name))
-        self._entering.append((instance.machine.path, state.name))
-        try:
-            for item in state.onentry:
-                if isinstance(item, Block):
-                    self._run_action(item, instance, f"onentry of state '{state.name}'")
-                else:
-                    self._spawn_child(instance, state, item)
-        finally:
-            self._entering.pop()
-
-    def _spawn_child(self, instance: Instance, state: State, spawn: Spawn) -> None:
-        """An onentry spawn (R4, R6, E1): resolve the machine lexically, refuse duplicates."""
-        machine = self._index.resolve_spawn(instance.machine.path, state, spawn.machine)
-        if machine is None:
-            self._notify(
-                Kind.MISSING_MACHINE, f"spawn of unknown machine '{spawn.machine}' (not in "
-                f"scope of state '{state.name}')", instance.path, spawn.span,
-                spawn.machine_span.line, spawn.machine_span.column,
-            )
-        elif any(child.machine.path == machine.path for child in instance.children):
-            self._notify(
-                Kind.DUPLICATE_SPAWN, f"machine '{spawn.machine}' already runs in state "
-                f"'{state.name}'; this spawn is ignored", instance.path, spawn.span,
-                spawn.span.line, spawn.span.column, severity="warning",
-            )
-        else:
-            self._spawn(spawn, machine, instance, spawn.span)
-
-    def _exit(self, instance: Instance) -> None:
-        """R7: stop child instances (reverse spawn order, deepest first), then onexit."""
-        for child in reversed(instance.children):
-            self._exit(child)
-            self._emit(Record("stop", self.time(), child.path))
-        instance.children = []
-        state = instance.state
-        if state.onexit is not None:
-            self._run_action(state.onexit, instance, f"onexit of state '{state.name}'")
-        self._emit(Record("exit", self.time(), instance.path, state=state.name))
-
-    def _stop_root(self, root: Instance) -> None:
-        self._exit(root)
-        self.roots.remove(root)
-        self._emit(Record("stop", self.time(), root.path))
-
-    def _restart(self, reason: str) -> None:
-        """Discard every instance without exit actions, then start afresh."""
-        self.roots = []
-        self._emit(Record("restart", self.time(), "", message=reason))
-        self._start()
-
     # -- one step ------------------------------------------------------------------------
 
     def step(self) -> StepRecord:
@@ -434,39 +279,11 @@ class Interpreter(Inspection, LiveUpdates, Debugging):
             return StepRecord(self.step_count, self._times.now(), tuple(records))
 
     def _process(self, instance: Instance) -> None:
-        plan = instance.plan  # `Triggers.plan_of`, written out for a plan still valid
+        plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid
         if plan is None or plan.state is not instance.state or plan.generation != \
                 self._triggers.generation:
-            plan = self._triggers.plan_of(instance)
-        if plan.checks:
-            transition = self._triggers.first(instance, plan.checks)
-            if transition is not None:
-                self._fire(instance, transition)
-                return
-        running = plan.running
-        if running is not None:
-            reads = plan.running_reads
-            if reads is not None:
-                ok, _ = self._blocks.run_fast(running, instance, plan.running_where, reads)
-            elif plan.running_simple:
-                ok, _ = self._blocks.run_kept(running, instance, plan.running_where)
-            else:
-                ok, _ = self._blocks.run(running, instance, plan.running_where)
-            if ok and self._notices.reported:
-                self._notices.succeeded(running.span, instance.path)
-        if instance.children:
-            for child in tuple(instance.children):
-                self._process(child)
-
-    def _fire(self, instance: Instance, transition: Transition) -> None:
-        source = instance.state.name
-        target = self._index.states[instance.machine.path][transition.target]
-        self._exit(instance)
-        label = transition.label(source)
-        instance.last_transition = label
-        self._emit(Record("transition", self.time(), instance.path, name=label,
-                          source=source, target=target.name))
-        self._enter(instance, target)
+            plan = self._steps.prepare(instance)
+        plan.step(instance)  # type: ignore[misc]  # prepared
 
     # -- running continuously ------------------------------------------------------------
 

@@ -126,7 +126,8 @@ def _has_nested_code(code: CodeType | None) -> bool:
 
 
 def is_reader(code: Code) -> bool:
-    """Can a block run in its instance's exact-dict namespace (`Evaluator.run_fast`)? Only a
+    """Can a block run in its machine's exact-dict namespace (`Evaluator.reader_namespace`,
+    where the compiled step copies its variables in)? Only a
     simple block that binds no name at all (an event, `[motors.forward(step)]`)."""
     return code.assigns is not None and not code.assigns and is_simple(code)
 

@@ -30,8 +30,8 @@ EPS, ONTIME, ONTIME_VARIABLE, INLINE, EVENT, OWN_EVENT, NO_TARGET, NO_EVENT = ra
 #: no other transition, so it is evaluated at most once per step without a cache) the
 #: event; the literal limit of an ontime (ms, None when invalid) or its variable's name. `where`
 #: names the block in notifications; `simple` says it runs in the kept namespace; `reads`,
-#: when not None, that it runs in the exact-dict one with these variables put in
-#: (`Evaluator.run_fast`).
+#: when not None, that the compiled step (compiled.py) runs it in the exact-dict one with
+#: these variables put in.
 Check = tuple[Transition, int, Any, str, bool, Any]
 _MISSING = object()
 
@@ -41,7 +41,7 @@ class StatePlan:
     order, prepared (`checks`), and its running block with the name it is reported under."""
 
     __slots__ = ("state", "generation", "checks", "running", "running_where",
-                 "running_simple", "running_reads")
+                 "running_simple", "running_reads", "step")
 
     def __init__(self, state: State, generation: int, checks: tuple[Check, ...],
                  running_simple: bool,
@@ -53,6 +53,9 @@ class StatePlan:
         self.running_where = f"running of state '{state.name}'"
         self.running_simple = running_simple
         self.running_reads = running_reads
+        #: What a step does to an instance in this state: the plan compiled (compiled.py),
+        #: when first needed.
+        self.step: Callable[[Instance], None] | None = None
 
 
 class Triggers:
@@ -92,11 +95,11 @@ class Triggers:
     # -- planning --------------------------------------------------------------------------
 
     def plan_of(self, instance: Instance) -> StatePlan:
-        """The plan of `instance`'s active state, kept on the instance while it is valid."""
+        """The plan of `instance`'s active state in the running version."""
         plan = instance.plan
         if plan is None or plan.state is not instance.state or plan.generation != \
                 self.generation:
-            plan = instance.plan = self.plan(instance.machine.path, instance.state, instance)
+            plan = self.plan(instance.machine.path, instance.state, instance)
         return plan
 
     def plan(self, machine_path: str, state: State, instance: Instance) -> StatePlan:
@@ -178,9 +181,7 @@ class Triggers:
             transition, what, data, where, simple, reads = check
             if what == OWN_EVENT:  # the usual case: `_condition`, written out
                 block = data.block
-                if reads is not None:
-                    ok, value = self._blocks.run_fast(block, instance, where, reads)
-                elif simple:
+                if simple:
                     ok, value = self._blocks.run_kept(block, instance, where)
                 else:
                     ok, value = self._blocks.run(block, instance, where)
@@ -191,7 +192,7 @@ class Triggers:
                         self._notices.succeeded(block.span, instance.path)
                     if value:
                         return transition
-                elif self._judge(block, instance, where, value):
+                elif self.judge(block, instance, where, value):
                     return transition
             elif what == EVENT:
                 if self._event(instance, check):
@@ -218,11 +219,7 @@ class Triggers:
                 elif self._elapsed(instance, transition, data):
                     return transition
             elif what == INLINE:
-                if reads is not None:
-                    ok, value = self._blocks.run_fast(data, instance, where, reads)
-                    if ok and self._judge(data, instance, where, value):
-                        return transition
-                elif self._condition(data, instance, where, simple):
+                if self._condition(data, instance, where, simple):
                     return transition
             elif what == EPS:
                 return transition
@@ -266,9 +263,9 @@ class Triggers:
             ok, value = self._blocks.run_kept(block, instance, where)
         else:
             ok, value = self._blocks.run(block, instance, where)
-        return ok and self._judge(block, instance, where, value)
+        return ok and self.judge(block, instance, where, value)
 
-    def _judge(self, block: Block, instance: Instance, where: str, value: object) -> bool:
+    def judge(self, block: Block, instance: Instance, where: str, value: object) -> bool:
         """Does an event that gave `value` occur? A boolean is a success (E3)."""
         if value is True or value is False or is_boolean(value):
             if self._notices.reported:

@@ -1,0 +1,300 @@
+"""Each state's share of a step as one generated Python function, made once per state plan.
+
+Processing an instance (R8, stated in interpreter.py) means checking its active state's
+candidate transitions in order, then running the state's `running` block and processing its
+children. `triggers.py` works out what a state needs once per program version (its
+`StatePlan`); here that plan is written out as the source of one Python function, compiled
+once per plan (and once per distinct source: most edits leave a state's source unchanged)
+and shared by the instances of the machine. A reading block (`namespaces.is_reader`) runs
+inline: the variables it reads are copied into its machine's exact-dict namespace
+(`Evaluator.reader_namespace`), the interrupt window is opened and closed as
+`Evaluator.run_kept` does it, and its code is called as a function of that namespace (a
+call costs a third of an `eval`). An `ontime` whose limit is a literal or a variable holding
+a number is compared inline. Every other check and block goes through the general code
+(`Triggers.first`, `BlockRunner.run`), so the rules and reports are those stated there;
+`interpret` is the same work without generated code, for a step run from inside a block.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from types import CodeType, FunctionType
+from typing import Any
+
+from ..language.syntax import Block, Transition
+from .evaluator import Evaluator
+from .execution import BlockRunner
+from .instances import Instance
+from .interrupts import BlockInterrupted
+from .notices import Notices
+from .triggers import EPS, INLINE, ONTIME, ONTIME_VARIABLE, OWN_EVENT, Check, StatePlan, Triggers
+
+_MISSING = object()
+MAX_SOURCES = 512  # compiled sources kept for reuse; beyond that the cache starts afresh
+
+
+class StepCompiler:
+    """Compiles and binds the states of one interpreter: `fire(instance, transition)` makes
+    a transition, `process(instance)` processes a child; `now()` is interpreter time."""
+
+    def __init__(self, evaluator: Evaluator, blocks: BlockRunner, triggers: Triggers,
+                 notices: Notices, now: Callable[[], float],
+                 fire: Callable[[Instance, Transition], None],
+                 process: Callable[[Instance], None]) -> None:
+        self._evaluator = evaluator
+        self._blocks = blocks
+        self._triggers = triggers
+        self._notices = notices
+        self._fire = fire
+        self._process = process
+        self._shared: dict[str, Any] = {
+            "guard": evaluator.guard, "evaluator": evaluator, "timer": evaluator.timer,
+            "notices": notices, "BlockInterrupted": BlockInterrupted, "MISSING": _MISSING,
+            "fire": fire, "process": process, "interpret": self.interpret, "now": now,
+            "first": triggers.first, "judge": triggers.judge, "report": blocks.report,
+            "run_kept": blocks.run_kept, "run": blocks.run,
+        }
+        self._codes: dict[str, CodeType] = {}  # by source: a state's generated code
+
+    def prepare(self, instance: Instance) -> StatePlan:
+        """The plan of `instance`'s active state in the running version, with its compiled
+        step (`plan.step`); kept on the instance while it is valid."""
+        plan = instance.plan = self._triggers.plan_of(instance)
+        if plan.step is None:
+            plan.step = self._compile(plan, instance)
+        return plan
+
+    def interpret(self, instance: Instance) -> None:
+        """Process `instance` as its compiled step does, through the general code only."""
+        plan = instance.plan
+        assert plan is not None
+        if plan.checks:
+            transition = self._triggers.first(instance, plan.checks)
+            if transition is not None:
+                self._fire(instance, transition)
+                return
+        running = plan.running
+        if running is not None:
+            self._blocks.act(running, instance, plan.running_where)
+        for child in tuple(instance.children):
+            self._process(child)
+
+    def source(self, plan: StatePlan, instance: Instance) -> str:
+        """The Python source of `plan`'s step for instances laid out as `instance`."""
+        return _Writer(plan, (*instance.scopes, self._evaluator.globals)).source
+
+    def _compile(self, plan: StatePlan, instance: Instance) -> Callable[[Instance], None]:
+        """`plan`'s step, for the instances of its machine (all laid out as `instance`),
+        with the machine's reading blocks bound to its namespace (`reader_namespace`)."""
+        writer = _Writer(plan, (*instance.scopes, self._evaluator.globals))
+        source = writer.source
+        code = self._codes.get(source)
+        if code is None:
+            if len(self._codes) >= MAX_SOURCES:
+                self._codes = {}
+            code = self._codes[source] = compile(source, "<lrp compiled state>", "exec")
+        namespace = {**self._shared, **writer.constants}
+        if writer.parts or writer.depths:
+            readers = self._evaluator.reader_namespace(instance.machine.path)
+            namespace["N"] = readers
+            namespace["S"] = self._evaluator.globals
+            for number, part in enumerate(writer.parts):
+                namespace[f"F{number}"] = FunctionType(part, readers)
+        exec(code, namespace)
+        step: Callable[[Instance], None] = namespace["step"]
+        return step
+
+
+class _Writer:
+    """Writes one plan out as Python (`source`), with the `constants` it names; `depths`
+    are the scopes it reads variables from (by index in the chain of scopes: the instance's,
+    innermost first, then the globals), `parts` the block code it calls as F<number>."""
+
+    def __init__(self, plan: StatePlan, chain: tuple[dict[str, Any], ...]) -> None:
+        self._plan = plan
+        self._chain = chain
+        self.constants: dict[str, Any] = {}
+        self.depths: list[int] = []  # as S<depth>
+        self.parts: list[CodeType] = []
+        self._lines: list[str] = []
+        self._write()
+        self.source = self._text()
+
+    def _write(self) -> None:
+        self._line(1, "if guard.window is not None:  # run inside a block: share its window")
+        self._line(2, "return interpret(instance)")
+        pending: list[Check] = []  # consecutive checks left to the general code
+        for number, check in enumerate(self._plan.checks):
+            if not self._inline(check):
+                pending.append(check)
+                continue
+            self._general(pending, number - len(pending))
+            pending = []
+            if not self._check(number, check):
+                return  # an eps: nothing after it runs
+        self._general(pending, len(self._plan.checks) - len(pending))
+        self._running()
+        self._line(1, "if instance.children:")
+        self._line(2, "for child in tuple(instance.children):")
+        self._line(3, "process(child)")
+
+    def _text(self) -> str:
+        globals_depth = len(self._chain) - 1
+        head = ["def step(instance):", "    path = instance.path"]
+        if any(depth < globals_depth for depth in self.depths):
+            head.append("    scopes = instance.scopes")
+        for depth in sorted(self.depths):
+            head.append(f"    S{depth} = " + ("S" if depth == globals_depth else
+                                              f"scopes[{depth}]"))
+        return "\n".join([*head, *self._lines, ""])
+
+    def _line(self, indent: int, text: str) -> None:
+        self._lines.append("    " * indent + text)
+
+    def _constant(self, name: str, value: object) -> str:
+        self.constants[name] = value
+        return name
+
+    def _scope(self, name: str) -> str | None:
+        """`S<depth>`, the scope that holds variable `name` in this layout, or None."""
+        for depth, scope in enumerate(self._chain):
+            if name in scope:
+                if depth not in self.depths:
+                    self.depths.append(depth)
+                return f"S{depth}"
+        return None
+
+    def _function(self, part: CodeType) -> str:
+        self.parts.append(part)
+        return f"F{len(self.parts) - 1}"
+
+    # -- checks ----------------------------------------------------------------------------
+
+    def _inline(self, check: Check) -> bool:
+        """Is `check` written out here (else `Triggers.first` makes it)?"""
+        _, what, data, _, _, reads = check
+        if what in (OWN_EVENT, INLINE):
+            return reads is not None
+        if what == ONTIME_VARIABLE:
+            return self._scope(data) is not None
+        if what == ONTIME:
+            return data is not None
+        return what == EPS
+
+    def _general(self, checks: list[Check], number: int) -> None:
+        """Leave `checks` (the first is check `number`) to `Triggers.first`."""
+        if not checks:
+            return
+        name = self._constant(f"G{number}", tuple(checks))
+        self._line(1, f"transition = first(instance, {name})")
+        self._line(1, "if transition is not None:")
+        self._line(2, "return fire(instance, transition)")
+
+    def _check(self, number: int, check: Check) -> bool:
+        """Write one check out; False after an eps (it always fires)."""
+        transition, what, data, where, _, reads = check
+        fire = f"return fire(instance, {self._constant(f'T{number}', transition)})"
+        if what == EPS:
+            self._line(1, fire)
+            return False
+        if what in (ONTIME, ONTIME_VARIABLE):
+            self._ontime(number, check, fire)
+            return True
+        block = data.block if what == OWN_EVENT else data
+        self._line(1, f"# {where}, for {transition.label()!r}")
+        names = self._block(f"{number}", block, where, reads)
+        self._line(1, "if failure is None and spent <= evaluator.slow_block_ms:")
+        self._line(2, "if value is True or value is False:  # `Triggers.judge`, written out")
+        self._line(3, "if notices.reported:")
+        self._line(4, f"notices.succeeded({names}.span, path)")
+        self._line(3, "if value:")
+        self._line(4, fire)
+        self._line(2, f"elif judge({names}, instance, W{number}, value):")
+        self._line(3, fire)
+        self._line(1, "else:")
+        self._line(2, f"ok, value = report({names}, path, W{number}, value, failure, spent)")
+        self._line(2, f"if ok and judge({names}, instance, W{number}, value):")
+        self._line(3, fire)
+        return True
+
+    def _ontime(self, number: int, check: Check, fire: str) -> None:
+        transition, what, data, _, _, _ = check
+        self._line(1, f"# ontime of {transition.label()!r}")
+        indent = 1
+        if what == ONTIME:
+            limit = self._constant(f"M{number}", data)
+        else:  # a variable: a plain number is compared here, anything else in `first`
+            limit = "limit"
+            self._line(1, f"limit = {self._scope(data)}.get({data!r}, MISSING)")
+            self._line(1, "if not ((type(limit) is float or type(limit) is int)"
+                          " and 0 <= limit <= 1e300):")
+            self._line(2, f"if first(instance, {self._constant(f'P{number}', (check,))}):")
+            self._line(3, fire)
+            self._line(1, "else:")
+            indent = 2
+        self._line(indent, "if notices.reported:")
+        self._line(indent + 1, f"notices.succeeded(T{number}.span, path)")
+        self._line(indent, f"if now() - instance.entered_at >= {limit}:")
+        self._line(indent + 1, fire)
+
+    # -- blocks ----------------------------------------------------------------------------
+
+    def _block(self, key: str, block: Block, where: str,
+               reads: tuple[tuple[str, int], ...]) -> str:
+        """Write out running a reading block as `Evaluator.run_kept` does: afterwards
+        `value`, `failure` and `spent` hold its outcome. Returns the block's name."""
+        name = self._constant(f"B{key}", block)
+        self._constant(f"W{key}", where)
+        self._constant(f"L{key}", block.span.line)
+        self._constant(f"K{key}", block.span.column)
+        self._line(1, "value = failure = None")
+        self._line(1, "slept = evaluator.slept_ms")
+        self._line(1, "started = timer()")
+        self._line(1, "try:")
+        self._line(2, "try:")
+        self._line(3, f"guard.window = (W{key}, path, L{key}, started, evaluator.thread, "
+                      f"slept, K{key})")
+        for variable, depth in reads:
+            self._scope_at(depth)
+            self._line(3, f"N[{variable!r}] = S{depth}[{variable!r}]")
+        code = block.code
+        if code.body is not None:
+            self._line(3, f"{self._function(code.body)}()")
+        if code.tail is not None:
+            self._line(3, f"value = {self._function(code.tail)}()")
+        self._line(2, "finally:")
+        self._line(3, "guard.window = None")
+        self._line(3, "if guard.pending and guard.settle():")
+        self._line(4, "failure = BlockInterrupted()")
+        self._line(1, "except BlockInterrupted as error:")
+        self._line(2, "guard.close()  # it may have struck before the window was closed")
+        self._line(2, "failure = error")
+        self._line(1, "except Exception as error:")
+        self._line(2, "failure = error")
+        self._line(1, "spent = (timer() - started) * 1000.0 - (evaluator.slept_ms - slept)")
+        return name
+
+    def _scope_at(self, depth: int) -> None:
+        if depth not in self.depths:
+            self.depths.append(depth)
+
+    def _running(self) -> None:
+        plan = self._plan
+        running = plan.running
+        if running is None:
+            return
+        where = plan.running_where
+        self._line(1, f"# {where}")
+        if plan.running_reads is not None:
+            name = self._block("R", running, where, plan.running_reads)
+            self._line(1, "if failure is None and spent <= evaluator.slow_block_ms:")
+            self._line(2, "ok = True")
+            self._line(1, "else:")
+            self._line(2, f"ok, value = report({name}, path, WR, value, failure, spent)")
+        else:
+            name = self._constant("BR", running)
+            self._constant("WR", where)
+            run = "run_kept" if plan.running_simple else "run"
+            self._line(1, f"ok, value = {run}({name}, instance, WR)")
+        self._line(1, "if ok and notices.reported:")
+        self._line(2, f"notices.succeeded({name}.span, path)")

@@ -1,0 +1,175 @@
+"""Compiled steps (runtime/compiled.py): each state's share of a step is generated Python,
+made once per state plan and program version; it must follow every live update, rename and
+restart, and keep the rules of the general code (reports, positions, variables read at the
+moment of use)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import lrp
+from lrp import NotificationKind as Kind
+
+from .helpers import kinds, only, steps
+
+FOLLOWER = """
+(var limit := [10])
+(machine m
+  (var seen := [0])
+  (state low (running [log.append(('low', seen))]))
+  (state high (running [log.append(('high', seen))]))
+  (event up [sensor() > limit])
+  (on up low -> high t-up))
+(spawn m low)
+"""
+
+
+def test_an_event_edited_by_an_update_is_seen_at_the_next_step(make):
+    log: list[Any] = []
+    it = make(FOLLOWER, log=log, sensor=lambda: 5)
+    steps(it, 2)
+    assert it.active_states() == ["m/low"]
+    assert it.update(FOLLOWER.replace("sensor() > limit", "sensor() < limit")).applied
+    it.step()
+    assert it.active_states() == ["m/high"]
+
+
+def test_a_running_block_edited_by_an_update_is_run_at_the_next_step(make):
+    log: list[Any] = []
+    it = make(FOLLOWER, log=log, sensor=lambda: 5)
+    it.step()
+    it.update(FOLLOWER.replace("log.append(('low', seen))", "log.append(('edited', seen))"))
+    it.step()
+    assert log == [("low", 0), ("edited", 0)]
+
+
+def test_an_update_that_only_moves_lines_keeps_running_and_reporting_at_the_new_lines(make):
+    it = make(FOLLOWER.replace("sensor() > limit", "sensor() > limit + 1/0"), log=[],
+              sensor=lambda: 5)
+    it.step()
+    assert only(it, Kind.EXCEPTION).line == 7
+    moved = "\n\n" + FOLLOWER.replace("sensor() > limit", "sensor() > limit + 1/0")
+    assert it.update(moved).applied
+    it.step()
+    assert [n.line for n in it.notifications if n.kind == Kind.EXCEPTION] == [7, 9]
+
+
+def test_a_renamed_state_keeps_its_compiled_step_correct(make):
+    log: list[Any] = []
+    it = make(FOLLOWER, log=log, sensor=lambda: 5)
+    it.step()
+    renamed = FOLLOWER.replace("state low", "state calm").replace("up low ->", "up calm ->") \
+        .replace("(spawn m low)", "(spawn m calm)")
+    result = it.update(renamed)
+    assert result.applied and not result.restarted
+    it.step()
+    assert it.active_states() == ["m/calm"] and log == [("low", 0), ("low", 0)]
+    it.update(renamed.replace("sensor() > limit", "sensor() < limit"))
+    it.step()
+    assert it.active_states() == ["m/high"]
+
+
+def test_a_renamed_variable_is_read_under_its_new_name_by_compiled_blocks(make):
+    log: list[Any] = []
+    it = make(FOLLOWER, log=log, sensor=lambda: 5)
+    it.step()
+    it.set_variable("seen", 3, instance="m")
+    result = it.update(FOLLOWER.replace("seen", "count"))
+    assert result.applied and not result.restarted
+    it.step()
+    assert log[-1] == ("low", 3)
+
+
+def test_a_global_added_by_an_update_is_read_by_a_compiled_event(make):
+    it = make(FOLLOWER, log=[], sensor=lambda: 5)
+    it.step()
+    edited = FOLLOWER.replace("(var limit := [10])", "(var limit := [10]) (var low := [1])") \
+        .replace("sensor() > limit", "sensor() > low")
+    assert it.update(edited).applied
+    it.step()
+    assert it.active_states() == ["m/high"]
+
+
+def test_a_restart_runs_the_compiled_steps_on_fresh_variables(make):
+    log: list[Any] = []
+    it = make(FOLLOWER, log=log, sensor=lambda: 5)
+    it.set_variable("seen", 9, instance="m")
+    it.step()
+    it.restart()
+    it.step()
+    assert log == [("low", 9), ("low", 0)]
+
+
+TWO_HOSTS = """
+(machine worker
+  (var name := [label])
+  (state s (running [log.append(name)])))
+(machine a (var label := ['a']) (state s (onentry (spawn worker s))))
+(machine b (var label := ['b']) (state s (onentry (spawn worker s))))
+(spawn a s)
+(spawn b s)
+"""
+
+
+def test_instances_of_one_machine_each_read_their_own_variables(make):
+    log: list[Any] = []
+    it = make(TWO_HOSTS, log=log, label="host")
+    steps(it, 2)
+    assert log == ["host", "host", "host", "host"]
+    it.set_variable("name", "first", instance="a/s/worker")
+    it.set_variable("name", "second", instance="b/s/worker")
+    it.step()
+    assert log[-2:] == ["first", "second"]
+
+
+def test_a_host_callback_setting_a_variable_reaches_only_the_instance_running_now(make):
+    source = """
+(machine worker
+  (var n := [0])
+  (state s (running [log.append((n, poke(), n))])))
+(machine a (state s (onentry (spawn worker s))))
+(machine b (state s (onentry (spawn worker s))))
+(spawn a s)
+(spawn b s)
+"""
+    log: list[Any] = []
+    holder: dict[str, lrp.Interpreter] = {}
+
+    def poke() -> None:
+        holder["it"].set_variable("n", 7, instance="a/s/worker")
+
+    it = make(source, log=log, poke=poke)
+    holder["it"] = it
+    it.step()
+    assert log == [(0, None, 7), (0, None, 0)]
+
+
+def test_an_ontime_variable_that_stops_being_a_number_is_reported_then_fires_again(make, clock):
+    it = make("(machine m (var wait := [100]) (state a) (state b) (ontime wait a -> b))"
+              " (spawn m a)")
+    it.step()
+    it.set_variable("wait", "later", instance="m")
+    clock.advance(200)
+    it.step()
+    assert it.active_states() == ["m/a"] and kinds(it) == [Kind.BAD_TIMEOUT]
+    it.set_variable("wait", 150, instance="m")
+    it.step()
+    assert it.active_states() == ["m/b"]
+
+
+def test_a_compiled_event_that_is_not_a_boolean_is_reported_once_and_does_not_fire(make):
+    it = make("(machine m (state a) (state b) (event e [value]) (on e a -> b)) (spawn m a)",
+              value=1)
+    steps(it, 3)
+    assert it.active_states() == ["m/a"] and kinds(it) == [Kind.NOT_BOOLEAN]
+
+
+def test_a_failing_compiled_block_is_reported_at_its_column_and_cleared_by_a_success(make):
+    values = iter([0, 0, 1, 0])
+    it = make("(machine m (state a (running [  log.append(1 / next(values))])))"
+              " (spawn m a)", log=[], values=values)
+    steps(it, 2)
+    failure = only(it, Kind.EXCEPTION)
+    assert (failure.line, failure.column) == (1, 44)  # the division
+    steps(it, 2)  # a success in between: the failure is reported again
+    assert kinds(it) == [Kind.EXCEPTION, Kind.EXCEPTION]
