@@ -52,7 +52,8 @@ class StepCompiler:
             "notices": notices, "BlockInterrupted": BlockInterrupted, "MISSING": _MISSING,
             "fire": fire, "process": process, "interpret": self.interpret, "now": now,
             "first": triggers.first, "judge": triggers.judge, "report": blocks.report,
-            "run_kept": blocks.run_kept, "run": blocks.run,
+            "run_kept": blocks.run_kept, "run": blocks.run, "triggers": triggers,
+            "prepare": self.prepare,
         }
         self._codes: dict[str, CodeType] = {}  # by source: a state's generated code
 
@@ -135,8 +136,12 @@ class _Writer:
         self._general(pending, len(self._plan.checks) - len(pending))
         self._running()
         self._line(1, "if instance.children:")
-        self._line(2, "for child in tuple(instance.children):")
-        self._line(3, "process(child)")
+        self._line(2, "for child in tuple(instance.children):  # `process`, written out")
+        self._line(3, "plan = child.plan")
+        self._line(3, "if plan is None or plan.state is not child.state or plan.generation "
+                      "!= triggers.generation:")
+        self._line(4, "plan = prepare(child)")
+        self._line(3, "plan.step(child)")
 
     def _text(self) -> str:
         globals_depth = len(self._chain) - 1

@@ -33,10 +33,8 @@ class Holdings:
         self._listeners: list[tuple[tuple[type, ...], Listener]] = []
         self._held: dict[int, Any] = {}
         self._opaque: tuple[type, ...] = _OPAQUE
-
-    @property
-    def active(self) -> bool:
-        return bool(self._listeners)
+        #: Is anyone listening? A plain attribute: the interpreter reads it after every step.
+        self.active = False
 
     def listen(self, types: tuple[type, ...], listener: Listener,
                scopes: Iterable[dict[str, Any]],
@@ -47,12 +45,14 @@ class Holdings:
         made, for instance, would otherwise hold them all)."""
         entry = (types, listener)
         self._listeners.append(entry)
+        self.active = True
         self._opaque = (*self._opaque, *opaque)
         self._held.update(self._collect(scopes)[0])
 
         def unlisten() -> None:
             if entry in self._listeners:
                 self._listeners.remove(entry)
+            self.active = bool(self._listeners)
 
         return unlisten
 

@@ -247,7 +247,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
 
     def step(self) -> StepRecord:
         """One interpretation step (R8). While paused, it counts as one step period."""
-        with self._lock:
+        self._lock.acquire()  # not `with`: an RLock's __enter__ and __exit__ cost twice as much
+        try:
             if self._busy:
                 self._claim("step()")  # raises
             self._busy = True
@@ -257,13 +258,17 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                 self._triggers.new_step()
             self._evaluator.thread = get_ident()
             try:
-                if self._times.paused:  # one step period passes (time_control.py)
+                if self._times.frozen_at is not None:  # paused: one step period passes
                     with self._times.stepping():
                         for root in tuple(self.roots):
                             self._process(root)
                 else:
-                    for root in tuple(self.roots):
-                        self._process(root)
+                    for root in tuple(self.roots):  # `_process`, written out
+                        plan = root.plan
+                        if plan is None or plan.state is not root.state or \
+                                plan.generation != self._triggers.generation:
+                            plan = self._steps.prepare(root)
+                        plan.step(root)  # type: ignore[misc]  # prepared
             finally:
                 self.step_count += 1
                 if self.breakpoints.hits:
@@ -277,6 +282,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             if self._holdings.active:
                 self._released()
             return StepRecord(self.step_count, self._times.now(), tuple(records))
+        finally:
+            self._lock.release()
 
     def _process(self, instance: Instance) -> None:
         plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid

@@ -19,6 +19,7 @@ if TYPE_CHECKING:
     from .execution import BlockRunner
     from .index import ProgramIndex
     from .notices import Notices
+    from .time_control import TimeControl
 
 Kind = NotificationKind
 MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawning itself)
@@ -32,15 +33,14 @@ class Lifecycle:
     _evaluator: Evaluator
     _blocks: BlockRunner
     _notices: Notices
+    _times: TimeControl
 
     if TYPE_CHECKING:  # provided by Interpreter
         @property
         def program(self) -> Program: ...
         @property
         def _index(self) -> ProgramIndex: ...
-        def time(self) -> float: ...
         def _new_epoch(self) -> None: ...
-        def _emit(self, record: Record) -> None: ...
         def _notify(self, kind: str, message: str, path: str, site: object,
                     line: int | None = None, column: int | None = None,
                     severity: str = "error", file: str | None = None) -> None: ...
@@ -148,7 +148,7 @@ class Lifecycle:
         instance = Instance(f"{prefix}{machine.name}", machine, owner,
                             lexical_owners(owner, enclosing))
         (owner.children if owner is not None else self.roots).append(instance)
-        self._emit(Record("spawn", self.time(), instance.path, state=start.name))
+        self._notices.emit(Record("spawn", self._times.now(), instance.path, state=start.name))
         self._init_variables(machine.variables, instance, instance.variables,
                              f" of machine '{machine.name}'")
         self._enter(instance, start)
@@ -156,8 +156,10 @@ class Lifecycle:
     def _enter(self, instance: Instance, state: State) -> None:
         """R6: the state becomes active, its timer starts, its onentry items run in order."""
         instance.state = state
-        instance.entered_at = self.time()
-        self._emit(Record("enter", instance.entered_at, instance.path, state=state.name))
+        instance.entered_at = self._times.now()
+        self._notices.emit(Record("enter", instance.entered_at, instance.path, state=state.name))
+        if not state.onentry:
+            return
         self._entering.append((instance.machine.path, state.name))
         try:
             for item in state.onentry:
@@ -190,22 +192,22 @@ class Lifecycle:
         """R7: stop child instances (reverse spawn order, deepest first), then onexit."""
         for child in reversed(instance.children):
             self._exit(child)
-            self._emit(Record("stop", self.time(), child.path))
+            self._notices.emit(Record("stop", self._times.now(), child.path))
         instance.children = []
         state = instance.state
         if state.onexit is not None:
             self._run_action(state.onexit, instance, f"onexit of state '{state.name}'")
-        self._emit(Record("exit", self.time(), instance.path, state=state.name))
+        self._notices.emit(Record("exit", self._times.now(), instance.path, state=state.name))
 
     def _stop_root(self, root: Instance) -> None:
         self._exit(root)
         self.roots.remove(root)
-        self._emit(Record("stop", self.time(), root.path))
+        self._notices.emit(Record("stop", self._times.now(), root.path))
 
     def _restart(self, reason: str) -> None:
         """Discard every instance without exit actions, then start afresh."""
         self.roots = []
-        self._emit(Record("restart", self.time(), "", message=reason))
+        self._notices.emit(Record("restart", self._times.now(), "", message=reason))
         self._start()
 
     def _fire(self, instance: Instance, transition: Transition) -> None:
@@ -214,6 +216,6 @@ class Lifecycle:
         self._exit(instance)
         label = transition.label(source)
         instance.last_transition = label
-        self._emit(Record("transition", self.time(), instance.path, name=label,
+        self._notices.emit(Record("transition", self._times.now(), instance.path, name=label,
                           source=source, target=target.name))
         self._enter(instance, target)

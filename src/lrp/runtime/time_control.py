@@ -33,29 +33,31 @@ class TimeControl:
         self.delay_ms = 0.0
         self.paused_step_ms: float | None = None
         self._offset = clock.now()
-        self._frozen_at: float | None = None  # clock reading when paused
+        #: The clock reading when paused, else None (read by the interpreter's step: while
+        #: no step runs, paused is the same as this being set).
+        self.frozen_at: float | None = None
         self._pause_after_step = False  # inside a step taken while paused
 
     @property
     def paused(self) -> bool:
-        return self._frozen_at is not None or self._pause_after_step
+        return self.frozen_at is not None or self._pause_after_step
 
     def now(self) -> float:
-        if self._frozen_at is not None:
-            return self._frozen_at - self._offset
+        if self.frozen_at is not None:
+            return self.frozen_at - self._offset
         return self.clock.now() - self._offset
 
     def pause(self) -> None:
         self._pause_after_step = False
-        if self._frozen_at is None:
-            self._frozen_at = self.clock.now()
+        if self.frozen_at is None:
+            self.frozen_at = self.clock.now()
 
     def resume(self) -> None:
         """Let time run again (inside a paused step: once that step is over)."""
         self._pause_after_step = False
-        if self._frozen_at is not None:
-            self._offset += self.clock.now() - self._frozen_at
-            self._frozen_at = None
+        if self.frozen_at is not None:
+            self._offset += self.clock.now() - self.frozen_at
+            self.frozen_at = None
 
     def step_period(self) -> float:
         if self.paused_step_ms is not None:
@@ -66,19 +68,19 @@ class TimeControl:
     def stepping(self) -> Iterator[None]:
         """Around one step: while paused, let one step period (plus the step's own time,
         e.g. an lrp.sleep) pass, then freeze again, unless the step itself resumed."""
-        if self._frozen_at is None:
+        if self.frozen_at is None:
             yield
             return
-        frozen_time = self._frozen_at - self._offset
+        frozen_time = self.frozen_at - self._offset
         self._offset = self.clock.now() - (frozen_time + self.step_period())
-        self._frozen_at = None
+        self.frozen_at = None
         self._pause_after_step = True
         try:
             yield
         finally:
             if self._pause_after_step:
                 self._pause_after_step = False
-                self._frozen_at = self.clock.now()
+                self.frozen_at = self.clock.now()
 
     def wait_delay(self, stopping: threading.Event) -> None:
         """Spend the delay between two steps on the clock, in slices so `stop()` and a
