@@ -1,6 +1,6 @@
 """Reading blocks (an event, `[motors.forward(step)]`) run with their variables copied into
-an exact dict (`Evaluator.run_fast`): the rule stays that a variable is read at the moment
-of use, whatever assigns it while the block runs."""
+an exact dict (by a compiled step, runtime/compiled.py): the rule stays that a variable is
+read at the moment of use, whatever assigns it while the block runs."""
 
 from __future__ import annotations
 
