@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import math
 from array import array
+from math import acos, pi, sqrt
 from typing import Any
 
 import numpy as np
@@ -79,6 +80,7 @@ class FloorMap:
         self._columns = int(math.ceil(width / resolution)) + 1
         self._rows = int(math.ceil(height / resolution)) + 1
         self._stride = self._columns // TILE + 1
+        self._last_column, self._last_row = self._columns - 1, self._rows - 1
         # Per tile key: its edge-distance and line-width nodes, row after row (`array` rather
         # than numpy: indexing one is several times cheaper than ndarray.item).
         self._tiles: dict[int, tuple[array[float], array[float]]] = {}
@@ -147,10 +149,11 @@ class FloorMap:
         """The reading for a spot centred on floor point (`x`, `y`) mm, before rounding."""
         # Called for every light reading after the robot moved: one dictionary lookup and
         # plain float arithmetic, the interpolation written out.
-        u = x / self.resolution
-        v = y / self.resolution
+        resolution = self.resolution
+        u = x / resolution
+        v = y / resolution
         # floor(u) < n exactly when u < n for an integer n; NaN and infinities read white
-        if not (0.0 <= u < self._columns - 1 and 0.0 <= v < self._rows - 1):
+        if not (0.0 <= u < self._last_column and 0.0 <= v < self._last_row):
             return self.white
         column = int(u)  # floor, for u >= 0
         row = int(v)
@@ -162,21 +165,22 @@ class FloorMap:
         edges = tile[0]
         index = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
         above = index + _TILE_NODES
-        bottom = edges[index] * (1 - fu) + edges[index + 1] * fu
-        top = edges[above] * (1 - fu) + edges[above + 1] * fu
+        gu = 1 - fu
+        bottom = edges[index] * gu + edges[index + 1] * fu
+        top = edges[above] * gu + edges[above + 1] * fu
         edge = bottom * (1 - fv) + top * fv
         radius = self.spot_radius
         if edge >= radius:
             return self.white
-        width = tile[1][index + round(fv) * _TILE_NODES + round(fu)]
+        # the width at the nearest node: `round` of a fraction in [0, 1) is 1 above one half
+        width = tile[1][index + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
         near_side = -edge / radius  # `_disc_fraction` of it, written out
         if near_side <= -1.0:
             covered = 0.0
         elif near_side >= 1.0:
             covered = 1.0
         else:
-            covered = (math.acos(-near_side)
-                       + near_side * math.sqrt(1.0 - near_side * near_side)) / math.pi
+            covered = (acos(-near_side) + near_side * sqrt(1.0 - near_side * near_side)) / pi
         far_side = (-edge - width) / radius
         if far_side > -1.0:  # the spot also reaches past the stroke's other edge
             covered -= _disc_fraction(far_side)

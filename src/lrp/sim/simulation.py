@@ -138,6 +138,9 @@ class Simulation:
         self.clock = SimClock(self)
         self._light_offset = self.spec.light_offset
         self._floor = floor_map(self.world, self.spec.light_radius)
+        self._brightness = self._floor.brightness
+        self._spot_theta = math.nan  # the heading `_spot_dx`, `_spot_dy` are for (none yet)
+        self._spot_dx = self._spot_dy = 0.0
         self._obstacles = obstacle_map(self.world)
         self._drive = Drive(self.spec)
         self._rng = np.random.default_rng(seed)
@@ -295,12 +298,18 @@ class Simulation:
         return distance
 
     def _look_at_floor(self) -> None:
-        """Read the floor under the light spot at the current pose, noise-free."""
+        """Read the floor under the light spot at the current pose, noise-free (once per
+        step the robot moved: the spot's offset from the axle is kept while the heading
+        stays, as it does driving straight)."""
         x, y, theta = self._pose
-        offset = self._light_offset
-        value = self._floor.brightness(x + offset * math.cos(theta), y + offset * math.sin(theta))
+        if theta != self._spot_theta:
+            offset = self._light_offset
+            self._spot_theta = theta
+            self._spot_dx, self._spot_dy = offset * math.cos(theta), offset * math.sin(theta)
+        value = self._brightness(x + self._spot_dx, y + self._spot_dy)
+        reading = round(value)
         self._light = value
-        self._light_reading = min(255, max(0, round(value)))
+        self._light_reading = 0 if reading < 0 else 255 if reading > 255 else reading
         self._light_version = self._version
 
     def _bumper_value(self) -> bool:

@@ -12,11 +12,14 @@ summed as samples are taken, so it does not depend on what is kept.
 from __future__ import annotations
 
 import itertools
-import math
 from collections import deque
+from math import hypot
 from typing import NamedTuple
 
 DEFAULT_MAX_SAMPLES = 100_000  # about 19 MB
+
+#: `tuple.__new__`, looked up once: a sample is made every substep.
+_new_tuple = tuple.__new__
 
 
 class Sample(NamedTuple):
@@ -50,11 +53,12 @@ class Trajectory:
                label: str | None = None) -> None:
         """The sample at the end of a substep (called every substep: takes plain values)."""
         last = self._last
-        self.distance_mm += math.hypot(x - last[1], y - last[2])
-        sample: Sample = tuple.__new__(Sample, (t_ms, x, y, theta, label))
+        self.distance_mm += hypot(x - last[1], y - last[2])
+        sample: Sample = _new_tuple(Sample, (t_ms, x, y, theta, label))
         self._last = sample
-        self._skipped += 1
-        if self._skipped < self.stride:
+        skipped = self._skipped + 1
+        if skipped < self.stride:
+            self._skipped = skipped
             return
         self._skipped = 0
         samples = self._samples
