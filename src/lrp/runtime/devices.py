@@ -77,24 +77,27 @@ class Motor:
     ``stop()`` drops whatever is queued.
     """
 
-    __slots__ = ("_port", "_wheels", "_name")
+    __slots__ = ("_port", "_wheels", "_name", "_queue")
 
     def __init__(self, port: RobotPort, wheels: tuple[Wheel, ...], name: str) -> None:
         self._port = port
         self._wheels = wheels
         self._name = name
+        self._queue = port.queue_travel  # a command a step: the port's method bound once
 
     def forward(self, distance: float) -> None:
         """Queue `distance` mm of forward travel."""
         travel = _distance(distance, self._name, "forward")
+        queue = self._queue
         for wheel in self._wheels:
-            self._port.queue_travel(wheel, travel)
+            queue(wheel, travel)
 
     def backward(self, distance: float) -> None:
         """Queue `distance` mm of backward travel."""
         travel = _distance(distance, self._name, "backward")
+        queue = self._queue
         for wheel in self._wheels:
-            self._port.queue_travel(wheel, -travel)
+            queue(wheel, -travel)
 
     def stop(self) -> None:
         """Drop all travel queued on this motor's wheel(s); the robot stops at once."""

@@ -267,6 +267,8 @@ class Runner:
                 self._follow_pause(self.interpreter)
                 self._publish()
             commands = self._commands
+            clocked: Interpreter | None = None
+            clock_now: Callable[[], float] = self._wall
             while True:
                 if not commands.empty():  # the usual case between two steps: none queued
                     self._apply_commands()
@@ -284,7 +286,9 @@ class Runner:
                     self._wait(IDLE_WAKE_S)
                     continue
                 self._take_step(interpreter)
-                wait = self.pacing.pace(self.backend.clock.now())
+                if interpreter is not clocked:  # the backend's clock, looked up once a run
+                    clocked, clock_now = interpreter, self.backend.clock.now
+                wait = self.pacing.pace(clock_now())
                 if wait > 0:
                     self._wait(wait)
         finally:
