@@ -114,13 +114,20 @@ def test_reparse_equals_a_full_parse_after_two_edits_far_apart(at, other, remove
 def test_a_chain_of_reparses_equals_full_parses(edits):
     """Each re-parse starts from the last one's program, whose later items were moved
     lazily: moving them again must still give every position a full parse gives."""
-    program = lrp.parse(FOLLOWER)
-    text = FOLLOWER
+    assert_chain_equals_full_parses(reparse, FOLLOWER, edits)
+
+
+def assert_chain_equals_full_parses(read: Any, source: str,
+                                    edits: list[tuple[int, int, str]]) -> None:
+    """Apply `edits` (at, removed, piece) one after another, each read by `read(program,
+    text)` from the last program: every result, or error, is what a full parse gives."""
+    program = lrp.parse(source)
+    text = source
     for at, removed, piece in edits:
         at %= len(text) + 1
         text = text[:at] + piece + text[at + removed:]
         try:
-            program = reparse(program, text)
+            program = read(program, text)
         except lrp.LRPSyntaxError as error:
             assert outcome(lambda: lrp.parse(text)) == ("error", str(error))  # noqa: B023
             text = program.source

@@ -9,7 +9,7 @@ import lrp
 from lrp.language.incremental import reread
 from lrp.language.positions import same_node
 
-from .test_incremental import BIG, FOLLOWER, everything, outcome
+from .test_incremental import BIG, FOLLOWER, assert_chain_equals_full_parses, everything, outcome
 
 NESTED = """(var limit := [100])
 (machine outer
@@ -52,18 +52,7 @@ def test_rereading_with_old_items_equals_a_full_parse(source, at, removed, piece
 def test_a_chain_of_rereads_equals_full_parses(edits):
     """Each re-read starts from the last one's program, whose items may have been moved
     lazily and taken from an older program again."""
-    program = lrp.parse(BIG)
-    text = BIG
-    for at, removed, piece in edits:
-        at %= len(text) + 1
-        text = text[:at] + piece + text[at + removed:]
-        try:
-            program = reread(program, text)
-        except lrp.LRPSyntaxError as error:
-            assert outcome(lambda: lrp.parse(text)) == ("error", str(error))  # noqa: B023
-            text = program.source
-            continue
-        assert everything(program) == everything(lrp.parse(text))
+    assert_chain_equals_full_parses(reread, BIG, edits)
 
 
 def test_a_machine_split_in_two_takes_every_state_as_it_was():
