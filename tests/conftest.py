@@ -18,6 +18,13 @@ import lrp
 # test-ros1, which set LRP_ROS_TESTS): the main suite never imports ROS.
 collect_ignore_glob = [] if os.environ.get("LRP_ROS_TESTS") else ["ros/*"]
 
+# Tests start `python -m lrp` in other working folders (a temporary copy of a program, say):
+# a relative PYTHONPATH (`PYTHONPATH=src pytest` in a second checkout) would then name nothing
+# there, and those processes would quietly import the package the venv was installed from.
+if os.environ.get("PYTHONPATH"):
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        os.path.abspath(entry) for entry in os.environ["PYTHONPATH"].split(os.pathsep) if entry)
+
 
 class ScriptedLight:
     """A light sensor: `read()` returns `value`, or the next reading of a script if one is
