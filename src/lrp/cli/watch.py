@@ -23,21 +23,11 @@ import watchfiles
 
 from ..language import LRPSyntaxError, Program, parse
 from ..language.modules import link
+from ..ui.files import Stamp, file_stamp
 from .source import InputError, read_text
 
 #: How often (ms) the watching thread wakes up without changes, to notice `close()`.
 WAKE_MS = 200
-
-
-Stamp = tuple[int, int, int] | None  # a file's inode, modification time (ns) and size
-
-
-def _stamp(path: Path) -> Stamp:
-    try:
-        status = path.stat()
-    except OSError:
-        return None
-    return (status.st_ino, status.st_mtime_ns, status.st_size)
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,7 +95,7 @@ class FileWatcher:
         """The files (the program's, the modules') changed since they were last read."""
         changed = []
         for path in (self._target, *self._modules):
-            stamp = _stamp(path)
+            stamp = file_stamp(path)
             if path not in self._read_stamps:  # a module linked since: from now on
                 self._read_stamps[path] = stamp
             elif self._read_stamps[path] != stamp:
@@ -114,7 +104,7 @@ class FileWatcher:
 
     def _reload(self, module: bool = False) -> None:
         # Stamped before reading: a save after the stamp shows at the next time-out.
-        self._read_stamps = {path: _stamp(path) for path in (self._target, *self._modules)}
+        self._read_stamps = {path: file_stamp(path) for path in (self._target, *self._modules)}
         try:
             text = read_text(self.path)
         except InputError as error:

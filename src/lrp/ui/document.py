@@ -27,7 +27,15 @@ from ..language.errors import Diagnostic
 from ..language.incremental import reparse
 from ..language.modules import link
 from ..runtime.runner import Runner
-from .files import SaveError, atomic_write, conflict_path, newline_of, to_editor
+from .files import (
+    SaveError,
+    Stamp,
+    atomic_write,
+    conflict_path,
+    file_stamp,
+    newline_of,
+    to_editor,
+)
 from .protocol import diagnostic_json, program_message, update_message
 
 SAVE_AFTER_S = 0.3  # after the last change...
@@ -35,15 +43,6 @@ SAVE_WITHIN_S = 1.0  # ...but never later than this after the first unsaved one
 #: (message, to: only this page, exclude: every page but this one); None: every page.
 Send = Callable[[dict[str, Any], str | None, str | None], None]
 Notify = Callable[[str, str, str], None]  # (kind, severity, message)
-
-
-def _stamp(path: Path) -> tuple[int, int, int] | None:
-    """A file's inode, modification time (ns) and size; None if it cannot be read."""
-    try:
-        status = path.stat()
-    except OSError:
-        return None
-    return (status.st_ino, status.st_mtime_ns, status.st_size)
 
 
 class Stale(Exception):
@@ -257,10 +256,10 @@ class Document:
 
     # -- the file on disk ---------------------------------------------------------------
 
-    def _stamps(self) -> dict[Path, tuple[int, int, int] | None]:
-        return {path: _stamp(path) for path in (self.path.resolve(), *self.modules)}
+    def _stamps(self) -> dict[Path, Stamp]:
+        return {path: file_stamp(path) for path in (self.path.resolve(), *self.modules)}
 
-    async def _watch(self, stamps: dict[Path, tuple[int, int, int] | None]) -> None:
+    async def _watch(self, stamps: dict[Path, Stamp]) -> None:
         """Watch FILE and every module its text imports (restarted when a module in another
         folder is imported).
 

@@ -25,6 +25,19 @@ TEMPLATE = """\
 """
 
 
+Stamp = tuple[int, int, int] | None  # a file's inode, modification time (ns) and size
+
+
+def file_stamp(path: Path) -> Stamp:
+    """A file's inode, modification time (ns) and size; None if it cannot be read. A watch
+    compares stamps to notice a save that file watching dropped."""
+    try:
+        status = path.stat()
+    except OSError:
+        return None
+    return (status.st_ino, status.st_mtime_ns, status.st_size)
+
+
 class SaveError(Exception):
     """A save that failed; ``str()`` is one short reason (``permission denied``)."""
 
