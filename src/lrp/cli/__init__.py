@@ -11,33 +11,45 @@ browser only with a display and never under ``CI=true``), so it is safe under ``
 
 from __future__ import annotations
 
+import importlib
+
 import click
 
 from .. import __version__
-from ..language import LRPSyntaxError, parse
-from ..language.check import check
-from ..language.modules import link
-from .edit_command import edit
-from .graph_command import graph
 from .guard import LRPGroup
-from .replay_command import replay
-from .run_command import run
 from .signals import ignore_from_now_on, own_process
-from .sim_node_command import sim_node
 from .source import read_or_exit
 
+#: The commands defined in modules of their own, imported only when one of them is run (or
+#: when ``lrp --help`` lists them): ``lrp check`` and ``lrp --version`` then start without
+#: importing the runtime, the server or the simulator (see bench/startup_bench.py).
+LAZY_COMMANDS = {
+    "run": "run_command:run",
+    "replay": "replay_command:replay",
+    "graph": "graph_command:graph",
+    "edit": "edit_command:edit",
+    "sim-node": "sim_node_command:sim_node",
+}
 
-@click.group(cls=LRPGroup, context_settings={"help_option_names": ["-h", "--help"]})
+
+class LazyLRPGroup(LRPGroup):
+    """`LRPGroup` whose commands in `LAZY_COMMANDS` are imported on first use."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted({*super().list_commands(ctx), *LAZY_COMMANDS})
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name in LAZY_COMMANDS and cmd_name not in self.commands:
+            module, _, attribute = LAZY_COMMANDS[cmd_name].partition(":")
+            command = getattr(importlib.import_module(f"{__name__}.{module}"), attribute)
+            self.add_command(command, cmd_name)
+        return super().get_command(ctx, cmd_name)
+
+
+@click.group(cls=LazyLRPGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="lrp")
 def main() -> None:
     """Live Robot Programming: run and check LRP programs (nested state machines)."""
-
-
-main.add_command(run)
-main.add_command(replay)
-main.add_command(graph)
-main.add_command(edit)
-main.add_command(sim_node)
 
 
 @main.command(name="lsp")
@@ -61,6 +73,10 @@ def check_command(file: str, strict: bool) -> None:
     states, machines never spawned, unused events, ignored duplicate spawns. Exit status 1
     on any error (and on warnings with --strict), 0 otherwise, 2 if FILE cannot be read.
     """
+    from ..language import LRPSyntaxError, parse
+    from ..language.check import check
+    from ..language.modules import link
+
     text = read_or_exit(file)
     try:
         program = link(parse(text, file))
