@@ -1,7 +1,8 @@
 """Mutation fuzzer of the parser: mutated examples must give a Program or an LRPSyntaxError.
 
-Run: `python bench/fuzz_parser.py [CASES] [SEED]` (`make fuzz` runs 1,000,000 cases; a few
-thousand run in `make test` through tests/language/test_fuzz.py). Each case takes one of
+Run: `python bench/fuzz_parser.py [CASES] [SEED] [--jobs N]` (`make fuzz` runs 1,000,000 cases;
+500 run in `make test` through tests/language/test_fuzz.py). `--jobs N` runs the same cases,
+every N-th one in each of N processes, and prints progress to stderr. Each case takes one of
 the programs in examples/ and applies one to three mutations (delete, duplicate or move a
 slice, insert characters from an alphabet of LRP punctuation, Python operators, odd
 Unicode (other digits, combining marks, NUL, surrogates), swap two tokens, splice from another
@@ -14,6 +15,7 @@ text that caused it.
 
 from __future__ import annotations
 
+import multiprocessing
 import random
 import re
 import sys
@@ -121,24 +123,38 @@ def run_case(original: str, text: str) -> str | None:
     return None
 
 
-def fuzz(count: int, seed: int = 0) -> list[tuple[str, str]]:
-    """Run `count` cases; the failures as (problem, text)."""
+def fuzz(count: int, seed: int = 0, shard: int = 0, jobs: int = 1) -> list[tuple[str, str]]:
+    """Run `count` cases (every `jobs`-th of them, from the `shard`-th); the failures as
+    (problem, text)."""
     failures = []
-    for original, text in cases(count, seed):
+    for number, (original, text) in enumerate(cases(count, seed)):
+        if number % jobs != shard:
+            continue
         problem = run_case(original, text)
         if problem is not None:
             failures.append((problem, text))
+        if jobs > 1 and number % 50_000 < jobs:
+            print(f"  shard {shard}: case {number:,} of {count:,}, {len(failures)} failures "
+                  f"({time.strftime('%H:%M:%S')})", file=sys.stderr, flush=True)
     return failures
 
 
 def main() -> None:
-    count = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
-    seed = int(sys.argv[2]) if len(sys.argv) > 2 else 0
+    arguments = [argument for argument in sys.argv[1:] if not argument.startswith("--jobs")]
+    jobs = next((int(argument.split("=", 1)[1]) for argument in sys.argv[1:]
+                 if argument.startswith("--jobs=")), 1)
+    count = int(arguments[0]) if arguments else 1_000_000
+    seed = int(arguments[1]) if len(arguments) > 1 else 0
     started = time.perf_counter()
-    failures = fuzz(count, seed)
+    if jobs > 1:
+        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            shards = pool.starmap(fuzz, [(count, seed, shard, jobs) for shard in range(jobs)])
+        failures = [failure for shard in shards for failure in shard]
+    else:
+        failures = fuzz(count, seed)
     spent = time.perf_counter() - started
-    print(f"parser fuzz: {count:,} mutated examples (seed {seed}) in {spent:.0f} s "
-          f"({count / spent:,.0f} cases/s): {len(failures)} failures")
+    print(f"parser fuzz: {count:,} mutated examples (seed {seed}, {jobs} process(es)) in "
+          f"{spent:.0f} s ({count / spent:,.0f} cases/s): {len(failures)} failures")
     for problem, text in failures[:10]:
         print(f"  {problem}\n    {text!r:.300}")
     sys.exit(1 if failures else 0)
