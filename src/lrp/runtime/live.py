@@ -101,7 +101,7 @@ class LiveUpdates:
             too_deep = LRPSyntaxError("the program nests too deeply to be parsed", 1, 1,
                                       filename=old.program.filename, source=str(source))
             return UpdateResult(False, too_deep, time=now)
-        new = ProgramVersion.of(program)
+        new = ProgramVersion.of(program, old)
         live = [
             LiveInstance(i.path, i.machine.path, i.state.name,
                          i.owner.path if i.owner is not None else None)

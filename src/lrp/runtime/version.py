@@ -19,8 +19,10 @@ class ProgramVersion:
     index: ProgramIndex
 
     @classmethod
-    def of(cls, program: Program) -> ProgramVersion:
-        return cls(program, ProgramIndex(program))
+    def of(cls, program: Program, previous: ProgramVersion | None = None) -> ProgramVersion:
+        """The version of `program`; with `previous`, the version it was edited from, whose
+        index tables for the machines the edit left alone are reused."""
+        return cls(program, ProgramIndex(program, previous.index if previous else None))
 
     @cached_property
     def elements(self) -> dict[Element, Content]:
