@@ -8,6 +8,7 @@ import threading
 
 import lrp
 from lrp.language.positions import origin, same_node, shifted
+from lrp.language.syntax import transition_texts
 
 TEXT = """(machine m
   (var n := [0])
@@ -75,3 +76,13 @@ def test_a_missing_attribute_is_still_an_attribute_error():
     node = lrp.parse(TEXT).machines[0]
     for candidate in (node, shifted(node, 1)):
         assert not hasattr(candidate, "nonsense")
+
+
+def test_a_transition_text_is_computed_once_for_its_origin_and_its_moved_copies():
+    node = lrp.parse(TEXT).machines[0]
+    text = node.transitions[0].text()
+    moved = shifted(node, 6).transitions[0]
+    assert moved.text() is text == "(on go a -> a t)"
+    unpickled = pickle.loads(pickle.dumps(node.transitions[0]))  # no memo, no shift: computed
+    assert unpickled.text() == text
+    assert transition_texts((moved, unpickled, node.transitions[0])) == [text] * 3

@@ -16,7 +16,7 @@ from typing import Any, NamedTuple
 
 from .positions import same_node, same_nodes
 from .printer import format_item
-from .syntax import Block, Machine, Program, Spawn, State
+from .syntax import Block, Machine, Program, Spawn, State, transition_texts
 
 KINDS = ("var", "machine", "state", "event", "transition", "spawn")
 
@@ -135,7 +135,7 @@ def _transition_elements(machine: Machine, found: dict[Element, Content]) -> Non
 
 def _transition_names(machine: Machine) -> list[str]:
     """The transitions' element names: their canonical texts, ``#2`` on a repeat."""
-    texts = [transition.text() for transition in machine.transitions]
+    texts = transition_texts(machine.transitions)
     if len(set(texts)) == len(texts):
         return texts  # the usual case: no transition repeats another
     names = []

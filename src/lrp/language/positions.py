@@ -12,6 +12,7 @@ pickles as in the node a full parse of the new text gives.
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable, Iterable
 from dataclasses import fields
 from types import CodeType
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -19,6 +20,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from .errors import Span
 
 Node = TypeVar("Node")
+Value = TypeVar("Value")
 
 
 class Positioned:
@@ -26,10 +28,11 @@ class Positioned:
 
     A moved node keeps its origin, a node built by the parser, and how many lines it moved
     (`_shift`, None for the parser's own nodes); its moved fields are unset until read, then
-    computed from the origin's.
+    computed from the origin's. `_memo` holds a value derived from the compared fields alone
+    (a transition's canonical text), computed once for an origin and its moved copies (`memo`).
     """
 
-    __slots__ = ("_shift",)
+    __slots__ = ("_shift", "_memo")
 
     def __post_init__(self) -> None:
         _SHIFT.__set__(self, None)
@@ -41,6 +44,7 @@ class Positioned:
 
 
 _SHIFT = Positioned.__dict__["_shift"]  # the slot's descriptor: reading it skips __getattr__
+_MEMO = Positioned.__dict__["_memo"]
 _LOCK = threading.Lock()  # two threads reading one moved field get the same object
 _make_span = Span._make  # builds the tuple in C; a named tuple's __new__ is Python
 # Compared fields whose values hold no node: copied as they are.
@@ -153,6 +157,39 @@ def origin(node: Any) -> Any:
     """The node the parser built that `node` is a moved copy of (`node` itself if none)."""
     shift = _shift_of(node)
     return node if shift is None else shift[0]
+
+
+def memo(node: Node, compute: Callable[[Node], Value]) -> Value:
+    """`compute(node)`, computed once for `node`'s origin and every moved copy of it:
+    `compute` must read only compared fields (equal nodes may still compute it twice)."""
+    shift = _shift_of(node)
+    source = node if shift is None else shift[0]
+    try:
+        return _MEMO.__get__(source)  # type: ignore[no-any-return]
+    except AttributeError:
+        value = compute(source)
+        _MEMO.__set__(source, value)
+        return value
+
+
+def memos(nodes: Iterable[Node], compute: Callable[[Node], Value]) -> list[Value]:
+    """`memo` of each node, in one loop (a machine's 2,000 transitions are compared at once)."""
+    found: list[Value] = []
+    append, get_shift, get_memo, set_memo = found.append, _SHIFT.__get__, _MEMO.__get__, \
+        _MEMO.__set__
+    for node in nodes:
+        try:
+            shift = get_shift(node)
+        except AttributeError:  # unpickled: built without __post_init__
+            shift = None
+        source = node if shift is None else shift[0]
+        try:
+            append(get_memo(source))
+        except AttributeError:
+            value = compute(source)
+            set_memo(source, value)
+            append(value)
+    return found
 
 
 def same_node(a: Any, b: Any) -> bool:

@@ -15,7 +15,7 @@ from types import CodeType
 from typing import Literal
 
 from .errors import Span
-from .positions import Positioned, origin, shift_code_lines
+from .positions import Positioned, memo, memos, origin, shift_code_lines
 
 TransitionKind = Literal["on", "wildcard", "eps", "ontime"]
 
@@ -120,18 +120,28 @@ class Transition(Positioned):
         return f"{actual_source or self.source or '*'}->{self.target}"
 
     def text(self) -> str:
-        """A canonical rendering of every part of the transition, used to compare programs."""
-        trigger = self.trigger
-        if trigger is None:
-            shown = ""
-        elif type(trigger) is Block:
-            shown = f" [{trigger.text}]"
-        else:
-            shown = f" {trigger}"
-        name = f" {self.name}" if self.name else ""
-        if self.kind == "wildcard":
-            return f"(on{shown} *-> {self.target}{name})"
-        return f"({self.kind}{shown} {self.source} -> {self.target}{name})"
+        """A canonical rendering of every part of the transition, used to compare programs
+        (computed once per transition and the moved copies of it)."""
+        return memo(self, _transition_text)
+
+
+def transition_texts(transitions: Iterable[Transition]) -> list[str]:
+    """`Transition.text` of each transition (in one loop: a machine may have thousands)."""
+    return memos(transitions, _transition_text)
+
+
+def _transition_text(transition: Transition) -> str:
+    trigger = transition.trigger
+    if trigger is None:
+        shown = ""
+    elif type(trigger) is Block:
+        shown = f" [{trigger.text}]"
+    else:
+        shown = f" {trigger}"
+    name = f" {transition.name}" if transition.name else ""
+    if transition.kind == "wildcard":
+        return f"(on{shown} *-> {transition.target}{name})"
+    return f"({transition.kind}{shown} {transition.source} -> {transition.target}{name})"
 
 
 @dataclass(frozen=True, slots=True)
