@@ -9,7 +9,7 @@ comments outside blocks are not part of any key or content, so they never count 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 from itertools import repeat
 from typing import Any, NamedTuple
@@ -236,10 +236,20 @@ class ProgramDiff:
     old: Mapping[Element, Content]
     new: Mapping[Element, Content]
     renamed: tuple[tuple[Element, Element], ...] = ()
+    #: ``str()`` of the added, removed and changed elements, when the diff made them already.
+    texts: tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]] | None = field(
+        default=None, compare=False, repr=False)
 
     @property
     def empty(self) -> bool:
         return not (self.added or self.removed or self.changed)
+
+    def listed(self) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
+        """The added, removed and changed elements as text (``state big/s1``), in order."""
+        if self.texts is not None:
+            return self.texts
+        return (tuple(map(str, self.added)), tuple(map(str, self.removed)),
+                tuple(map(str, self.changed)))
 
 
 Container = State | Machine
@@ -267,33 +277,75 @@ def diff(old: Program, new: Program, renamed: RenameRule | None = None) -> Progr
         new_spawns.setdefault(spawn.machine, spawn.state)
     found.compare("spawn", "", old_spawns, new_spawns)
     _diff_machines(found, "", "", old.machines, new.machines)
-    order = _order
-    return ProgramDiff(
-        tuple(sorted(found.added, key=order)), tuple(sorted(found.removed, key=order)),
-        tuple(sorted(found.changed, key=order)), Contents(old), Contents(new),
-        tuple(found.renamed),
-    )
+    added, added_texts = _sorted(found.added, found.added_texts)
+    removed, removed_texts = _sorted(found.removed, found.removed_texts)
+    changed, changed_texts = _sorted(found.changed, found.changed_texts)
+    return ProgramDiff(added, removed, changed, Contents(old), Contents(new),
+                       tuple(found.renamed), (added_texts, removed_texts, changed_texts))
+
+
+def _sorted(elements: list[Element], texts: list[str]
+            ) -> tuple[tuple[Element, ...], tuple[str, ...]]:
+    """Elements in the order of their keys, with their texts: ``kind key`` sorts as
+    (kind, key) does, since no kind's name begins another's."""
+    if len(elements) < 2:
+        return tuple(elements), tuple(texts)
+    order = sorted(range(len(texts)), key=texts.__getitem__)
+    return tuple(map(elements.__getitem__, order)), tuple(map(texts.__getitem__, order))
+
+
+def _prefix(kind: str, machine: str) -> str:
+    """What ``str(Element(kind, machine, name))`` puts before the name."""
+    if not machine:
+        return f"{kind} "
+    if kind == "state" or kind == "machine":
+        return f"{kind} {machine}/"
+    if kind == "transition":
+        return f"{kind} {machine} "
+    return f"{kind} {machine}:"
 
 
 class _Found:
+    """The elements a diff finds, each list with the elements' texts beside it (an edit
+    that moves a machine lists thousands: the texts are made per scope, in one go)."""
+
     def __init__(self, rule: RenameRule | None = None) -> None:
         self.added: list[Element] = []
         self.removed: list[Element] = []
         self.changed: list[Element] = []
+        self.added_texts: list[str] = []
+        self.removed_texts: list[str] = []
+        self.changed_texts: list[str] = []
         self.rule = rule
         self.renamed: list[tuple[Element, Element]] = []
+
+    def add(self, kind: str, machine: str, names: list[str]) -> None:
+        self.added.extend(_elements(kind, machine, names))
+        prefix = _prefix(kind, machine)
+        self.added_texts.extend([prefix + name for name in names])
+
+    def remove(self, kind: str, machine: str, names: list[str]) -> None:
+        self.removed.extend(_elements(kind, machine, names))
+        prefix = _prefix(kind, machine)
+        self.removed_texts.extend([prefix + name for name in names])
+
+    def change(self, kind: str, machine: str, name: str) -> None:
+        self.changed.append(Element(kind, machine, name))
+        self.changed_texts.append(_prefix(kind, machine) + name)
 
     def compare(self, kind: str, machine: str, before: dict[str, Any], after: dict[str, Any],
                 old_machine: str | None = None) -> None:
         """Elements of one kind in one scope, by name: `before` and `after` hold contents;
         the scope is `old_machine` in the old program when a rename moved it."""
+        added = []
         for name, content in after.items():
             if name not in before:
-                self.added.append(Element(kind, machine, name))
+                added.append(name)
             elif before[name] != content:
-                self.changed.append(Element(kind, machine, name))
+                self.change(kind, machine, name)
+        self.add(kind, machine, added)
         scope = machine if old_machine is None else old_machine
-        self.removed.extend(Element(kind, scope, name) for name in before if name not in after)
+        self.remove(kind, scope, [name for name in before if name not in after])
 
     def pair(self, kind: str, gone: list[Container], came: list[Container], old_scope: str,
              new_scope: str) -> tuple[Container, Container] | None:
@@ -305,10 +357,24 @@ class _Found:
             return None
         before, after = Element(kind, old_scope, gone[0].name), Element(kind, new_scope,
                                                                         came[0].name)
-        self.removed.append(before)
-        self.added.append(after)
+        self.remove(kind, old_scope, [gone[0].name])
+        self.add(kind, new_scope, [came[0].name])
         self.renamed.append((before, after))
         return gone[0], came[0]
+
+    def subtree(self, machine: Machine, parent: str, added: bool) -> None:
+        """Every element of a machine and of everything in it, added or removed (keys
+        only: contents are looked up on demand, in `Contents`)."""
+        listed = self.add if added else self.remove
+        path = machine.path
+        listed("machine", parent, [machine.name])
+        listed("state", path, [state.name for state in machine.states])
+        for state in machine.states:
+            for nested in state.machines:
+                self.subtree(nested, f"{path}/{state.name}", added)
+        listed("var", path, [var.name for var in machine.variables])
+        listed("event", path, [event.name for event in machine.events])
+        listed("transition", path, _transition_names(machine))
 
 
 def _diff_scope(found: _Found, kind: str, machine: str, before: tuple[Any, ...],
@@ -340,24 +406,9 @@ def _diff_machines(found: _Found, old_parent: str, parent: str, before: tuple[Ma
         _diff_machine(found, renamed_from, renamed_to)
         return
     for machine in came:
-        found.added.extend(_subtree(machine, parent))
+        found.subtree(machine, parent, added=True)
     for machine in gone:
-        found.removed.extend(_subtree(machine, old_parent))
-
-
-def _subtree(machine: Machine, parent: str) -> list[Element]:
-    """The elements of a machine and of everything in it (keys only: contents are looked
-    up on demand, in `Contents`)."""
-    path = machine.path
-    found = [Element("machine", parent, machine.name)]
-    found.extend(_elements("state", path, [state.name for state in machine.states]))
-    for state in machine.states:
-        for nested in state.machines:
-            found.extend(_subtree(nested, f"{path}/{state.name}"))
-    found.extend(_elements("var", path, [var.name for var in machine.variables]))
-    found.extend(_elements("event", path, [event.name for event in machine.events]))
-    found.extend(_elements("transition", path, _transition_names(machine)))
-    return found
+        found.subtree(machine, old_parent, added=False)
 
 
 def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
@@ -373,9 +424,8 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
     if not same_nodes(old.transitions, new.transitions) and old.transitions != new.transitions:
         before, after = _transition_names(old), _transition_names(new)
         kept, dropped = set(before), set(after)
-        found.added.extend(_elements("transition", path, [t for t in after if t not in kept]))
-        found.removed.extend(_elements("transition", old.path,
-                                       [t for t in before if t not in dropped]))
+        found.add("transition", path, [t for t in after if t not in kept])
+        found.remove("transition", old.path, [t for t in before if t not in dropped])
     old_states = {state.name: state for state in old.states}
     came: list[State] = []
     for state in new.states:
@@ -384,7 +434,7 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
             came.append(state)
         elif not same_node(previous, state) and previous != state:
             if state_content(previous) != state_content(state):
-                found.changed.append(Element("state", path, state.name))
+                found.change("state", path, state.name)
             _diff_machines(found, f"{old.path}/{state.name}", f"{path}/{state.name}",
                            previous.machines, state.machines)
     gone = list(old_states.values())
@@ -396,13 +446,13 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
                        renamed_from.machines, renamed_to.machines)
         return
     for state in came:
-        found.added.append(Element("state", path, state.name))
+        found.add("state", path, [state.name])
         for nested in state.machines:
-            found.added.extend(_subtree(nested, f"{path}/{state.name}"))
-    found.removed.extend(_elements("state", old.path, [state.name for state in gone]))
+            found.subtree(nested, f"{path}/{state.name}", added=True)
+    found.remove("state", old.path, [state.name for state in gone])
     for state in gone:
         for nested in state.machines:
-            found.removed.extend(_subtree(nested, f"{old.path}/{state.name}"))
+            found.subtree(nested, f"{old.path}/{state.name}", added=False)
 
 
 def diff_elements(before: Mapping[Element, Content], after: Mapping[Element, Content]

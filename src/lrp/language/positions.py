@@ -192,6 +192,19 @@ def memos(nodes: Iterable[Node], compute: Callable[[Node], Value]) -> list[Value
     return found
 
 
+def origins(nodes: Iterable[Node]) -> list[Node]:
+    """`origin` of each node, in one loop."""
+    found: list[Node] = []
+    append, get_shift = found.append, _SHIFT.__get__
+    for node in nodes:
+        try:
+            shift = get_shift(node)
+        except AttributeError:  # unpickled: built without __post_init__
+            shift = None
+        append(node if shift is None else shift[0])
+    return found
+
+
 def same_node(a: Any, b: Any) -> bool:
     """Are `a` and `b` one node, or moved copies of one node? Then they compare equal, as
     positions never count in comparisons; answered without comparing their contents."""

@@ -9,16 +9,16 @@ their new paths, removed instances are discarded, variables are dropped, renamed
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from ..language.blocks import block_warnings, state_blocks
+from ..language.blocks import block_warnings
 from ..language.diff import Element
 from ..language.errors import LRPSyntaxError
 from ..language.incremental import reparse
 from ..language.modules import link
 from ..language.parser import parse
-from ..language.positions import origin
+from ..language.positions import origins
 from ..language.syntax import Block, Program, Spawn, State, Var
 from .instances import Instance
 from .planner import LiveInstance, UpdatePlan, plan_update
@@ -110,20 +110,19 @@ class LiveUpdates:
         plan = plan_update(old, new, live, self.update_policy)
         self._apply(plan, new)
         self._report_python_warnings(_new_blocks(plan, new))
-        changes = plan.changes
+        added, removed, changed = plan.changes.listed()
         return UpdateResult(
-            True, None, tuple(map(str, changes.added)), tuple(map(str, changes.removed)),
-            tuple(map(str, changes.changed)), list(plan.renamed),
+            True, None, added, removed, changed, list(plan.renamed),
             [restart.entry() for restart in plan.restarts], time=now,
         )
 
-    def _report_python_warnings(self, blocks: Iterable[Block]) -> None:
+    def _report_python_warnings(self, blocks: Sequence[Block]) -> None:
         """Python's compile warnings in these blocks, as warnings at their line and column."""
         program = self._version.program
         found: list[tuple[str, int, int, str]] = []
-        for block in blocks:
-            if not origin(block).code.warnings:  # not `block.code`: a moved block's code is
-                continue  # moved when first read, and most blocks have no warnings
+        for block, parsed in zip(blocks, origins(blocks), strict=True):
+            if not parsed.code.warnings:  # not `block.code`: a moved block's code is moved
+                continue  # when first read, and most blocks have no warnings
             source = program.source_of(block.span)  # a module's block: its file's text
             if source is not None:
                 found.extend((block.span.file or "", line, column, message)
@@ -245,30 +244,43 @@ class LiveUpdates:
                                      f" of machine '{machine.name}'", machine.variables)
 
 
-def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> Iterator[Block]:
-    """The blocks of the elements an update added or changed."""
+def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> list[Block]:
+    """The blocks of the elements an update added or changed (a machine split in two adds
+    thousands of states: their blocks are gathered in one loop)."""
     changes = plan.changes
+    found: list[Block] = []
+    append = found.append
     inline: set[str] = set()  # machines with added transitions: their inline events
     states, machines = new.index.states, new.index.machines
     for element in (*changes.added, *changes.changed):
-        if element.kind == "state":  # the most numerous when a machine moves
+        kind = element.kind
+        if kind == "state":  # the most numerous when a machine moves
             state = states.get(element.machine, _NO_STATES).get(element.name)
             if state is not None:
-                yield from state_blocks(state)
+                for item in state.onentry:
+                    if type(item) is Block:
+                        append(item)
+                if state.running is not None:
+                    append(state.running)
+                if state.onexit is not None:
+                    append(state.onexit)
+            continue
+        if kind == "transition":
+            inline.add(element.machine)
             continue
         machine = machines.get(element.machine)
-        if element.kind == "var":
+        if kind == "var":
             scope = machine.variables if machine is not None else new.program.variables
-            yield from (var.init for var in scope if var.name == element.name)
-        elif element.kind == "event" and machine is not None:
+            found.extend(var.init for var in scope if var.name == element.name)
+        elif kind == "event" and machine is not None:
             event = machine.event(element.name)
             if event is not None:
-                yield event.block
-        elif element.kind == "transition" and machine is not None:
-            inline.add(machine.path)
+                append(event.block)
     for path in inline:
-        transitions = new.index.machines[path].transitions
-        yield from (t.trigger for t in transitions if isinstance(t.trigger, Block))
+        if path in machines:
+            found.extend(t.trigger for t in machines[path].transitions
+                         if type(t.trigger) is Block)
+    return found
 
 
 _NO_STATES: dict[str, State] = {}
