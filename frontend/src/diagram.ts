@@ -194,26 +194,29 @@ export class Diagram {
       t.textContent = "∗";
       return { g, title: el("title", {}, g) };
     }
+    // Shapes at absolute coordinates, no `transform` on the group: a transform is a paint
+    // property of its own for the browser, and 300 of them made every frame of the page
+    // (the editor's too) re-layerize 300 paint chunks.
     const g = el("g", {
       class: "lrp-node" + (spawns ? " lrp-spawns" : ""),
       "data-lrp-state": `${this.instancePath}/${name}`,
       "data-active": "false",
-      transform: `translate(${b.x},${b.y})`,
     }, parent);
-    el("rect", { width: b.w, height: b.h, rx: 9 }, g);
+    const { x, y } = b;
+    el("rect", { x, y, width: b.w, height: b.h, rx: 9 }, g);
     if (spawns) {
-      el("rect", { class: "lrp-spawn-inner", x: 3, y: 3, width: b.w - 6, height: b.h - 6, rx: 7 }, g);
-      const icon = el("text", { class: "lrp-spawn-icon", x: b.w - 18, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
+      el("rect", { class: "lrp-spawn-inner", x: x + 3, y: y + 3, width: b.w - 6, height: b.h - 6, rx: 7 }, g);
+      const icon = el("text", { class: "lrp-spawn-icon", x: x + b.w - 18, y: y + b.h / 2 + 5, "text-anchor": "middle" }, g);
       icon.textContent = "⊞";
     }
-    const label = el("text", { x: spawns ? (b.w - 16) / 2 : b.w / 2, y: b.h / 2 + 5, "text-anchor": "middle" }, g);
+    const label = el("text", { x: x + (spawns ? (b.w - 16) / 2 : b.w / 2), y: y + b.h / 2 + 5, "text-anchor": "middle" }, g);
     label.textContent = name;
     const title = el("title", {}, g);
     g.addEventListener("click", (ev) => {
       if ((ev as MouseEvent).detail >= 0 && !this.dragged && this.def) this.hooks.onState(name, this.def);
     });
     // the breakpoint dot, at the node's top-left corner, as an editor's gutter
-    const dot = el("circle", { class: "lrp-bp-toggle", "data-lrp-breakpoint-toggle": "", cx: 1, cy: 1, r: 6 }, g);
+    const dot = el("circle", { class: "lrp-bp-toggle", "data-lrp-breakpoint-toggle": "", cx: x + 1, cy: y + 1, r: 6 }, g);
     el("title", {}, dot).textContent = `breakpoint on entering ${name}: click to set or clear`;
     dot.addEventListener("click", (ev) => {
       ev.stopPropagation();
