@@ -36,7 +36,7 @@ from .files import (
     newline_of,
     to_editor,
 )
-from .protocol import diagnostic_json, program_message, update_message
+from .protocol import ProgramEncoder, diagnostic_json, program_message, update_message
 
 SAVE_AFTER_S = 0.3  # after the last change...
 SAVE_WITHIN_S = 1.0  # ...but never later than this after the first unsaved one
@@ -78,6 +78,7 @@ class Document:
         self._started_with_program = runner.has_program
         self._unsaved_since = 0.0
         self._parsed: Program | None = None  # the last text that parsed, before linking
+        self._program_json = ProgramEncoder()  # each version's `program`, encoded once
 
     # -- texts --------------------------------------------------------------------------
 
@@ -189,7 +190,8 @@ class Document:
         view = self.runner.view().run
         if view is not None and view.program_version != self.program_version_sent:
             self.program_version_sent = view.program_version
-            self._send(program_message(view.program, view.program_version), None, None)
+            self._send(self._program_json.message(view.program, view.program_version), None,
+                       None)
 
     def program(self) -> dict[str, Any] | None:
         """The `program` message of the running program (None before one runs)."""

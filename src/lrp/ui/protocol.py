@@ -15,7 +15,7 @@ from typing import Any
 
 from ..language import Program
 from ..language.errors import Diagnostic
-from ..language.syntax import Block, Machine, Spawn, Transition
+from ..language.syntax import Block, Machine, Spawn, State, Transition
 from ..runtime.records import Notification, UpdateResult
 from ..runtime.snapshot import to_json
 from ..runtime.view import InstanceView, RunView
@@ -36,7 +36,20 @@ class ProtocolError(Exception):
 
 
 def encode(message: dict[str, Any]) -> str:
+    if type(message) is Encoded:
+        return message.text
     return json.dumps(message, separators=(",", ":"), allow_nan=False)
+
+
+class Encoded(dict[str, Any]):
+    """A message whose JSON text was made once (`encode` returns it): a `program` goes to
+    every page alike. Its dict holds only what routing reads (`type` and the version)."""
+
+    __slots__ = ("text",)
+
+    def __init__(self, text: str, **fields: Any) -> None:
+        super().__init__(fields)
+        self.text = text
 
 
 # -- structure -----------------------------------------------------------------------------
@@ -75,6 +88,60 @@ def _machine(machine: Machine) -> dict[str, Any]:
 def program_message(program: Program, version: int) -> dict[str, Any]:
     return {"type": "program", "program_version": version, "filename": program.filename,
             "machines": [_machine(m) for m in program.all_machines()]}
+
+
+class ProgramEncoder:
+    """`program` messages as JSON text, byte for byte `encode(program_message(...))`, made
+    from the JSON of each state and transition kept across versions: a keystroke in a
+    300-state machine changes one state, and encoding the other 599 elements again cost
+    the server about 2 ms per edit. One per document (nothing is shared between runs); it
+    forgets everything once it holds `limit` elements."""
+
+    def __init__(self, limit: int = 50_000) -> None:
+        self._json: dict[tuple[Any, ...], str] = {}
+        self._limit = limit
+
+    def message(self, program: Program, version: int) -> Encoded:
+        if len(self._json) > self._limit:
+            self._json.clear()
+        head = encode({"type": "program", "program_version": version,
+                       "filename": program.filename})
+        machines = ",".join(self._machine(m) for m in program.all_machines())
+        return Encoded(f'{head[:-1]},"machines":[{machines}]}}', type="program",
+                       program_version=version)
+
+    def _machine(self, machine: Machine) -> str:
+        parts = machine.path.split("/")
+        head = encode({"path": machine.path, "name": machine.name, "line": machine.span.line,
+                       "parent": "/".join(parts[:-2]) or None})
+        states = ",".join(self._state(s) for s in machine.states)
+        tail = encode({"variables": [v.name for v in machine.variables],
+                       "events": [e.name for e in machine.events]})
+        transitions = ",".join(self._transition(i, t)
+                               for i, t in enumerate(machine.transitions))
+        return (f'{head[:-1]},"states":[{states}],{tail[1:-1]},'
+                f'"transitions":[{transitions}]}}')
+
+    def _state(self, state: State) -> str:
+        key = (state.name, state.span.line, tuple(m.path for m in state.machines),
+               tuple(item.machine for item in state.onentry if isinstance(item, Spawn)))
+        text = self._json.get(key)
+        if text is None:
+            text = self._json[key] = encode({"name": key[0], "line": key[1],
+                                             "machines": list(key[2]),
+                                             "spawns": list(key[3])})
+        return text
+
+    def _transition(self, position: int, transition: Transition) -> str:
+        trigger = transition.trigger
+        key = (position, transition.kind, transition.name, transition.source,
+               transition.target, transition.span.line,
+               ("block", trigger.text) if isinstance(trigger, Block) else trigger,
+               type(trigger))
+        text = self._json.get(key)
+        if text is None:
+            text = self._json[key] = encode(_transition(position, transition))
+        return text
 
 
 def diagnostic_json(diagnostic: Diagnostic) -> dict[str, Any]:
