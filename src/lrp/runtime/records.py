@@ -6,48 +6,93 @@ The trace, the UI and the tests all read these. Each has a `kind` and a JSON-rea
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import FrozenInstanceError, dataclass, field
 from typing import Any
 
 from ..language.errors import Codes, LRPSyntaxError
 
+_FIELDS = ("kind", "time", "path", "name", "source", "target", "state", "message", "step")
 
-@dataclass(frozen=True, slots=True, init=False)
-class Record:
+
+class _RecordSlots:
+    """A `Record`'s slots, still writable: each record is filled in as one of these, then
+    becomes a `Record` (the same layout). Records are made several times a step, and
+    filling the slots of a class that forbids assignment (through `object.__setattr__` or
+    the slots' descriptors, as a frozen dataclass does) costs as much again as the rest."""
+
+    __slots__ = _FIELDS
+
+    kind: str
+    time: float
+    path: str
+    name: str | None
+    source: str | None
+    target: str | None
+    state: str | None
+    message: str | None
+    step: int | None
+
+
+class Record(_RecordSlots):
     """A transition fired, or a state entered or exited, in instance `path` at `time` (ms).
 
     For ``transition``: `name` is its label, `source` and `target` the states. For ``enter``
     and ``exit``: `state` is the state. ``restart`` and ``start`` say why in `message`. For
     ``breakpoint`` (the run paused at the end of step `step`): `name` is the breakpoint,
     `message` what hit it.
+
+    Immutable, compared and hashed by its fields, like a frozen dataclass (assigning a field
+    raises `dataclasses.FrozenInstanceError`); only cheaper to make.
     """
 
-    kind: str  # "transition", "enter", "exit", "spawn", "stop", "restart", "breakpoint"
-    time: float
-    path: str
-    name: str | None = None
-    source: str | None = None
-    target: str | None = None
-    state: str | None = None
-    message: str | None = None
-    step: int | None = None
+    __slots__ = ()
+    __match_args__ = ("kind", "time", "path", "name", "source", "target", "state", "message",
+                      "step")
 
-    def __init__(self, kind: str, time: float, path: str, name: str | None = None,
-                 source: str | None = None, target: str | None = None,
-                 state: str | None = None, message: str | None = None,
-                 step: int | None = None) -> None:
-        # Records are made several times a step: the slots are set through their
-        # descriptors, not through object.__setattr__ as a frozen dataclass's own __init__
-        # does (a third of the cost).
-        _KIND(self, kind)
-        _TIME(self, time)
-        _PATH(self, path)
-        _NAME(self, name)
-        _SOURCE(self, source)
-        _TARGET(self, target)
-        _STATE(self, state)
-        _MESSAGE(self, message)
-        _STEP(self, step)
+    def __new__(cls, kind: str, time: float, path: str, name: str | None = None,
+                source: str | None = None, target: str | None = None,
+                state: str | None = None, message: str | None = None,
+                step: int | None = None) -> Record:
+        record: Any = _make(_RecordSlots)
+        record.kind = kind
+        record.time = time
+        record.path = path
+        record.name = name
+        record.source = source
+        record.target = target
+        record.state = state
+        record.message = message
+        record.step = step
+        record.__class__ = cls  # from now on, frozen
+        made: Record = record
+        return made
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise FrozenInstanceError(f"cannot assign to field {name!r}")
+
+    def __delattr__(self, name: str) -> None:
+        raise FrozenInstanceError(f"cannot delete field {name!r}")
+
+    def _fields(self) -> tuple[Any, ...]:
+        return (self.kind, self.time, self.path, self.name, self.source, self.target,
+                self.state, self.message, self.step)
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        assert isinstance(other, Record)
+        return self._fields() == other._fields()
+
+    def __hash__(self) -> int:
+        return hash(self._fields())
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{name}={value!r}" for name, value in zip(_FIELDS, self._fields(),
+                                                                    strict=True))
+        return f"{type(self).__qualname__}({shown})"
+
+    def __reduce__(self) -> tuple[type[Record], tuple[Any, ...]]:
+        return (type(self), self._fields())  # copies and pickles: made again by `__new__`
 
     def to_dict(self) -> dict[str, Any]:
         data: dict[str, Any] = {"time": self.time, "kind": self.kind, "instance": self.path}
@@ -58,8 +103,7 @@ class Record:
         return data
 
 
-_KIND, _TIME, _PATH, _NAME, _SOURCE, _TARGET, _STATE, _MESSAGE, _STEP = (
-    vars(Record)[member.name].__set__ for member in fields(Record))
+_make = object.__new__
 
 
 @dataclass(frozen=True, slots=True)
