@@ -77,15 +77,17 @@ def make_runner(
     live update; each runs inside `holding()`, which lets the observers see the update
     before the records it caused (`lrp.cli.report.InOrder`)."""
 
+    ticks, duration_ms = limits.ticks, limits.duration_ms  # asked before every step
+
     def stop_reason(runner: Runner) -> str | None:
         if tally.reached:
             return f"{tally.until} became active"
-        if limits.ticks is not None and runner.steps >= limits.ticks:
-            return f"--ticks {limits.ticks} reached"
-        interpreter = runner.interpreter
-        if (limits.duration_ms is not None and interpreter is not None
-                and interpreter.time() >= limits.duration_ms):
-            return f"--duration {limits.duration_ms / 1000.0:g} s reached"
+        if ticks is not None and runner.steps >= ticks:
+            return f"--ticks {ticks} reached"
+        if duration_ms is not None:
+            interpreter = runner.interpreter
+            if interpreter is not None and interpreter.time() >= duration_ms:
+                return f"--duration {duration_ms / 1000.0:g} s reached"
         return None
 
     def apply_edits(runner: Runner) -> None:

@@ -88,8 +88,10 @@ class SimBackend:
         self.noise = noise
         self.plot = plot
         self._simulation: Simulation | None = None
-        self._advance: Callable[[float], None] | None = None  # the simulation's, after setup
         self._root_states: dict[str, str] = {}
+        #: After every step (`RobotBackend.after_step`): the simulation's own `advance` once
+        #: it is built, so a step costs no call of this backend's.
+        self.after_step: Callable[[float], None] = self._not_set_up
 
     def setup(self) -> None:
         """Build the simulation (the world's floor and obstacle maps)."""
@@ -103,7 +105,7 @@ class SimBackend:
             )
         except WorldError as error:
             raise BackendError(f"error: {error}") from None
-        self._advance = self._simulation.advance
+        self.after_step = self._simulation.advance
 
     @property
     def simulation(self) -> Simulation:
@@ -125,22 +127,38 @@ class SimBackend:
     def on_record(self, record: RunEvent) -> None:
         """Label the trajectory with the active states of the root instances, from the
         moment a transition is taken (so a blocking ``lrp.sleep`` in the target's onentry
-        counts for the target)."""
-        if isinstance(record, UpdateResult):
-            self._rename(record.renamed)
+        counts for the target). The label is rebuilt only when a root's state changes:
+        most records are of nested instances, or re-enter the state a transition named."""
+        if type(record) is not Record:
+            if isinstance(record, UpdateResult):
+                self._rename(record.renamed)
             return
-        if not isinstance(record, Record) or "/" in record.path:
+        path = record.path
+        if "/" in path:
             return
-        if record.kind == "restart" and not record.path:  # all discarded; the spawns follow
-            self._root_states.clear()
-        elif record.kind in ("spawn", "enter"):  # enter: a root restarted or re-entered
-            self._root_states[record.path] = record.state or ""
-        elif record.kind == "transition":
-            self._root_states[record.path] = record.target or ""
-        elif record.kind == "stop":
-            self._root_states.pop(record.path, None)
+        kind = record.kind
+        states = self._root_states
+        if kind == "transition":
+            state = record.target or ""
+        elif kind == "enter" or kind == "spawn":  # enter: a root restarted or re-entered
+            state = record.state or ""
+        elif kind == "stop":
+            if states.pop(path, None) is None:
+                return
+            self._relabel()
+            return
+        elif kind == "restart" and not path:  # all discarded; the spawns follow
+            if states:
+                states.clear()
+                self._relabel()
+            return
         else:
             return
+        if states.get(path) != state:
+            states[path] = state
+            self._relabel()
+
+    def _relabel(self) -> None:
         label = ", ".join(f"{path}/{state}" for path, state in self._root_states.items())
         self.simulation.set_label(label or None)
 
@@ -157,14 +175,11 @@ class SimBackend:
                 if states.get(machine) == state:
                     states[machine] = new.split("/")[1]
         self._root_states = states
-        label = ", ".join(f"{path}/{state}" for path, state in states.items())
-        self.simulation.set_label(label or None)
+        self._relabel()
 
-    def after_step(self, dt_ms: float) -> None:
-        advance = self._advance  # after every step: no property chain
-        if advance is None:
-            raise RuntimeError("SimBackend.setup() has not been called")
-        advance(dt_ms)
+    @staticmethod
+    def _not_set_up(dt_ms: float) -> None:
+        raise RuntimeError("SimBackend.setup() has not been called")
 
     def distance_mm(self) -> float:
         return self.simulation.distance_mm

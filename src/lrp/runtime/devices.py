@@ -87,14 +87,28 @@ class Motor:
 
     def forward(self, distance: float) -> None:
         """Queue `distance` mm of forward travel."""
-        travel = _distance(distance, self._name, "forward")
+        # A command a step: a plain int or a finite float is checked here without a call
+        # (x - x is 0 only for finite x); anything else takes `_distance`'s way.
+        kind = type(distance)
+        if kind is int:
+            travel = float(distance)
+        elif kind is float and distance - distance == 0.0:
+            travel = distance
+        else:
+            travel = _distance(distance, self._name, "forward")
         queue = self._queue
         for wheel in self._wheels:
             queue(wheel, travel)
 
     def backward(self, distance: float) -> None:
         """Queue `distance` mm of backward travel."""
-        travel = _distance(distance, self._name, "backward")
+        kind = type(distance)  # as in `forward`
+        if kind is int:
+            travel = float(distance)
+        elif kind is float and distance - distance == 0.0:
+            travel = distance
+        else:
+            travel = _distance(distance, self._name, "backward")
         queue = self._queue
         for wheel in self._wheels:
             queue(wheel, -travel)

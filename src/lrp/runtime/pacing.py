@@ -22,7 +22,8 @@ MIN_SPEED, MAX_SPEED = 1.0, 10.0
 
 class Pacer(Protocol):
     """Given the clock of the run after a step (`now_ms`), the seconds of wall time to wait
-    before the next one."""
+    before the next one. A pacer may also have a `free` attribute: while it is true, `pace`
+    would return 0 whatever the clock, and a runner does not ask."""
 
     def pace(self, now_ms: float) -> float: ...
 
@@ -35,9 +36,20 @@ class Pacing:
     def __init__(self, delay_ms: float = 0.0, speed: float = math.inf,
                  wall: Callable[[], float] = time.perf_counter) -> None:
         self._wall = wall
-        self.delay_ms = delay_ms
+        self._delay_ms = delay_ms
         self._speed = speed
         self._origin: tuple[float, float] | None = None  # (wall s, run ms) of the reference
+        #: True while `pace` is always 0 (no delay, infinite speed): a runner need not ask.
+        self.free = delay_ms <= 0 and math.isinf(speed)
+
+    @property
+    def delay_ms(self) -> float:
+        return self._delay_ms
+
+    @delay_ms.setter
+    def delay_ms(self, value: float) -> None:
+        self._delay_ms = value
+        self.free = value <= 0 and math.isinf(self._speed)
 
     @property
     def speed(self) -> float:
@@ -49,9 +61,10 @@ class Pacing:
             raise ValueError(f"speed must be a positive factor or infinite, got {value!r}")
         self._speed = value
         self._origin = None  # measure the new factor from the next step on
+        self.free = self._delay_ms <= 0 and math.isinf(value)
 
     def pace(self, now_ms: float) -> float:
-        wait = self.delay_ms / 1000.0
+        wait = self._delay_ms / 1000.0
         if math.isinf(self._speed):
             return wait
         wall = self._wall()

@@ -40,6 +40,8 @@ T = TypeVar("T")
 IDLE_WAKE_S = 0.05
 #: The window (s of wall time) over which steps per second are measured.
 RATE_WINDOW_S = 1.0
+#: While running, how often (s) the loop looks for a newer interpreter view to publish.
+VIEW_LOOK_S = 0.001
 
 RUNNING, PAUSED, STOPPED = "running", "paused", "stopped"
 
@@ -116,7 +118,8 @@ class Runner:
         self.step_ms = step_ms
         self.pacing: Pacer = pacing if pacing is not None else Pacing()
         self.feed: Feed[RunEvent] = feed if feed is not None else Feed()
-        self.observers: tuple[Observer, ...] = (self.feed, *observers)
+        self.observers: tuple[Observer, ...] = (self._heard, *observers)
+        self._hit = False  # a breakpoint record was heard since the last look
         self.should_stop = should_stop
         self.between_steps = between_steps
         self._around_update = around_update
@@ -267,8 +270,11 @@ class Runner:
                 self._follow_pause(self.interpreter)
                 self._publish()
             commands = self._commands
+            wall = self._wall
             clocked: Interpreter | None = None
-            clock_now: Callable[[], float] = self._wall
+            clock_now: Callable[[], float] = wall
+            after_step: Callable[[float], None] = self.backend.after_step
+            looked_at = -IDLE_WAKE_S  # when the interpreter's view was last looked at
             while True:
                 if not commands.empty():  # the usual case between two steps: none queued
                     self._apply_commands()
@@ -285,18 +291,51 @@ class Runner:
                     self._publish()
                     self._wait(IDLE_WAKE_S)
                     continue
-                self._take_step(interpreter)
-                if interpreter is not clocked:  # the backend's clock, looked up once a run
+                if interpreter is not clocked:  # looked up once a run, not once a step
                     clocked, clock_now = interpreter, self.backend.clock.now
-                wait = self.pacing.pace(clock_now())
-                if wait > 0:
-                    self._wait(wait)
+                    after_step = self.backend.after_step
+                # `_take_step`, written out: this is the loop of every `--speed max` run
+                if self._before_step is not None:
+                    self._before_step()
+                self._step_started = started = wall()
+                try:
+                    interpreter.step()
+                finally:
+                    self._step_started = None
+                if self._hit:  # the interpreter paused itself (a breakpoint)
+                    self._hit = False
+                    self._follow_pause(interpreter)
+                self.steps += 1
+                after_step(self.step_ms)
+                if self.between_steps is not None:
+                    self.between_steps(self)
+                if self._paused:
+                    self._publish()
+                elif started - looked_at >= VIEW_LOOK_S:
+                    # Running: publish only when the interpreter published a new view (at
+                    # most every few ms), so a fast loop does not build a view per step.
+                    looked_at = started
+                    if self._view.run is not interpreter.last_view():
+                        self._publish(fresh=False)
+                pacing = self.pacing
+                if not getattr(pacing, "free", False):  # a pacing that may wait
+                    wait = pacing.pace(clock_now())
+                    if wait > 0:
+                        self._wait(wait)
         finally:
             self._stopping = True
             with self._submitting:
                 self._ended.set()
             self._publish()
             self._fail_pending()
+
+    def _heard(self, event: RunEvent) -> None:
+        """Everything the interpreter tells its subscribers: to the feed; a breakpoint
+        record also means the interpreter may have paused itself (looked at after the
+        step, rather than asking the interpreter after every step)."""
+        self.feed.append(event)
+        if event.kind == "breakpoint":
+            self._hit = True
 
     def _follow_pause(self, interpreter: Interpreter) -> None:
         """The interpreter paused itself (a breakpoint was hit): the run is paused."""
@@ -312,7 +351,8 @@ class Runner:
             record = interpreter.step()
         finally:
             self._step_started = None
-        if interpreter.paused:  # the interpreter paused itself (a breakpoint)
+        if self._hit:  # the interpreter paused itself (a breakpoint)
+            self._hit = False
             self._follow_pause(interpreter)
         self.steps += 1
         self.backend.after_step(self.step_ms)
