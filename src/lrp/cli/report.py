@@ -1,5 +1,9 @@
 """What `lrp run` shows: a readable log on stderr and a JSON-lines trace, both fed by the
-interpreter's records (`Record`, `Notification`, `UpdateResult`) through `subscribe`."""
+interpreter's records (`Record`, `Notification`, `UpdateResult`) through `subscribe`.
+
+Each line is written and flushed as it comes, unless the output is batched (`batch()`, for a
+run that never waits, whose output no terminal shows): lines are then gathered and written
+together by a `Flusher`, every `FLUSH_EVERY_S` and when the batch ends."""
 
 from __future__ import annotations
 
@@ -7,19 +11,38 @@ import json
 import re
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from typing import Any, TextIO
+from typing import Any, Protocol, TextIO
 
 from ..runtime import Notification, Record, UpdateResult
 from .guard import describe_os_error, silence
 
 QUIET, NORMAL, VERBOSE = 0, 1, 2
 
+#: The record kinds the log prints at each verbosity (`Log.describe` says how).
+SHOWN = {
+    QUIET: frozenset({"restart", "breakpoint"}),
+    NORMAL: frozenset({"restart", "breakpoint", "transition", "spawn", "stop"}),
+    VERBOSE: frozenset({"restart", "breakpoint", "transition", "spawn", "stop", "enter",
+                        "exit"}),
+}
+
+#: How often (s) a batched output is written out at the latest.
+FLUSH_EVERY_S = 0.2
+
 
 def stamp(time_ms: float) -> str:
     """``[   1.230 s]``: interpreter time at the start of a log line."""
     return f"[{time_ms / 1000.0:8.3f} s]"
+
+
+def interactive(stream: TextIO) -> bool:
+    """Whether `stream` is a terminal (someone reads it as it is written)."""
+    try:
+        return stream.isatty()
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 class Log:
@@ -33,9 +56,15 @@ class Log:
         self.verbosity = verbosity
         self.failed: OSError | None = None  # the stream could not be written: log no more
         self._lock = threading.Lock()  # the slow-block watchdog writes from its thread
+        self._pending: list[str] | None = None  # batched: the lines not written yet
 
     def __call__(self, record: Any) -> None:
-        if isinstance(record, Notification):
+        if type(record) is Record:  # most records; most of those are not printed
+            if record.kind in SHOWN[self.verbosity]:
+                line = self.describe(record)
+                if line is not None:
+                    self.write(f"{stamp(record.time)} {line}")
+        elif isinstance(record, Notification):
             self.write(record.render(self.filename))
         elif isinstance(record, UpdateResult):
             self.update(record)
@@ -78,10 +107,34 @@ class Log:
     def write(self, line: str) -> None:
         if self.failed is not None:
             return
+        with self._lock:
+            if self._pending is not None:
+                self._pending.append(line)
+            else:
+                self._put(line + "\n")
+
+    def batch(self, on: bool = True) -> None:
+        """Gather lines from now on (written by `flush`); off: write what is gathered,
+        then each line as it comes again."""
+        with self._lock:
+            pending, self._pending = self._pending, [] if on else None
+            if pending:
+                self._put("".join(line + "\n" for line in pending))
+
+    def flush(self) -> None:
+        """Write the lines gathered so far (batched), in one write and one flush."""
+        with self._lock:
+            pending = self._pending
+            if pending:
+                self._pending = []
+                self._put("".join(line + "\n" for line in pending))
+
+    def _put(self, text: str) -> None:  # with the lock held
+        if self.failed is not None:
+            return
         try:
-            with self._lock:  # one write and one flush: a line per transition at --speed max
-                self.stream.write(line + "\n")
-                self.stream.flush()
+            self.stream.write(text)
+            self.stream.flush()
         except OSError as error:  # stderr on a full disk or a closed pipe: the robot goes on
             self.failed = error
             if self.stream is sys.stderr:
@@ -104,6 +157,7 @@ class Trace:
         self.name = name
         self.problem: str | None = None
         self._lock = threading.Lock()  # the slow-block watchdog traces from its thread
+        self._pending: list[str] | None = None  # batched: the lines not written yet
 
     def __call__(self, record: Any) -> None:
         to_dict = getattr(record, "to_dict", None)
@@ -141,11 +195,35 @@ class Trace:
         with self._lock:
             if self.problem is not None:
                 return
-            try:
-                self.stream.write(line)
-                self.stream.flush()
-            except OSError as error:
-                self.stopped(error)
+            if self._pending is not None:
+                self._pending.append(line)
+                return
+            self._put(line)
+
+    def batch(self, on: bool = True) -> None:
+        """Gather lines from now on (written by `flush`); off: write what is gathered,
+        then each line as it comes again."""
+        with self._lock:
+            pending, self._pending = self._pending, [] if on else None
+            if pending:
+                self._put("".join(pending))
+
+    def flush(self) -> None:
+        """Write the lines gathered so far (batched), in one write and one flush."""
+        with self._lock:
+            pending = self._pending
+            if pending:
+                self._pending = []
+                self._put("".join(pending))
+
+    def _put(self, text: str) -> None:  # with the lock held
+        if self.problem is not None:
+            return
+        try:
+            self.stream.write(text)
+            self.stream.flush()
+        except OSError as error:
+            self.stopped(error)
 
     def stopped(self, error: OSError) -> None:
         """Writing failed with `error`: write no more, and say why in `problem`."""
@@ -157,6 +235,7 @@ class Trace:
 
     def close(self) -> None:
         """Close the trace file (not stdout); a failure to write its end sets `problem`."""
+        self.batch(False)
         try:
             if self.stream is sys.stdout:
                 self.stream.flush()
@@ -168,6 +247,45 @@ class Trace:
                 self.stream.close()
             except OSError:
                 pass  # the data was already lost; nothing more to close
+
+
+class Batched(Protocol):
+    """An output that can gather its lines (`Log`, `Trace`)."""
+
+    def batch(self, on: bool = True) -> None: ...
+
+    def flush(self) -> None: ...
+
+
+class Flusher:
+    """Batches `outputs` while a run goes on: each is written out every `every_s` seconds
+    (on a daemon thread of its own, so lines never wait for the next record) until `stop()`,
+    which writes what is left and ends the batch."""
+
+    def __init__(self, outputs: Sequence[Batched], every_s: float = FLUSH_EVERY_S) -> None:
+        self.outputs = tuple(outputs)
+        self.every_s = every_s
+        self._stopped = threading.Event()
+        self._thread = threading.Thread(target=self._serve, name="lrp-flush", daemon=True)
+
+    def start(self) -> Flusher:
+        for output in self.outputs:
+            output.batch()
+        self._thread.start()
+        return self
+
+    def _serve(self) -> None:
+        while not self._stopped.wait(self.every_s):
+            for output in self.outputs:
+                output.flush()
+
+    def stop(self) -> None:
+        """Write out what is gathered and stop batching (once the thread has ended)."""
+        self._stopped.set()
+        if self._thread.is_alive():
+            self._thread.join()
+        for output in self.outputs:
+            output.batch(False)
 
 
 class InOrder:
@@ -214,12 +332,17 @@ class Tally:
         self.transitions = 0
         self.notifications = 0
         self.reached = False
+        # the instance path and the state of `until` (a state entered is one record of many)
+        path, _, state = (until or "").rpartition("/")
+        self._until = (path, state) if until is not None else None
 
     def __call__(self, record: Any) -> None:
-        if isinstance(record, Notification):
-            self.notifications += 1
-        elif isinstance(record, Record):
-            if record.kind == "transition":
+        if isinstance(record, Record):
+            kind = record.kind
+            if kind == "transition":
                 self.transitions += 1
-            elif record.kind == "enter" and f"{record.path}/{record.state}" == self.until:
+            elif kind == "enter" and self._until is not None and \
+                    record.state == self._until[1] and record.path == self._until[0]:
                 self.reached = True
+        elif isinstance(record, Notification):
+            self.notifications += 1

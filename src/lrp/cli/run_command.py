@@ -35,7 +35,19 @@ from .option_types import (
     parse_speed,
 )
 from .outputs import Input, Output, check_outputs
-from .report import NORMAL, QUIET, VERBOSE, InOrder, Log, Tally, Trace, stamp
+from .report import (
+    NORMAL,
+    QUIET,
+    VERBOSE,
+    Batched,
+    Flusher,
+    InOrder,
+    Log,
+    Tally,
+    Trace,
+    interactive,
+    stamp,
+)
 from .ros_args import RosArgsCommand, passed_through
 from .runner import Limits, SlowBlockWarnings, make_runner
 from .signals import StopSignals, stop_reason
@@ -257,6 +269,7 @@ class Session:
         # What prints or traces records; the trace first, so a printed record is traced
         # whatever a signal interrupts.
         self.outputs = InOrder([self.log] if self.tracer is None else [self.tracer, self.log])
+        self.flusher: Flusher | None = None  # while the outputs are batched
 
     def now(self) -> float:
         """Interpreter time (0 before the program starts)."""
@@ -284,6 +297,9 @@ class Session:
         that); the exit status: 0, or 2 if the backend or an output failed."""
         signals = signals if signals is not None else StopSignals()
         signals.on_stop = self._note_running_block
+        batched = self._batched(pacer)
+        if batched:
+            self.flusher = Flusher(batched).start()
         try:
             try:
                 reason = self._loop(text, step_ms, pacer)
@@ -302,9 +318,24 @@ class Session:
         status = self._close(reason)
         return 2 if self.log.failed is not None else status
 
+    def _batched(self, pacer: Pacer) -> list[Batched]:
+        """The outputs written in chunks rather than line by line (at least every
+        `FLUSH_EVERY_S`, and all of it as the run ends): those no terminal shows, in a run
+        that never waits (``--speed max``, ``--clock manual``) and takes no input as it
+        goes (no ``--watch``, no ``--break``); a line per record would cost more than a step."""
+        if self.options.watch or self.options.breaks or not getattr(pacer, "free", False):
+            return []
+        outputs: list[Batched] = [self.log] if not interactive(self.log.stream) else []
+        if self.tracer is not None and not interactive(self.tracer.stream):
+            outputs.append(self.tracer)
+        return outputs
+
     def _loop(self, text: str, step_ms: float, pacer: Pacer) -> str:
         self.backend.setup()
-        observers: list[Any] = [self.backend.on_record, self.tally, self.outputs]
+        # Only a live update (--watch) needs the outputs held in order; without one they
+        # are subscribed themselves, a call less per record.
+        outputs = [self.outputs] if self.options.watch else self.outputs.observers
+        observers: list[Any] = [self.backend.on_record, self.tally, *outputs]
         prompt = None
         if self.options.breaks:
             from .breakprompt import BreakPrompt
@@ -354,8 +385,12 @@ class Session:
             pass  # the log says so on its next line
 
     def _close(self, reason: str | None = None) -> int:
-        """Stop watching, close the backend (the plot), end the trace with the summary,
-        then print the summary (none if `reason` is None); the exit status."""
+        """Write out what the outputs gathered, stop watching, close the backend (the
+        plot), end the trace with the summary, then print the summary (none if `reason` is
+        None); the exit status."""
+        if self.flusher is not None:
+            self.flusher.stop()
+            self.flusher = None
         if self.watcher is not None:
             self.watcher.close()
         status = 0
