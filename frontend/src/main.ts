@@ -1,6 +1,6 @@
 /** The page of `lrp edit`: connects to the server (docs/protocol.md) and wires the panes. */
 import "./app.css";
-import { AfterDraw } from "./after-draw";
+import { AfterDraw, HOLD_MS } from "./after-draw";
 import { PageBreakpoints, hitsEdge } from "./breakpoints";
 import { Connection } from "./connection";
 import { Controls } from "./controls";
@@ -67,8 +67,38 @@ function clearOldNotices(): void {
   for (const seq of noticeMarks.keys()) if (seq < lastAnswered) noticeMarks.delete(seq);
 }
 
+/**
+ * While a keystroke's diagram is on its way (from its edit going out until that diagram was
+ * painted, at most HOLD_MS), the live views wait: the machine tree, the variables, the status
+ * line, the simulator view and the diagram's active state, fired transition and timers. The
+ * frames of the keystroke then hold only the editor's and the diagram's work (at 30 state
+ * and simulator messages a second, about half of those frames also redrew them: some 5 ms of
+ * the page's main thread each). What arrived meanwhile is shown in the frame after.
+ */
+const live = { held: false, timer: 0, status: null as StateMsg | null };
+
+function holdLive(): void {
+  if (live.held) return; // typing on: the views still catch up every HOLD_MS
+  live.held = sim.hold = true;
+  live.timer = window.setTimeout(releaseLive, HOLD_MS);
+}
+
+function releaseLive(): void {
+  if (!live.held) return;
+  live.held = sim.hold = false;
+  window.clearTimeout(live.timer);
+  if (live.status) showStatus(live.status);
+  live.status = null;
+  schedule();
+}
+
+function showStatus(s: StateMsg): void {
+  controls.showState(s, (line) => { if (line != null) editor.goTo(line); });
+}
+
 const editor = new ProgramEditor($("lrp-editor"), {
   onEdit(text) {
+    holdLive();
     probe.editSent = performance.now();
     const seq = conn.send({ type: "edit", text, base_version: page.textVersion });
     if (seq) {
@@ -175,6 +205,7 @@ function values(name: string): unknown {
 
 function render(): void {
   frameQueued = false;
+  if (live.held && !page.structureDirty) return; // releaseLive() schedules the frame
   fixSelection();
   const def = page.selectedMachine ? page.machines.get(page.selectedMachine) : undefined;
   const instance = page.instances.find((i) => i.path === page.selected) ?? null;
@@ -197,7 +228,7 @@ function render(): void {
         probe.lastDiagramRender = performance.now();
         probe.renderMs = probe.lastDiagramRender - t0;
         // a task queued now runs once the browser has styled, laid out and painted the frame
-        const painted = () => setTimeout(() => { latency.paintedAt = performance.now(); }, 0);
+        const painted = () => setTimeout(() => { latency.paintedAt = performance.now(); releaseLive(); }, 0);
         if (inFrame) painted();
         else requestAnimationFrame(painted);
         afterDraw.drawn();
@@ -211,6 +242,7 @@ function render(): void {
     }
     renderCrumbs();
   }
+  if (live.held) return;
   diagram.update(instance, page.fired, page.status?.time_ms ?? Infinity);
   markBreakpoints();
   page.fired = [];
@@ -308,7 +340,8 @@ function applyState(s: StateMsg): void {
   }
   pausedAt = hits;
   page.status = s;
-  controls.showState(s, (line) => { if (line != null) editor.goTo(line); });
+  if (live.held) live.status = s;
+  else showStatus(s);
   schedule();
 }
 
@@ -323,6 +356,7 @@ function receive(msg: ServerMsg): void {
       return;
     case "check": {
       const mine = msg.in_reply_to !== null && msg.in_reply_to === page.lastEditSeq;
+      if (mine && !msg.applied) releaseLive(); // no diagram is coming
       if (msg.in_reply_to !== null && noticeMarks.has(msg.in_reply_to)) {
         lastAnswered = Math.max(lastAnswered, msg.in_reply_to);
         if (!msg.applied) noticeMarks.delete(msg.in_reply_to); // no update comes of it
@@ -350,7 +384,10 @@ function receive(msg: ServerMsg): void {
     case "update":
       if (msg.applied) clearOldNotices(); // at once, not with the held summary
       afterDraw.run(`update ${msg.program_version} ${msg.text_version}`, () => showUpdate(msg, true));
-      if (msg.program_version <= page.programVersion) afterDraw.flush(); // no program is coming
+      if (msg.program_version <= page.programVersion) { // no program is coming
+        afterDraw.flush();
+        releaseLive();
+      }
       return;
     case "breakpoints":
       breakpoints.set(msg.breakpoints);

@@ -12,6 +12,8 @@ export class SimView {
   private frame: SimFrame | null = null;
   private trail: [number, number][] = [];
   private dirty = false;
+  /** While set, the view is not redrawn (a keystroke's frames are kept for its diagram). */
+  hold = false;
   private lastDraw = 0;
   private background: HTMLCanvasElement | null = null;
   private bgKey = "";
@@ -25,7 +27,7 @@ export class SimView {
     host.append(this.canvas, this.readout);
     new ResizeObserver(() => { this.bgKey = ""; this.dirty = true; }).observe(host);
     const loop = (now: number) => {
-      if (this.dirty && now - this.lastDraw >= FRAME_MS - 2) {
+      if (this.dirty && !this.hold && now - this.lastDraw >= FRAME_MS - 2) {
         this.lastDraw = now;
         this.dirty = false;
         this.draw();
