@@ -86,3 +86,17 @@ def test_a_transition_text_is_computed_once_for_its_origin_and_its_moved_copies(
     unpickled = pickle.loads(pickle.dumps(node.transitions[0]))  # no memo, no shift: computed
     assert unpickled.text() == text
     assert transition_texts((moved, unpickled, node.transitions[0])) == [text] * 3
+
+
+def test_a_moved_state_makes_its_blocks_only_when_they_are_read():
+    state = lrp.parse(TEXT).machines[0].states[0]
+    moved = shifted(state, 2)
+    slot = type(state).__dict__["running"]
+    try:
+        slot.__get__(moved)
+    except AttributeError:
+        pass
+    else:
+        raise AssertionError("the running block was moved before it was read")
+    assert moved.running is moved.running and moved.running.span.line == state.running.span.line + 2
+    assert moved == state and moved.onentry[0].span.line == state.onentry[0].span.line + 2

@@ -23,7 +23,7 @@ from .blocks import program_blocks
 from .errors import LRPSyntaxError, Span
 from .lexer import Lexer, Token, normalize_newlines
 from .parser import Parser, ReusingParser
-from .positions import shifted
+from .positions import shifted, shifted_all
 from .reuse import ItemRuns
 from .syntax import Block, Event, Export, Import, Machine, Program, Spawn, State, Transition, Var
 
@@ -392,7 +392,7 @@ class _Reparse:
                 result.append(_moved_after(items, last, self.line_delta))
             else:
                 result.append((*items[:first], *new,
-                               *(shifted(item, self.line_delta) for item in items[last:])))
+                               *shifted_all(items[last:], self.line_delta)))
         return result
 
 
@@ -400,4 +400,4 @@ def _moved_after(items: tuple[Any, ...], index: int, lines: int) -> tuple[Any, .
     """The items, those from `index` on moved by `lines`."""
     if lines == 0 or index >= len(items):
         return items
-    return (*items[:index], *(shifted(item, lines) for item in items[index:]))
+    return (*items[:index], *shifted_all(items[index:], lines))

@@ -3,10 +3,12 @@
 An edit that inserts a line moves every item after it. A re-parse (`incremental`) reuses
 those items at their new lines, and copying every span and compiled line table of 2,000
 states costs more than an editor's frame. So `shifted` copies only what equality compares
-(names, block texts, the shape of the tree) and leaves what equality ignores (spans and a
-block's compiled code: the fields declared ``compare=False``) to be moved on first read.
-A shifted node is an ordinary node of its class: every field reads, compares, hashes and
-pickles as in the node a full parse of the new text gives.
+and what a live update reads of every item (names, the shape of the tree), and leaves the
+rest to be moved on first read: what equality ignores (spans and a block's compiled code:
+the fields declared ``compare=False``) and the blocks that a state, variable, event or
+inline transition holds. Moving a state makes one object. A shifted node is an ordinary node
+of its class: every field reads, compares, hashes and pickles as in the node a full parse of
+the new text gives.
 """
 
 from __future__ import annotations
@@ -26,16 +28,18 @@ Value = TypeVar("Value")
 class Positioned:
     """Base of the syntax nodes that can be moved lazily (see the module docstring).
 
-    A moved node keeps its origin, a node built by the parser, and how many lines it moved
-    (`_shift`, None for the parser's own nodes); its moved fields are unset until read, then
-    computed from the origin's. `_memo` holds a value derived from the compared fields alone
-    (a transition's canonical text), computed once for an origin and its moved copies (`memo`).
+    A moved node keeps its origin, a node built by the parser (`_origin`, None for the
+    parser's own nodes), and how many lines it moved (`_lines`). Its moved fields are unset
+    until read, then computed from the origin's: the positions, and the nodes held in fields
+    that updates seldom read (a state's blocks, a variable's initialiser), so moving a state
+    makes one object. `_memo` holds a value derived from the compared fields alone (a
+    transition's canonical text), computed once for an origin and its moved copies (`memo`).
     """
 
-    __slots__ = ("_shift", "_memo")
+    __slots__ = ("_origin", "_lines", "_memo")
 
     def __post_init__(self) -> None:
-        _SHIFT.__set__(self, None)
+        _ORIGIN.__set__(self, None)
 
     if not TYPE_CHECKING:  # to the type checker, nodes have exactly their fields
 
@@ -43,19 +47,23 @@ class Positioned:
             return _materialise(self, name)
 
 
-_SHIFT = Positioned.__dict__["_shift"]  # the slot's descriptor: reading it skips __getattr__
+# The slots' descriptors: reading one skips __getattr__ (an unset slot raises AttributeError).
+_ORIGIN = Positioned.__dict__["_origin"]
+_LINES = Positioned.__dict__["_lines"]
 _MEMO = Positioned.__dict__["_memo"]
+_get_origin = _ORIGIN.__get__
 _LOCK = threading.Lock()  # two threads reading one moved field get the same object
 _make_span = Span._make  # builds the tuple in C; a named tuple's __new__ is Python
 # Compared fields whose values hold no node: copied as they are.
 _PLAIN = {"str", "str | None", "int", "TransitionKind", "tuple[str, ...]"}
-_NODE_OR_NONE = {"Block | None"}  # a node or nothing: no isinstance needed
+# Compared fields holding nodes that a live update does not read in bulk: moved when read.
+_LAZY = {"Block", "Block | None", "tuple[Block | Spawn, ...]", "str | int | Block | None"}
 
 
-def _shift_of(node: Any) -> tuple[Any, int] | None:
-    """`node`'s origin and lines moved, None for a node as the parser built it."""
+def _origin_of(node: Any) -> Any:
+    """The origin of a moved node; None for a node as the parser built it (or unpickled)."""
     try:
-        return _SHIFT.__get__(node)  # type: ignore[no-any-return]
+        return _get_origin(node)
     except AttributeError:  # unpickled: built without __post_init__
         return None
     except TypeError:  # not a node
@@ -71,51 +79,72 @@ class _Copies(dict[type, Any]):
 
 
 _COPIES = _Copies()
-_MOVED: dict[type, dict[str, Any]] = {}  # per class, the slots of the fields moved later
+# Per class, the fields set on first read: their slot, and what moves the origin's value.
+_MOVED: dict[type, dict[str, tuple[Any, Callable[[Any, int], Any]]]] = {}
 
 
 def _copier(kind: type) -> Any:
     """The function moving a node of class `kind`, generated (as dataclasses generates
     ``__init__``) so that a copy runs no loop over fields: moving 2,000 states is a hot path.
-    It copies the compared fields, moving the nodes in them, and sets none of the others."""
+    It copies the compared fields that hold no node or are read in bulk (names, a machine's
+    states), moving the nodes in them; it leaves the others unset (see `_LAZY`) but for
+    an empty value, and sets none of the positions."""
     code = ["def copy(source, lines):",
             "    try:",
-            "        shift = get_shift(source)",
+            "        origin = get_origin(source)",
             "    except AttributeError:  # unpickled: built without __post_init__",
-            "        shift = None",
-            "    if shift is None:",
+            "        origin = None",
+            "    if origin is None:",
             "        origin = source",
             "    else:  # moved already: move its origin further, so no chain of moves builds up",
-            "        origin = shift[0]",
-            "        lines += shift[1]",
+            "        lines += get_lines(source)",
             "        if lines == 0:",
             "            return origin",
             "    node = new(kind)",
-            "    set_shift(node, (origin, lines))"]
+            "    set_origin(node, origin)",
+            "    set_lines(node, lines)"]
     namespace: dict[str, Any] = {
-        "new": object.__new__, "kind": kind, "get_shift": _SHIFT.__get__,
-        "set_shift": _SHIFT.__set__, "copies": _COPIES, "Positioned": Positioned,
+        "new": object.__new__, "kind": kind, "get_origin": _get_origin,
+        "get_lines": _LINES.__get__, "set_origin": _ORIGIN.__set__,
+        "set_lines": _LINES.__set__, "copies": _COPIES, "Positioned": Positioned,
+        "Block": _block_class(),
     }
+    moved_later: dict[str, tuple[Any, Callable[[Any, int], Any]]] = {}
     for field in fields(kind):
+        slot = kind.__dict__[field.name]
         if not field.compare:
+            moved_later[field.name] = (slot, _moved)
             continue
-        namespace[f"_{field.name}"] = kind.__dict__[field.name].__set__
+        namespace[f"_{field.name}"] = slot.__set__
         annotation = str(field.type)
         if annotation in _PLAIN:
             code.append(f"    _{field.name}(node, origin.{field.name})")
             continue
         code.append(f"    value = origin.{field.name}")
+        if annotation in _LAZY:
+            moved_later[field.name] = (slot, _shifted_value)
+            if annotation.startswith("tuple["):
+                code.append(f"    if not value: _{field.name}(node, ())")
+            elif annotation == "Block":
+                code.pop()
+            else:  # a value that holds no node is set now
+                code.append(f"    if type(value) is not Block: _{field.name}(node, value)")
+            continue
         if annotation.startswith("tuple["):  # of nodes
             moved = "tuple([copies[type(item)](item, lines) for item in value]) if value else ()"
-        elif annotation in _NODE_OR_NONE:
-            moved = "None if value is None else copies[type(value)](value, lines)"
         else:
             moved = "copies[type(value)](value, lines) if isinstance(value, Positioned) else value"
         code.append(f"    _{field.name}(node, {moved})")
     code.append("    return node")
     exec("\n".join(code), namespace)
-    _MOVED[kind] = {f.name: kind.__dict__[f.name] for f in fields(kind) if not f.compare}
+    _MOVED[kind] = moved_later
     return namespace["copy"]
+
+
+def _block_class() -> type:
+    """`syntax.Block` (syntax imports this module, so it is looked up when first needed)."""
+    from .syntax import Block
+    return Block
 
 
 def shifted(node: Node, lines: int) -> Node:
@@ -123,6 +152,24 @@ def shifted(node: Node, lines: int) -> Node:
     if lines == 0 or not isinstance(node, Positioned):
         return node
     return _COPIES[type(node)](node, lines)  # type: ignore[no-any-return]
+
+
+def shifted_all(nodes: Iterable[Node], lines: int) -> list[Node]:
+    """`shifted` of each node, in one loop (an edit mid-machine moves thousands)."""
+    if lines == 0:
+        return list(nodes)
+    copies = _COPIES
+    return [copies[type(node)](node, lines) if isinstance(node, Positioned) else node
+            for node in nodes]
+
+
+def _shifted_value(value: Any, lines: int) -> Any:
+    """A field's value holding nodes (a node, a tuple of nodes, or neither) moved."""
+    if type(value) is tuple:
+        return tuple([_COPIES[type(item)](item, lines) for item in value])
+    if isinstance(value, Positioned):
+        return _COPIES[type(value)](value, lines)
+    return value
 
 
 def _moved(value: Any, lines: int) -> Any:
@@ -139,31 +186,32 @@ def _moved(value: Any, lines: int) -> Any:
 
 def _materialise(node: Positioned, name: str) -> Any:
     """Read a moved field of `node` for the first time: move its origin's value."""
-    shift = _shift_of(node)
-    slot = _MOVED.get(type(node), {}).get(name)
-    if shift is None or slot is None:
+    source = _origin_of(node)
+    later = _MOVED.get(type(node), {}).get(name)
+    if source is None or later is None:
         raise AttributeError(f"{type(node).__name__!r} object has no attribute {name!r}")
-    origin, lines = shift
+    slot, move = later
     with _LOCK:
         try:
             return slot.__get__(node)  # another thread moved it meanwhile
         except AttributeError:
-            value = _moved(getattr(origin, name), lines)
+            value = move(getattr(source, name), _LINES.__get__(node))
             object.__setattr__(node, name, value)
             return value
 
 
 def origin(node: Any) -> Any:
     """The node the parser built that `node` is a moved copy of (`node` itself if none)."""
-    shift = _shift_of(node)
-    return node if shift is None else shift[0]
+    source = _origin_of(node)
+    return node if source is None else source
 
 
 def memo(node: Node, compute: Callable[[Node], Value]) -> Value:
     """`compute(node)`, computed once for `node`'s origin and every moved copy of it:
     `compute` must read only compared fields (equal nodes may still compute it twice)."""
-    shift = _shift_of(node)
-    source = node if shift is None else shift[0]
+    source = _origin_of(node)
+    if source is None:
+        source = node
     try:
         return _MEMO.__get__(source)  # type: ignore[no-any-return]
     except AttributeError:
@@ -175,14 +223,14 @@ def memo(node: Node, compute: Callable[[Node], Value]) -> Value:
 def memos(nodes: Iterable[Node], compute: Callable[[Node], Value]) -> list[Value]:
     """`memo` of each node, in one loop (a machine's 2,000 transitions are compared at once)."""
     found: list[Value] = []
-    append, get_shift, get_memo, set_memo = found.append, _SHIFT.__get__, _MEMO.__get__, \
-        _MEMO.__set__
+    append, get_memo, set_memo = found.append, _MEMO.__get__, _MEMO.__set__
     for node in nodes:
         try:
-            shift = get_shift(node)
+            source = _get_origin(node)
         except AttributeError:  # unpickled: built without __post_init__
-            shift = None
-        source = node if shift is None else shift[0]
+            source = None
+        if source is None:
+            source = node
         try:
             append(get_memo(source))
         except AttributeError:
@@ -195,13 +243,13 @@ def memos(nodes: Iterable[Node], compute: Callable[[Node], Value]) -> list[Value
 def origins(nodes: Iterable[Node]) -> list[Node]:
     """`origin` of each node, in one loop."""
     found: list[Node] = []
-    append, get_shift = found.append, _SHIFT.__get__
+    append = found.append
     for node in nodes:
         try:
-            shift = get_shift(node)
+            source = _get_origin(node)
         except AttributeError:  # unpickled: built without __post_init__
-            shift = None
-        append(node if shift is None else shift[0])
+            source = None
+        append(node if source is None else source)
     return found
 
 
@@ -210,12 +258,13 @@ def same_node(a: Any, b: Any) -> bool:
     positions never count in comparisons; answered without comparing their contents."""
     if a is b:
         return True
-    shift = _shift_of(b)
-    b_origin = b if shift is None else shift[0]
-    if b_origin is a:
+    b_origin = _origin_of(b)
+    if b_origin is None:
+        b_origin = b
+    elif b_origin is a:
         return True
-    shift = _shift_of(a)
-    return shift is not None and shift[0] is b_origin
+    a_origin = _origin_of(a)
+    return a_origin is not None and a_origin is b_origin
 
 
 def same_nodes(a: tuple[Any, ...], b: tuple[Any, ...]) -> bool:

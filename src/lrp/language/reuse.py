@@ -16,7 +16,7 @@ from bisect import bisect_left, bisect_right
 from typing import Any
 
 from .errors import Span
-from .positions import shifted
+from .positions import shifted_all
 from .syntax import Machine, Program, State
 
 
@@ -45,7 +45,7 @@ class Run:
         """The items, moved, when they are top-level items; else None."""
         if self.path is not None:
             return None
-        return [shifted(item, self.lines) for item in self.items]
+        return shifted_all(self.items, self.lines)
 
     def in_machine(self, path: str) -> list[Any] | None:
         """The items, moved, as items of the machine at `path`; None when they are not
@@ -53,7 +53,7 @@ class Run:
         if self.path is None or (self.path != path and any(
                 type(item) is State and item.machines for item in self.items)):
             return None
-        return [shifted(item, self.lines) for item in self.items]
+        return shifted_all(self.items, self.lines)
 
 
 class ItemRuns:
