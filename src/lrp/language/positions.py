@@ -240,19 +240,6 @@ def memos(nodes: Iterable[Node], compute: Callable[[Node], Value]) -> list[Value
     return found
 
 
-def origins(nodes: Iterable[Node]) -> list[Node]:
-    """`origin` of each node, in one loop."""
-    found: list[Node] = []
-    append = found.append
-    for node in nodes:
-        try:
-            source = _get_origin(node)
-        except AttributeError:  # unpickled: built without __post_init__
-            source = None
-        append(node if source is None else source)
-    return found
-
-
 def same_node(a: Any, b: Any) -> bool:
     """Are `a` and `b` one node, or moved copies of one node? Then they compare equal, as
     positions never count in comparisons; answered without comparing their contents."""

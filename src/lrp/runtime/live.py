@@ -18,7 +18,7 @@ from ..language.errors import LRPSyntaxError
 from ..language.incremental import reparse
 from ..language.modules import link
 from ..language.parser import parse
-from ..language.positions import origins
+from ..language.positions import origin
 from ..language.syntax import Block, Program, Spawn, State, Var
 from .instances import Instance
 from .planner import LiveInstance, UpdatePlan, plan_update
@@ -117,12 +117,11 @@ class LiveUpdates:
         )
 
     def _report_python_warnings(self, blocks: Sequence[Block]) -> None:
-        """Python's compile warnings in these blocks, as warnings at their line and column."""
+        """Python's compile warnings in these blocks (which have some), as warnings at their
+        line and column."""
         program = self._version.program
         found: list[tuple[str, int, int, str]] = []
-        for block, parsed in zip(blocks, origins(blocks), strict=True):
-            if not parsed.code.warnings:  # not `block.code`: a moved block's code is moved
-                continue  # when first read, and most blocks have no warnings
+        for block in blocks:
             source = program.source_of(block.span)  # a module's block: its file's text
             if source is not None:
                 found.extend((block.span.file or "", line, column, message)
@@ -245,11 +244,12 @@ class LiveUpdates:
 
 
 def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> list[Block]:
-    """The blocks of the elements an update added or changed (a machine split in two adds
-    thousands of states: their blocks are gathered in one loop)."""
+    """The blocks with Python warnings among those of the elements an update added or
+    changed. Most blocks have none, and whether one has is read from the block the parser
+    made (`origin`): a moved block's code is moved only when read. A machine split in two
+    adds thousands of states: their blocks are looked at in one loop."""
     changes = plan.changes
     found: list[Block] = []
-    append = found.append
     inline: set[str] = set()  # machines with added transitions: their inline events
     states, machines = new.index.states, new.index.machines
     for element in (*changes.added, *changes.changed):
@@ -257,13 +257,7 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> list[Block]:
         if kind == "state":  # the most numerous when a machine moves
             state = states.get(element.machine, _NO_STATES).get(element.name)
             if state is not None:
-                for item in state.onentry:
-                    if type(item) is Block:
-                        append(item)
-                if state.running is not None:
-                    append(state.running)
-                if state.onexit is not None:
-                    append(state.onexit)
+                _warned_state_blocks(state, found)
             continue
         if kind == "transition":
             inline.add(element.machine)
@@ -271,16 +265,34 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> list[Block]:
         machine = machines.get(element.machine)
         if kind == "var":
             scope = machine.variables if machine is not None else new.program.variables
-            found.extend(var.init for var in scope if var.name == element.name)
+            found.extend(var.init for var in scope if var.name == element.name
+                         and _warned(var.init))
         elif kind == "event" and machine is not None:
             event = machine.event(element.name)
-            if event is not None:
-                append(event.block)
+            if event is not None and _warned(event.block):
+                found.append(event.block)
     for path in inline:
         if path in machines:
             found.extend(t.trigger for t in machines[path].transitions
-                         if type(t.trigger) is Block)
+                         if type(t.trigger) is Block and _warned(t.trigger))
     return found
+
+
+def _warned(block: Block) -> bool:
+    return bool(origin(block).code.warnings)
+
+
+def _warned_state_blocks(state: State, found: list[Block]) -> None:
+    """The blocks of `state` that have Python warnings, read from its origin's (whose
+    fields are set) so that a moved state's blocks are moved only when they have some."""
+    parsed = origin(state)
+    if parsed.running is not None and _warned(parsed.running):
+        found.append(state.running)  # type: ignore[arg-type]  # as its origin's
+    if parsed.onexit is not None and _warned(parsed.onexit):
+        found.append(state.onexit)  # type: ignore[arg-type]
+    for position, item in enumerate(parsed.onentry):
+        if type(item) is Block and _warned(item):
+            found.append(state.onentry[position])  # type: ignore[arg-type]
 
 
 _NO_STATES: dict[str, State] = {}
