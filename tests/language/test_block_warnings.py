@@ -59,6 +59,15 @@ def test_only_new_and_changed_blocks_are_reported_again_where_they_now_are():
     assert [(n.line, n.column) for n in it.notifications[3:]] == [(6, 11), (7, 11)]
 
 
+def test_a_state_moved_into_another_machine_reports_its_warnings_where_it_now_is():
+    it = lrp.Interpreter(WARNED, filename="w.lrp")
+    result = it.update(WARNED.replace("  (state b", ")\n(machine n\n  (state b"))
+    assert result.applied and "state n/b" in result.added
+    assert [(n.kind, n.line, n.column) for n in it.notifications[3:]
+            if n.kind == "python-warning"] == [("python-warning", 7, 11),
+                                               ("python-warning", 8, 11)]
+
+
 @pytest.mark.parametrize("text", ["1₅5", "٣", "1٣"])
 def test_a_number_with_other_unicode_digits_is_a_syntax_error(text):
     with pytest.raises(lrp.LRPSyntaxError, match="digits other than 0-9") as caught:
