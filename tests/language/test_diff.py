@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lrp
-from lrp.language.diff import diff, elements
+from lrp.language.diff import KINDS, diff, elements
 
 FOLLOWER = (Path(__file__).resolve().parents[2] / "examples" / "line_follower.lrp").read_text()
 
@@ -118,3 +119,18 @@ def test_elements_sort_by_kind_then_key_however_they_are_listed():
                                                           "transition", "spawn")
                 for machine in ("", "m", "m/a/n") for name in ("x", "y #2")]
     assert [_order(e) for e in elements] == [e.sort_key() for e in elements]
+
+
+def test_the_elements_of_one_kind_are_found_in_each_list_with_or_without_texts():
+    old = lrp.parse("(var g := [1])\n(machine m (var a := [1]) (state s) (state t) (eps s -> t))\n"
+                "(spawn m s)\n")
+    new = lrp.parse("(var h := [1])\n(machine m (var b := [1]) (state s) (state u) (eps s -> u))\n"
+                "(machine k (state x))\n")
+    changes = diff(old, new)
+    bare = dataclasses.replace(changes, texts=None)
+    for listing in ("added", "removed", "changed"):
+        for kind in KINDS:
+            expected = tuple(e for e in getattr(changes, listing) if e.kind == kind)
+            assert changes.of_kind(listing, kind) == expected == bare.of_kind(listing, kind)
+    assert [str(e) for e in changes.of_kind("added", "var")] == ["var h", "var m:b"]
+    assert changes.listed() == bare.listed()

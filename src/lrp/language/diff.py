@@ -8,11 +8,12 @@ comments outside blocks are not part of any key or content, so they never count 
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from functools import partial
 from itertools import repeat
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 from .positions import same_node, same_nodes
 from .printer import format_item
@@ -75,6 +76,7 @@ class StateContent:
 
 
 Content = str | StateContent | None
+_LISTINGS = ("added", "removed", "changed")
 
 
 def _entry_text(item: Block | Spawn) -> str:
@@ -243,6 +245,17 @@ class ProgramDiff:
     @property
     def empty(self) -> bool:
         return not (self.added or self.removed or self.changed)
+
+    def of_kind(self, listing: Literal["added", "removed", "changed"], kind: str
+                ) -> tuple[Element, ...]:
+        """The elements of one kind in one of the lists: they sit together, as the lists
+        are in the order of ``kind key``, so a machine split in two (thousands of states
+        and transitions) is not read through to find its few variables."""
+        elements: tuple[Element, ...] = getattr(self, listing)
+        if self.texts is None:
+            return tuple(element for element in elements if element.kind == kind)
+        texts = self.texts[_LISTINGS.index(listing)]
+        return elements[bisect_left(texts, f"{kind} "):bisect_left(texts, f"{kind}!")]
 
     def listed(self) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
         """The added, removed and changed elements as text (``state big/s1``), in order."""

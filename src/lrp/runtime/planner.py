@@ -221,10 +221,10 @@ def _continue(policy: str, changes: ProgramDiff, renames: Renames,
     renamed_vars = {r.new: r.old.name for r in renames.found if r.kind == "var"}
     renamed_away = {r.old for r in renames.found if r.kind == "var"}
     drop: list[Element] = []
-    init: set[Element] = set(e for e in changes.changed if e.kind == "var")
+    init: set[Element] = set(changes.of_kind("changed", "var"))
     carried: set[Element] = set()
-    for element in changes.removed:
-        if element.kind != "var" or element in renamed_away:
+    for element in changes.of_kind("removed", "var"):
+        if element in renamed_away:
             continue
         moved = renames.element(element)
         if moved in changes.new and moved not in renamed_vars:
@@ -233,17 +233,16 @@ def _continue(policy: str, changes: ProgramDiff, renames: Renames,
                 init.add(moved)
         else:
             drop.append(moved)
-    for element in changes.added:
-        if element.kind == "var" and element not in carried and element not in renamed_vars:
+    for element in changes.of_kind("added", "var"):
+        if element not in carried and element not in renamed_vars:
             init.add(element)
     spawn_renames = {r.old.name: r.new.name for r in renames.found
                      if r.kind == "machine" and not r.old.machine}
     stop: list[str] = []
-    for element in changes.removed:
-        if element.kind == "spawn":
-            renamed_to = spawn_renames.get(element.name)
-            if renamed_to is None or Element("spawn", "", renamed_to) not in changes.new:
-                stop.append(renames.path(element.name))
+    for element in changes.of_kind("removed", "spawn"):
+        renamed_to = spawn_renames.get(element.name)
+        if renamed_to is None or Element("spawn", "", renamed_to) not in changes.new:
+            stop.append(renames.path(element.name))
     return UpdatePlan(
         policy, changes,
         renamed=tuple(rename.triple() for rename in renames.found),

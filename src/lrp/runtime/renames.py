@@ -99,15 +99,13 @@ def find_renames(changes: ProgramDiff) -> Renames:
 def _match_scoped(changes: ProgramDiff, renames: Renames, kind: str) -> None:
     """Variables and events: one removed, one added in the same scope, same content."""
     gone: dict[str, list[Element]] = defaultdict(list)
-    for element in changes.removed:
-        if element.kind == kind:
-            moved = Element(kind, renames.path(element.machine), element.name)
-            if moved not in changes.new:
-                gone[moved.machine].append(element)
+    for element in changes.of_kind("removed", kind):
+        moved = Element(kind, renames.path(element.machine), element.name)
+        if moved not in changes.new:
+            gone[moved.machine].append(element)
     came: dict[str, list[Element]] = defaultdict(list)
-    for element in changes.added:
-        if element.kind == kind:
-            came[element.machine].append(element)
+    for element in changes.of_kind("added", kind):
+        came[element.machine].append(element)
     for scope, before in gone.items():
         after = came.get(scope, [])
         if len(before) == 1 and len(after) == 1:
