@@ -139,10 +139,11 @@ class Parser:
         taken = run.top_level() if path is None else run.in_machine(path)
         if taken is None:
             return False
-        keys = [(_UNIQUE[type(item)], item.name) for item in taken if type(item) in _UNIQUE]
-        if any(key in seen for key in keys):
+        named = [item for item in taken if type(item) in _UNIQUE]
+        keys = [(_UNIQUE[type(item)], item.name) for item in named]
+        if not seen.keys().isdisjoint(keys):
             return False  # a duplicate: reading the text names both, in textual order
-        seen.update(zip(keys, (item for item in taken if type(item) in _UNIQUE), strict=True))
+        seen.update(zip(keys, named, strict=True))
         items.extend(taken)
         self.index += 1
         return True

@@ -50,10 +50,20 @@ class Run:
     def in_machine(self, path: str) -> list[Any] | None:
         """The items, moved, as items of the machine at `path`; None when they are not
         machine items, or hold nested machines whose paths would change."""
-        if self.path is None or (self.path != path and any(
-                type(item) is State and item.machines for item in self.items)):
+        if self.path is None or (self.path != path and _nests_machines(self.items)):
             return None
         return shifted_all(self.items, self.lines)
+
+
+def _nests_machines(items: list[Any]) -> bool:
+    """Does one of a machine's items (its states first: `ItemRuns.at` groups them by kind)
+    hold nested machines?"""
+    for item in items:
+        if type(item) is not State:
+            return False
+        if item.machines:
+            return True
+    return False
 
 
 class ItemRuns:
