@@ -156,7 +156,9 @@ bench: $(STAMP)
 clean:
 	rm -rf $(VENV) $(ROS2_VENV) $(ROS1_VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
 
-# The parser's mutation fuzzer, 1,000,000 cases (about an hour on a busy 2-core machine);
+# The parser's mutation fuzzer, 1,000,000 cases (about 40 minutes of CPU time on this 2-core
+# machine; `make fuzz FUZZ_JOBS=2` runs the same cases in two processes);
 # `make test` runs a 500-case slice (tests/language/test_fuzz.py).
+FUZZ_JOBS ?= 1
 fuzz: $(STAMP)
-	$(BIN)/python bench/fuzz_parser.py 1000000
+	$(BIN)/python bench/fuzz_parser.py 1000000 0 --jobs=$(FUZZ_JOBS)
