@@ -7,6 +7,7 @@ import types
 from pathlib import Path
 from typing import Any
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -200,3 +201,21 @@ def test_reparse_equals_a_full_parse_after_any_edit_of_a_machine_header(at, remo
     old = lrp.parse(BIG)
     new = BIG[:header + at] + piece + BIG[header + at + removed:]
     assert outcome(lambda: reparse(old, new)) == outcome(lambda: lrp.parse(new))
+
+
+@pytest.mark.parametrize("layout", [" " * 40, "\n" * 40, ";" * 40, " ;\n" * 20])
+def test_a_long_run_of_layout_where_a_machine_header_was_is_read_at_once(layout):
+    # Found by the parser fuzz: the header pattern backtracked through every split of a run
+    # of blanks (or semicolons), exponential in its length, and the re-parse hung.
+    old = lrp.parse("(machine m (state a))\n(spawn m a)\n")
+    for text in (f"({layout}m (state a))\n(spawn m a)\n",
+                 f"(machine{layout}(state a))\n(spawn m a)\n"):
+        try:
+            expected: object = lrp.parse(text)
+        except lrp.LRPSyntaxError as error:
+            expected = (error.line, error.column, error.message)
+        try:
+            found: object = reparse(old, text)
+        except lrp.LRPSyntaxError as error:
+            found = (error.line, error.column, error.message)
+        assert found == expected

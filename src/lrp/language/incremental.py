@@ -160,8 +160,11 @@ def _repath(machine: Machine, name: str, path: str, name_span: Span | None) -> M
                    machine.transitions, machine.span, name_span)
 
 
-# "(machine NAME" with the layout the lexer allows between them.
-_MACHINE_HEADER = re.compile(r"\((?:\s+|;[^\n]*)*machine(?:\s+|;[^\n]*)+(?:[^\W]|-(?!>))+")
+# "(machine NAME" with the layout the lexer allows between them. The layout is matched
+# possessively, one character or comment at a time: `(?:\s+|;[^\n]*)*` backtracked through
+# every way of splitting a run of blanks or semicolons, exponential in its length (a fuzz
+# case of many blanks after "(" hung the re-parse).
+_MACHINE_HEADER = re.compile(r"\((?:\s|;[^\n]*+)*+machine(?:\s|;[^\n]*+)++(?:[^\W]|-(?!>))+")
 # The kinds of items of the program and of a machine, in the order of their fields.
 _TOP_KINDS: tuple[type, ...] = (Var, Machine, Spawn, Import, Export)
 _MACHINE_KINDS: tuple[type, ...] = (State, Var, Event, Transition)
