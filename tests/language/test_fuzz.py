@@ -34,3 +34,15 @@ def test_mutations_change_the_text():
     fuzzer = load_fuzzer()
     texts = [text for original, text in fuzzer.cases(50, seed=3) if text != original]
     assert len(texts) >= 45
+
+
+def test_fuzz_case_60943_of_seed_0_which_hung_the_re_parse_is_read_at_once():
+    # A run of blanks after "(" where a machine header was: the header pattern backtracked
+    # exponentially (src/lrp/language/incremental.py, _MACHINE_HEADER).
+    fuzzer = load_fuzzer()
+    original = (FUZZER.parents[1] / "examples" / "inline_events.lrp").read_text()
+    text = ("; Inline events: a transition can carry its condition as a block instead of an "
+            "event name.\n(var x := [0])\n(                           ; mm; edit itmachine"
+            "(var x := [ counter\n  (state counting (running [x = x + 1]))\n  (state done)\n"
+            "  (on [x > 3] counting -> done t-done))\n(spawn counter counting)\n")
+    assert fuzzer.run_case(original, text) is None
