@@ -156,7 +156,7 @@ bench: $(STAMP)
 clean:
 	rm -rf $(VENV) $(ROS2_VENV) $(ROS1_VENV) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
 
-# The parser's mutation fuzzer, 1,000,000 cases (about 40 minutes of CPU time on this 2-core
+# The parser's mutation fuzzer, 1,000,000 cases (about 30 minutes of CPU time on this 2-core
 # machine; `make fuzz FUZZ_JOBS=2` runs the same cases in two processes);
 # `make test` runs a 500-case slice (tests/language/test_fuzz.py).
 FUZZ_JOBS ?= 1
