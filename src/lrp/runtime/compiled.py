@@ -21,12 +21,13 @@ from collections.abc import Callable
 from types import CodeType, FunctionType
 from typing import Any
 
-from ..language.syntax import Block, Transition
+from ..language.syntax import Block, State, Transition
 from .evaluator import Evaluator
 from .execution import BlockRunner
 from .instances import Instance
-from .interrupts import BlockInterrupted
+from .interrupts import BlockInterrupted, Run
 from .notices import Notices
+from .time_control import TimeControl
 from .triggers import EPS, INLINE, ONTIME, ONTIME_VARIABLE, OWN_EVENT, Check, StatePlan, Triggers
 
 _MISSING = object()
@@ -35,11 +36,13 @@ MAX_SOURCES = 512  # compiled sources kept for reuse; beyond that the cache star
 
 class StepCompiler:
     """Compiles and binds the states of one interpreter: `fire(instance, transition)` makes
-    a transition, `process(instance)` processes a child; `now()` is interpreter time."""
+    a transition, `process(instance)` processes a child; `times` gives interpreter time
+    (its clock is never replaced)."""
 
     def __init__(self, evaluator: Evaluator, blocks: BlockRunner, triggers: Triggers,
-                 notices: Notices, now: Callable[[], float],
+                 notices: Notices, times: TimeControl,
                  fire: Callable[[Instance, Transition], None],
+                 transit: Callable[[Instance, State, str], None],
                  process: Callable[[Instance], None]) -> None:
         self._evaluator = evaluator
         self._blocks = blocks
@@ -50,17 +53,24 @@ class StepCompiler:
         self._shared: dict[str, Any] = {
             "guard": evaluator.guard, "evaluator": evaluator, "timer": evaluator.timer,
             "notices": notices, "BlockInterrupted": BlockInterrupted, "MISSING": _MISSING,
-            "fire": fire, "process": process, "interpret": self.interpret, "now": now,
+            "fire": fire, "transit": transit, "process": process, "interpret": self.interpret,
+            "times": times, "clock_now": times.clock.now,  # `times.now()`, written out
             "first": triggers.first, "judge": triggers.judge, "report": blocks.report,
             "run_kept": blocks.run_kept, "run": blocks.run, "triggers": triggers,
-            "prepare": self.prepare,
+            "prepare": self.prepare, "failed": self.failed, "overran": self.overran,
+            # the dict itself (never replaced): are there problems a success could clear?
+            "reported": notices.reported,
+            # a reading block that took less timer time than this was not slow (the margin
+            # leaves the rounding at the budget's edge to `overran`'s exact sum)
+            "BUDGET_S": evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9),
         }
         self._codes: dict[str, CodeType] = {}  # by source: a state's generated code
 
     def prepare(self, instance: Instance) -> StatePlan:
         """The plan of `instance`'s active state in the running version, with its compiled
-        step (`plan.step`); kept on the instance while it is valid."""
-        plan = instance.plan = self._triggers.plan_of(instance)
+        step (`plan.step`); kept on the instance while it is valid (called when it is not)."""
+        plan = instance.plan = self._triggers.plan(instance.machine.path, instance.state,
+                                                   instance)
         if plan.step is None:
             plan.step = self._compile(plan, instance)
         return plan
@@ -80,14 +90,35 @@ class StepCompiler:
         for child in tuple(instance.children):
             self._process(child)
 
+    def failed(self, block: Block, path: str, where: str, error: BaseException,
+               run: Run) -> None:
+        """A reading block run by a compiled step raised, or was interrupted (`run` is its
+        window): close the window, as `Evaluator.run_kept` does, and report the failure."""
+        evaluator = self._evaluator
+        evaluator.guard.close()  # it may have struck before the window was closed
+        spent = (evaluator.timer() - run[3]) * 1000.0 - (evaluator.slept_ms - run[5])
+        self._blocks.report(block, path, where, None, error, spent)
+
+    def overran(self, block: Block, path: str, where: str, run: Run, ended: float) -> None:
+        """A reading block that succeeded took more timer time than the budget (`run` is
+        its window, `ended` when it ended): warn if it did so outside lrp.sleep (E5)."""
+        evaluator = self._evaluator
+        spent = (ended - run[3]) * 1000.0 - (evaluator.slept_ms - run[5])
+        if spent > evaluator.slow_block_ms:
+            self._blocks.report(block, path, where, None, None, spent)
+
     def source(self, plan: StatePlan, instance: Instance) -> str:
         """The Python source of `plan`'s step for instances laid out as `instance`."""
-        return _Writer(plan, (*instance.scopes, self._evaluator.globals)).source
+        return self._writer(plan, instance).source
+
+    def _writer(self, plan: StatePlan, instance: Instance) -> _Writer:
+        return _Writer(plan, (*instance.scopes, self._evaluator.globals),
+                       self._triggers.index.states[instance.machine.path])
 
     def _compile(self, plan: StatePlan, instance: Instance) -> Callable[[Instance], None]:
         """`plan`'s step, for the instances of its machine (all laid out as `instance`),
         with the machine's reading blocks bound to its namespace (`reader_namespace`)."""
-        writer = _Writer(plan, (*instance.scopes, self._evaluator.globals))
+        writer = self._writer(plan, instance)
         source = writer.source
         code = self._codes.get(source)
         if code is None:
@@ -109,21 +140,29 @@ class StepCompiler:
 class _Writer:
     """Writes one plan out as Python (`source`), with the `constants` it names; `depths`
     are the scopes it reads variables from (by index in the chain of scopes: the instance's,
-    innermost first, then the globals), `parts` the block code it calls as F<number>."""
+    innermost first, then the globals), `parts` the block code it calls as F<number>.
 
-    def __init__(self, plan: StatePlan, chain: tuple[dict[str, Any], ...]) -> None:
+    Consecutive reading blocks share their timer reads: the one that ends a block starts
+    the next (`t<n>`, the start of the next block to run, is `_fresh` while only generated
+    code ran since it was read; anything that can run other code, a general check or a
+    report whose observers run, is followed by a fresh read before the next block)."""
+
+    def __init__(self, plan: StatePlan, chain: tuple[dict[str, Any], ...],
+                 states: dict[str, State]) -> None:
         self._plan = plan
+        self._states = states  # of the plan's machine, by name: the targets
         self._chain = chain
         self.constants: dict[str, Any] = {}
         self.depths: list[int] = []  # as S<depth>
         self.parts: list[CodeType] = []
         self._lines: list[str] = []
+        self._clock = 0  # the number of the timer read `t<n>` the next block starts at
+        self._fresh = False  # has it been read since anything but generated code ran?
+        self._blocks = 0  # reading blocks written
         self._write()
         self.source = self._text()
 
     def _write(self) -> None:
-        self._line(1, "if guard.window is not None:  # run inside a block: share its window")
-        self._line(2, "return interpret(instance)")
         pending: list[Check] = []  # consecutive checks left to the general code
         for number, check in enumerate(self._plan.checks):
             if not self._inline(check):
@@ -135,22 +174,29 @@ class _Writer:
                 return  # an eps: nothing after it runs
         self._general(pending, len(self._plan.checks) - len(pending))
         self._running()
-        self._line(1, "if instance.children:")
-        self._line(2, "for child in tuple(instance.children):  # `process`, written out")
+        self._line(1, "children = instance.children")
+        self._line(1, "if children:")
+        self._line(2, "generation = triggers.generation")
+        self._line(2, "for child in tuple(children):  # `process`, written out")
         self._line(3, "plan = child.plan")
         self._line(3, "if plan is None or plan.state is not child.state or plan.generation "
-                      "!= triggers.generation:")
+                      "!= generation:")
         self._line(4, "plan = prepare(child)")
         self._line(3, "plan.step(child)")
 
     def _text(self) -> str:
         globals_depth = len(self._chain) - 1
-        head = ["def step(instance):", "    path = instance.path"]
+        head = ["def step(instance):",
+                "    if guard.window is not None:  # run inside a block: share its window",
+                "        return interpret(instance)",
+                "    path = instance.path"]
         if any(depth < globals_depth for depth in self.depths):
             head.append("    scopes = instance.scopes")
         for depth in sorted(self.depths):
             head.append(f"    S{depth} = " + ("S" if depth == globals_depth else
                                               f"scopes[{depth}]"))
+        if self._blocks:
+            head.append("    thread = evaluator.thread")
         return "\n".join([*head, *self._lines, ""])
 
     def _line(self, indent: int, text: str) -> None:
@@ -164,14 +210,22 @@ class _Writer:
         """`S<depth>`, the scope that holds variable `name` in this layout, or None."""
         for depth, scope in enumerate(self._chain):
             if name in scope:
-                if depth not in self.depths:
-                    self.depths.append(depth)
+                self._scope_at(depth)
                 return f"S{depth}"
         return None
+
+    def _scope_at(self, depth: int) -> None:
+        if depth not in self.depths:
+            self.depths.append(depth)
 
     def _function(self, part: CodeType) -> str:
         self.parts.append(part)
         return f"F{len(self.parts) - 1}"
+
+    def _reread(self, indent: int) -> None:
+        """Other code may have run here: the next block starts at a fresh timer read."""
+        if self._fresh:
+            self._line(indent, f"t{self._clock} = timer()")
 
     # -- checks ----------------------------------------------------------------------------
 
@@ -194,11 +248,15 @@ class _Writer:
         self._line(1, f"transition = first(instance, {name})")
         self._line(1, "if transition is not None:")
         self._line(2, "return fire(instance, transition)")
+        self._fresh = False
 
     def _check(self, number: int, check: Check) -> bool:
         """Write one check out; False after an eps (it always fires)."""
         transition, what, data, where, _, reads = check
-        fire = f"return fire(instance, {self._constant(f'T{number}', transition)})"
+        self._constant(f"T{number}", transition)
+        target = self._constant(f"D{number}", self._states[transition.target])
+        label = self._constant(f"A{number}", transition.label(self._plan.state.name))
+        fire = f"return transit(instance, {target}, {label})"
         if what == EPS:
             self._line(1, fire)
             return False
@@ -207,19 +265,15 @@ class _Writer:
             return True
         block = data.block if what == OWN_EVENT else data
         self._line(1, f"# {where}, for {transition.label()!r}")
-        names = self._block(f"{number}", block, where, reads)
-        self._line(1, "if failure is None and spent <= evaluator.slow_block_ms:")
-        self._line(2, "if value is True or value is False:  # `Triggers.judge`, written out")
-        self._line(3, "if notices.reported:")
-        self._line(4, f"notices.succeeded({names}.span, path)")
-        self._line(3, "if value:")
+        name = self._block(f"{number}", block, where, reads, "value = ")
+        self._line(2, "if value is True:  # `Triggers.judge`, written out for a boolean")
+        self._line(3, "if reported:")
+        self._line(4, f"notices.succeeded({name}.span, path)")
+        self._line(3, fire)
+        self._line(2, "if value is not False or reported:")
+        self._line(3, f"if judge({name}, instance, W{number}, value):")
         self._line(4, fire)
-        self._line(2, f"elif judge({names}, instance, W{number}, value):")
-        self._line(3, fire)
-        self._line(1, "else:")
-        self._line(2, f"ok, value = report({names}, path, W{number}, value, failure, spent)")
-        self._line(2, f"if ok and judge({names}, instance, W{number}, value):")
-        self._line(3, fire)
+        self._reread(3)  # a value that is not a boolean was reported
         return True
 
     def _ontime(self, number: int, check: Check, fire: str) -> None:
@@ -235,53 +289,63 @@ class _Writer:
                           " and 0 <= limit <= 1e300):")
             self._line(2, f"if first(instance, {self._constant(f'P{number}', (check,))}):")
             self._line(3, fire)
+            self._reread(2)
             self._line(1, "else:")
             indent = 2
-        self._line(indent, "if notices.reported:")
+        self._line(indent, "if reported:")
         self._line(indent + 1, f"notices.succeeded(T{number}.span, path)")
-        self._line(indent, f"if now() - instance.entered_at >= {limit}:")
+        self._line(indent, "frozen = times.frozen_at  # `now()`, written out")
+        self._line(indent, "if (clock_now() if frozen is None else frozen) - times.offset - "
+                           f"instance.entered_at >= {limit}:")
         self._line(indent + 1, fire)
 
     # -- blocks ----------------------------------------------------------------------------
 
     def _block(self, key: str, block: Block, where: str,
-               reads: tuple[tuple[str, int], ...]) -> str:
-        """Write out running a reading block as `Evaluator.run_kept` does: afterwards
-        `value`, `failure` and `spent` hold its outcome. Returns the block's name."""
+               reads: tuple[tuple[str, int], ...], result: str) -> str:
+        """Write out running a reading block as `Evaluator.run_kept` does, the window opened
+        and closed as `BlockGuard` says; a failure or an overrun is reported by `failed` or
+        `overran`. What follows at indent 2 runs after a success, with the block's value
+        in `value` (when `result` names it). Returns the block's name."""
         name = self._constant(f"B{key}", block)
         self._constant(f"W{key}", where)
         self._constant(f"L{key}", block.span.line)
         self._constant(f"K{key}", block.span.column)
-        self._line(1, "value = failure = None")
-        self._line(1, "slept = evaluator.slept_ms")
-        self._line(1, "started = timer()")
+        if not self._fresh:
+            self._line(1, f"t{self._clock} = timer()")
+        start = f"t{self._clock}"
+        self._clock += 1
+        end = f"t{self._clock}"
+        self._blocks += 1
         self._line(1, "try:")
-        self._line(2, "try:")
-        self._line(3, f"guard.window = (W{key}, path, L{key}, started, evaluator.thread, "
-                      f"slept, K{key})")
+        self._line(2, f"window = guard.window = (W{key}, path, L{key}, {start}, thread, "
+                      f"evaluator.slept_ms, K{key})")
         for variable, depth in reads:
             self._scope_at(depth)
-            self._line(3, f"N[{variable!r}] = S{depth}[{variable!r}]")
+            self._line(2, f"N[{variable!r}] = S{depth}[{variable!r}]")
         code = block.code
         if code.body is not None:
-            self._line(3, f"{self._function(code.body)}()")
+            self._line(2, f"{self._function(code.body)}()")
         if code.tail is not None:
-            self._line(3, f"value = {self._function(code.tail)}()")
-        self._line(2, "finally:")
-        self._line(3, "guard.window = None")
-        self._line(3, "if guard.pending and guard.settle():")
-        self._line(4, "failure = BlockInterrupted()")
-        self._line(1, "except BlockInterrupted as error:")
-        self._line(2, "guard.close()  # it may have struck before the window was closed")
-        self._line(2, "failure = error")
-        self._line(1, "except Exception as error:")
-        self._line(2, "failure = error")
-        self._line(1, "spent = (timer() - started) * 1000.0 - (evaluator.slept_ms - slept)")
+            self._line(2, f"{result if result else ''}{self._function(code.tail)}()")
+        elif result:
+            self._line(2, f"{result}None")
+        self._line(2, "guard.window = None")
+        self._line(2, "if guard.pending and guard.settle():")
+        self._line(3, "raise BlockInterrupted  # it struck as the window closed")
+        self._line(1, "except (Exception, BlockInterrupted) as error:")
+        self._line(2, f"failed({name}, path, W{key}, error, window)")
+        self._line(2, f"{end} = timer()")
+        self._line(1, "except BaseException:  # KeyboardInterrupt, SystemExit: they stop the run")
+        self._line(2, "guard.close()")
+        self._line(2, "raise")
+        self._line(1, "else:")
+        self._line(2, f"{end} = timer()")
+        self._line(2, f"if {end} - {start} > BUDGET_S:  # maybe slow: `overran` tells")
+        self._line(3, f"overran({name}, path, W{key}, window, {end})")
+        self._line(3, f"{end} = timer()")
+        self._fresh = True
         return name
-
-    def _scope_at(self, depth: int) -> None:
-        if depth not in self.depths:
-            self.depths.append(depth)
 
     def _running(self) -> None:
         plan = self._plan
@@ -291,15 +355,13 @@ class _Writer:
         where = plan.running_where
         self._line(1, f"# {where}")
         if plan.running_reads is not None:
-            name = self._block("R", running, where, plan.running_reads)
-            self._line(1, "if failure is None and spent <= evaluator.slow_block_ms:")
-            self._line(2, "ok = True")
-            self._line(1, "else:")
-            self._line(2, f"ok, value = report({name}, path, WR, value, failure, spent)")
-        else:
-            name = self._constant("BR", running)
-            self._constant("WR", where)
-            run = "run_kept" if plan.running_simple else "run"
-            self._line(1, f"ok, value = {run}({name}, instance, WR)")
-        self._line(1, "if ok and notices.reported:")
+            name = self._block("R", running, where, plan.running_reads, "")
+            self._line(2, "if reported:")
+            self._line(3, f"notices.succeeded({name}.span, path)")
+            return
+        name = self._constant("BR", running)
+        self._constant("WR", where)
+        run = "run_kept" if plan.running_simple else "run"
+        self._line(1, f"ok, value = {run}({name}, instance, WR)")
+        self._line(1, "if ok and reported:")
         self._line(2, f"notices.succeeded({name}.span, path)")

@@ -113,7 +113,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         self._triggers = Triggers(lambda: self._version.index, self._blocks, self._notices,
                                   self._times.now, self._evaluator.globals)
         self._steps = StepCompiler(self._evaluator, self._blocks, self._triggers,
-                                   self._notices, self._times.now, self._fire, self._process)
+                                   self._notices, self._times, self._fire, self._transit,
+                                   self._process)
         self.roots: list[Instance] = []
         self._holdings = Holdings()
         self.breakpoints = Breakpoints(lambda: self.program)
@@ -127,7 +128,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         self._block_timeout_ms: float | None = None
         self.block_timeout_ms = block_timeout_ms
         self._changes = self._view_changes = 0
-        self._built_at = -math.inf
+        self._built_at = self._view_due = -math.inf
         self._start()
         self._report_python_warnings(program_blocks(program))
         if self.breakpoints.hits:
@@ -247,43 +248,50 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
 
     def step(self) -> StepRecord:
         """One interpretation step (R8). While paused, it counts as one step period."""
-        self._lock.acquire()  # not `with`: an RLock's __enter__ and __exit__ cost twice as much
+        lock = self._lock
+        lock.acquire()  # not `with`: an RLock's __enter__ and __exit__ cost twice as much
         try:
             if self._busy:
                 self._claim("step()")  # raises
             self._busy = True
+            notices = self._notices
             records: list[Record | Notification] = []
-            self._notices.step_records = records
-            if self._triggers.cache:
-                self._triggers.new_step()
+            notices.step_records = records
+            triggers = self._triggers
+            if triggers.cache:
+                triggers.new_step()
             self._evaluator.thread = get_ident()
+            times = self._times
             try:
-                if self._times.frozen_at is not None:  # paused: one step period passes
-                    with self._times.stepping():
+                if times.frozen_at is not None:  # paused: one step period passes
+                    with times.stepping():
                         for root in tuple(self.roots):
                             self._process(root)
                 else:
+                    generation = triggers.generation
                     for root in tuple(self.roots):  # `_process`, written out
                         plan = root.plan
                         if plan is None or plan.state is not root.state or \
-                                plan.generation != self._triggers.generation:
+                                plan.generation != generation:
                             plan = self._steps.prepare(root)
                         plan.step(root)  # type: ignore[misc]  # prepared
             finally:
                 self.step_count += 1
                 if self.breakpoints.hits:
                     self._break()
-                self._notices.step_records = None
+                notices.step_records = None
                 self._busy = False
                 self._changes += 1  # `_publish(every_s=VIEW_EVERY_S)`, written out
                 now = _time.perf_counter()
-                if now - self._built_at >= VIEW_EVERY_S:
+                if now >= self._view_due:
                     self._build_view(now)
             if self._holdings.active:
                 self._released()
-            return StepRecord(self.step_count, self._times.now(), tuple(records))
+            frozen = times.frozen_at  # `times.now()`, written out
+            return StepRecord(self.step_count, (times.clock.now() if frozen is None else frozen)
+                              - times.offset, tuple(records))
         finally:
-            self._lock.release()
+            lock.release()
 
     def _process(self, instance: Instance) -> None:
         plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid
@@ -364,6 +372,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
     def _build_view(self, now: float) -> None:
         self._view_changes = self._changes
         self._built_at = now
+        self._view_due = now + VIEW_EVERY_S
         self._view = build_view(self.step_count, self.time(), self.paused, self.program,
                                 self.program_version, self.roots, self._globals, self._index)
 

@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from .index import ProgramIndex
     from .notices import Notices
     from .time_control import TimeControl
+    from .version import ProgramVersion
 
 Kind = NotificationKind
 MAX_DEPTH = 64  # nested instances; deeper spawns are refused (a machine spawning itself)
@@ -34,6 +35,7 @@ class Lifecycle:
     _blocks: BlockRunner
     _notices: Notices
     _times: TimeControl
+    _version: ProgramVersion
 
     if TYPE_CHECKING:  # provided by Interpreter
         @property
@@ -56,10 +58,6 @@ class Lifecycle:
         if instance is not None and scopes is None and globals_ is None:
             return self._blocks.run(block, instance, where)
         return self._blocks.run_with(block, instance, where, scopes, globals_)
-
-    def _run_action(self, block: Block, instance: Instance, where: str) -> None:
-        """An onentry, running or onexit block: run it; a success clears its problems."""
-        self._blocks.act(block, instance, where)
 
     def _init_variables(self, variables: tuple[Var, ...], instance: Instance | None,
                         target: dict[str, Any], where: str,
@@ -156,15 +154,18 @@ class Lifecycle:
     def _enter(self, instance: Instance, state: State) -> None:
         """R6: the state becomes active, its timer starts, its onentry items run in order."""
         instance.state = state
-        instance.entered_at = self._times.now()
-        self._notices.emit(Record("enter", instance.entered_at, instance.path, state=state.name))
+        times = self._times
+        frozen = times.frozen_at  # `times.now()`, written out: a transition's three times
+        entered = instance.entered_at = (times.clock.now() if frozen is None else frozen) - \
+            times.offset
+        self._notices.emit(Record("enter", entered, instance.path, state=state.name))
         if not state.onentry:
             return
         self._entering.append((instance.machine.path, state.name))
         try:
             for item in state.onentry:
                 if isinstance(item, Block):
-                    self._run_action(item, instance, f"onentry of state '{state.name}'")
+                    self._blocks.act(item, instance, f"onentry of state '{state.name}'")
                 else:
                     self._spawn_child(instance, state, item)
         finally:
@@ -190,14 +191,18 @@ class Lifecycle:
 
     def _exit(self, instance: Instance) -> None:
         """R7: stop child instances (reverse spawn order, deepest first), then onexit."""
-        for child in reversed(instance.children):
-            self._exit(child)
-            self._notices.emit(Record("stop", self._times.now(), child.path))
-        instance.children = []
+        if instance.children:
+            for child in reversed(instance.children):
+                self._exit(child)
+                self._notices.emit(Record("stop", self._times.now(), child.path))
+            instance.children = []
         state = instance.state
         if state.onexit is not None:
-            self._run_action(state.onexit, instance, f"onexit of state '{state.name}'")
-        self._notices.emit(Record("exit", self._times.now(), instance.path, state=state.name))
+            self._blocks.act(state.onexit, instance, f"onexit of state '{state.name}'")
+        times = self._times
+        frozen = times.frozen_at  # `times.now()`, written out
+        self._notices.emit(Record("exit", (times.clock.now() if frozen is None else frozen) -
+                                  times.offset, instance.path, state=state.name))
 
     def _stop_root(self, root: Instance) -> None:
         self._exit(root)
@@ -211,11 +216,19 @@ class Lifecycle:
         self._start()
 
     def _fire(self, instance: Instance, transition: Transition) -> None:
+        """Fire `transition` (its target exists) from `instance`'s active state."""
+        target = self._version.index.states[instance.machine.path][transition.target]
+        self._transit(instance, target, transition.label(instance.state.name))
+
+    def _transit(self, instance: Instance, target: State, label: str) -> None:
+        """Fire the transition labelled `label` to `target` from `instance`'s active state
+        (a compiled step knows both, compiled.py): exit, record, enter."""
         source = instance.state.name
-        target = self._index.states[instance.machine.path][transition.target]
         self._exit(instance)
-        label = transition.label(source)
         instance.last_transition = label
-        self._notices.emit(Record("transition", self._times.now(), instance.path, name=label,
-                          source=source, target=target.name))
+        times = self._times
+        frozen = times.frozen_at  # `times.now()`, written out
+        self._notices.emit(Record("transition", (times.clock.now() if frozen is None else
+                                                 frozen) - times.offset, instance.path,
+                                  name=label, source=source, target=target.name))
         self._enter(instance, target)

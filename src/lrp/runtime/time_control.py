@@ -32,7 +32,9 @@ class TimeControl:
         self.clock = clock
         self.delay_ms = 0.0
         self.paused_step_ms: float | None = None
-        self._offset = clock.now()
+        #: Interpreter time is the clock's reading (or `frozen_at`) less this (read by the
+        #: interpreter's step and compiled steps, which write `now` out).
+        self.offset = clock.now()
         #: The clock reading when paused, else None (read by the interpreter's step: while
         #: no step runs, paused is the same as this being set).
         self.frozen_at: float | None = None
@@ -44,8 +46,8 @@ class TimeControl:
 
     def now(self) -> float:
         if self.frozen_at is not None:
-            return self.frozen_at - self._offset
-        return self.clock.now() - self._offset
+            return self.frozen_at - self.offset
+        return self.clock.now() - self.offset
 
     def pause(self) -> None:
         self._pause_after_step = False
@@ -56,7 +58,7 @@ class TimeControl:
         """Let time run again (inside a paused step: once that step is over)."""
         self._pause_after_step = False
         if self.frozen_at is not None:
-            self._offset += self.clock.now() - self.frozen_at
+            self.offset += self.clock.now() - self.frozen_at
             self.frozen_at = None
 
     def step_period(self) -> float:
@@ -71,8 +73,8 @@ class TimeControl:
         if self.frozen_at is None:
             yield
             return
-        frozen_time = self.frozen_at - self._offset
-        self._offset = self.clock.now() - (frozen_time + self.step_period())
+        frozen_time = self.frozen_at - self.offset
+        self.offset = self.clock.now() - (frozen_time + self.step_period())
         self.frozen_at = None
         self._pause_after_step = True
         try:
