@@ -21,7 +21,8 @@ from collections.abc import Callable
 from types import CodeType, FunctionType
 from typing import Any
 
-from ..language.syntax import Block, State, Transition
+from ..language.syntax import Block, Code, State, Transition
+from .block_functions import function_code
 from .evaluator import Evaluator
 from .execution import BlockRunner
 from .instances import Instance
@@ -65,6 +66,7 @@ class StepCompiler:
             "BUDGET_S": evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9),
         }
         self._codes: dict[str, CodeType] = {}  # by source: a state's generated code
+        self._functions: dict[int, tuple[Code, CodeType | None]] = {}  # by id(block.code)
 
     def prepare(self, instance: Instance) -> StatePlan:
         """The plan of `instance`'s active state in the running version, with its compiled
@@ -113,7 +115,16 @@ class StepCompiler:
 
     def _writer(self, plan: StatePlan, instance: Instance) -> _Writer:
         return _Writer(plan, (*instance.scopes, self._evaluator.globals),
-                       self._triggers.index.states[instance.machine.path])
+                       self._triggers.index.states[instance.machine.path], self._function_of)
+
+    def _function_of(self, block: Block) -> CodeType | None:
+        """`block_functions.function_code(block)`, worked out once per block code."""
+        known = self._functions.get(id(block.code))
+        if known is None or known[0] is not block.code:
+            if len(self._functions) >= MAX_SOURCES:
+                self._functions = {}
+            known = self._functions[id(block.code)] = (block.code, function_code(block))
+        return known[1]
 
     def _compile(self, plan: StatePlan, instance: Instance) -> Callable[[Instance], None]:
         """`plan`'s step, for the instances of its machine (all laid out as `instance`),
@@ -148,8 +159,10 @@ class _Writer:
     report whose observers run, is followed by a fresh read before the next block)."""
 
     def __init__(self, plan: StatePlan, chain: tuple[dict[str, Any], ...],
-                 states: dict[str, State]) -> None:
+                 states: dict[str, State],
+                 functions: Callable[[Block], CodeType | None]) -> None:
         self._plan = plan
+        self._functions = functions  # a block's code as one function, when it can be
         self._states = states  # of the plan's machine, by name: the targets
         self._chain = chain
         self.constants: dict[str, Any] = {}
@@ -323,13 +336,7 @@ class _Writer:
         for variable, depth in reads:
             self._scope_at(depth)
             self._line(2, f"N[{variable!r}] = S{depth}[{variable!r}]")
-        code = block.code
-        if code.body is not None:
-            self._line(2, f"{self._function(code.body)}()")
-        if code.tail is not None:
-            self._line(2, f"{result if result else ''}{self._function(code.tail)}()")
-        elif result:
-            self._line(2, f"{result}None")
+        self._call(block, result)
         self._line(2, "guard.window = None")
         self._line(2, "if guard.pending and guard.settle():")
         self._line(3, "raise BlockInterrupted  # it struck as the window closed")
@@ -346,6 +353,21 @@ class _Writer:
         self._line(3, f"{end} = timer()")
         self._fresh = True
         return name
+
+    def _call(self, block: Block, result: str) -> None:
+        """Call the block's code, its value (None without a final expression) into `result`
+        when that names a variable."""
+        whole = self._functions(block)
+        if whole is not None:  # one call that returns the value (block_functions.py)
+            self._line(2, f"{result}{self._function(whole)}()")
+            return
+        code = block.code
+        if code.body is not None:
+            self._line(2, f"{self._function(code.body)}()")
+        if code.tail is not None:
+            self._line(2, f"{result}{self._function(code.tail)}()")
+        elif result:
+            self._line(2, f"{result}None")
 
     def _running(self) -> None:
         plan = self._plan

@@ -1,0 +1,78 @@
+"""A one-line reading block as the code of a real function, for the compiled steps.
+
+A block compiles to module code (language/blocks.py), which CPython can only call as a new
+run of its evaluation loop, with every name looked up as a module does. A compiled step
+(compiled.py) calls its reading blocks (`namespaces.is_reader`: they bind no name) every
+step, so each gets, when that is certain to behave the same, a function compiled from the
+same text: the same statements with the same positions (so a failure is located at the
+same line and column, see `evaluator.locate`), in the same file, named ``<module>`` as
+before; it reads every name from the reader namespace it is made with, as the module code
+does, and returns the block's value. Python calls it without a new run of its loop.
+Anything else keeps its module code (`function_code` gives None).
+"""
+
+from __future__ import annotations
+
+import ast
+import dis
+from types import CodeType
+
+from ..language.syntax import Block
+
+_NAME = "<module>"  # what a traceback showed for the module code: it still does
+#: Builtins that see their caller's local names (module code's are the namespace, a
+#: function's are its own): a block that names one keeps its module code. (`locals`,
+#: `vars`, `eval` and `exec` already make a block one that may bind any name.)
+_FRAME_NAMES = frozenset({"dir", "locals", "vars", "eval", "exec"})
+
+
+def function_code(block: Block) -> CodeType | None:
+    """The code of a function of no arguments that runs `block` and returns its value, or
+    None unless the block is one line (its text compiled as it stands, without dedenting
+    across lines) of expression statements only, and the function's positions are those
+    of its module code."""
+    code = block.code
+    source = block.source
+    if "\n" in source or "\t" in source or code.assigns is None or code.assigns:
+        return None
+    parts = [part for part in (code.body, code.tail) if part is not None]
+    if not parts or any(_FRAME_NAMES & set(part.co_names) for part in parts):
+        return None
+    try:
+        tree = ast.parse(source.lstrip(), mode="exec")
+    except (SyntaxError, ValueError):
+        return None
+    statements = tree.body
+    if not statements or not all(isinstance(statement, ast.Expr) for statement in statements):
+        return None
+    body: list[ast.stmt] = list(statements)
+    if code.tail is not None:
+        last = body.pop()
+        assert isinstance(last, ast.Expr)
+        body.append(ast.copy_location(ast.Return(value=last.value), last))
+    function = ast.FunctionDef(
+        name=_NAME, args=ast.arguments(posonlyargs=[], args=[], vararg=None, kwonlyargs=[],
+                                       kw_defaults=[], kwarg=None, defaults=[]),
+        body=body, decorator_list=[], returns=None, type_comment=None)
+    ast.copy_location(function, statements[0])
+    module = ast.Module(body=[function], type_ignores=[])
+    try:
+        compiled = compile(module, parts[0].co_filename, "exec", dont_inherit=True)
+    except (SyntaxError, ValueError):
+        return None
+    inner = next((const for const in compiled.co_consts if isinstance(const, CodeType)), None)
+    if inner is None:
+        return None
+    # The module code was compiled at line one, then moved to the block's line.
+    inner = inner.replace(co_firstlineno=inner.co_firstlineno + parts[0].co_firstlineno - 1)
+    if _positions(inner) != set().union(*(_positions(part) for part in parts)):
+        return None
+    return inner
+
+
+def _positions(code: CodeType) -> set[tuple[int | None, int | None, int | None, int | None]]:
+    """The source positions of `code`'s instructions that come from the block's text (not
+    the RESUME a code object opens with)."""
+    return {tuple(instruction.positions) for instruction in dis.get_instructions(code)  # type: ignore[misc]
+            if instruction.opname != "RESUME" and instruction.positions is not None
+            and instruction.positions.lineno is not None}
