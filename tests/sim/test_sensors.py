@@ -126,3 +126,13 @@ def test_noise_perturbs_readings_but_keeps_them_in_range() -> None:
     ranges = [devices["range"].read() for _ in range(50)]
     assert len(set(ranges)) > 10
     assert all(0 <= r <= simulation.spec.range_max for r in ranges)
+
+
+@pytest.mark.parametrize("value", [
+    0.0, 0.49999999999999994, 0.5, 1.5, 2.5, 20.5, 127.5, 128.5, 128.49999999999997,
+    128.50000000000003, 229.99999999999997, 254.5, 255.5, 300.0, -0.5, -3.0, 125.25,
+])
+def test_a_light_reading_rounds_the_brightness_half_to_even_within_0_to_255(value):
+    simulation = Simulation(straight_line_world())
+    simulation._brightness = lambda x, y: value  # the floor map's answer, pinned
+    assert simulation.bindings()["light"].read() == min(255, max(0, round(value)))

@@ -4,9 +4,13 @@ depend on what is kept."""
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections import deque
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lrp.sim import Simulation
 from lrp.sim.trajectory import DEFAULT_MAX_SAMPLES, Sample, Trajectory
@@ -79,3 +83,48 @@ def test_lrp_run_keeps_every_sample_only_for_the_plot_of_a_bounded_run(tmp_path,
     choice.backend.setup()
     maximum = choice.backend.simulation._trajectory.max_samples
     assert maximum == (None if whole else DEFAULT_MAX_SAMPLES)
+
+
+class _OneByOne:
+    """The trajectory kept sample by sample, as it was before samples were settled in
+    chunks: the reference the chunked thinning must match exactly."""
+
+    def __init__(self, start: Sample, limit: int | None, max_samples: int | None) -> None:
+        self.samples = deque([start], limit)
+        self.limit, self.max_samples = limit, max_samples
+        self.stride, self.skipped, self.last, self.distance = 1, 0, start, 0.0
+
+    def record(self, sample: Sample) -> None:
+        self.distance += math.hypot(sample.x - self.last.x, sample.y - self.last.y)
+        self.last = sample
+        self.skipped += 1
+        if self.skipped < self.stride:
+            return
+        self.skipped = 0
+        self.samples.append(sample)
+        if self.max_samples is not None and len(self.samples) >= self.max_samples:
+            self.samples = deque(itertools.islice(self.samples, 0, None, 2), self.limit)
+            self.stride *= 2
+
+    def kept(self) -> tuple[Sample, ...]:
+        if self.samples[-1] is self.last:
+            return tuple(self.samples)
+        return (*self.samples, self.last)
+
+
+@settings(max_examples=200, deadline=None)
+@given(count=st.integers(0, 3000), limit=st.none() | st.integers(1, 40),
+       max_samples=st.none() | st.integers(2, 50),
+       reads=st.lists(st.integers(0, 3000), max_size=6))
+def test_settling_in_chunks_keeps_what_keeping_one_by_one_keeps(count, limit, max_samples,
+                                                                 reads):
+    trajectory = Trajectory(Sample(0.0, 0.0, 0.0, 0.0), limit=limit, max_samples=max_samples)
+    reference = _OneByOne(Sample(0.0, 0.0, 0.0, 0.0), limit, max_samples)
+    for step in range(1, count + 1):
+        sample = Sample(step * 10.0, float(step % 7), float(step % 3) * 0.5, 0.0, str(step))
+        trajectory.record(*sample)
+        reference.record(sample)
+        if step in reads:  # reading settles whatever waits, at any point of a chunk
+            assert trajectory.samples() == reference.kept()
+    assert trajectory.samples() == reference.kept()
+    assert trajectory.distance_mm == reference.distance  # the same sum, in the same order

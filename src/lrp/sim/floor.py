@@ -9,7 +9,7 @@ from __future__ import annotations
 import functools
 import math
 from array import array
-from math import acos, pi, sqrt
+from math import acos, floor, pi, sqrt
 from typing import Any
 
 import numpy as np
@@ -155,8 +155,8 @@ class FloorMap:
         # floor(u) < n exactly when u < n for an integer n; NaN and infinities read white
         if not (0.0 <= u < self._last_column and 0.0 <= v < self._last_row):
             return self.white
-        column = int(u)  # floor, for u >= 0
-        row = int(v)
+        column = floor(u)  # (`int` is the same for u >= 0, and a few times slower)
+        row = floor(v)
         tile = self._tiles.get((row >> _TILE_BITS) * self._stride + (column >> _TILE_BITS))
         if tile is None:
             return self.white

@@ -8,7 +8,9 @@ the interpreter drives the world through `Simulation.clock`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from math import floor
 from pathlib import Path
 from typing import Any
 
@@ -18,23 +20,16 @@ from .devices import make_bindings
 from .floor import floor_map
 from .obstacles import Contact, obstacle_map
 from .robot import Drive, Wheel
-from .trajectory import DEFAULT_MAX_SAMPLES, Sample, Trajectory
+from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, Sample, Trajectory
 from .world import Pose, World
 from .worldfile import load_world
 
 #: Distance (mm) within which the body counts as touching an obstacle.
 CONTACT_TOLERANCE = 0.5
 
-
-def _pose(values: tuple[float, float, float]) -> Pose:
-    """A `Pose` of an ``(x, y, theta)`` tuple, made as the named tuple's own constructor
-    makes it, without its Python-level call (a pose is made every substep the robot moves)."""
-    pose: Pose = _new_tuple(Pose, values)
-    return pose
-
-
-#: `tuple.__new__`, looked up once: how poses are made in the substep loop.
-_new_tuple = tuple.__new__
+#: The trajectory's waiting samples are settled whenever the substep count is a multiple of
+#: `CHUNK` (a power of two): at most that many wait.
+_SETTLE_MASK = CHUNK - 1
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,26 +79,25 @@ class Observation:
 class SimClock:
     """The simulation's clock, in milliseconds of simulated time; give it to the interpreter.
 
-    `sleep` and `advance` both move the world forward (in fixed physics substeps), so a
-    blocking ``lrp.sleep(2)`` in a block lets queued motor commands run for 2 s.
+    `sleep(ms)` and `advance(ms)` both move the world forward (in fixed physics substeps), so
+    a blocking ``lrp.sleep(2)`` in a block lets queued motor commands run for 2 s: both are
+    the simulation's own `Simulation.advance`, bound when the clock is made.
     """
 
-    __slots__ = ("_simulation",)
+    __slots__ = ("_simulation", "advance", "sleep")
+
+    #: Advance the world by `ms` milliseconds.
+    advance: Callable[[float], None]
+    #: Advance the world by `ms` milliseconds (the same as `advance`).
+    sleep: Callable[[float], None]
 
     def __init__(self, simulation: Simulation):
         self._simulation = simulation
+        self.advance = self.sleep = simulation.advance
 
     def now(self) -> float:
         """Simulated time since the start, ms."""
         return self._simulation._time  # the interpreter asks several times a step
-
-    def sleep(self, ms: float) -> None:
-        """Advance the world by `ms` milliseconds."""
-        self._simulation.advance(ms)
-
-    def advance(self, ms: float) -> None:
-        """Advance the world by `ms` milliseconds (the same as `sleep`)."""
-        self._simulation.advance(ms)
 
 
 class Simulation:
@@ -118,6 +112,10 @@ class Simulation:
     generator seeded with `seed`. Not thread-safe: use it from the thread that runs the
     interpreter and hand snapshots (`observe`) to others.
     """
+
+    #: Queue a signed wheel travel in mm (what ``leftmotor.forward(d)`` does): the drive's own
+    #: `Drive.queue`, bound per simulation, since the motors call it every step.
+    queue_travel: Callable[[Wheel, float], None]
 
     def __init__(
         self,
@@ -143,26 +141,29 @@ class Simulation:
         self._spot_dx = self._spot_dy = 0.0
         self._obstacles = obstacle_map(self.world)
         self._drive = Drive(self.spec)
+        self.queue_travel = self._drive.queue
         self._rng = np.random.default_rng(seed)
-        self._pose = self.world.start
+        # The pose, as plain floats (`pose` makes the `Pose`): it changes every substep.
+        self._x, self._y, self._theta = self.world.start
         self._time = 0.0
         self._tick = 0
         self._label: str | None = None
-        self._trajectory = Trajectory(Sample(0.0, *self._pose), limit=trajectory_limit,
+        self._trajectory = Trajectory(Sample(0.0, *self.world.start), limit=trajectory_limit,
                                       max_samples=trajectory_max_samples)
         # What every substep calls, bound once.
-        self._record = self._trajectory.record
+        self._take_sample = self._trajectory.append
+        self._settle = self._trajectory.settle
         self._drive_advance = self._drive.advance
         self._constrain_piece = self._constrain
-        self._version = 0  # bumped whenever the pose changes; keys the sensor caches
+        # Bumped whenever the pose or the contact changes; keys the sensor caches.
+        self._version = 0
         self._light_version = self._bumper_version = self._range_version = -1
         self._light = 0.0  # noise-free brightness before rounding, at `_light_version`
         self._light_reading = 0  # and the reading it rounds to
         self._bumper = False
         self._range = 0.0
-        self._free_travel = 0.0  # how far the centre may move before obstacles need a look
         self._stalled: tuple[float, float, float, float] | None = None
-        x, y = self._pose.x, self._pose.y
+        x, y = self._x, self._y
         self._contact = Contact(x, y, *self._obstacles.nearest(x, y))
         self._note_contact(self._contact)
 
@@ -178,45 +179,41 @@ class Simulation:
         if not ms >= 0:
             raise ValueError(f"cannot advance time by {ms!r} ms")
         # Called after every interpretation step: the substeps are written out on locals,
-        # with the drive, the constraint and the trajectory's recorder bound once (`__init__`).
-        target = self._time + ms
-        dt = self.dt_ms
-        drive, constrain, record = self._drive_advance, self._constrain_piece, self._record
+        # with the drive, the constraint and the trajectory's sampler bound once (`__init__`).
+        time = self._time
+        target = time + ms
+        dt, tick, label = self.dt_ms, self._tick, self._label
+        drive, constrain, take = self._drive_advance, self._constrain_piece, self._take_sample
+        x, y, theta = self._x, self._y, self._theta
         while True:
-            tick = self._tick
             boundary = (tick + 1) * dt
             if boundary > target + 1e-9:  # the rest of `ms` ends inside this substep
-                if target > self._time and self._drive.busy:
-                    self._move(target - self._time)
-                self._time = target
-                return
-            pose = self._pose
-            if boundary > self._time:  # with nothing queued, the drive returns the pose
-                moved = drive(pose[0], pose[1], pose[2], boundary - self._time, constrain)
-                if moved != pose:  # a pose equals the plain tuple of its values
-                    self._pose = pose = _new_tuple(Pose, moved)
-                    self._version += 1
-            self._time = boundary
-            self._tick = tick + 1
-            record(boundary, pose[0], pose[1], pose[2], self._label)
+                if target > time:
+                    x, y, theta = drive(x, y, theta, target - time, constrain)
+                time = target
+                break
+            if boundary > time:  # with nothing queued, the drive returns the pose
+                x, y, theta = drive(x, y, theta, boundary - time, constrain)
+            time = boundary
+            tick += 1
+            take((boundary, x, y, theta, label))
+            if not tick & _SETTLE_MASK:
+                self._settle()
             if boundary == target:  # the usual case: whole substeps
-                return
-
-    def _move(self, duration: float) -> None:
-        old = self._pose
-        moved = self._drive.advance(old[0], old[1], old[2], duration, self._constrain)
-        if moved != old:  # a pose equals the plain tuple of its values
-            self._pose = _pose(moved)
+                break
+        self._time, self._tick = time, tick
+        # A pose that moved and came back exactly keys the caches as before; the contact,
+        # the other thing the bumper depends on, bumps the version itself (`_note_contact`).
+        if x != self._x or y != self._y or theta != self._theta:
+            self._x, self._y, self._theta = x, y, theta
             self._version += 1
 
     def _constrain(self, old_x: float, old_y: float, x: float, y: float,
                    theta: float) -> tuple[float, float, float]:
-        """Keep the body disc out of obstacles: slide along what it touches, never through."""
-        moved = math.hypot(x - old_x, y - old_y)
-        if moved < self._free_travel:
-            self._free_travel -= moved
-            self._stalled = None
-            return (x, y, theta)
+        """Keep the body disc out of obstacles: slide along what it touches, never through.
+
+        The drive asks only when the move may reach an obstacle (it used up `free_travel`).
+        """
         attempt = (old_x, old_y, x, y)
         if attempt == self._stalled:  # still pushing the same way: same answer, no geometry
             return (old_x, old_y, theta)
@@ -225,15 +222,20 @@ class Simulation:
             contact = Contact(old_x, old_y, *self._obstacles.nearest(old_x, old_y))
         elif math.hypot(contact.x - old_x, contact.y - old_y) < 1e-9:
             contact = contact._replace(x=old_x, y=old_y)
-        self._stalled = attempt if (contact.x, contact.y) == (old_x, old_y) else None
         self._note_contact(contact)
+        # Remembered only while touching (no free travel): then the drive keeps asking, and
+        # the same push gets the same answer. With free travel left, asking again would give
+        # the same answer too, and a free move in between could not reset it.
+        stuck = (contact.x, contact.y) == (old_x, old_y) and self._drive.free_travel <= 0
+        self._stalled = attempt if stuck else None
         return (contact.x, contact.y, theta)
 
     def _note_contact(self, contact: Contact) -> None:
         """Remember the nearest obstacle of the pose being taken, for the bumper and for
         skipping geometry until the robot has moved far enough to possibly touch something."""
         self._contact = contact
-        self._free_travel = contact.distance - self.spec.body_radius - CONTACT_TOLERANCE
+        self._drive.free_travel = contact.distance - self.spec.body_radius - CONTACT_TOLERANCE
+        self._version += 1
 
     # -- devices ------------------------------------------------------------------------
 
@@ -245,7 +247,7 @@ class Simulation:
     @property
     def pose(self) -> Pose:
         """The robot's current pose."""
-        return self._pose
+        return Pose(self._x, self._y, self._theta)
 
     def place(self, pose: Pose) -> bool:
         """Move the robot to `pose` at once (another robot pushed it), kept out of obstacles;
@@ -253,7 +255,7 @@ class Simulation:
         contact = self._obstacles.push_out(pose.x, pose.y, self.spec.body_radius)
         if contact is None:
             return False
-        self._pose = Pose(contact.x, contact.y, pose.theta)
+        self._x, self._y, self._theta = contact.x, contact.y, pose.theta
         self._version += 1
         self._stalled = None
         self._note_contact(contact)
@@ -261,12 +263,7 @@ class Simulation:
 
     def clearance(self) -> float:
         """Distance (mm) from the body's rim to the nearest obstacle, at the current pose."""
-        x, y = self._pose.x, self._pose.y
-        return self._obstacles.nearest(x, y)[2] - self.spec.body_radius
-
-    def queue_travel(self, wheel: Wheel, travel: float) -> None:
-        """Queue a signed wheel travel in mm (what ``leftmotor.forward(d)`` does)."""
-        self._drive.queue(wheel, travel)
+        return self._obstacles.nearest(self._x, self._y)[2] - self.spec.body_radius
 
     def stop_wheel(self, wheel: Wheel | None = None) -> None:
         """Drop the travel queued on one wheel, or on both."""
@@ -301,29 +298,32 @@ class Simulation:
         """Read the floor under the light spot at the current pose, noise-free (once per
         step the robot moved: the spot's offset from the axle is kept while the heading
         stays, as it does driving straight)."""
-        x, y, theta = self._pose
+        theta = self._theta
         if theta != self._spot_theta:
             offset = self._light_offset
             self._spot_theta = theta
             self._spot_dx, self._spot_dy = offset * math.cos(theta), offset * math.sin(theta)
-        value = self._brightness(x + self._spot_dx, y + self._spot_dy)
-        reading = round(value)
+        value = self._brightness(self._x + self._spot_dx, self._y + self._spot_dy)
+        # `round(value)` (half to even), on `floor`: the builtin costs several times more
+        whole = floor(value)
+        rest = value - whole  # exact
+        reading = whole + 1 if rest > 0.5 or (rest == 0.5 and whole & 1) else whole
         self._light = value
         self._light_reading = 0 if reading < 0 else 255 if reading > 255 else reading
         self._light_version = self._version
 
     def _bumper_value(self) -> bool:
-        if self._free_travel > 0:
+        if self._drive.free_travel > 0:
             return False
         # With no free travel left, the last contact check was made at the current pose.
-        x, y, theta = self._pose
+        x, y, theta = self._x, self._y, self._theta
         contact = self._contact
         bearing = math.atan2(contact.py - y, contact.px - x) - theta
         bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
         return abs(bearing) <= self.spec.bumper_half_angle
 
     def _range_value(self) -> float:
-        x, y, theta = self._pose
+        x, y, theta = self._x, self._y, self._theta
         radius = self.spec.body_radius
         front_x, front_y = x + radius * math.cos(theta), y + radius * math.sin(theta)
         return self._obstacles.ray(front_x, front_y, theta, self.spec.range_max)
@@ -351,7 +351,7 @@ class Simulation:
         Observing never changes the run: it draws no noise, so a UI polling it cannot make a
         seeded run diverge.
         """
-        x, y, theta = self._pose
+        x, y, theta = self._x, self._y, self._theta
         return Observation(
             time_ms=self._time,
             x=x,

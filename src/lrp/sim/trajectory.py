@@ -1,25 +1,34 @@
 """The robot's trajectory as a simulation records it: bounded by default, whole-run when asked.
 
-A sample is taken at the end of every physics substep (about 190 bytes each: 100 substeps a
-second make 68 MB an hour). By default at most `DEFAULT_MAX_SAMPLES` are kept: when that many
-have been recorded, every other one is dropped and from then on only every second substep is
-sampled (then every fourth, ...), so the trajectory always covers the whole run, at the finest
-spacing that fits. `max_samples=None` keeps every sample (a bounded run that is plotted);
-`limit` keeps only the latest samples instead (a ring buffer). The distance travelled is
-summed as samples are taken, so it does not depend on what is kept.
+A sample is taken at the end of every physics substep (about 190 bytes each as a `Sample`:
+100 substeps a second make 68 MB an hour). By default at most `DEFAULT_MAX_SAMPLES` are kept:
+when that many have been recorded, every other one is dropped and from then on only every
+second substep is sampled (then every fourth, ...), so the trajectory always covers the whole
+run, at the finest spacing that fits. `max_samples=None` keeps every sample (a bounded run that
+is plotted); `limit` keeps only the latest samples instead (a ring buffer). The distance
+travelled is summed over every sample taken, so it does not depend on what is kept.
+
+Taking a sample is cheap on purpose (the simulation calls `append` with a plain tuple every
+substep): the thinning and the distance are worked out later, on a chunk of samples at a time
+(at most `CHUNK` waiting), with the same result as sample by sample.
 """
 
 from __future__ import annotations
 
 import itertools
 from collections import deque
+from collections.abc import Callable
 from math import hypot
 from typing import NamedTuple
 
 DEFAULT_MAX_SAMPLES = 100_000  # about 19 MB
 
-#: `tuple.__new__`, looked up once: a sample is made every substep.
-_new_tuple = tuple.__new__
+#: Samples taken but not yet thinned, at most (a power of two: the simulation tests the
+#: substep count against `CHUNK - 1`).
+CHUNK = 1024
+
+#: A sample as it is taken: ``(t_ms, x, y, theta, label)``, a `Sample` without its class.
+RawSample = tuple[float, float, float, float, "str | None"]
 
 
 class Sample(NamedTuple):
@@ -35,40 +44,79 @@ class Sample(NamedTuple):
 class Trajectory:
     """Samples of one run: the start, then one every `stride` substeps (see the module)."""
 
+    #: Take one sample (a `RawSample`); call `settle` at least every `CHUNK` samples.
+    append: Callable[[RawSample], None]
+
     def __init__(self, start: Sample, *, limit: int | None = None,
                  max_samples: int | None = DEFAULT_MAX_SAMPLES) -> None:
         if limit is not None and limit < 1:
             raise ValueError(f"trajectory_limit must be at least 1, got {limit!r}")
         if max_samples is not None and max_samples < 2:
             raise ValueError(f"trajectory_max_samples must be at least 2, got {max_samples!r}")
-        self._samples: deque[Sample] = deque([start], limit)
+        first: RawSample = (start.t_ms, start.x, start.y, start.theta, start.label)
+        self._samples: deque[RawSample] = deque([first], limit)
         self._limit = limit
         self.max_samples = max_samples
         self.stride = 1  # substeps per kept sample
-        self._skipped = 0
-        self._last = start  # the latest sample taken, kept or not
-        self.distance_mm = 0.0
+        self._skipped = 0  # samples taken since the last one kept
+        self._last = first  # the latest sample settled
+        self._distance = 0.0
+        self._waiting: list[RawSample] = []
+        self.append = self._waiting.append
 
     def record(self, t_ms: float, x: float, y: float, theta: float,
                label: str | None = None) -> None:
-        """The sample at the end of a substep (called every substep: takes plain values)."""
-        last = self._last
-        self.distance_mm += hypot(x - last[1], y - last[2])
-        sample: Sample = _new_tuple(Sample, (t_ms, x, y, theta, label))
-        self._last = sample
-        skipped = self._skipped + 1
-        if skipped < self.stride:
-            self._skipped = skipped
+        """Take the sample at the end of a substep (`append`, on separate values)."""
+        self._waiting.append((t_ms, x, y, theta, label))
+        if len(self._waiting) >= CHUNK:
+            self.settle()
+
+    def settle(self) -> None:
+        """Thin the samples taken since the last call and add up their distance."""
+        waiting = self._waiting
+        if not waiting:
             return
-        self._skipped = 0
-        samples = self._samples
-        samples.append(sample)
-        if self.max_samples is not None and len(samples) >= self.max_samples:
-            self._samples = deque(itertools.islice(samples, 0, None, 2), self._limit)
-            self.stride *= 2
+        last = self._last
+        distance, last_x, last_y = self._distance, last[1], last[2]
+        for _, x, y, _, _ in waiting:  # in order: the same sum as sample by sample
+            distance += hypot(x - last_x, y - last_y)
+            last_x, last_y = x, y
+        self._distance = distance
+        self._last = waiting[-1]
+        self._keep(waiting)
+        waiting.clear()
+
+    def _keep(self, taken: list[RawSample]) -> None:
+        """Keep every `stride`-th of `taken` (counting on from the last one kept), halving
+        the kept ones and doubling the stride whenever `max_samples` are kept: what keeping
+        them one by one does, a slice at a time."""
+        kept, maximum = self._samples, self.max_samples
+        position = self.stride - 1 - self._skipped  # index in `taken` of the next to keep
+        last_kept = -1 - self._skipped  # index of the last one kept (before `taken`: < 0)
+        while position < len(taken):
+            stride = self.stride
+            room = len(taken) if maximum is None else maximum - len(kept)  # >= 1
+            chosen = taken[position:position + room * stride:stride]
+            kept.extend(chosen)
+            last_kept = position + (len(chosen) - 1) * stride
+            if maximum is not None and len(kept) >= maximum:
+                kept = self._samples = deque(itertools.islice(kept, 0, None, 2), self._limit)
+                self.stride *= 2
+            position = last_kept + self.stride
+        self._skipped = len(taken) - 1 - last_kept
+
+    @property
+    def distance_mm(self) -> float:
+        """How far the robot's centre has travelled: the sum of the straight lines between
+        consecutive samples taken, kept or not."""
+        self.settle()
+        return self._distance
 
     def samples(self) -> tuple[Sample, ...]:
         """The kept samples, ending with the latest one taken (even if it was not kept)."""
-        if self._samples[-1] is self._last:
-            return tuple(self._samples)
-        return (*self._samples, self._last)
+        self.settle()
+        make = Sample._make
+        samples = [make(sample) for sample in self._samples]
+        if self._samples[-1] is not self._last:
+            samples.append(make(self._last))
+        return tuple(samples)
