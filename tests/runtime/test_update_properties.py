@@ -10,6 +10,7 @@ state, variables and timer as they were.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from typing import Any
 
 import pytest
@@ -55,8 +56,9 @@ def rename(data: st.DataObject, program: Structure, machine: Structure) -> None:
     if kind == "state":
         state = data.draw(st.sampled_from(machine["states"]))
         used = {s["name"] for s in machine["states"]}
-        new = data.draw(st.sampled_from([s for s in (*STATES, state["name"] + "r")
-                                         if s not in used]))
+        new = _fresh(data, (*STATES, state["name"] + "r"), used)
+        if new is None:
+            return
         old, state["name"] = state["name"], new
         if along:
             for transition in machine["transitions"]:
@@ -69,8 +71,9 @@ def rename(data: st.DataObject, program: Structure, machine: Structure) -> None:
     elif kind == "machine":
         old = machine["name"]
         siblings = _siblings(program, machine)
-        new = data.draw(st.sampled_from([m for m in (*MACHINES, old + "r")
-                                         if m not in siblings]))
+        new = _fresh(data, (*MACHINES, old + "r"), siblings)
+        if new is None:
+            return
         if along:
             for spawn in _spawns_of(program, machine):
                 if spawn["machine"] == old:
@@ -78,17 +81,27 @@ def rename(data: st.DataObject, program: Structure, machine: Structure) -> None:
         machine["name"] = new
     elif kind == "var" and machine["vars"]:
         old = data.draw(st.sampled_from(sorted(machine["vars"])))
-        free = [v for v in (*VARS, "z") if v not in machine["vars"]]
-        machine["vars"][data.draw(st.sampled_from(free))] = machine["vars"].pop(old)
+        new = _fresh(data, (*VARS, "z"), machine["vars"])
+        if new is not None:
+            machine["vars"][new] = machine["vars"].pop(old)
     elif kind == "event" and machine["events"]:
         old = data.draw(st.sampled_from(sorted(machine["events"])))
-        free = [e for e in (*EVENTS, "g") if e not in machine["events"]]
-        new = data.draw(st.sampled_from(free))
+        new = _fresh(data, (*EVENTS, "g"), machine["events"])
+        if new is None:
+            return
         machine["events"][new] = machine["events"].pop(old)
         if along:
             for transition in machine["transitions"]:
                 if transition["trigger"] == old:
                     transition["trigger"] = new
+
+
+
+def _fresh(data: st.DataObject, candidates: tuple[str, ...], used: Collection[str]) -> str | None:
+    """A name drawn from `candidates` that is not in `used`; None when every one is taken (a
+    machine whose every event name is in use, say: then there is nothing to rename to)."""
+    free = [name for name in candidates if name not in used]
+    return data.draw(st.sampled_from(free)) if free else None
 
 
 def _siblings(program: Structure, target: Structure) -> set[str]:
