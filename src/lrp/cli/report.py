@@ -31,6 +31,9 @@ SHOWN = {
 #: How often (s) a batched output is written out at the latest.
 FLUSH_EVERY_S = 0.2
 
+#: ``json.dumps(data, default=repr)``, without making an encoder for every line.
+_encode = json.JSONEncoder(default=repr).encode
+
 
 def stamp(time_ms: float) -> str:
     """``[   1.230 s]``: interpreter time at the start of a log line."""
@@ -160,6 +163,9 @@ class Trace:
         self._pending: list[str] | None = None  # batched: the lines not written yet
 
     def __call__(self, record: Any) -> None:
+        if type(record) is Record:  # most of them: their own JSON text, written out
+            self._line(record.to_json() + "\n")
+            return
         to_dict = getattr(record, "to_dict", None)
         if to_dict is not None:
             self.write(to_dict())
@@ -191,7 +197,9 @@ class Trace:
                     "items": dict(items)})
 
     def write(self, data: dict[str, Any]) -> None:
-        line = json.dumps(data, default=repr) + "\n"
+        self._line(_encode(data) + "\n")
+
+    def _line(self, line: str) -> None:
         with self._lock:
             if self.problem is not None:
                 return

@@ -6,7 +6,9 @@ The trace, the UI and the tests all read these. Each has a `kind` and a JSON-rea
 
 from __future__ import annotations
 
+import json
 from dataclasses import FrozenInstanceError, dataclass, field
+from json.encoder import encode_basestring_ascii
 from typing import Any
 
 from ..language.errors import Codes, LRPSyntaxError
@@ -96,14 +98,50 @@ class Record(_RecordSlots):
 
     def to_dict(self) -> dict[str, Any]:
         data: dict[str, Any] = {"time": self.time, "kind": self.kind, "instance": self.path}
-        for key in ("name", "source", "target", "state", "message", "step"):
-            value = getattr(self, key)
-            if value is not None:
-                data["from" if key == "source" else "to" if key == "target" else key] = value
+        # the fields that are set, in this order (one record each for --trace and --record)
+        if self.name is not None:
+            data["name"] = self.name
+        if self.source is not None:
+            data["from"] = self.source
+        if self.target is not None:
+            data["to"] = self.target
+        if self.state is not None:
+            data["state"] = self.state
+        if self.message is not None:
+            data["message"] = self.message
+        if self.step is not None:
+            data["step"] = self.step
         return data
+
+    def to_json(self) -> str:
+        """``json.dumps(self.to_dict(), default=repr)``, the same text, written out for the
+        plain field types the interpreter gives (a trace writes one per record, and the
+        general encoder costs more than the step that made the record)."""
+        time, step = self.time, self.step
+        if (type(time) is not float or time - time != 0.0) and type(time) is not int or \
+                step is not None and type(step) is not int:
+            return _dumps(self.to_dict(), default=repr)
+        try:
+            text = (f'{{"time": {time!r}, "kind": {_string(self.kind)}, '
+                    f'"instance": {_string(self.path)}')
+            if self.name is not None:
+                text += f', "name": {_string(self.name)}'
+            if self.source is not None:
+                text += f', "from": {_string(self.source)}'
+            if self.target is not None:
+                text += f', "to": {_string(self.target)}'
+            if self.state is not None:
+                text += f', "state": {_string(self.state)}'
+            if self.message is not None:
+                text += f', "message": {_string(self.message)}'
+        except TypeError:  # a field that is not a string
+            return _dumps(self.to_dict(), default=repr)
+        return text + (f', "step": {step!r}}}' if step is not None else "}")
 
 
 _make = object.__new__
+_string = encode_basestring_ascii  # what json.dumps writes a string as (ensure_ascii)
+_dumps = json.dumps
 
 
 @dataclass(frozen=True, slots=True)
