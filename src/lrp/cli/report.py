@@ -11,7 +11,7 @@ import json
 import re
 import sys
 import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any, Protocol, TextIO
 
@@ -340,6 +340,8 @@ class Tally:
         self.transitions = 0
         self.notifications = 0
         self.reached = False
+        #: Called when `until` first becomes active (`make_runner` stops its runner there).
+        self.on_reached: Callable[[], object] | None = None
         # the instance path and the state of `until` (a state entered is one record of many)
         path, _, state = (until or "").rpartition("/")
         self._until = (path, state) if until is not None else None
@@ -351,6 +353,9 @@ class Tally:
                 self.transitions += 1
             elif kind == "enter" and self._until is not None and \
                     record.state == self._until[1] and record.path == self._until[0]:
-                self.reached = True
+                if not self.reached:
+                    self.reached = True
+                    if self.on_reached is not None:
+                        self.on_reached()
         elif isinstance(record, Notification):
             self.notifications += 1

@@ -47,7 +47,8 @@ def real_time_factor(speed: float) -> Pacing:
 @dataclass(frozen=True, slots=True)
 class Limits:
     """When to stop: after `ticks` steps, once interpreter time reaches `duration_ms`, or
-    once the state path `tally.until` has become active (none: run until Ctrl-C)."""
+    once the state path `tally.until` has become active (none: run until Ctrl-C); when two
+    are reached at once, the state is the reason given."""
 
     ticks: int | None = None
     duration_ms: float | None = None
@@ -80,8 +81,6 @@ def make_runner(
     ticks, duration_ms = limits.ticks, limits.duration_ms  # asked before every step
 
     def stop_reason(runner: Runner) -> str | None:
-        if tally.reached:
-            return f"{tally.until} became active"
         if ticks is not None and runner.steps >= ticks:
             return f"--ticks {ticks} reached"
         if duration_ms is not None:
@@ -123,10 +122,19 @@ def make_runner(
             slow_blocks.watch(interpreter)
         return interpreter
 
-    # Without --watch there is nothing to do between steps: no call per step for it.
-    return Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
-                  should_stop=stop_reason, between_steps=apply_edits if edits is not None
-                  else None, around_update=holding, make=make)
+    # Without --watch there is nothing to do between steps, and without --ticks or
+    # --duration nothing to ask before each: no call per step for either. The state of
+    # --until becoming active stops the runner from the tally (a record, not a step, does).
+    runner = Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
+                    should_stop=stop_reason if ticks is not None or duration_ms is not None
+                    else None, between_steps=apply_edits if edits is not None else None,
+                    around_update=holding, make=make)
+    if tally.until is not None:
+        reason = f"{tally.until} became active"
+        tally.on_reached = lambda: runner.stop(reason)
+        if tally.reached:
+            runner.stop(reason)
+    return runner
 
 
 #: The interpreter's slow-block budget (`Interpreter(slow_block_ms=...)`'s default), and how
