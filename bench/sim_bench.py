@@ -7,7 +7,10 @@ command); it drives into the far box and keeps pushing, so it also measures cont
 loop of the real command (its session, runner, log to a null stream, the simulator backend),
 from the first step to ``follower/end``; then the split of that figure between the simulator
 (the same device calls and clock moves replayed on a fresh simulation, nothing else) and the
-interpreter with the run glue (the rest); (c) the whole command as a process, for reference
+interpreter with the run glue (the rest), and of that rest between the interpreter (the
+interpreter and the simulation stepped alone, as `lrp run` configures the interpreter, less
+the simulator's share) and the run glue (runner, the records' observers, log, backend: what
+the command's loop costs beyond that); (c) the whole command as a process, for reference
 (start-up, imports and building the world included). Each figure is the best of a few
 repeats. ``--cpu`` times with the thread's CPU time instead of the wall clock: on a machine
 shared with other work it is the steadier figure (the wall clock also counts the time other
@@ -146,6 +149,33 @@ def command_loop(log: list[Call] | None = None) -> tuple[float, float, int]:
     return wall, session.interpreter.time() / 1000.0, steps
 
 
+def bare_loop() -> tuple[float, float]:
+    """The interpreter and the simulation alone, stepped as the run loop steps them until
+    ``follower/end`` (its only subscriber sees that state entered): (wall s, simulated s).
+    What the command's loop costs beyond this is the run glue (runner, records' observers,
+    log, backend)."""
+    import lrp
+    from lrp.cli.option_types import DEFAULT_BLOCK_TIMEOUT_MS
+
+    simulation = Simulation("line", dt_ms=DT_MS)
+    ended: list[bool] = []
+
+    def until(record: object) -> None:
+        if isinstance(record, lrp.Record) and record.kind == "enter" and \
+                record.path == "follower" and record.state == "end":
+            ended.append(True)
+
+    interpreter = lrp.Interpreter(PROGRAM.read_text("utf-8"), bindings=simulation.bindings(),
+                                  clock=simulation.clock, filename=str(PROGRAM),
+                                  subscribers=[until], block_timeout_ms=DEFAULT_BLOCK_TIMEOUT_MS)
+    step, advance = interpreter.step, simulation.advance
+    start = timer()
+    while not ended:
+        step()
+        advance(DT_MS)
+    return timer() - start, simulation.time_ms / 1000.0
+
+
 def replay_simulator_calls(log: list[Call]) -> float:
     """Wall seconds for the simulator alone: the logged calls made again, in order, on a
     fresh simulation of the same world through the same device objects."""
@@ -233,6 +263,15 @@ def main() -> None:
           f"{rest / sim_steps * 1e6:.1f} µs per simulated step "
           f"({100 * in_sim / wall:.0f}% / {100 * rest / wall:.0f}%; the simulator's share is "
           f"its {len(log)} device and clock calls replayed alone)")
+    bare_loop()
+    bare, bare_simulated = min(bare_loop() for _ in range(options.repeats))
+    if abs(bare_simulated - simulated) > 1e-6:
+        raise SystemExit(f"the bare loop ended at {bare_simulated} s, the command at {simulated} s")
+    glue = max(wall - bare, 0.0)
+    interpreter = max(bare - in_sim, 0.0)
+    print(f"    of which: interpreter {interpreter / sim_steps * 1e6:.1f} µs, run glue "
+          f"{glue / sim_steps * 1e6:.1f} µs (glue: the command's loop less the bare "
+          f"interpreter and simulation stepped alone, {bare / sim_steps * 1e6:.1f} µs)")
     process = min(whole_command() for _ in range(max(1, options.repeats // 2)))
     print(f"(c) the whole command as a process (start-up and world building included): "
           f"{process:.2f} s wall, {simulated / process:.0f} sim-s per wall-s")
