@@ -39,8 +39,8 @@ class Pacing:
         self._delay_ms = delay_ms
         self._speed = speed
         self._origin: tuple[float, float] | None = None  # (wall s, run ms) of the reference
-        #: True while `pace` is always 0 (no delay, infinite speed): a runner need not ask.
-        self.free = delay_ms <= 0 and math.isinf(speed)
+        self.free = False
+        self._refresh()
 
     @property
     def delay_ms(self) -> float:
@@ -49,7 +49,7 @@ class Pacing:
     @delay_ms.setter
     def delay_ms(self, value: float) -> None:
         self._delay_ms = value
-        self.free = value <= 0 and math.isinf(self._speed)
+        self._refresh()
 
     @property
     def speed(self) -> float:
@@ -61,7 +61,12 @@ class Pacing:
             raise ValueError(f"speed must be a positive factor or infinite, got {value!r}")
         self._speed = value
         self._origin = None  # measure the new factor from the next step on
-        self.free = self._delay_ms <= 0 and math.isinf(value)
+        self._refresh()
+
+    def _refresh(self) -> None:
+        #: True while `pace` is always 0 (no delay, infinite speed): a runner need not ask.
+        #: Kept as a plain attribute, read after every step, and set whenever either changes.
+        self.free = self._delay_ms <= 0 and math.isinf(self._speed)
 
     def pace(self, now_ms: float) -> float:
         wait = self._delay_ms / 1000.0
