@@ -68,19 +68,34 @@ def _transition(position: int, transition: Transition) -> dict[str, Any]:
     }
 
 
-def _machine(machine: Machine) -> dict[str, Any]:
+def _machine_head(machine: Machine) -> dict[str, Any]:
     parts = machine.path.split("/")
     parent = "/".join(parts[:-2]) or None  # machine paths alternate machine/state/machine
+    return {"path": machine.path, "name": machine.name, "line": machine.span.line,
+            "parent": parent}
+
+
+def _state_key(state: State) -> tuple[Any, ...]:
+    """What a state's part of the message is made of (`_state` of it), hashable."""
+    return (state.name, state.span.line, tuple(m.path for m in state.machines),
+            tuple(item.machine for item in state.onentry if isinstance(item, Spawn)))
+
+
+def _state(key: tuple[Any, ...]) -> dict[str, Any]:
+    name, line, machines, spawns = key
+    return {"name": name, "line": line, "machines": list(machines), "spawns": list(spawns)}
+
+
+def _machine_names(machine: Machine) -> dict[str, Any]:
+    return {"variables": [v.name for v in machine.variables],
+            "events": [e.name for e in machine.events]}
+
+
+def _machine(machine: Machine) -> dict[str, Any]:
     return {
-        "path": machine.path, "name": machine.name, "line": machine.span.line,
-        "parent": parent,
-        "states": [
-            {"name": s.name, "line": s.span.line, "machines": [m.path for m in s.machines],
-             "spawns": [item.machine for item in s.onentry if isinstance(item, Spawn)]}
-            for s in machine.states
-        ],
-        "variables": [v.name for v in machine.variables],
-        "events": [e.name for e in machine.events],
+        **_machine_head(machine),
+        "states": [_state(_state_key(s)) for s in machine.states],
+        **_machine_names(machine),
         "transitions": [_transition(i, t) for i, t in enumerate(machine.transitions)],
     }
 
@@ -111,25 +126,19 @@ class ProgramEncoder:
                        program_version=version)
 
     def _machine(self, machine: Machine) -> str:
-        parts = machine.path.split("/")
-        head = encode({"path": machine.path, "name": machine.name, "line": machine.span.line,
-                       "parent": "/".join(parts[:-2]) or None})
+        head = encode(_machine_head(machine))
         states = ",".join(self._state(s) for s in machine.states)
-        tail = encode({"variables": [v.name for v in machine.variables],
-                       "events": [e.name for e in machine.events]})
+        tail = encode(_machine_names(machine))
         transitions = ",".join(self._transition(i, t)
                                for i, t in enumerate(machine.transitions))
         return (f'{head[:-1]},"states":[{states}],{tail[1:-1]},'
                 f'"transitions":[{transitions}]}}')
 
     def _state(self, state: State) -> str:
-        key = (state.name, state.span.line, tuple(m.path for m in state.machines),
-               tuple(item.machine for item in state.onentry if isinstance(item, Spawn)))
+        key = _state_key(state)
         text = self._json.get(key)
         if text is None:
-            text = self._json[key] = encode({"name": key[0], "line": key[1],
-                                             "machines": list(key[2]),
-                                             "spawns": list(key[3])})
+            text = self._json[key] = encode(_state(key))
         return text
 
     def _transition(self, position: int, transition: Transition) -> str:
