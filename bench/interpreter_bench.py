@@ -79,14 +79,18 @@ def steps_per_second(source: str, steps: int = 20_000) -> float:
     return steps / best_of(3, run)
 
 
-def side_by_side(rounds: int = 15, steps: int = 4_000) -> tuple[float, float]:
-    """Steps/s of the interpreter on the line follower and of the hand-written plain-Python
-    follower (bench/plain_follower.py) on the same scripted robot, in alternating rounds (so
-    a busy neighbour slows both alike); the best round of each."""
+def side_by_side(rounds: int = 15, steps: int = 4_000) -> tuple[float, float, float]:
+    """Steps/s of the interpreter on the line follower, through `step()` and through
+    `tick()` (the step without its StepRecord, as `lrp run` takes it), and of the
+    hand-written plain-Python follower (bench/plain_follower.py) on the same scripted robot,
+    in alternating rounds (so a busy neighbour slows all three alike); the best round of
+    each."""
     from plain_follower import PlainFollower
 
     clock = lrp.ManualClock()
     interpreter = lrp.Interpreter(LINE_FOLLOWER, bindings=robot(), clock=clock)
+    tick_clock = lrp.ManualClock()
+    ticked = lrp.Interpreter(LINE_FOLLOWER, bindings=robot(), clock=tick_clock)
     plain_clock = lrp.ManualClock()
     follower = PlainFollower(robot(), plain_clock.now, plain_clock.sleep)
 
@@ -95,16 +99,22 @@ def side_by_side(rounds: int = 15, steps: int = 4_000) -> tuple[float, float]:
             interpreter.step()
             clock.advance(10)
 
+    def ticking() -> None:
+        for _ in range(steps):
+            ticked.tick()
+            tick_clock.advance(10)
+
     def plain() -> None:
         for _ in range(steps):
             follower.step()
             plain_clock.advance(10)
 
-    best = [float("inf"), float("inf")]
+    best = [float("inf")] * 3
     for _ in range(rounds):
         best[0] = min(best[0], best_of(1, interpreted))
-        best[1] = min(best[1], best_of(1, plain))
-    return steps / best[0], steps / best[1]
+        best[1] = min(best[1], best_of(1, ticking))
+        best[2] = min(best[2], best_of(1, plain))
+    return steps / best[0], steps / best[1], steps / best[2]
 
 
 BARE_RUN = """
@@ -194,9 +204,10 @@ def steps_at_1khz(with_observer: bool, seconds: float = 2.0) -> tuple[float, int
 
 def main() -> None:
     print(f"lrp interpreter benchmark (load average {os.getloadavg()[0]:.1f} at the start)")
-    rate, plain = side_by_side()
+    rate, ticks, plain = side_by_side()
     print(f"  line follower, scripted robot: {rate:,.0f} steps/s "
-          f"({1e6 / rate:.1f} us/step)")
+          f"({1e6 / rate:.1f} us/step); through tick(), without the StepRecord: "
+          f"{ticks:,.0f} steps/s ({1e6 / ticks:.1f} us/step)")
     print(f"  the same machine in plain Python (bench/plain_follower.py), in alternating "
           f"rounds: {plain:,.0f} steps/s ({1e6 / plain:.2f} us/step); the interpreter takes "
           f"{plain / rate:.1f}x as long (target <= 12x)")

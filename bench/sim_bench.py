@@ -168,7 +168,7 @@ def bare_loop() -> tuple[float, float]:
     interpreter = lrp.Interpreter(PROGRAM.read_text("utf-8"), bindings=simulation.bindings(),
                                   clock=simulation.clock, filename=str(PROGRAM),
                                   subscribers=[until], block_timeout_ms=DEFAULT_BLOCK_TIMEOUT_MS)
-    step, advance = interpreter.step, simulation.advance
+    step, advance = interpreter.tick, simulation.advance  # as the run loop steps it
     start = timer()
     while not ended:
         step()

@@ -153,6 +153,26 @@ def test_a_failing_subscriber_is_reported_once_and_does_not_stop_the_program(mak
     assert "ValueError: bug in the UI" in notification.message
 
 
+def test_tick_takes_the_step_that_step_takes_without_making_its_record():
+    program = ("(var n := [0]) (machine m (state a (running [n = n + 1])) (state b)"
+               " (ontime 20 a -> b go) (eps b -> a)) (spawn m a)")
+    heard: tuple[list[object], list[object]] = ([], [])
+    clocks = (lrp.ManualClock(), lrp.ManualClock())
+    stepped, ticked = (lrp.Interpreter(program, clock=clock) for clock in clocks)
+    stepped.subscribe(heard[0].append)
+    ticked.subscribe(heard[1].append)
+    records = []
+    for _ in range(5):
+        records.extend(stepped.step().records)
+        assert ticked.tick() is None
+        for clock in clocks:
+            clock.advance(10)
+    assert heard[0] == heard[1] == records != []
+    assert ticked.step_count == stepped.step_count == 5
+    assert ticked.variables() == stepped.variables() == {"n": 3}
+    assert ticked.active_states() == stepped.active_states()
+
+
 # -- pause, step, resume, run and stop -----------------------------------------------------
 
 
@@ -294,7 +314,7 @@ def test_restart_from_another_thread(make):
         thread.join(WAIT_S)
 
 
-@pytest.mark.parametrize("call", ["step()", "restart()", "update('')"])
+@pytest.mark.parametrize("call", ["step()", "tick()", "restart()", "update('')"])
 def test_step_update_and_restart_refuse_to_run_inside_a_step(make, call):
     holder: list[lrp.Interpreter] = []
     it = make(f"(machine m (state a (running [it().{call}]))) (spawn m a)",

@@ -247,15 +247,27 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
     # -- one step ------------------------------------------------------------------------
 
     def step(self) -> StepRecord:
-        """One interpretation step (R8). While paused, it counts as one step period."""
+        """One interpretation step (R8), and what it did. While paused, it counts as one
+        step period."""
+        records: list[Record | Notification] = []
+        return self._take_step(records)  # type: ignore[return-value]  # given a list
+
+    def tick(self) -> None:
+        """One step, as `step()` takes it, without making its `StepRecord` (a loop that
+        does not read it, as `lrp run`'s, saves that; subscribers hear every record as
+        ever)."""
+        self._take_step(None)
+
+    def _take_step(self, records: list[Record | Notification] | None) -> StepRecord | None:
+        """`step()`, collecting the step's records into `records` (a StepRecord of them is
+        returned), or none of that when it is None (`tick()`)."""
         lock = self._lock
         lock.acquire()  # not `with`: an RLock's __enter__ and __exit__ cost twice as much
         try:
             if self._busy:
-                self._claim("step()")  # raises
+                self._claim("tick()" if records is None else "step()")  # raises
             self._busy = True
             notices = self._notices
-            records: list[Record | Notification] = []
             notices.step_records = records
             triggers = self._triggers
             if triggers.cache:
@@ -263,11 +275,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             self._evaluator.thread = get_ident()
             times = self._times
             try:
-                if times.frozen_at is not None:  # paused: one step period passes
-                    with times.stepping():
-                        for root in tuple(self.roots):
-                            self._process(root)
-                else:
+                if times.frozen_at is None:
                     generation = triggers.generation
                     for root in tuple(self.roots):  # `_process`, written out
                         plan = root.plan
@@ -275,6 +283,10 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                                 plan.generation != generation:
                             plan = self._steps.prepare(root)
                         plan.step(root)  # type: ignore[misc]  # prepared
+                else:  # paused: one step period passes
+                    with times.stepping():
+                        for root in tuple(self.roots):
+                            self._process(root)
             finally:
                 self.step_count += 1
                 if self.breakpoints.hits:
@@ -287,6 +299,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                     self._build_view(now)
             if self._holdings.active:
                 self._released()
+            if records is None:
+                return None
             frozen = times.frozen_at  # `times.now()`, written out
             return StepRecord(self.step_count, (times.clock.now() if frozen is None else frozen)
                               - times.offset, tuple(records))
@@ -318,11 +332,12 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             self._looping = True
         taken = 0
         try:
+            times = self._times
             while not self._stopping.is_set() and (steps is None or taken < steps):
-                if self.paused:
+                if times.frozen_at is not None:  # `paused`, between steps
                     self._stopping.wait(0.02)
                     continue
-                self.step()
+                self.tick()
                 taken += 1
                 self._times.wait_delay(self._stopping)
         finally:

@@ -299,7 +299,7 @@ class Runner:
                     self._before_step()
                 self._step_started = started = wall()
                 try:
-                    interpreter.step()
+                    interpreter.tick()  # `step()` without its StepRecord: nobody reads it
                 finally:
                     self._step_started = None
                 if self._hit:  # the interpreter paused itself (a breakpoint)
