@@ -279,11 +279,15 @@ class _Writer:
         block = data.block if what == OWN_EVENT else data
         self._line(1, f"# {where}, for {transition.label()!r}")
         name = self._block(f"{number}", block, where, reads, "value = ")
-        self._line(2, "if value is True:  # `Triggers.judge`, written out for a boolean")
+        # `Triggers.judge`, written out for a boolean; False, the usual value, tested first
+        self._line(2, "if value is False:")
+        self._line(3, "if reported:")
+        self._line(4, f"notices.succeeded({name}.span, path)")
+        self._line(2, "elif value is True:")
         self._line(3, "if reported:")
         self._line(4, f"notices.succeeded({name}.span, path)")
         self._line(3, fire)
-        self._line(2, "if value is not False or reported:")
+        self._line(2, "else:")
         self._line(3, f"if judge({name}, instance, W{number}, value):")
         self._line(4, fire)
         self._reread(3)  # a value that is not a boolean was reported
