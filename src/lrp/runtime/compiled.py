@@ -190,10 +190,10 @@ class _Writer:
         self._line(1, "children = instance.children")
         self._line(1, "if children:")
         self._line(2, "generation = triggers.generation")
-        self._line(2, "for child in tuple(children):  # `process`, written out")
-        self._line(3, "plan = child.plan")
-        self._line(3, "if plan is None or plan.state is not child.state or plan.generation "
-                      "!= generation:")
+        # `process`, written out; a child's step never changes its owner's children
+        self._line(2, "for child in children:")
+        self._line(3, "plan = child.plan  # None since it entered another state")
+        self._line(3, "if plan is None or plan.generation != generation:")
         self._line(4, "plan = prepare(child)")
         self._line(3, "plan.step(child)")
 
@@ -203,11 +203,14 @@ class _Writer:
                 "    if guard.window is not None:  # run inside a block: share its window",
                 "        return interpret(instance)",
                 "    path = instance.path"]
-        if any(depth < globals_depth for depth in self.depths):
+        inner = sorted(depth for depth in self.depths if depth < globals_depth)
+        if len(inner) > 1:
             head.append("    scopes = instance.scopes")
-        for depth in sorted(self.depths):
-            head.append(f"    S{depth} = " + ("S" if depth == globals_depth else
-                                              f"scopes[{depth}]"))
+        for depth in inner:
+            head.append(f"    S{depth} = " + (f"scopes[{depth}]" if len(inner) > 1 else
+                                              f"instance.scopes[{depth}]"))
+        if globals_depth in self.depths:
+            head.append(f"    S{globals_depth} = S")
         if self._blocks:
             head.append("    thread = evaluator.thread")
         return "\n".join([*head, *self._lines, ""])
@@ -302,7 +305,7 @@ class _Writer:
         else:  # a variable: a plain number is compared here, anything else in `first`
             limit = "limit"
             self._line(1, f"limit = {self._scope(data)}.get({data!r}, MISSING)")
-            self._line(1, "if not ((type(limit) is float or type(limit) is int)"
+            self._line(1, "if not ((type(limit) is int or type(limit) is float)"
                           " and 0 <= limit <= 1e300):")
             self._line(2, f"if first(instance, {self._constant(f'P{number}', (check,))}):")
             self._line(3, fire)

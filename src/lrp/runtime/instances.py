@@ -40,7 +40,8 @@ class Instance:
         self.scopes: list[dict[str, Any]] = [i.variables for i in self.lexical]
         self.last_transition: str | None = None
         self.namespace: InstanceNamespace | None = None  # for its simple blocks (namespaces.py)
-        self.plan: StatePlan | None = None  # of its active state (triggers.py, compiled.py)
+        # of its active state (triggers.py, compiled.py); None again when it enters one
+        self.plan: StatePlan | None = None
 
     @property
     def state_path(self) -> str:

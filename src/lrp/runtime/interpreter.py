@@ -277,10 +277,11 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             try:
                 if times.frozen_at is None:
                     generation = triggers.generation
-                    for root in tuple(self.roots):  # `_process`, written out
+                    # `_process`, written out; only an update or a restart, never a step,
+                    # changes the roots (and a step cannot run inside either)
+                    for root in self.roots:
                         plan = root.plan
-                        if plan is None or plan.state is not root.state or \
-                                plan.generation != generation:
+                        if plan is None or plan.generation != generation:
                             plan = self._steps.prepare(root)
                         plan.step(root)  # type: ignore[misc]  # prepared
                 else:  # paused: one step period passes
@@ -309,8 +310,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
 
     def _process(self, instance: Instance) -> None:
         plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid
-        if plan is None or plan.state is not instance.state or plan.generation != \
-                self._triggers.generation:
+        if plan is None or plan.generation != self._triggers.generation:
             plan = self._steps.prepare(instance)
         plan.step(instance)  # type: ignore[misc]  # prepared
 

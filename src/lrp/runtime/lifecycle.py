@@ -154,6 +154,7 @@ class Lifecycle:
     def _enter(self, instance: Instance, state: State) -> None:
         """R6: the state becomes active, its timer starts, its onentry items run in order."""
         instance.state = state
+        instance.plan = None  # its old state's: the next step prepares the new one's
         times = self._times
         frozen = times.frozen_at  # `times.now()`, written out: a transition's three times
         entered = instance.entered_at = (times.clock.now() if frozen is None else frozen) - \
