@@ -217,7 +217,7 @@ def replay(
     else:
         port_now[0] = it.time
     port.now = port_now[0]
-    step_once = it.step
+    step_once = it.tick  # as the recorded run's loop stepped it: the same clock reads
     for index, (step, start, end) in enumerate(recording.steps):
         horizon[0] = start
         while updates and updates[0].step < step:
