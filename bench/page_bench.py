@@ -22,6 +22,10 @@ times measured in the page (target 30 fps).
 Run: ``python bench/page_bench.py [--keys 40] [--seconds 5] [--cpu]`` (needs `lrp edit`
 and /usr/bin/chromium; `make browser` installs it). ``LRP_EDIT_COMMAND`` replaces
 ``python -m lrp`` (e.g. to measure another checkout side by side).
+``--against CMD [--rounds 3]`` measures only (a), side by side in one run and one browser:
+rounds alternate between CMD (e.g. ``env PYTHONPATH=/tmp/old/src python -m lrp``, another
+checkout) and this one, and each round's figures and the pooled medians of both are printed,
+so a loaded machine weighs on both alike.
 """
 
 from __future__ import annotations
@@ -54,8 +58,10 @@ def ring(n: int, timeout_ms: int, name: str = "big") -> str:
     return f"(machine {name}\n{states}\n{moves})\n(spawn {name} s0)\n"
 
 
-def start(file: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
-    base = shlex.split(os.environ.get("LRP_EDIT_COMMAND", "")) or [sys.executable, "-m", "lrp"]
+def start(file: Path, *extra: str, command: str | None = None,
+          ) -> tuple[subprocess.Popen[str], str]:
+    base = (shlex.split(command or os.environ.get("LRP_EDIT_COMMAND", ""))
+            or [sys.executable, "-m", "lrp"])
     command = [*base, "edit", str(file), "--port", "0", "--no-browser", *extra]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
@@ -151,12 +157,13 @@ def main_thread_cpu(events: list[dict[str, Any]]) -> tuple[list[float], float]:
 
 
 def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str,
-               cpu: bool = False) -> tuple[list[list[float]], tuple[list[float], float]]:
+               cpu: bool = False, command: str | None = None,
+               ) -> tuple[list[list[float]], tuple[list[float], float]]:
     with tempfile.TemporaryDirectory() as folder:
         file = Path(folder) / "program.lrp"
         # the state whose name the keystrokes change, last in its machine
         file.write_text(text)
-        process, url = start(file, *extra)
+        process, url = start(file, *extra, command=command)
         try:
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             page.goto(url)
@@ -271,18 +278,58 @@ def frames(browser: Any, seconds: float) -> tuple[list[float], int]:
             stop(process)
 
 
+def row(label: str, rows: list[list[float]], cpu: list[float], rate: float | None) -> str:
+    """One printed row: the keystrokes' median, p95 and max, the medians of their parts,
+    and with a trace the CPU figures."""
+    t = [r[0] for r in rows]
+    parts = [statistics.median(r[i] for r in rows) for i in (1, 2, 3, 4, 6, 5)]
+    return (f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}"
+            f"{max(t):>9.1f}" + "".join(f"{p:>{8 if i == 2 else 7}.1f}"
+                                        for i, p in enumerate(parts))
+            + (f"{statistics.median(cpu):>7.1f}{pct(cpu, 0.95):>9.1f}"
+               + (f"{rate * 100:>8.1f}%" if rate is not None else "") if cpu else ""))
+
+
+def side_by_side(browser: Any, programs: list[tuple[str, str, str, tuple[str, ...]]],
+                 against: str, rounds: int, keys: int, cpu: bool) -> None:
+    """(a) for CMD and for this checkout, in alternating rounds; then both pooled."""
+    pooled: dict[tuple[str, str], tuple[list[list[float]], list[float]]] = {}
+    for number in range(1, rounds + 1):
+        for label, text, machine, extra in programs:
+            for who, command in (("before", against), ("after", None)):
+                rows, (times, rate) = keystrokes(browser, text, machine, keys, *extra,
+                                                 cpu=cpu, command=command)
+                kept = pooled.setdefault((label, who), ([], []))
+                kept[0].extend(rows)
+                kept[1].extend(times)
+                print(row(f"{who} {number} {label[:18]}", rows, times, rate)
+                      + f"  (load {os.getloadavg()[0]:.1f})", flush=True)
+    print()
+    for (label, who), (rows, times) in pooled.items():
+        print(row(f"{who} all {label[:18]}", rows, times, None))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--keys", type=int, default=40)
     parser.add_argument("--seconds", type=float, default=5.0)
     parser.add_argument("--cpu", action="store_true",
                         help="also the page's main-thread CPU time per keystroke (a trace)")
+    parser.add_argument("--against", metavar="CMD",
+                        help="measure (a) side by side: alternate with `CMD edit ...`")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds of --against")
+    parser.add_argument("--only", choices=("follower", "big"),
+                        help="(a) for one of the two programs only")
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
 
     follower = (ROOT / "examples" / "line_follower.lrp").read_text().replace(
         "  (state end))", "  (state end)\n  (state k0))")
     big = ring(300, 50).replace("  (state s0)", "  (state s0)\n  (state k0)", 1)
+    programs = [(label, text, machine, extra) for label, text, machine, extra in (
+        ("line follower (--sim line)", follower, "follower", ("--sim", "line")),
+        ("300-state machine", big, "big", ()),
+    ) if args.only in (None, machine)]
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path="/usr/bin/chromium",
                                              args=CHROMIUM_ARGS)
@@ -295,19 +342,14 @@ def main() -> None:
         print(f"{'program':<28}{'keys':>6}{'median':>9}{'p95':>9}{'max':>9}"
               f"{'send':>7}{'check':>7}{'update':>8}{'page':>7}{'draw':>7}{'paint':>7}"
               + (f"{'cpu':>7}{'cpu p95':>9}{'quiet':>9}" if args.cpu else ""))
-        for label, text, machine, extra in (
-            ("line follower (--sim line)", follower, "follower", ("--sim", "line")),
-            ("300-state machine", big, "big", ()),
-        ):
+        if args.against:
+            side_by_side(browser, programs, args.against, args.rounds, args.keys, args.cpu)
+            browser.close()
+            return
+        for label, text, machine, extra in programs:
             rows, (cpu, rate) = keystrokes(browser, text, machine, args.keys, *extra,
                                            cpu=args.cpu)
-            t = [r[0] for r in rows]
-            parts = [statistics.median(r[i] for r in rows) for i in (1, 2, 3, 4, 6, 5)]
-            print(f"{label:<28}{len(t):>6}{statistics.median(t):>9.1f}{pct(t, 0.95):>9.1f}"
-                  f"{max(t):>9.1f}" + "".join(f"{p:>{8 if i == 2 else 7}.1f}"
-                                              for i, p in enumerate(parts))
-                  + (f"{statistics.median(cpu):>7.1f}{pct(cpu, 0.95):>9.1f}{rate * 100:>8.1f}%"
-                     if cpu else ""))
+            print(row(label, rows, cpu, rate))
         print()
         print("the server alone: edit -> program message back over the WebSocket (ms, no browser)")
         print(f"{'program':<28}{'edits':>6}{'median':>9}{'p95':>9}")
