@@ -99,6 +99,7 @@ function showStatus(s: StateMsg): void {
 const editor = new ProgramEditor($("lrp-editor"), {
   onEdit(text) {
     holdLive();
+    afterDraw.expect(); // its update (and check) wait for its diagram, if one comes
     probe.editSent = performance.now();
     const seq = conn.send({ type: "edit", text, base_version: page.textVersion });
     if (seq) {
@@ -206,49 +207,62 @@ function values(name: string): unknown {
 function render(): void {
   frameQueued = false;
   if (live.held && !page.structureDirty) return; // releaseLive() schedules the frame
-  fixSelection();
-  const def = page.selectedMachine ? page.machines.get(page.selectedMachine) : undefined;
-  const instance = page.instances.find((i) => i.path === page.selected) ?? null;
-  if (page.structureDirty) {
-    page.structureDirty = false;
-    if (!def || page.selected === null) {
-      diagram.clear(page.machines.size ? "no machine instance is running" : "nothing runs yet: the program has not parsed");
-      afterDraw.flush();
-    } else {
-      const laid = layouts.layout(def);
-      const draw = (boxes: Map<string, Box>, inFrame: boolean) => {
-        const t0 = performance.now();
-        diagram.render(def, page.selected!, boxes, values, page.fit);
-        // nodes drawn anew carry no markers: with none set, the ones kept need no visit either
-        if (breakpoints.list.length || pausedAt.length) marked = "";
-        markBreakpoints();
-        page.fit = false;
-        diagram.update(instance, []);
-        probe.diagramRenders++;
-        probe.lastDiagramRender = performance.now();
-        probe.renderMs = probe.lastDiagramRender - t0;
-        // a task queued now runs once the browser has styled, laid out and painted the frame
-        const painted = () => setTimeout(() => { latency.paintedAt = performance.now(); releaseLive(); }, 0);
-        if (inFrame) painted();
-        else requestAnimationFrame(painted);
-        afterDraw.drawn();
-      };
-      if (laid instanceof Promise) {
-        const want = def;
-        laid.then((boxes) => {
-          if (page.machines.get(want.path) === want && page.selectedMachine === want.path) draw(boxes, false);
-        });
-      } else draw(laid, true);
-    }
-    renderCrumbs();
-  }
+  if (page.structureDirty) drawStructure(true);
   if (live.held) return;
+  fixSelection();
+  const instance = page.instances.find((i) => i.path === page.selected) ?? null;
   diagram.update(instance, page.fired, page.status?.time_ms ?? Infinity);
   markBreakpoints();
   page.fired = [];
   tree.render(page.instances, page.selected);
   variables.render(page.selected, page.instances);
   $("lrp-var-scope").textContent = page.selected ? `in scope of ${page.selected}` : "";
+}
+
+/** Run `job` in a task after the browser painted the frame that shows what was drawn now:
+ * from inside a frame (`requestAnimationFrame`), a task queued now runs after that frame's
+ * style, layout and paint; from outside one, the task is queued from the next frame. */
+function afterPaint(inFrame: boolean): (job: () => void) => void {
+  return (job) => {
+    if (inFrame) setTimeout(job, 0);
+    else requestAnimationFrame(() => setTimeout(job, 0));
+  };
+}
+
+/** Draw the selected machine's diagram (and the breadcrumbs) from the current structure.
+ * `inFrame`: called from a frame (`render`) rather than from a message's task. */
+function drawStructure(inFrame: boolean): void {
+  page.structureDirty = false;
+  fixSelection();
+  const def = page.selectedMachine ? page.machines.get(page.selectedMachine) : undefined;
+  const instance = page.instances.find((i) => i.path === page.selected) ?? null;
+  if (!def || page.selected === null) {
+    diagram.clear(page.machines.size ? "no machine instance is running" : "nothing runs yet: the program has not parsed");
+    afterDraw.flush();
+  } else {
+    const laid = layouts.layout(def);
+    const draw = (boxes: Map<string, Box>, painted: (job: () => void) => void) => {
+      const t0 = performance.now();
+      diagram.render(def, page.selected!, boxes, values, page.fit);
+      // nodes drawn anew carry no markers: with none set, the ones kept need no visit either
+      if (breakpoints.list.length || pausedAt.length) marked = "";
+      markBreakpoints();
+      page.fit = false;
+      diagram.update(instance, []);
+      probe.diagramRenders++;
+      probe.lastDiagramRender = performance.now();
+      probe.renderMs = probe.lastDiagramRender - t0;
+      painted(() => { latency.paintedAt = performance.now(); releaseLive(); });
+      afterDraw.drawn(painted);
+    };
+    if (laid instanceof Promise) {
+      const want = def;
+      laid.then((boxes) => {
+        if (page.machines.get(want.path) === want && page.selectedMachine === want.path) draw(boxes, afterPaint(false));
+      });
+    } else draw(laid, afterPaint(inFrame));
+  }
+  renderCrumbs();
 }
 
 /** Breakpoint markers and the hit the run is paused at, redrawn only when they changed. */
@@ -356,7 +370,10 @@ function receive(msg: ServerMsg): void {
       return;
     case "check": {
       const mine = msg.in_reply_to !== null && msg.in_reply_to === page.lastEditSeq;
-      if (mine && !msg.applied) releaseLive(); // no diagram is coming
+      if (mine && !msg.applied) { // no diagram is coming: a syntax error is underlined at once
+        afterDraw.flush();
+        releaseLive();
+      }
       if (msg.in_reply_to !== null && noticeMarks.has(msg.in_reply_to)) {
         lastAnswered = Math.max(lastAnswered, msg.in_reply_to);
         if (!msg.applied) noticeMarks.delete(msg.in_reply_to); // no update comes of it
@@ -364,8 +381,8 @@ function receive(msg: ServerMsg): void {
       if (mine) latency.checkAt = performance.now();
       page.textVersion = Math.max(page.textVersion, msg.text_version);
       if (msg.in_reply_to === null ? editor.pending : !mine) return;
-      // A syntax error is underlined at once; an applied edit's warnings wait for its diagram.
-      if (mine && msg.applied) afterDraw.expect();
+      // An applied edit's check comes after its `program`: its warnings wait for the paint
+      // of that diagram (afterDraw), if it is not painted yet.
       afterDraw.run("check", () => showCheck(msg));
       return;
     }
@@ -373,8 +390,12 @@ function receive(msg: ServerMsg): void {
       probe.programAt = performance.now();
       page.programVersion = msg.program_version;
       page.machines = new Map(msg.machines.map((m) => [m.path, m]));
-      page.structureDirty = true;
-      schedule();
+      // Drawn now, in this message's task, rather than in the next frame: the frame then
+      // has only the browser's style, layout and paint of it to do (the SVG work of a
+      // 300-state machine, some 5 ms, is done while waiting for that frame). The live
+      // parts follow in the frame, unless held for this diagram.
+      drawStructure(false);
+      if (!live.held) schedule();
       return;
     case "state": return applyState(msg);
     case "notifications":

@@ -233,3 +233,71 @@ def test_a_save_on_disk_whose_change_watchfiles_drops_is_still_taken(tmp_path, m
         return [m["origin"] for m in sent.of("text")]
 
     assert scenario(path, body) == ["disk"]
+
+
+def kinds(sent: Sent, start: int) -> list[str]:
+    """The answers sent from message `start` on, in order (a `check` twice: to its author,
+    and to every other page)."""
+    return [m["type"] for m, _, _ in sent.messages[start:]
+            if m["type"] in ("check", "update", "program")]
+
+
+def test_a_text_goes_to_the_run_before_it_is_checked(tmp_path):
+    """A text that parses is handed to the run first: its update and program go out, then
+    its check, to its author and to every other page."""
+    path = tmp_path / "counter.lrp"
+    path.write_text(COUNTER)
+
+    async def body(document, sent):
+        start = len(sent.messages)
+        document.edit("p1", 1, COUNTER.replace("(state other)", "(state other2)"),
+                      document.text_version)
+        await until(lambda: len(replies(sent)) == 1, "the check")
+        return kinds(sent, start), replies(sent)[0]
+
+    order, check = scenario(path, body)
+    assert order == ["update", "program", "check", "check"]
+    assert check["ok"] and check["applied"] and check["in_reply_to"] == 1
+
+
+def test_a_check_does_not_wait_for_a_run_busy_in_a_long_step(tmp_path):
+    """While a block sleeps (1 s), the run takes an update only after that step: the check
+    of the text comes first (after CHECK_WAIT_S, 50 ms), then the update and program."""
+    path = tmp_path / "slow.lrp"
+    slow = COUNTER.replace("count = count + 1]",
+                           "count = count + 1; import time; time.sleep(1)]")
+    path.write_text(slow)
+
+    async def body(document, sent):
+        await asyncio.sleep(0.1)  # the run is in a step now, most likely asleep
+        start = len(sent.messages)
+        document.edit("p1", 1, slow.replace("(state other)", "(state other2)"),
+                      document.text_version)
+        await until(lambda: len(replies(sent)) == 1, "the check")
+        await until(lambda: sent.of("program"), "the program")
+        return kinds(sent, start)
+
+    assert scenario(path, body) == ["check", "check", "update", "program"]
+
+
+def test_every_edit_is_answered_in_order_when_edits_come_faster_than_the_run(tmp_path):
+    """Edits handed to the run one after the other, and a syntax error among them: each
+    edit gets its check, in the order of the texts, and the newest text's check is the one
+    a page that opens now gets."""
+    path = tmp_path / "counter.lrp"
+    path.write_text(COUNTER)
+    texts = [COUNTER.replace("(state other)", "(state other2)"),
+             COUNTER.replace("(state other)", "(state other3)"),
+             COUNTER.replace("(state other)", "(state other4"),  # a syntax error
+             COUNTER.replace("(state other)", "(state other5)")]
+
+    async def body(document, sent):
+        for seq, text in enumerate(texts, 1):
+            document.edit("p1", seq, text, document.text_version)
+        await until(lambda: len(replies(sent)) == len(texts), "every check")
+        return replies(sent), document.check, document.text_version
+
+    checks, newest, version = scenario(path, body)
+    assert [c["in_reply_to"] for c in checks] == [1, 2, 3, 4]
+    assert [c["ok"] for c in checks] == [True, True, False, True]
+    assert newest["text_version"] == version and newest["ok"]

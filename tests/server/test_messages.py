@@ -106,13 +106,14 @@ def test_an_edit_is_checked_applied_saved_and_seen_by_the_other_page(server):
     version = first.hello["text_version"]
     text = COUNTER.replace("(state other)", "(state other) (state third)")
     seq = first.send("edit", text=text, base_version=version)
-    check = first.of("check", in_reply_to=seq)
-    assert check["ok"] and check["applied"] and check["text_version"] == version + 1
+    # a text that parses goes to the run first: its update and program, then its check
     update = first.of("update")
     assert update["applied"] and not update["restarted"]
     assert update["added"] == ["state counter/third"]
     program = first.of("program")
     assert "third" in [s["name"] for s in program["machines"][0]["states"]]
+    check = first.of("check", in_reply_to=seq)
+    assert check["ok"] and check["applied"] and check["text_version"] == version + 1
     seen = second.of("text")
     assert seen["text"] == text and seen["origin"] == "page"
     assert seen["client_id"] == first.hello["client_id"]

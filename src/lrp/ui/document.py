@@ -15,7 +15,7 @@ from __future__ import annotations
 import asyncio
 import time
 from collections import deque
-from collections.abc import Awaitable, Callable
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +40,9 @@ from .protocol import ProgramEncoder, diagnostic_json, program_message, update_m
 
 SAVE_AFTER_S = 0.3  # after the last change...
 SAVE_WITHIN_S = 1.0  # ...but never later than this after the first unsaved one
+#: The longest (s) a text's `check` waits for the run to take its update (a step may be
+#: long: a block that sleeps, or one that never returns).
+CHECK_WAIT_S = 0.05
 #: (message, to: only this page, exclude: every page but this one); None: every page.
 Send = Callable[[dict[str, Any], str | None, str | None], None]
 Notify = Callable[[str, str, str], None]  # (kind, severity, message)
@@ -64,7 +67,11 @@ class Document:
         self.disk_text: str | None = self.text  # what FILE holds, as far as we know
         self.text_version = 1
         self._authors: deque[tuple[int, str | None]] = deque(maxlen=1000)
-        self.check: dict[str, Any] = {}
+        self._check: dict[str, Any] = {}  # the newest text's `check` sent (see `check`)
+        self._check_version = 0
+        #: Texts handed to the run whose `check` is still to come, by text version: (the
+        #: program, the edit's seq, its author).
+        self._unchecked: dict[int, tuple[Program, int | None, str | None]] = {}
         self.program_version_sent = 0
         self.last_update: dict[str, Any] | None = None
         self.last_save: dict[str, Any] | None = None
@@ -117,11 +124,22 @@ class Document:
         self.text_version += 1
         self._authors.append((self.text_version, author))
 
+    @property
+    def check(self) -> dict[str, Any]:
+        """The `check` of the newest text (any check still to come is made now)."""
+        self._finish_checks()
+        return self._check
+
     def _apply(self, text: str, seq: int | None, author: str | None,
                run: bool = True) -> None:
-        """Check `text`; when it parses, hand it to the run. Replies at once with `check`
-        (to the author, with `in_reply_to`, and to everyone else without)."""
+        """Read `text`; when it parses, hand it to the run. Answered by a `check` (to the
+        author, with `in_reply_to`, and to everyone else without): at once when the text
+        does not parse (or is not run); otherwise once the run has taken the update, after
+        its `update` and `program` (or after CHECK_WAIT_S, when the run is busy in a long
+        step): the semantic check of a 300-state program takes a few ms, which the
+        keystroke's diagram no longer waits for."""
         program: Program | None = None
+        diagnostics: list[dict[str, Any]] = []
         try:
             program = link(self._read(text))  # its modules, if it imports any
         except LRPSyntaxError as error:
@@ -131,18 +149,41 @@ class Document:
                             "severity": "error", "code": "syntax-error",
                             "message": "the program nests too deeply to be parsed"}]
         else:
-            diagnostics = [self._diagnostic(d) for d in check(program)]
             self._watch_modules(program)
         version = self.text_version
-        self.check = {"type": "check", "text_version": version, "in_reply_to": None,
-                      "ok": program is not None, "applied": program is not None,
-                      "diagnostics": diagnostics}
-        if author is not None:
-            self._send(dict(self.check, in_reply_to=seq), author, None)
-        self._send(self.check, None, author)
         if program is not None and run:
             future = self.runner.update(program)
+            self._unchecked[version] = (program, seq, author)
             self._spawn(self._updated(asyncio.wrap_future(future), version))
+            return
+        if program is not None:
+            diagnostics = self._diagnostics_of(program)
+        self._finish_checks()  # those of older texts first: checks go out in order
+        self._send_check(version, program is not None, diagnostics, seq, author)
+
+    def _diagnostics_of(self, program: Program) -> list[dict[str, Any]]:
+        return [self._diagnostic(d) for d in check(program)]
+
+    def _finish_checks(self, upto: int | None = None) -> None:
+        """Check and answer the texts handed to the run whose `check` is still to come
+        (those up to text version `upto`; all by default), oldest first."""
+        while self._unchecked:
+            version = min(self._unchecked)
+            if upto is not None and version > upto:
+                return
+            program, seq, author = self._unchecked.pop(version)
+            self._send_check(version, True, self._diagnostics_of(program), seq, author)
+
+    def _send_check(self, version: int, ok: bool, diagnostics: list[dict[str, Any]],
+                    seq: int | None, author: str | None) -> None:
+        message = {"type": "check", "text_version": version, "in_reply_to": None,
+                   "ok": ok, "applied": ok, "diagnostics": diagnostics}
+        if author is not None:
+            self._send(dict(message, in_reply_to=seq), author, None)
+        if version >= self._check_version:  # never an older text's over a newer one's
+            self._check_version = version
+            self._check = message
+            self._send(message, None, author)
 
     def _read(self, text: str) -> Program:
         """`text` parsed: re-read incrementally from the last text that parsed (a keystroke
@@ -174,16 +215,24 @@ class Document:
         if {m.parent for m in modules} - folders - {self.path.resolve().parent}:
             self._rewatch.set()  # a module in a folder not watched yet
 
-    async def _updated(self, done: Awaitable[Any], text_version: int) -> None:
+    async def _updated(self, done: asyncio.Future[Any], text_version: int) -> None:
+        """Once the run took the text of `text_version`: its `update`, the `program`, then
+        its `check`."""
         try:
-            result = await done
+            try:
+                result = await asyncio.wait_for(asyncio.shield(done), CHECK_WAIT_S)
+            except TimeoutError:  # a long step: the check does not wait for it
+                self._finish_checks(text_version)
+                result = await done
         except RuntimeError:  # the run has ended
+            self._finish_checks(text_version)
             return
         view = self.runner.view().run
         program_version = view.program_version if view is not None else 0
         self.last_update = update_message(result, program_version, text_version)
         self._send(self.last_update, None, None)
         self.send_program()
+        self._finish_checks(text_version)
 
     def send_program(self) -> None:
         """Send `program` to every page when the running program changed."""
