@@ -66,8 +66,11 @@ def test_set_variable_parses_a_literal_and_refuses_bad_input(shared_server):
     assert page.of("variable_set", in_reply_to=seq) == {
         "type": "variable_set", "in_reply_to": seq, "scope": "", "name": "limit",
         "value": [1, 2.5, "x"]}
-    page.until(lambda m: m["type"] == "state" and m["variables"].get("", {}).get("limit")
-               == [1, 2.5, "x"], "the new value")
+    # the state showing it may come before the reply (the reply waits for the command's
+    # future on the event loop, the 30 Hz frame does not)
+    page.seen_or_until(lambda m: m["type"] == "state"
+                       and m["variables"].get("", {}).get("limit") == [1, 2.5, "x"],
+                       "the new value")
     seq = page.send("set_variable", scope="", name="limit", literal="1 +")
     error = page.of("error", in_reply_to=seq)
     assert error["code"] == "bad-literal" and "literal" in error["message"]
