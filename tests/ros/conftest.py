@@ -13,6 +13,7 @@ import math
 import os
 import queue
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -64,7 +65,7 @@ def wait_until(predicate: Callable[[], Any], timeout: float = TIMEOUT, what: str
 
 
 class Process:
-    """A subprocess whose stdout lines are collected on a thread."""
+    """A subprocess whose stdout lines and stderr are collected on threads."""
 
     def __init__(self, args: list[str], env: dict[str, str]) -> None:
         self.args = args
@@ -73,44 +74,70 @@ class Process:
         self.lines: queue.Queue[str] = queue.Queue()
         self.seen: list[str] = []
         self.stderr = ""
-        threading.Thread(target=self._read, daemon=True).start()
+        self._errors: list[str] = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+        self._error_reader = threading.Thread(target=self._read_errors, daemon=True)
+        self._error_reader.start()
 
     def _read(self) -> None:
         assert self.popen.stdout is not None
         for line in self.popen.stdout:
             self.lines.put(line.rstrip("\n"))
 
+    def _read_errors(self) -> None:
+        assert self.popen.stderr is not None
+        for line in self.popen.stderr:
+            self._errors.append(line)
+
+    def stderr_so_far(self) -> str:
+        return "".join(self._errors)
+
     def next_line(self, timeout: float = TIMEOUT) -> str:
         try:
             line = self.lines.get(timeout=timeout)
         except queue.Empty:
-            raise AssertionError(f"no output from {self.args[:4]} in {timeout:g} s; stderr: "
-                                 f"{self.finish()}") from None
+            raise AssertionError(f"no output from {self.args[:5]} in {timeout:g} s; stderr "
+                                 f"(its threads' stacks, then SIGTERM): "
+                                 f"{self.finish(dump=True)}") from None
         self.seen.append(line)
         return line
 
     def json_line(self, timeout: float = TIMEOUT) -> Any:
         return json.loads(self.next_line(timeout))
 
-    def finish(self, timeout: float = TIMEOUT) -> str:
-        """Stop it with SIGTERM (if still running); its stderr."""
+    def finish(self, timeout: float = TIMEOUT, *, dump: bool = False) -> str:
+        """Stop it with SIGTERM (if still running); its stderr. With `dump`, a process
+        started through launch.py first writes every thread's stack to it (SIGUSR1)."""
         if self.popen.poll() is None:
+            if dump and str(HERE / "launch.py") in self.args:
+                self.popen.send_signal(signal.SIGUSR1)
+                try:  # a failure's diagnosis: let the stacks be written before SIGTERM
+                    wait_until(lambda: "most recent call first" in self.stderr_so_far()
+                               or self.popen.poll() is not None, 30.0, "the stacks")
+                except AssertionError:
+                    pass
             self.popen.terminate()
-        try:
-            _, self.stderr = self.popen.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.popen.kill()
-            _, self.stderr = self.popen.communicate()
-        except ValueError:  # already communicated
-            pass
-        return self.stderr
-
-    def wait(self, timeout: float = 120.0) -> int:
         try:
             self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
-            self.finish()
-            raise AssertionError(f"{self.args[:5]} did not end in {timeout:g} s") from None
+            self.popen.kill()
+            self.popen.wait()
+        self._error_reader.join(timeout)
+        self._reader.join(timeout)
+        for pipe in (self.popen.stdout, self.popen.stderr):
+            if pipe is not None and not self._reader.is_alive():
+                pipe.close()
+        self.stderr = self.stderr_so_far()
+        return self.stderr
+
+    def wait(self, timeout: float = TIMEOUT) -> int:
+        try:
+            self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            stderr = self.finish(dump=True)
+            raise AssertionError(f"{self.args[:6]} did not end in {timeout:g} s; its stderr "
+                                 f"(its threads' stacks, then SIGTERM): {stderr}") from None
         self.finish()
         return self.popen.returncode
 
@@ -213,7 +240,7 @@ def spawn(ros_env: dict[str, str]) -> Iterator[Callable[..., Process]]:
     started: list[Process] = []
 
     def start(*args: str, python: bool = True) -> Process:
-        command = [sys.executable, *args] if python else list(args)
+        command = [sys.executable, str(HERE / "launch.py"), *args] if python else list(args)
         process = Process(command, ros_env)
         started.append(process)
         return process

@@ -60,8 +60,11 @@ def test_two_interpreters_in_two_namespaces_drive_two_robots_each_its_own_way(sp
     turning = spawn(*lrp_args("run", write(DRIVE % (0.0, 1.0)), ros_flag(), "--namespace",
                               "/robot1", "--node-name", "lrp1", "--use-sim-time",
                               "--duration", "4", "-q"))
-    assert straight.wait() == 0, straight.stderr
-    assert turning.wait() == 0, turning.stderr
+    try:
+        assert straight.wait() == 0, straight.stderr
+        assert turning.wait() == 0, turning.stderr
+    except AssertionError as error:
+        raise AssertionError(f"{error}; the sim-node said: {sim.finish()}") from None
     sim.finish()
     poses = dict(re.findall(r"(robot\d): (x=.*)", sim.stderr))
     numbers = {name: [float(v) for v in re.findall(r"-?[\d.]+(?= )", text)]
