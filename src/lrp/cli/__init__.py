@@ -15,7 +15,7 @@ import importlib
 
 import click
 
-from .. import __version__
+from .. import __version__, process_exit
 from .guard import LRPGroup
 from .signals import ignore_from_now_on, own_process
 from .source import read_or_exit
@@ -99,10 +99,16 @@ def check_command(file: str, strict: bool) -> None:
 
 
 def entry() -> None:
-    """The ``lrp`` script and ``python -m lrp``: `main`, owning the process's signals."""
+    """The ``lrp`` script and ``python -m lrp``: `main`, owning the process's signals and
+    its end (`lrp.process_exit`: after a ROS 2 node, at once)."""
     own_process()
+    process_exit.own()
     try:
         main(prog_name="lrp")
+    except SystemExit as done:
+        ignore_from_now_on()
+        process_exit.end(done.code)
+        raise
     finally:
         ignore_from_now_on()
 

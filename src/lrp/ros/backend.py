@@ -9,29 +9,49 @@ lives until the run ends.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Any
 
 from ..runtime import Interpreter
 from ..runtime.backend import BackendError, RunEvent
 from .api import Handle, Ros
 
+#: Under use_sim_time: how long (wall s) /clock may stand still while the run waits for it
+#: before lrp warns that it is waiting (once each time it stands still).
+STALL_WARN_S = 5.0
+#: How often (wall s) a wait for simulated time looks at the clock again.
+POLL_S = 0.0005
+
 
 class RosClock:
     """The node's ROS time in ms since the run started: wall time, or under use_sim_time
-    the /clock time (so ``--duration`` and ontime count simulated time)."""
+    the /clock time (so ``--duration`` and ontime count simulated time). Under use_sim_time
+    with no /clock yet, the run's time 0 is the first /clock time heard."""
 
-    def __init__(self, transport: Any, simulated: bool) -> None:
+    def __init__(self, transport: Any, simulated: bool, *,
+                 wall: Callable[[], float] = time.monotonic,
+                 pause: Callable[[float], None] = time.sleep) -> None:
         self._transport = transport
         self.simulated = simulated
-        self._origin = transport.now_seconds()
+        self._wall = wall
+        self._pause = pause
+        origin = float(transport.now_seconds())
+        self._origin: float | None = origin if origin or not simulated else None
+        self.stalls = 0  # how many times /clock stood still long enough to warn
 
     @property
     def origin_s(self) -> float:
-        """ROS time (s) at the run's time 0."""
-        return float(self._origin)
+        """ROS time (s) at the run's time 0 (0 while no /clock has come under use_sim_time)."""
+        return self._origin or 0.0
 
     def now(self) -> float:
-        return float(self._transport.now_seconds() - self._origin) * 1000.0
+        seconds = float(self._transport.now_seconds())
+        origin = self._origin
+        if origin is None:  # use_sim_time, and no /clock had come at the start
+            if not seconds:
+                return 0.0
+            self._origin = origin = seconds
+        return (seconds - origin) * 1000.0
 
     def sleep(self, ms: float) -> None:
         if ms <= 0:
@@ -39,15 +59,53 @@ class RosClock:
         if not self.simulated:
             time.sleep(ms / 1000.0)
             return
-        target = self.now() + ms
-        while self.now() < target:
-            time.sleep(0.0005)
+        self.wait_until(self.now() + ms)
+
+    def wait_until(self, target_ms: float) -> None:
+        """Under use_sim_time: wait (wall time) until the run's time reaches `target_ms`.
+        /clock standing still for `STALL_WARN_S` of wall time is logged as a warning, and
+        its moving on again too; a transport whose node stopped hearing anything (ROS 2: its
+        spin thread died) raises `BackendError`, since the time would never move again.
+        Ctrl-C and SIGTERM stop it as any other wait of the run."""
+        now = self.now()
+        if now >= target_ms:
+            return
+        failure = getattr(self._transport, "failure", _no_failure)
+        seen, since, warned = now, self._wall(), False
+        while now < target_ms:
+            problem = failure()
+            if problem is not None:
+                raise BackendError(problem)
+            self._pause(POLL_S)
+            now = self.now()
+            if now != seen:
+                if warned:
+                    self._transport.log("info", f"use_sim_time: /clock moves again "
+                                                f"(at {now / 1000.0:.3f} s)")
+                    warned = False
+                seen, since = now, self._wall()
+            elif not warned and self._wall() - since >= STALL_WARN_S:
+                warned = True
+                self.stalls += 1
+                self._transport.log("warn", self._stalled_text(now))
+
+    def _stalled_text(self, now: float) -> str:
+        where = f"at {now / 1000.0:.3f} s" if self._origin is not None \
+            else "no /clock message has come yet"
+        return (f"use_sim_time: /clock has not moved for {STALL_WARN_S:g} s of wall time "
+                f"({where}): waiting for it (is the simulator running and publishing "
+                "/clock?); simulated time, --duration and ontime stand still meanwhile; "
+                "Ctrl-C or SIGTERM stops the run")
+
+
+def _no_failure() -> str | None:
+    return None
 
 
 class RosPacer:
     """One interpretation step per `delay_ms` of ROS time. On wall time it returns the wait
     (the runner waits); under use_sim_time it waits itself until /clock has moved on, since
-    how fast simulated time runs is up to the simulator."""
+    how fast simulated time runs is up to the simulator (`RosClock.wait_until`)."""
 
     def __init__(self, backend: RosBackend, delay_ms: float) -> None:
         self.backend = backend
@@ -61,8 +119,7 @@ class RosPacer:
         self._next += self.delay_ms
         if not clock.simulated:
             return max(0.0, (self._next - now_ms) / 1000.0)
-        while clock.now() < self._next:
-            time.sleep(0.0005)
+        clock.wait_until(self._next)
         return 0.0
 
 
@@ -96,7 +153,8 @@ class RosBackend:
                                       self.use_sim_time)
         self.transport.setup()
         if self.use_sim_time and not self.transport.wait_for_clock():
-            self.transport.log("warn", "use_sim_time: no /clock yet; time stands at 0")
+            self.transport.log("warn", "use_sim_time: no /clock message yet: the run's time "
+                                       "starts at the first one, and stands at 0 until then")
         self.ros = Ros(self.transport)
         self._clock = RosClock(self.transport, self.use_sim_time)
 
@@ -125,7 +183,11 @@ class RosBackend:
         pass
 
     def after_step(self, dt_ms: float) -> None:
-        pass
+        failure = getattr(self.transport, "failure", None)
+        if failure is not None:
+            problem = failure()
+            if problem is not None:  # the node hears nothing more: end the run, say why
+                raise BackendError(problem)
 
     def summary(self) -> list[tuple[str, str]]:
         if self.ros is None:

@@ -2,22 +2,31 @@
 
 Imported only by `lrp run --ros2` and `lrp sim-node --ros2`, so ``import lrp`` never loads
 rclpy. Shutdown order matters (seen with the PyPI wheels): shut the context down, then join
-the spin thread, then destroy the node.
+the spin thread, then destroy the node; here the executor and the context too, so that the
+interpreter's exit has nothing of ROS left to destroy (`lrp.process_exit`). A spin thread that
+dies says why on stderr, and the run ends on it (`failure`).
 """
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
+import traceback
 from collections.abc import Callable
 from typing import Any
 
+from .. import process_exit
 from ..runtime.backend import BackendError
 
 INSTALL = ("pip install 'ros-jazzy-rclpy[fastrtps]' ros-jazzy-std-msgs ros-jazzy-geometry-msgs "
            "ros-jazzy-sensor-msgs ros-jazzy-nav-msgs (or source a ROS 2 install: "
            "source /opt/ros/jazzy/setup.bash)")
 QOS_KEYS = ("depth", "reliability", "durability")
+#: How long (s) closing the node waits for its spin thread to end, and how long the whole
+#: teardown may take in a process of the command line's before it ends the process.
+JOIN_S = 5.0
+TEARDOWN_S = 60.0
 
 
 def import_rclpy() -> Any:
@@ -42,6 +51,7 @@ class Ros2Node:
         self.node: Any = None
         self._context: Any = None
         self._thread: threading.Thread | None = None
+        self._failure: str | None = None
         self._clients: dict[tuple[str, type], Any] = {}
 
     def setup(self) -> None:
@@ -90,10 +100,31 @@ class Ros2Node:
                 # The same for an action client destroyed while the executor put its
                 # waitables in a wait set (seen under load): "Failed to add
                 # 'rcl_action_client_t' to wait set: action client pointer is invalid". The
-                # next wait no longer has it. Any other rcl error still ends the thread.
-                if "pointer is invalid" not in str(error):
-                    raise
-                continue
+                # next wait no longer has it. Any other rcl error ends the thread.
+                if "pointer is invalid" in str(error):
+                    continue
+                self._died(error)
+                return
+            except Exception as error:  # noqa: BLE001 - reported, and the run ends on it
+                self._died(error)
+                return
+
+    def _died(self, error: BaseException) -> None:
+        """The spin thread ends on `error`: nothing reaches the node any more (messages,
+        /clock, service answers). Unless the node is shutting down anyway, say so on stderr
+        with the traceback; `failure()` tells the run, which ends on it."""
+        if self._context is None or not self._context.ok():
+            return
+        self._failure = (f"error: ROS 2: the node's spin thread stopped on "
+                         f"{type(error).__name__}: {error}; the node hears nothing more "
+                         "(topics, /clock, services), so the run ends")
+        sys.stderr.write(f"{self._failure}\n")
+        traceback.print_exception(error, file=sys.stderr)
+        sys.stderr.flush()
+
+    def failure(self) -> str | None:
+        """Why the node no longer hears anything (its spin thread died), or None."""
+        return self._failure
 
     def wait_for_clock(self, timeout: float = 20.0) -> bool:
         """Under use_sim_time: wait until a /clock message has set the time."""
@@ -105,17 +136,38 @@ class Ros2Node:
         return True
 
     def close(self) -> None:
+        """Shut the node down completely, in the order that works (see above): the context,
+        the spin thread, the executor, the node, and last the context's own resources (the
+        DDS participant), so that nothing of ROS is left for the interpreter's exit to
+        destroy (a hang seen at exit, under load, was there: `lrp.process_exit`)."""
         if self._context is None:
             return
         import rclpy
 
-        if self._context.ok():
-            rclpy.shutdown(context=self._context)
+        context, self._context = self._context, None
+        process_exit.watch_teardown(TEARDOWN_S)
+        try:
+            self._teardown(rclpy, context)
+        finally:
+            process_exit.teardown_done()
+        process_exit.exit_directly()
+
+    def _teardown(self, rclpy: Any, context: Any) -> None:
+        if context.ok():
+            rclpy.shutdown(context=context)
         if self._thread is not None:
-            self._thread.join(timeout=5.0)
+            self._thread.join(timeout=JOIN_S)
+            if self._thread.is_alive():
+                # Destroying the node under a live spin thread aborts the process (seen:
+                # "terminate called without an active exception"): leave it to the exit.
+                sys.stderr.write(f"warning: ROS 2: the spin thread did not end within "
+                                 f"{JOIN_S:g} s of the shutdown; the node is left to the "
+                                 "process's exit\n")
+                return
+        self._executor.shutdown(timeout_sec=JOIN_S)
         if self.node is not None:
             self.node.destroy_node()
-        self._context = None
+        context.destroy()
 
     # -- the Transport of lrp.ros.api -----------------------------------------------------
 
