@@ -154,7 +154,9 @@ def test_an_unchanged_program_with_ontime_and_a_topic_replays_exactly(peer, spaw
     found, _ = messages(recording)
     assert found["/lrp/program"][0]["format"] == 2
     steps = found["/lrp/step"]
-    assert all(step["clock"] for step in steps)  # every step's clock readings
+    # every step's clock readings: a step whose blocks and checks read no clock has none
+    # (lrp run's loop ticks: no StepRecord, so no reading of its own at the end of a step)
+    assert any(step["clock"] for step in steps) and all("clock" in step for step in steps)
     # on ROS time passes between steps: a step starts after the one before ended
     assert any(b["start"] > a["end"] for a, b in zip(steps, steps[1:], strict=False))
 
