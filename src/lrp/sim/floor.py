@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import math
 from array import array
+from collections.abc import Callable
 from math import acos, floor, pi, sqrt
 from typing import Any
 
@@ -59,6 +60,8 @@ def _disc_fraction(offset: float) -> float:
 class FloorMap:
     """Brightness (0..255, before rounding) of the floor as seen through the light sensor's spot.
 
+    ``brightness(x, y)`` is the reading for a spot centred on floor point (`x`, `y`) mm.
+
     Precomputed per grid node: the distance from the node to the nearest line's edge
     (negative inside the line) and that line's width. A reading interpolates the edge
     distance and turns it into spot coverage with the straight-stroke formula. Outside the
@@ -70,6 +73,9 @@ class FloorMap:
     corners are always in one tile and a reading is one dictionary lookup plus the same
     bilinear interpolation, on the same node values, as a dense grid would give.
     """
+
+    #: The reading for a spot centred on floor point (`x`, `y`) mm, before rounding.
+    brightness: Callable[[float, float], float]
 
     def __init__(self, world: World, spot_radius: float, resolution: float = RESOLUTION_MM):
         self.resolution = resolution
@@ -85,6 +91,7 @@ class FloorMap:
         # than numpy: indexing one is several times cheaper than ndarray.item).
         self._tiles: dict[int, tuple[array[float], array[float]]] = {}
         self._compute(world)
+        self.brightness = self._brightness_function()
 
     @property
     def tiles(self) -> int:
@@ -145,46 +152,60 @@ class FloorMap:
                                        row * self._stride + high_column + 1))
         return found
 
-    def brightness(self, x: float, y: float) -> float:
-        """The reading for a spot centred on floor point (`x`, `y`) mm, before rounding."""
-        # Called for every light reading after the robot moved: one dictionary lookup and
-        # plain float arithmetic, the interpolation written out.
-        resolution = self.resolution
-        u = x / resolution
-        v = y / resolution
-        # floor(u) < n exactly when u < n for an integer n; NaN and infinities read white
-        if not (0.0 <= u < self._last_column and 0.0 <= v < self._last_row):
-            return self.white
-        column = floor(u)  # (`int` is the same for u >= 0, and a few times slower)
-        row = floor(v)
-        tile = self._tiles.get((row >> _TILE_BITS) * self._stride + (column >> _TILE_BITS))
-        if tile is None:
-            return self.white
-        fu = u - column
-        fv = v - row
-        edges = tile[0]
-        index = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
-        above = index + _TILE_NODES
-        gu = 1 - fu
-        bottom = edges[index] * gu + edges[index + 1] * fu
-        top = edges[above] * gu + edges[above + 1] * fu
-        edge = bottom * (1 - fv) + top * fv
-        radius = self.spot_radius
-        if edge >= radius:
-            return self.white
-        # the width at the nearest node: `round` of a fraction in [0, 1) is 1 above one half
-        width = tile[1][index + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
-        near_side = -edge / radius  # `_disc_fraction` of it, written out
-        if near_side <= -1.0:
-            covered = 0.0
-        elif near_side >= 1.0:
-            covered = 1.0
-        else:
-            covered = (acos(-near_side) + near_side * sqrt(1.0 - near_side * near_side)) / pi
-        far_side = (-edge - width) / radius
-        if far_side > -1.0:  # the spot also reaches past the stroke's other edge
-            covered -= _disc_fraction(far_side)
-        return self.white + (self.dark - self.white) * covered
+    def _brightness_function(self) -> Callable[[float, float], float]:
+        """`brightness`: a closure over the map's tables and constants, since it is called
+        for every light reading after the robot moved (no attribute lookups, one dictionary
+        lookup and plain float arithmetic, the interpolation written out)."""
+        tiles_get = self._tiles.get
+        resolution, stride = self.resolution, self._stride
+        # x / resolution, as a product when that is the same float (a power of two)
+        scale = 1.0 / resolution if math.frexp(resolution)[0] == 0.5 else None
+        last_column, last_row = self._last_column, self._last_row
+        white, dark, radius = self.white, self.dark, self.spot_radius
+        contrast = dark - white
+
+        def brightness(x: float, y: float) -> float:
+            """The reading for a spot centred on floor point (`x`, `y`) mm, before rounding."""
+            if scale is None:
+                u = x / resolution
+                v = y / resolution
+            else:
+                u = x * scale
+                v = y * scale
+            # floor(u) < n exactly when u < n for an integer n; NaN and infinities read white
+            if not (0.0 <= u < last_column and 0.0 <= v < last_row):
+                return white
+            column = floor(u)  # (`int` is the same for u >= 0, and a few times slower)
+            row = floor(v)
+            tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
+            if tile is None:
+                return white
+            fu = u - column
+            fv = v - row
+            edges = tile[0]
+            index = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
+            above = index + _TILE_NODES
+            gu = 1 - fu
+            bottom = edges[index] * gu + edges[index + 1] * fu
+            top = edges[above] * gu + edges[above + 1] * fu
+            edge = bottom * (1 - fv) + top * fv
+            if edge >= radius:
+                return white
+            # the width at the nearest node: `round` of a fraction in [0, 1) is 1 above a half
+            width = tile[1][index + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
+            near_side = -edge / radius  # `_disc_fraction` of it, written out
+            if near_side <= -1.0:
+                covered = 0.0
+            elif near_side >= 1.0:
+                covered = 1.0
+            else:
+                covered = (acos(-near_side) + near_side * sqrt(1.0 - near_side * near_side)) / pi
+            far_side = (-edge - width) / radius
+            if far_side > -1.0:  # the spot also reaches past the stroke's other edge
+                covered -= _disc_fraction(far_side)
+            return white + contrast * covered
+
+        return brightness
 
 
 def floor_map(world: World, spot_radius: float) -> FloorMap:

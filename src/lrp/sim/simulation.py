@@ -10,16 +10,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from math import floor
+from math import cos, floor, hypot, sin
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from .devices import make_bindings
 from .floor import floor_map
 from .obstacles import Contact, obstacle_map
-from .robot import Drive, Wheel
+from .robot import TRAVEL_EPSILON, Drive, Wheel
 from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, Sample, Trajectory
 from .world import Pose, World
 from .worldfile import load_world
@@ -76,6 +76,10 @@ class Observation:
         }
 
 
+class _LightReader(Protocol):
+    def __call__(self, noisy: bool = True) -> int: ...
+
+
 class SimClock:
     """The simulation's clock, in milliseconds of simulated time; give it to the interpreter.
 
@@ -116,6 +120,8 @@ class Simulation:
     #: Queue a signed wheel travel in mm (what ``leftmotor.forward(d)`` does): the drive's own
     #: `Drive.queue`, bound per simulation, since the motors call it every step.
     queue_travel: Callable[[Wheel, float], None]
+    #: The light sensor's reading, 0..255, with noise if it is on (see `_light_reader`).
+    read_light: Callable[[], int]
 
     def __init__(
         self,
@@ -137,11 +143,20 @@ class Simulation:
         self._light_offset = self.spec.light_offset
         self._floor = floor_map(self.world, self.spec.light_radius)
         self._brightness = self._floor.brightness
-        self._spot_theta = math.nan  # the heading `_spot_dx`, `_spot_dy` are for (none yet)
-        self._spot_dx = self._spot_dy = 0.0
         self._obstacles = obstacle_map(self.world)
-        self._drive = Drive(self.spec)
-        self.queue_travel = self._drive.queue
+        self._drive = drive = Drive(self.spec)
+        self.queue_travel = drive.queue
+        # The wheel queues and the drive's constants, for `advance`, which runs them.
+        self._left, self._right = drive.left, drive.right
+        self._speed, self._longest_piece = drive.speed, drive.longest_piece
+        self._wheel_base = drive.wheel_base
+        # How far (mm) the axle centre may still move before an obstacle could be touched
+        # (conservative advancement): a piece of motion that moves it less needs no geometry.
+        # Set whenever the obstacles are looked at (`_note_contact`); 0 means "look at once".
+        self._free = 0.0
+        # A heading and its cos and sin, kept from the piece before while the heading stays
+        # (driving straight) or is where the last arc ended: the same values, computed once.
+        self._heading = self._cos_heading = self._sin_heading = math.nan
         self._rng = np.random.default_rng(seed)
         # The pose, as plain floats (`pose` makes the `Pose`): it changes every substep.
         self._x, self._y, self._theta = self.world.start
@@ -153,19 +168,16 @@ class Simulation:
         # What every substep calls, bound once.
         self._take_sample = self._trajectory.append
         self._settle = self._trajectory.settle
-        self._drive_advance = self._drive.advance
-        self._constrain_piece = self._constrain
         # Bumped whenever the pose or the contact changes; keys the sensor caches.
         self._version = 0
-        self._light_version = self._bumper_version = self._range_version = -1
-        self._light = 0.0  # noise-free brightness before rounding, at `_light_version`
-        self._light_reading = 0  # and the reading it rounds to
+        self._bumper_version = self._range_version = -1
         self._bumper = False
         self._range = 0.0
         self._stalled: tuple[float, float, float, float] | None = None
         x, y = self._x, self._y
         self._contact = Contact(x, y, *self._obstacles.nearest(x, y))
         self._note_contact(self._contact)
+        self._read_light = self.read_light = self._light_reader()
 
     # -- time ---------------------------------------------------------------------------
 
@@ -178,30 +190,94 @@ class Simulation:
         """Move the world forward by `ms` milliseconds of simulated time."""
         if not ms >= 0:
             raise ValueError(f"cannot advance time by {ms!r} ms")
-        # Called after every interpretation step: the substeps are written out on locals,
-        # with the drive, the constraint and the trajectory's sampler bound once (`__init__`).
+        # Called after every interpretation step, usually for one whole substep with a
+        # command a wheel that it finishes: one pass of each loop below. Written out on
+        # locals (no call per substep or piece, no object made but the sample), so the pose,
+        # the free travel and the heading's cos and sin are read once and written back once.
         time = self._time
         target = time + ms
         dt, tick, label = self.dt_ms, self._tick, self._label
-        drive, constrain, take = self._drive_advance, self._constrain_piece, self._take_sample
+        left, right = self._left, self._right
         x, y, theta = self._x, self._y, self._theta
-        while True:
+        free = self._free
+        cached, cos_theta, sin_theta = self._heading, self._cos_heading, self._sin_heading
+        while True:  # substeps: each ends on a multiple of `dt`, or at `target` within one
             boundary = (tick + 1) * dt
-            if boundary > target + 1e-9:  # the rest of `ms` ends inside this substep
-                if target > time:
-                    x, y, theta = drive(x, y, theta, target - time, constrain)
+            inside = boundary > target + 1e-9  # the rest of `ms` ends inside this substep
+            duration = (target if inside else boundary) - time
+            while duration > 0 and (left or right):
+                # Pieces: each ends where a wheel's command does, or after `longest_piece`
+                # (`MAX_PIECE_MM` of travel), so each has constant wheel speeds.
+                speed = self._speed
+                piece = self._longest_piece
+                if duration < piece:
+                    piece = duration
+                if left:  # (magnitudes without abs(): the builtin call costs more, same float)
+                    head_left = left[0]
+                    size_left = head_left if head_left >= 0 else -head_left
+                    reach = size_left / speed
+                    if reach < piece:
+                        piece = reach
+                if right:
+                    head_right = right[0]
+                    size_right = head_right if head_right >= 0 else -head_right
+                    reach = size_right / speed
+                    if reach < piece:
+                        piece = reach
+                travel = speed * piece
+                done = travel + TRAVEL_EPSILON
+                dl = dr = 0.0
+                if left:  # each wheel takes `travel` off its head command
+                    if size_left <= done:
+                        left.popleft()
+                        dl = head_left
+                    else:  # copysign(travel, head): heads are never zero (see `Drive.queue`)
+                        dl = travel if head_left > 0 else -travel
+                        left[0] = head_left - dl
+                if right:
+                    if size_right <= done:
+                        right.popleft()
+                        dr = head_right
+                    else:
+                        dr = travel if head_right > 0 else -travel
+                        right[0] = head_right - dr
+                # the piece's arc (`robot.arc_xy`, written out)
+                if theta != cached:
+                    cached, cos_theta, sin_theta = theta, cos(theta), sin(theta)
+                turn = (dr - dl) / self._wheel_base
+                forward = (dl + dr) / 2
+                if -1e-12 < turn < 1e-12:
+                    moved_x = x + forward * cos_theta
+                    moved_y = y + forward * sin_theta
+                    moved_theta = theta
+                else:
+                    radius = forward / turn
+                    moved_theta = heading = theta + turn
+                    cos_heading, sin_heading = cos(heading), sin(heading)
+                    moved_x = x + radius * (sin_heading - sin_theta)
+                    moved_y = y - radius * (cos_heading - cos_theta)
+                    cached, cos_theta, sin_theta = heading, cos_heading, sin_heading
+                moved = hypot(moved_x - x, moved_y - y)
+                if moved < free:  # cannot have reached an obstacle: no geometry
+                    free -= moved
+                    x, y, theta = moved_x, moved_y, moved_theta
+                else:
+                    self._free = free
+                    x, y, theta = self._constrain(x, y, moved_x, moved_y, moved_theta)
+                    free = self._free
+                duration -= piece
+            if inside:
                 time = target
                 break
-            if boundary > time:  # with nothing queued, the drive returns the pose
-                x, y, theta = drive(x, y, theta, boundary - time, constrain)
             time = boundary
             tick += 1
-            take((boundary, x, y, theta, label))
+            self._take_sample((boundary, x, y, theta, label))
             if not tick & _SETTLE_MASK:
                 self._settle()
             if boundary == target:  # the usual case: whole substeps
                 break
-        self._time, self._tick = time, tick
+        self._time, self._tick, self._free = time, tick, free
+        self._heading, self._cos_heading, self._sin_heading = cached, cos_theta, sin_theta
         # A pose that moved and came back exactly keys the caches as before; the contact,
         # the other thing the bumper depends on, bumps the version itself (`_note_contact`).
         if x != self._x or y != self._y or theta != self._theta:
@@ -212,7 +288,7 @@ class Simulation:
                    theta: float) -> tuple[float, float, float]:
         """Keep the body disc out of obstacles: slide along what it touches, never through.
 
-        The drive asks only when the move may reach an obstacle (it used up `free_travel`).
+        `advance` asks only when a piece may reach an obstacle (it used up the free travel).
         """
         attempt = (old_x, old_y, x, y)
         if attempt == self._stalled:  # still pushing the same way: same answer, no geometry
@@ -223,10 +299,10 @@ class Simulation:
         elif math.hypot(contact.x - old_x, contact.y - old_y) < 1e-9:
             contact = contact._replace(x=old_x, y=old_y)
         self._note_contact(contact)
-        # Remembered only while touching (no free travel): then the drive keeps asking, and
+        # Remembered only while touching (no free travel): then `advance` keeps asking, and
         # the same push gets the same answer. With free travel left, asking again would give
         # the same answer too, and a free move in between could not reset it.
-        stuck = (contact.x, contact.y) == (old_x, old_y) and self._drive.free_travel <= 0
+        stuck = (contact.x, contact.y) == (old_x, old_y) and self._free <= 0
         self._stalled = attempt if stuck else None
         return (contact.x, contact.y, theta)
 
@@ -234,7 +310,7 @@ class Simulation:
         """Remember the nearest obstacle of the pose being taken, for the bumper and for
         skipping geometry until the robot has moved far enough to possibly touch something."""
         self._contact = contact
-        self._drive.free_travel = contact.distance - self.spec.body_radius - CONTACT_TOLERANCE
+        self._free = contact.distance - self.spec.body_radius - CONTACT_TOLERANCE
         self._version += 1
 
     # -- devices ------------------------------------------------------------------------
@@ -269,18 +345,10 @@ class Simulation:
         """Drop the travel queued on one wheel, or on both."""
         self._drive.clear(wheel)
 
-    def read_light(self) -> int:
-        """The light sensor's reading, 0..255, with noise if it is on."""
-        if self._light_version != self._version:
-            self._look_at_floor()
-        noise = self.noise
-        if noise is not None and noise.light > 0:
-            value = self._light + self._rng.normal(0.0, noise.light)
-            return min(255, max(0, round(value)))
-        return self._light_reading
-
     def read_bumper(self) -> bool:
         """Whether the front bumper touches an obstacle."""
+        if self._free > 0:  # not touching anything (see `_bumper_value`): the usual case
+            return False
         if self._bumper_version != self._version:
             self._bumper = self._bumper_value()
             self._bumper_version = self._version
@@ -294,26 +362,8 @@ class Simulation:
             distance = min(self.spec.range_max, max(0.0, noisy))
         return distance
 
-    def _look_at_floor(self) -> None:
-        """Read the floor under the light spot at the current pose, noise-free (once per
-        step the robot moved: the spot's offset from the axle is kept while the heading
-        stays, as it does driving straight)."""
-        theta = self._theta
-        if theta != self._spot_theta:
-            offset = self._light_offset
-            self._spot_theta = theta
-            self._spot_dx, self._spot_dy = offset * math.cos(theta), offset * math.sin(theta)
-        value = self._brightness(self._x + self._spot_dx, self._y + self._spot_dy)
-        # `round(value)` (half to even), on `floor`: the builtin costs several times more
-        whole = floor(value)
-        rest = value - whole  # exact
-        reading = whole + 1 if rest > 0.5 or (rest == 0.5 and whole & 1) else whole
-        self._light = value
-        self._light_reading = 0 if reading < 0 else 255 if reading > 255 else reading
-        self._light_version = self._version
-
     def _bumper_value(self) -> bool:
-        if self._drive.free_travel > 0:
+        if self._free > 0:
             return False
         # With no free travel left, the last contact check was made at the current pose.
         x, y, theta = self._x, self._y, self._theta
@@ -367,9 +417,52 @@ class Simulation:
         )
 
     def _light_noise_free(self) -> int:
-        if self._light_version != self._version:
-            self._look_at_floor()
-        return self._light_reading
+        return self._read_light(False)
+
+    def _light_reader(self) -> _LightReader:
+        """`read_light`: a closure over its cache and constants, since a program reads the
+        light every step. It reads the floor under the light spot at the current pose,
+        noise-free, once per pose (the pose's version keys it), with the spot's offset from
+        the axle kept while the heading stays, as it does driving straight, and taken from
+        `advance`'s cos and sin of the heading when it turned; noise is added when it is on
+        (`noisy`; `observe` reads without)."""
+        simulation = self
+        offset = self._light_offset
+        seen = -1  # the pose version `light` and `reading` are for (none yet)
+        light = 0.0  # the noise-free brightness before rounding
+        reading = 0  # and the reading it rounds to
+        spot_theta = math.nan  # the heading `spot_dx`, `spot_dy` are for (none yet)
+        spot_dx = spot_dy = 0.0
+
+        def read_light(noisy: bool = True) -> int:
+            """The light sensor's reading, 0..255, with noise if it is on."""
+            nonlocal seen, light, reading, spot_theta, spot_dx, spot_dy
+            version = simulation._version
+            if version != seen:
+                theta = simulation._theta
+                if theta != spot_theta:
+                    spot_theta = theta
+                    if theta == simulation._heading:  # the same values as cos(), sin()
+                        spot_dx = offset * simulation._cos_heading
+                        spot_dy = offset * simulation._sin_heading
+                    else:
+                        spot_dx, spot_dy = offset * cos(theta), offset * sin(theta)
+                light = simulation._brightness(simulation._x + spot_dx,
+                                               simulation._y + spot_dy)
+                # `round(light)` (half to even), on `floor`: the builtin costs several times more
+                whole = floor(light)
+                rest = light - whole  # exact
+                rounded = whole + 1 if rest > 0.5 or (rest == 0.5 and whole & 1) else whole
+                reading = 0 if rounded < 0 else 255 if rounded > 255 else rounded
+                seen = version
+            if noisy:
+                noise = simulation.noise
+                if noise is not None and noise.light > 0:
+                    value = light + simulation._rng.normal(0.0, noise.light)
+                    return min(255, max(0, round(value)))
+            return reading
+
+        return read_light
 
     def _range_value_cached(self) -> float:
         if self._range_version != self._version:
