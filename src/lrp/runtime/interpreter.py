@@ -118,6 +118,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         self.roots: list[Instance] = []
         self._holdings = Holdings()
         self.breakpoints = Breakpoints(lambda: self.program)
+        self._take_step = self._stepper()  # what `step()` and `tick()` do
         self._notices.subscribe(self.breakpoints.observe)
         for spec in breakpoints:  # before the start too: a start state can be hit
             self.breakpoints.add(spec)
@@ -258,55 +259,60 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         ever)."""
         self._take_step(None)
 
-    def _take_step(self, records: list[Record | Notification] | None) -> StepRecord | None:
-        """`step()`, collecting the step's records into `records` (a StepRecord of them is
-        returned), or none of that when it is None (`tick()`)."""
-        lock = self._lock
-        lock.acquire()  # not `with`: an RLock's __enter__ and __exit__ cost twice as much
-        try:
-            if self._busy:
-                self._claim("tick()" if records is None else "step()")  # raises
-            self._busy = True
-            notices = self._notices
-            notices.step_records = records
-            triggers = self._triggers
-            if triggers.cache:
-                triggers.new_step()
-            self._evaluator.thread = get_ident()
-            times = self._times
+    def _stepper(self) -> Callable[[list[Record | Notification] | None], StepRecord | None]:
+        """`_take_step(records)`: `step()`, collecting the step's records into `records` (a
+        StepRecord of them is returned), or none of that when it is None (`tick()`). A
+        closure over the parts of the run that never change, made once: a step reads each
+        of them without an attribute lookup."""
+        lock, notices, triggers = self._lock, self._notices, self._triggers
+        evaluator, times, prepare = self._evaluator, self._times, self._steps.prepare
+        holdings, breakpoints, wall = self._holdings, self.breakpoints, _time.perf_counter
+
+        def take_step(records: list[Record | Notification] | None) -> StepRecord | None:
+            lock.acquire()  # not `with`: an RLock's __enter__ and __exit__ cost twice as much
             try:
-                if times.frozen_at is None:
-                    generation = triggers.generation
-                    # `_process`, written out; only an update or a restart, never a step,
-                    # changes the roots (and a step cannot run inside either)
-                    for root in self.roots:
-                        plan = root.plan
-                        if plan is None or plan.generation != generation:
-                            plan = self._steps.prepare(root)
-                        plan.step(root)  # type: ignore[misc]  # prepared
-                else:  # paused: one step period passes
-                    with times.stepping():
-                        for root in tuple(self.roots):
-                            self._process(root)
+                if self._busy:
+                    self._claim("tick()" if records is None else "step()")  # raises
+                self._busy = True
+                notices.step_records = records
+                if triggers.cache:
+                    triggers.new_step()
+                evaluator.thread = get_ident()
+                try:
+                    if times.frozen_at is None:
+                        generation = triggers.generation
+                        # `_process`, written out; only an update or a restart, never a
+                        # step, changes the roots (and a step cannot run inside either)
+                        for root in self.roots:
+                            plan = root.plan
+                            if plan is None or plan.generation != generation:
+                                plan = prepare(root)
+                            plan.step(root)  # type: ignore[misc]  # prepared
+                    else:  # paused: one step period passes
+                        with times.stepping():
+                            for root in tuple(self.roots):
+                                self._process(root)
+                finally:
+                    self.step_count += 1
+                    if breakpoints.hits:
+                        self._break()
+                    notices.step_records = None
+                    self._busy = False
+                    self._changes += 1  # `_publish(every_s=VIEW_EVERY_S)`, written out
+                    now = wall()
+                    if now >= self._view_due:
+                        self._build_view(now)
+                if holdings.active:
+                    self._released()
+                if records is None:
+                    return None
+                frozen = times.frozen_at  # `times.now()`, written out
+                return StepRecord(self.step_count, (times.clock.now() if frozen is None else
+                                                    frozen) - times.offset, tuple(records))
             finally:
-                self.step_count += 1
-                if self.breakpoints.hits:
-                    self._break()
-                notices.step_records = None
-                self._busy = False
-                self._changes += 1  # `_publish(every_s=VIEW_EVERY_S)`, written out
-                now = _time.perf_counter()
-                if now >= self._view_due:
-                    self._build_view(now)
-            if self._holdings.active:
-                self._released()
-            if records is None:
-                return None
-            frozen = times.frozen_at  # `times.now()`, written out
-            return StepRecord(self.step_count, (times.clock.now() if frozen is None else frozen)
-                              - times.offset, tuple(records))
-        finally:
-            lock.release()
+                lock.release()
+
+        return take_step
 
     def _process(self, instance: Instance) -> None:
         plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid
