@@ -304,7 +304,10 @@ class _Writer:
             limit = self._constant(f"M{number}", data)
         else:  # a variable: a plain number is compared here, anything else in `first`
             limit = "limit"
-            self._line(1, f"limit = {self._scope(data)}.get({data!r}, MISSING)")
+            self._line(1, "try:  # not `.get`: no call when it is there, as it almost always is")
+            self._line(2, f"limit = {self._scope(data)}[{data!r}]")
+            self._line(1, "except KeyError:")
+            self._line(2, "limit = MISSING")
             self._line(1, "if not ((type(limit) is int or type(limit) is float)"
                           " and 0 <= limit <= 1e300):")
             self._line(2, f"if first(instance, {self._constant(f'P{number}', (check,))}):")

@@ -67,6 +67,7 @@ class Lifecycle:
         With `declared` (the scope's variables, when some are re-initialised by an update),
         an initialiser sees only the variables declared before it in that scope (R1).
         """
+        notices = self._notices
         for var in variables:
             where_var = f"initialiser of var '{var.name}'{where}"
             if declared is None:
@@ -74,8 +75,8 @@ class Lifecycle:
             else:
                 ok, value = self._run_hiding_later(var, declared, instance, target, where_var)
             target[var.name] = value
-            if ok:
-                self._notices.succeeded(var.init.span, instance.path if instance else "")
+            if ok and notices.reported:  # a success clears problems (when there are some)
+                notices.succeeded(var.init.span, instance.path if instance else "")
 
     def _run_hiding_later(self, var: Var, declared: tuple[Var, ...], instance: Instance | None,
                           target: dict[str, Any], where: str) -> tuple[bool, Any]:
@@ -128,7 +129,8 @@ class Lifecycle:
 
     def _spawn(self, spawn: Spawn, machine: Machine, owner: Instance | None, site: object) -> None:
         """R6: a new instance of `machine` owned by `owner`: variables, then the start state."""
-        start = self._index.states[machine.path].get(spawn.state)
+        index = self._version.index
+        start = index.states[machine.path].get(spawn.state)
         where = owner.path if owner is not None else ""
         if start is None:
             self._notify(
@@ -141,7 +143,7 @@ class Lifecycle:
             self._notify(Kind.RECURSIVE_SPAWN, problem, where, site,
                          spawn.span.line, spawn.span.column)
             return
-        enclosing = self._index.enclosing_machines(machine.path)[1:]
+        enclosing = index.enclosing_machines(machine.path)[1:]
         prefix = f"{owner.state_path}/" if owner is not None else ""
         instance = Instance(f"{prefix}{machine.name}", machine, owner,
                             lexical_owners(owner, enclosing))
@@ -181,7 +183,8 @@ class Lifecycle:
                 f"scope of state '{state.name}')", instance.path, spawn.span,
                 spawn.machine_span.line, spawn.machine_span.column,
             )
-        elif any(child.machine.path == machine.path for child in instance.children):
+        elif instance.children and any(child.machine.path == machine.path
+                                       for child in instance.children):
             self._notify(
                 Kind.DUPLICATE_SPAWN, f"machine '{spawn.machine}' already runs in state "
                 f"'{state.name}'; this spawn is ignored", instance.path, spawn.span,
