@@ -177,6 +177,34 @@ def test_queue_travel_is_the_port_the_motors_use(empty: Simulation) -> None:
     assert empty.observe().left_queue == ()
 
 
+def test_a_port_without_travel_queue_gets_one_queue_travel_call_a_wheel() -> None:
+    from lrp.runtime.devices import make_bindings
+
+    class Port:  # only `queue_travel`: the motors fall back to a call per wheel
+        def __init__(self) -> None:
+            self.calls: list[tuple[Wheel, float]] = []
+
+        def queue_travel(self, wheel: Wheel, travel: float) -> None:
+            self.calls.append((wheel, travel))
+
+        read_light = read_bumper = read_range = None  # the sensors bind these, never read
+
+    port = Port()
+    devices = make_bindings(port)  # type: ignore[arg-type]  # no sensors: not read here
+    devices["motors"].forward(3)
+    devices["leftmotor"].backward(2.5)
+    assert port.calls == [(Wheel.LEFT, 3.0), (Wheel.RIGHT, 3.0), (Wheel.LEFT, -2.5)]
+
+
+def test_the_motors_queue_both_wheels_at_once_and_drop_a_zero_travel(empty: Simulation) -> None:
+    devices = empty.bindings()
+    devices["motors"].forward(3)
+    devices["rightmotor"].backward(2.5)
+    devices["motors"].forward(0)
+    devices["leftmotor"].forward(1e-10)
+    assert (empty.observe().left_queue, empty.observe().right_queue) == ((3.0,), (3.0, -2.5))
+
+
 def test_a_long_substep_cannot_tunnel_through_a_thin_wall() -> None:
     world = empty_world(start=Pose(1000.0, 1900.0, math.pi / 2), walls=wall_world().walls)
     simulation = Simulation(world, dt_ms=1000.0)

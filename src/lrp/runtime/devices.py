@@ -69,12 +69,27 @@ def _distance(value: object, device: str, method: str) -> float:
     return distance
 
 
+def _each_wheel(queue_travel: Callable[[Wheel, float], None],
+                wheels: tuple[Wheel, ...]) -> Callable[[float], None]:
+    """Queue one travel on each of `wheels`, through the port's `queue_travel`."""
+
+    def queue(travel: float) -> None:
+        for wheel in wheels:
+            queue_travel(wheel, travel)
+
+    return queue
+
+
 class Motor:
     """One wheel, or both (``motors``): ``forward(d)`` and ``backward(d)`` queue d mm of travel.
 
     Commands queue up (one FIFO queue per wheel) and run at the maximum wheel speed, so a
     command takes time, as on a real robot; a negative distance drives the other way.
     ``stop()`` drops whatever is queued.
+
+    A port may also offer ``travel_queue(wheels)``: a function of one float that queues that
+    travel on each of `wheels` at once (the simulator's does, since a program drives a motor
+    every step); otherwise the motor calls ``queue_travel`` once a wheel.
     """
 
     __slots__ = ("_port", "_wheels", "_name", "_queue")
@@ -83,7 +98,11 @@ class Motor:
         self._port = port
         self._wheels = wheels
         self._name = name
-        self._queue = port.queue_travel  # a command a step: the port's method bound once
+        # a command a step: one call queues it on all the motor's wheels
+        travel_queue = getattr(port, "travel_queue", None)
+        self._queue: Callable[[float], None] = (
+            travel_queue(wheels) if travel_queue is not None
+            else _each_wheel(port.queue_travel, wheels))
 
     def forward(self, distance: float) -> None:
         """Queue `distance` mm of forward travel."""
@@ -96,9 +115,7 @@ class Motor:
             travel = distance
         else:
             travel = _distance(distance, self._name, "forward")
-        queue = self._queue
-        for wheel in self._wheels:
-            queue(wheel, travel)
+        self._queue(travel)
 
     def backward(self, distance: float) -> None:
         """Queue `distance` mm of backward travel."""
@@ -109,9 +126,7 @@ class Motor:
             travel = distance
         else:
             travel = _distance(distance, self._name, "backward")
-        queue = self._queue
-        for wheel in self._wheels:
-            queue(wheel, -travel)
+        self._queue(-travel)
 
     def stop(self) -> None:
         """Drop all travel queued on this motor's wheel(s); the robot stops at once."""

@@ -60,7 +60,8 @@ def _disc_fraction(offset: float) -> float:
 class FloorMap:
     """Brightness (0..255, before rounding) of the floor as seen through the light sensor's spot.
 
-    ``brightness(x, y)`` is the reading for a spot centred on floor point (`x`, `y`) mm.
+    ``brightness(x, y)`` is the reading for a spot centred on floor point (`x`, `y`) mm (a
+    `reader`, for one thread at a time; a simulation makes its own).
 
     Precomputed per grid node: the distance from the node to the nearest line's edge
     (negative inside the line) and that line's width. A reading interpolates the edge
@@ -91,7 +92,7 @@ class FloorMap:
         # than numpy: indexing one is several times cheaper than ndarray.item).
         self._tiles: dict[int, tuple[array[float], array[float]]] = {}
         self._compute(world)
-        self.brightness = self._brightness_function()
+        self.brightness = self.reader()
 
     @property
     def tiles(self) -> int:
@@ -152,47 +153,71 @@ class FloorMap:
                                        row * self._stride + high_column + 1))
         return found
 
-    def _brightness_function(self) -> Callable[[float, float], float]:
-        """`brightness`: a closure over the map's tables and constants, since it is called
-        for every light reading after the robot moved (no attribute lookups, one dictionary
-        lookup and plain float arithmetic, the interpolation written out)."""
+    def reader(self) -> Callable[[float, float], float]:
+        """A `brightness` function of one's own: each simulation reads through its own, since
+        a reader keeps the last cell it read (and the map is shared between simulations,
+        which may run in other threads).
+
+        It is a closure over the map's tables and constants, since it is called for every
+        light reading after the robot moved (no attribute lookups, plain float arithmetic,
+        the interpolation written out). It keeps the four corner values of the last cell it
+        read: a robot moves its spot about 1 mm a step, so the next reading is often in the
+        same 2 mm cell, and then needs no tile lookup or indexing (the same node values, so
+        the same floats)."""
         tiles_get = self._tiles.get
         resolution, stride = self.resolution, self._stride
         # x / resolution, as a product when that is the same float (a power of two)
         scale = 1.0 / resolution if math.frexp(resolution)[0] == 0.5 else None
-        last_column, last_row = self._last_column, self._last_row
+        last_column, last_row = float(self._last_column), float(self._last_row)
         white, dark, radius = self.white, self.dark, self.spot_radius
         contrast = dark - white
+        # The last cell read: its corner (as floats: `column`, `row`) and the one after it,
+        # its four edge distances, its tile's widths and the index of its corner in them.
+        cell_u = cell_v = math.inf  # (none yet: no u is in [inf, inf))
+        next_u = next_v = math.inf
+        e00 = e01 = e10 = e11 = 0.0
+        widths = array("d")
+        corner = 0
 
         def brightness(x: float, y: float) -> float:
             """The reading for a spot centred on floor point (`x`, `y`) mm, before rounding."""
+            nonlocal cell_u, cell_v, next_u, next_v, e00, e01, e10, e11, widths, corner
             if scale is None:
                 u = x / resolution
                 v = y / resolution
             else:
                 u = x * scale
                 v = y * scale
-            # floor(u) < n exactly when u < n for an integer n; NaN and infinities read white
-            if not (0.0 <= u < last_column and 0.0 <= v < last_row):
-                return white
-            column = floor(u)  # (`int` is the same for u >= 0, and a few times slower)
-            row = floor(v)
-            tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
-            if tile is None:
-                return white
-            fu = u - column
-            fv = v - row
-            edges = tile[0]
-            index = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
-            above = index + _TILE_NODES
-            gu = 1 - fu
-            bottom = edges[index] * gu + edges[index + 1] * fu
-            top = edges[above] * gu + edges[above + 1] * fu
-            edge = bottom * (1 - fv) + top * fv
+            if not (cell_u <= u < next_u and cell_v <= v < next_v):  # another cell
+                # floor(u) < n exactly when u < n for an integer n; NaN and infinities
+                # read white
+                if not (0.0 <= u < last_column and 0.0 <= v < last_row):
+                    return white
+                column = floor(u)  # (`int` is the same for u >= 0, and a few times slower)
+                row = floor(v)
+                tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
+                if tile is None:
+                    return white
+                edges = tile[0]
+                corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
+                above = corner + _TILE_NODES
+                e00, e01, e10, e11 = (edges[corner], edges[corner + 1], edges[above],
+                                      edges[above + 1])
+                widths = tile[1]
+                cell_u = float(column)
+                cell_v = float(row)
+                next_u = cell_u + 1.0
+                next_v = cell_v + 1.0
+            fu = u - cell_u  # (exact: u - column)
+            fv = v - cell_v
+            gu = 1.0 - fu
+            bottom = e00 * gu + e01 * fu
+            top = e10 * gu + e11 * fu
+            edge = bottom * (1.0 - fv) + top * fv
             if edge >= radius:
                 return white
             # the width at the nearest node: `round` of a fraction in [0, 1) is 1 above a half
-            width = tile[1][index + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
+            width = widths[corner + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
             near_side = -edge / radius  # `_disc_fraction` of it, written out
             if near_side <= -1.0:
                 covered = 0.0

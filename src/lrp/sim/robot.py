@@ -9,6 +9,7 @@ depend on the physics substep except through how often obstacles are checked.
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 from math import cos, sin
 
 from ..runtime.devices import Wheel as Wheel  # re-exported: its home moved to the runtime
@@ -73,6 +74,35 @@ class Drive:
             travel = float(travel)
         if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
             (self.left if wheel is _LEFT else self.right).append(travel)
+
+    def travel_queue(self, wheels: tuple[Wheel, ...]) -> Callable[[float], None]:
+        """A function that queues one signed travel (mm, a float) on each of `wheels`: what a
+        motor device calls every step (one call for both wheels, no wheel to pick)."""
+        queues = tuple(self._commands(wheel) for wheel in wheels)
+        if len(queues) == 2:
+            first, second = queues[0].append, queues[1].append
+
+            def queue_both(travel: float) -> None:
+                if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
+                    first(travel)
+                    second(travel)
+
+            return queue_both
+        if len(queues) == 1:
+            only = queues[0].append
+
+            def queue_one(travel: float) -> None:
+                if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
+                    only(travel)
+
+            return queue_one
+
+        def queue_each(travel: float) -> None:
+            if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
+                for commands in queues:
+                    commands.append(travel)
+
+        return queue_each
 
     def clear(self, wheel: Wheel | None = None) -> None:
         """Drop the queued travel of one wheel, or of both."""

@@ -120,6 +120,9 @@ class Simulation:
     #: Queue a signed wheel travel in mm (what ``leftmotor.forward(d)`` does): the drive's own
     #: `Drive.queue`, bound per simulation, since the motors call it every step.
     queue_travel: Callable[[Wheel, float], None]
+    #: A function that queues one travel (mm, a float) on each of the given wheels at once
+    #: (what the motor devices call): the drive's own `Drive.travel_queue`.
+    travel_queue: Callable[[tuple[Wheel, ...]], Callable[[float], None]]
     #: The light sensor's reading, 0..255, with noise if it is on (see `_light_reader`).
     read_light: Callable[[], int]
 
@@ -142,10 +145,11 @@ class Simulation:
         self.clock = SimClock(self)
         self._light_offset = self.spec.light_offset
         self._floor = floor_map(self.world, self.spec.light_radius)
-        self._brightness = self._floor.brightness
+        self._brightness = self._floor.reader()  # its own: a reader keeps its last cell
         self._obstacles = obstacle_map(self.world)
         self._drive = drive = Drive(self.spec)
         self.queue_travel = drive.queue
+        self.travel_queue = drive.travel_queue
         # The wheel queues and the drive's constants, for `advance`, which runs them.
         self._left, self._right = drive.left, drive.right
         self._speed, self._longest_piece = drive.speed, drive.longest_piece
