@@ -16,6 +16,7 @@ from contextlib import contextmanager
 from typing import Any, Protocol, TextIO
 
 from ..runtime import Notification, Record, UpdateResult
+from ..runtime.notices import kinds_wanted
 from .guard import describe_os_error, silence
 
 QUIET, NORMAL, VERBOSE = 0, 1, 2
@@ -60,6 +61,12 @@ class Log:
         self.failed: OSError | None = None  # the stream could not be written: log no more
         self._lock = threading.Lock()  # the slow-block watchdog writes from its thread
         self._pending: list[str] | None = None  # batched: the lines not written yet
+
+    @property
+    def record_kinds(self) -> frozenset[str]:
+        """The kinds of event this log prints (read when it is subscribed): the record kinds
+        of its verbosity, notifications and updates."""
+        return SHOWN[self.verbosity] | {"notification", "update"}
 
     def __call__(self, record: Any) -> None:
         if type(record) is Record:  # most records; most of those are not printed
@@ -309,6 +316,11 @@ class InOrder:
         self.observers = observers
         self._held: list[Any] | None = None
 
+    @property
+    def record_kinds(self) -> frozenset[str] | None:
+        """The kinds of event any of its observers wants (None: all)."""
+        return kinds_wanted(self.observers)
+
     def __call__(self, record: Any) -> None:
         if self._held is not None:
             self._held.append(record)
@@ -345,6 +357,12 @@ class Tally:
         # the instance path and the state of `until` (a state entered is one record of many)
         path, _, state = (until or "").rpartition("/")
         self._until = (path, state) if until is not None else None
+
+    @property
+    def record_kinds(self) -> frozenset[str]:
+        """What it counts: transitions and notifications (and entries, for ``--until``)."""
+        return frozenset({"transition", "notification"} |
+                         ({"enter"} if self._until is not None else set()))
 
     def __call__(self, record: Any) -> None:
         if isinstance(record, Record):

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 from ..language.check import did_you_mean
 from ..runtime import Clock, Record, UpdateResult
 from ..runtime.backend import BackendError, RunEvent
+from ..runtime.notices import wants
 from .guard import describe_os_error
 from .outfile import replace_atomically
 from .source import InputError, read_text
@@ -124,6 +125,7 @@ class SimBackend:
     def bindings(self) -> dict[str, Any]:
         return self.simulation.bindings()
 
+    @wants("transition", "enter", "spawn", "stop", "restart", "update")
     def on_record(self, record: RunEvent) -> None:
         """Label the trajectory with the active states of the root instances, from the
         moment a transition is taken (so a blocking ``lrp.sleep`` in the target's onentry
@@ -159,8 +161,13 @@ class SimBackend:
             self._relabel()
 
     def _relabel(self) -> None:
-        label = ", ".join(f"{path}/{state}" for path, state in self._root_states.items())
-        self.simulation.set_label(label or None)
+        states = self._root_states
+        if len(states) == 1:  # one root machine, as most programs have: no join
+            [(path, state)] = states.items()
+            label: str | None = f"{path}/{state}"
+        else:
+            label = ", ".join(f"{path}/{state}" for path, state in states.items()) or None
+        self.simulation.set_label(label)
 
     def _rename(self, renamed: list[tuple[str, str, str]]) -> None:
         """Renamed root machines and states of roots keep their label, under the new name."""

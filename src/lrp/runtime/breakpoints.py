@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 from ..language.check import did_you_mean
 from ..language.syntax import Program
+from .notices import wants
 from .records import Notification, NotificationKind, Record
 
 STATE, TRANSITION, NOTIFICATION = "state", "transition", "notification"
@@ -203,8 +204,10 @@ class Breakpoints:
 
     # -- hitting them (on the interpreter's thread) ---------------------------------------
 
+    @wants("enter", "transition", "notification")
     def observe(self, record: object) -> None:
-        """A record the run produced: note the breakpoints it hits."""
+        """A record the run produced: note the breakpoints it hits (only the kinds that
+        can hit one are delivered)."""
         if not self._all:
             return
         if isinstance(record, Record):

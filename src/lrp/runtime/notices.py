@@ -1,5 +1,8 @@
 """Who hears what happens in a run: subscribers, and the notification list with its dedupe.
 
+A subscriber may say which kinds of event it wants (`wants`, or a `record_kinds` attribute):
+it then hears only those, and an event no subscriber wants costs no call at all.
+
 E4: a notification is reported once per (program element, kind), whichever instance hit
 it, until the program changes or the element succeeds again. Elements are identified by
 their `Span` (the site). "Succeeds again" means: every instance that failed there has since
@@ -9,8 +12,8 @@ flood. Slow-block warnings stay reported until the program changes.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any
+from collections.abc import Callable, Iterable
+from typing import Any, TypeVar
 
 from ..language.errors import Span
 from .records import Notification, NotificationKind, Record, UpdateResult
@@ -20,34 +23,105 @@ Observer = Callable[[Any], None]
 MAX_NOTIFICATIONS = 1000
 _SLOW = NotificationKind.SLOW_BLOCK
 
+#: The kinds of event a subscriber can ask for: a `Record`'s `kind`, ``notification`` (any
+#: `Notification`) and ``update`` (an `UpdateResult`).
+EVENT_KINDS = ("transition", "enter", "exit", "spawn", "stop", "restart", "breakpoint",
+               "notification", "update")
+
+Subscriber = TypeVar("Subscriber", bound=Callable[..., Any])
+
+
+def wants(*kinds: str) -> Callable[[Subscriber], Subscriber]:
+    """Mark a subscriber (a function or method) as wanting only events of `kinds` (see
+    `EVENT_KINDS`): ``@wants("transition", "notification")``. It sets the subscriber's
+    `record_kinds`, which an object with `__call__` may also set itself; a subscriber
+    without one hears everything."""
+    unknown = set(kinds) - set(EVENT_KINDS)
+    if unknown:
+        raise ValueError(f"unknown event kinds {sorted(unknown)}: expected some of "
+                         f"{', '.join(EVENT_KINDS)}")
+
+    def mark(observer: Subscriber) -> Subscriber:
+        setattr(observer, "record_kinds", frozenset(kinds))  # noqa: B010 (any callable)
+        return observer
+
+    return mark
+
+
+def event_kind(event: object) -> str:
+    """The kind a subscriber's `record_kinds` names `event` by (see `EVENT_KINDS`)."""
+    if isinstance(event, Notification):
+        return "notification"
+    if isinstance(event, UpdateResult):
+        return "update"
+    return str(getattr(event, "kind", type(event).__name__))
+
+
+def kinds_wanted(observers: Iterable[Any]) -> frozenset[str] | None:
+    """The kinds wanted by any of `observers` (None: one of them wants every kind), for
+    an object that hands events on to them."""
+    wanted: set[str] = set()
+    for observer in observers:
+        kinds = getattr(observer, "record_kinds", None)
+        if kinds is None:
+            return None
+        wanted.update(kinds)
+    return frozenset(wanted)
+
 
 class Notices:
     """The subscribers and notifications of one interpreter.
 
     `step_records`, while a step runs, collects every record and notification of that step.
-    The subscriber list is replaced, never mutated, so emitting needs no lock.
+    The subscriptions and the routes (for each kind, its subscribers in order) are replaced,
+    never mutated, so emitting needs no lock.
     """
 
     def __init__(self, now: Callable[[], float]) -> None:
         self._now = now
-        self._observers: tuple[Observer, ...] = ()
+        self._subscriptions: tuple[tuple[Observer, frozenset[str] | None], ...] = ()
+        self._routes: dict[str, tuple[Observer, ...]] = dict.fromkeys(EVENT_KINDS, ())
         self.reported: dict[object, set[str]] = {}  # site -> kinds; read-only outside
         self._failing: dict[object, set[str]] = {}
         self.notifications: list[Notification] = []
         self.step_records: list[Record | Notification] | None = None
 
-    def subscribe(self, callback: Observer) -> Callable[[], None]:
-        self._observers = (*self._observers, callback)
+    def subscribe(self, callback: Observer,
+                  kinds: Iterable[str] | None = None) -> Callable[[], None]:
+        """Have `callback` hear the events of `kinds` (by default its `record_kinds`; None:
+        all) from now on; returns the function that unsubscribes it."""
+        if kinds is None:
+            kinds = getattr(callback, "record_kinds", None)
+        subscription = (callback, None if kinds is None else frozenset(kinds))
+        self._subscriptions = (*self._subscriptions, subscription)
+        self._reroute()
 
         def unsubscribe() -> None:
-            self._observers = tuple(o for o in self._observers if o is not callback)
+            self._subscriptions = tuple(s for s in self._subscriptions if s is not subscription)
+            self._reroute()
 
         return unsubscribe
 
+    def _reroute(self) -> None:
+        self._routes = {kind: self._route(kind) for kind in EVENT_KINDS}
+
+    def _route(self, kind: str) -> tuple[Observer, ...]:
+        return tuple(callback for callback, kinds in self._subscriptions
+                     if kinds is None or kind in kinds)
+
     def emit(self, record: Record | Notification | UpdateResult) -> None:
-        if self.step_records is not None and not isinstance(record, UpdateResult):
-            self.step_records.append(record)
-        for observer in self._observers:
+        if record.__class__ is Record:  # most events: no isinstance
+            kind = record.kind
+            if self.step_records is not None:
+                self.step_records.append(record)
+        else:
+            kind = event_kind(record)
+            if self.step_records is not None and not isinstance(record, UpdateResult):
+                self.step_records.append(record)
+        observers = self._routes.get(kind)
+        if observers is None:  # a kind of its own (a subclass): those wanting all hear it
+            observers = self._route(kind)
+        for observer in observers:
             try:
                 observer(record)
             except Exception as error:  # an observer's bug must not stop the robot
