@@ -253,3 +253,28 @@ def test_a_live_update_runs_inside_around_update_and_only_it():
     start = seen.index(("spawn", False))  # the program's own start: not an update
     assert ("spawn", True) in seen and ("enter", True) in seen
     assert all(not held for kind, held in seen[:start + 1])
+
+
+def test_without_a_live_feed_the_observers_hear_everything_and_a_breakpoint_still_pauses():
+    from lrp import parse
+    from lrp.runtime.interpreter import Interpreter
+
+    heard: list[str] = []
+
+    def make(program, subscribers):
+        return Interpreter(program, {"hold": lambda: None, "limit": 3}, Backend().clock,
+                           subscribers=subscribers, breakpoints=["m/b"])
+
+    runner = Runner(Backend(), parse(PROGRAM), pacing=Pacing(), make=make,
+                    observers=[lambda event: heard.append(event.kind)], live_feed=False,
+                    should_stop=lambda r: "enough" if r.steps >= 50 else None)
+    runner.start()
+    try:
+        until(lambda: runner.view().status == PAUSED, "the breakpoint to pause the run")
+        assert runner.interpreter is not None
+        assert runner.interpreter.active_states() == ["m/b"] and runner.view().steps < 50
+        assert "breakpoint" in heard and "enter" in heard
+        assert runner.feed.last == 0  # nobody reads a feed: none was kept
+    finally:
+        runner.stop()
+        assert runner.join(WAIT_S)

@@ -125,10 +125,11 @@ def make_runner(
     # Without --watch there is nothing to do between steps, and without --ticks or
     # --duration nothing to ask before each: no call per step for either. The state of
     # --until becoming active stops the runner from the tally (a record, not a step, does).
+    # No other thread reads the records (no page), so the runner keeps no feed of them.
     runner = Runner(backend, program, step_ms=step_ms, pacing=pacer, observers=observers,
                     should_stop=stop_reason if ticks is not None or duration_ms is not None
                     else None, between_steps=apply_edits if edits is not None else None,
-                    around_update=holding, make=make)
+                    around_update=holding, make=make, live_feed=False)
     if tally.until is not None:
         reason = f"{tally.until} became active"
         tally.on_reached = lambda: runner.stop(reason)

@@ -29,7 +29,7 @@ from .backend import RobotBackend, RunEvent
 from .feed import Feed
 from .interpreter import Interpreter
 from .interrupts import RunningBlock
-from .notices import Observer
+from .notices import Observer, wants
 from .pacing import Pacer, Pacing
 from .records import StepRecord, UpdateResult
 from .view import RunView
@@ -92,9 +92,11 @@ class Runner:
     time between steps; a backend with a `before_step()` hears of each step just before it.
     `should_stop` is asked before every step (a reason ends the loop);
     `between_steps` runs on the loop's thread between steps. Everything the interpreter
-    tells its subscribers also goes to `feed` and to `observers`. Each live update of a
-    running program is applied inside `around_update()` (`lrp run` holds its log's records
-    there, so the update prints before the records it caused).
+    tells its subscribers also goes to `observers` (each hears the kinds it wants, see
+    `lrp.runtime.notices.wants`) and, unless `live_feed` is false, to `feed`, for readers
+    on other threads (`lrp edit`'s page; `lrp run` has none, so it keeps no feed). Each live
+    update of a running program is applied inside `around_update()` (`lrp run` holds its
+    log's records there, so the update prints before the records it caused).
     """
 
     def __init__(
@@ -110,6 +112,7 @@ class Runner:
         around_update: Callable[[], AbstractContextManager[None]] = nullcontext,
         make: Make | None = None,
         feed: Feed[RunEvent] | None = None,
+        live_feed: bool = True,
         wall: Callable[[], float] = time.perf_counter,
     ) -> None:
         self.backend = backend
@@ -118,7 +121,9 @@ class Runner:
         self.step_ms = step_ms
         self.pacing: Pacer = pacing if pacing is not None else Pacing()
         self.feed: Feed[RunEvent] = feed if feed is not None else Feed()
-        self.observers: tuple[Observer, ...] = (self._heard, *observers)
+        #: The runner's own subscriber: everything to the feed, or only breakpoints.
+        heard: Observer = self._heard if live_feed else self._heard_breakpoint
+        self.observers: tuple[Observer, ...] = (heard, *observers)
         self._hit = False  # a breakpoint record was heard since the last look
         self.should_stop = should_stop
         self.between_steps = between_steps
@@ -139,6 +144,7 @@ class Runner:
         self._stopping = False
         self._ended = threading.Event()
         self._step_started: float | None = None
+        self._looked_at = -IDLE_WAKE_S  # when the interpreter's view was last looked at
         self._rates: deque[tuple[float, int]] = deque()
         self._thread: threading.Thread | None = None
         self._view = RunnerView(STOPPED, None, 0, 0.0, self._delay(), self._speed())
@@ -270,18 +276,13 @@ class Runner:
                 self._follow_pause(self.interpreter)
                 self._publish()
             commands = self._commands
-            wall = self._wall
-            clocked: Interpreter | None = None
-            clock_now: Callable[[], float] = wall
-            after_step: Callable[[float], None] = self.backend.after_step
-            looked_at = -IDLE_WAKE_S  # when the interpreter's view was last looked at
             while True:
                 if not commands.empty():  # the usual case between two steps: none queued
                     self._apply_commands()
-                should_stop = self.should_stop
                 if self._stopping:
                     reason = self._stop_reason
                 else:
+                    should_stop = self.should_stop
                     reason = should_stop(self) if should_stop is not None else None
                 if reason is not None:
                     self._stop_reason = reason
@@ -291,35 +292,11 @@ class Runner:
                     self._publish()
                     self._wait(IDLE_WAKE_S)
                     continue
-                if interpreter is not clocked:  # looked up once a run, not once a step
-                    clocked, clock_now = interpreter, self.backend.clock.now
-                    after_step = self.backend.after_step
-                # `_take_step`, written out: this is the loop of every `--speed max` run
-                if self._before_step is not None:
-                    self._before_step()
-                self._step_started = started = wall()
-                try:
-                    interpreter.tick()  # `step()` without its StepRecord: nobody reads it
-                finally:
-                    self._step_started = None
-                if self._hit:  # the interpreter paused itself (a breakpoint)
-                    self._hit = False
-                    self._follow_pause(interpreter)
-                self.steps += 1
-                after_step(self.step_ms)
-                if self.between_steps is not None:
-                    self.between_steps(self)
-                if self._paused:
-                    self._publish()
-                elif started - looked_at >= VIEW_LOOK_S:
-                    # Running: publish only when the interpreter published a new view (at
-                    # most every few ms), so a fast loop does not build a view per step.
-                    looked_at = started
-                    if self._view.run is not interpreter.last_view():
-                        self._publish(fresh=False)
+                # `tick()`: `step()` without its StepRecord, which nobody reads here
+                self._take_step(interpreter, interpreter.tick)
                 pacing = self.pacing
                 if not getattr(pacing, "free", False):  # a pacing that may wait
-                    wait = pacing.pace(clock_now())
+                    wait = pacing.pace(self.backend.clock.now())
                     if wait > 0:
                         self._wait(wait)
         finally:
@@ -337,18 +314,26 @@ class Runner:
         if event.kind == "breakpoint":
             self._hit = True
 
+    @wants("breakpoint")
+    def _heard_breakpoint(self, event: RunEvent) -> None:
+        """Without a feed: only a breakpoint record is heard (see `_heard`)."""
+        self._hit = True
+
     def _follow_pause(self, interpreter: Interpreter) -> None:
         """The interpreter paused itself (a breakpoint was hit): the run is paused."""
         if interpreter.paused and not self._paused:
             self._paused = True
             self._rates.clear()
 
-    def _take_step(self, interpreter: Interpreter) -> StepRecord:
+    def _take_step(self, interpreter: Interpreter, step: Callable[[], T]) -> T:
+        """One step of `interpreter` by `step` (its `tick` or, for the StepRecord, its
+        `step`), running or paused: the loop of every ``--speed max`` run, so each line
+        counts."""
         if self._before_step is not None:
             self._before_step()
-        self._step_started = self._wall()
+        self._step_started = started = self._wall()
         try:
-            record = interpreter.step()
+            record = step()
         finally:
             self._step_started = None
         if self._hit:  # the interpreter paused itself (a breakpoint)
@@ -358,10 +343,15 @@ class Runner:
         self.backend.after_step(self.step_ms)
         if self.between_steps is not None:
             self.between_steps(self)
-        if self._paused or self._view.run is not interpreter.last_view():
-            # Paused: the exact view. Running: only when the interpreter published a new
-            # one (at most every few ms), so a fast loop does not build a view per step.
-            self._publish(fresh=self._paused)
+        if self._paused:
+            self._publish()  # the exact view
+        elif started - self._looked_at >= VIEW_LOOK_S:
+            # Running: publish only when the interpreter published a new view (at most
+            # every few ms), and look for one only every VIEW_LOOK_S, so a fast loop
+            # neither builds nor looks for a view per step.
+            self._looked_at = started
+            if self._view.run is not interpreter.last_view():
+                self._publish(fresh=False)
         return record
 
     def _apply_commands(self) -> bool:
@@ -457,7 +447,7 @@ class Runner:
         interpreter = self._require()
         if not self._paused:
             raise RuntimeError("step needs the run paused: pause it first")
-        return self._take_step(interpreter)
+        return self._take_step(interpreter, interpreter.step)
 
     def _set_pacing(self, name: str, value: float) -> None:
         if not hasattr(self.pacing, name):
