@@ -113,3 +113,27 @@ def test_the_interpreters_own_breakpoints_still_hit_on_every_kind_that_can(make)
     it.step()
     assert it.paused
     assert isinstance(it, lrp.Interpreter)
+
+
+def test_an_exit_nobody_hears_is_not_made_but_a_step_record_still_has_it(make, monkeypatch):
+    from lrp.runtime import lifecycle
+
+    made: list[str] = []
+
+    class Counted(Record):
+        __slots__ = ()
+
+        def __new__(cls, kind: str, *args: object, **fields: object) -> Record:
+            made.append(kind)
+            return Record(kind, *args, **fields)  # type: ignore[arg-type]
+
+    it = make(FLIP)
+    it.subscribe(wants("transition")(lambda record: None))
+    monkeypatch.setattr(lifecycle, "Record", Counted)
+    it.tick()
+    assert made == ["transition", "enter"]  # no exit: nobody hears one
+    assert [r.kind for r in it.step().records] == ["exit", "transition", "enter"]
+    heard: list[str] = []
+    it.subscribe(wants("exit")(lambda record: heard.append(record.kind)))
+    it.tick()
+    assert heard == ["exit"]

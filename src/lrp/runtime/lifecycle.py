@@ -203,10 +203,13 @@ class Lifecycle:
         state = instance.state
         if state.onexit is not None:
             self._blocks.act(state.onexit, instance, f"onexit of state '{state.name}'")
+        notices = self._notices
+        if notices.step_records is None and "exit" in notices.unheard:
+            return  # nobody hears exits (`lrp run` logs none): the record is not made
         times = self._times
         frozen = times.frozen_at  # `times.now()`, written out
-        self._notices.emit(Record("exit", (times.clock.now() if frozen is None else frozen) -
-                                  times.offset, instance.path, state=state.name))
+        notices.emit(Record("exit", (times.clock.now() if frozen is None else frozen) -
+                            times.offset, instance.path, state=state.name))
 
     def _stop_root(self, root: Instance) -> None:
         self._exit(root)

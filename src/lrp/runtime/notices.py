@@ -81,6 +81,9 @@ class Notices:
         self._now = now
         self._subscriptions: tuple[tuple[Observer, frozenset[str] | None], ...] = ()
         self._routes: dict[str, tuple[Observer, ...]] = dict.fromkeys(EVENT_KINDS, ())
+        #: The kinds no subscriber hears: a record of one needs making only for a step's
+        #: record (`step_records`), so the run need not build it at all.
+        self.unheard: frozenset[str] = frozenset(EVENT_KINDS)
         self.reported: dict[object, set[str]] = {}  # site -> kinds; read-only outside
         self._failing: dict[object, set[str]] = {}
         self.notifications: list[Notification] = []
@@ -103,23 +106,32 @@ class Notices:
         return unsubscribe
 
     def _reroute(self) -> None:
-        self._routes = {kind: self._route(kind) for kind in EVENT_KINDS}
+        routes = {kind: self._route(kind) for kind in EVENT_KINDS}
+        self._routes = routes
+        self.unheard = frozenset(kind for kind, observers in routes.items() if not observers)
+
+    def heard(self, kind: str) -> bool:
+        """Whether an event of `kind` now goes anywhere: to a subscriber, or into the
+        record of the step that runs (`step_records`)."""
+        return self.step_records is not None or kind not in self.unheard
 
     def _route(self, kind: str) -> tuple[Observer, ...]:
         return tuple(callback for callback, kinds in self._subscriptions
                      if kinds is None or kind in kinds)
 
     def emit(self, record: Record | Notification | UpdateResult) -> None:
+        records = self.step_records
         if record.__class__ is Record:  # most events: no isinstance
             kind = record.kind
-            if self.step_records is not None:
-                self.step_records.append(record)
+            if records is not None:
+                records.append(record)
         else:
             kind = event_kind(record)
-            if self.step_records is not None and not isinstance(record, UpdateResult):
-                self.step_records.append(record)
-        observers = self._routes.get(kind)
-        if observers is None:  # a kind of its own (a subclass): those wanting all hear it
+            if records is not None and not isinstance(record, UpdateResult):
+                records.append(record)
+        try:
+            observers = self._routes[kind]
+        except KeyError:  # a kind of its own (a subclass): those wanting all hear it
             observers = self._route(kind)
         for observer in observers:
             try:

@@ -89,7 +89,9 @@ class Runner:
     """Runs `program` (or, when None, the first program an `update` gives) on `backend`.
 
     Each step is `step_ms` of backend time (`backend.after_step`). `pacing` decides the wall
-    time between steps; a backend with a `before_step()` hears of each step just before it.
+    time between steps (its `free`, when it has one, is read again after every command, as
+    `set_delay` and `set_speed` are); a backend with a `before_step()` hears of each step
+    just before it.
     `should_stop` is asked before every step (a reason ends the loop);
     `between_steps` runs on the loop's thread between steps. Everything the interpreter
     tells its subscribers also goes to `observers` (each hears the kinds it wants, see
@@ -276,9 +278,12 @@ class Runner:
                 self._follow_pause(self.interpreter)
                 self._publish()
             commands = self._commands
+            # `free`: the pacing never waits (``--speed max``); it changes only by a command
+            free: bool = getattr(self.pacing, "free", False)
             while True:
                 if not commands.empty():  # the usual case between two steps: none queued
                     self._apply_commands()
+                    free = getattr(self.pacing, "free", False)
                 if self._stopping:
                     reason = self._stop_reason
                 else:
@@ -290,15 +295,16 @@ class Runner:
                 interpreter = self.interpreter
                 if interpreter is None or self._paused:
                     self._publish()
-                    self._wait(IDLE_WAKE_S)
+                    self._wait(IDLE_WAKE_S)  # applies the commands that come meanwhile
+                    free = getattr(self.pacing, "free", False)
                     continue
                 # `tick()`: `step()` without its StepRecord, which nobody reads here
                 self._take_step(interpreter, interpreter.tick)
-                pacing = self.pacing
-                if not getattr(pacing, "free", False):  # a pacing that may wait
-                    wait = pacing.pace(self.backend.clock.now())
+                if not free:  # a pacing that may wait
+                    wait = self.pacing.pace(self.backend.clock.now())
                     if wait > 0:
                         self._wait(wait)
+                    free = getattr(self.pacing, "free", False)  # commands applied meanwhile
         finally:
             self._stopping = True
             with self._submitting:
