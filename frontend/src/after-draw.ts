@@ -2,11 +2,20 @@
  * `check`'s diagnostics), held back while the `program` of that keystroke is on its way and
  * done in a task after the frame that painted its diagram: drawn first, that diagram is
  * on screen a few ms sooner (bench/page_bench.py), and the rest follows within a frame.
- * Nothing is held longer than HOLD_MS, so a program that never comes (an edit that changed
- * no structure) delays nothing for long. */
+ * The server says when no program is coming (a `check` that was not applied, an `update`
+ * that changed no structure, a `stale` edit): the held work is done then. Nothing is held
+ * longer than AFTER_DRAW_MS, which only an answer that never comes (a lost connection, an
+ * edit that changed nothing) waits for. */
 
-/** The longest (ms) held work waits for the diagram; within the 100 ms an edit may take. */
+/** The longest (ms) the live views wait for a keystroke's diagram (main.ts): within the
+ * 100 ms an edit may take, so the robot's views never stall for longer. */
 export const HOLD_MS = 80;
+
+/** The longest (ms) held work waits for the diagram. Longer than HOLD_MS: this work is
+ * the keystroke's own (its status line, toast and warnings) and shows nothing live, and
+ * on a loaded machine a diagram may take longer than HOLD_MS to come; done before it, the
+ * work would only delay it. */
+export const AFTER_DRAW_MS = 250;
 
 export class AfterDraw {
   /** Held work by key: a newer `check` replaces the older one still held. */
@@ -20,7 +29,7 @@ export class AfterDraw {
   /** A program may be coming (the page sent an edit): hold work until it is drawn. */
   expect(): void {
     this.expecting = true;
-    if (this.timer === null) this.timer = window.setTimeout(() => this.flush(), HOLD_MS);
+    if (this.timer === null) this.timer = window.setTimeout(() => this.flush(), AFTER_DRAW_MS);
   }
 
   /** Do `job` now, or after the coming diagram when one is expected. */

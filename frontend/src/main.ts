@@ -444,7 +444,10 @@ function receive(msg: ServerMsg): void {
         pending.done(msg.message);
         return;
       }
-      if (msg.code === "stale") return; // the newer text is on its way
+      if (msg.code === "stale") { // the newer text is on its way: no diagram comes of it
+        if (msg.in_reply_to === page.lastEditSeq) { afterDraw.flush(); releaseLive(); }
+        return;
+      }
       notifier.add([{ kind: msg.code, severity: "warning", message: msg.message, file: null, line: null }], true);
       return;
     }
