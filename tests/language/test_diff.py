@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lrp
-from lrp.language.diff import KINDS, diff, elements
+from lrp.language.diff import KINDS, Element, diff, diff_elements, elements
 
 FOLLOWER = (Path(__file__).resolve().parents[2] / "examples" / "line_follower.lrp").read_text()
 
@@ -113,7 +112,7 @@ def test_U2_diff_accounts_for_every_element(old, new):
 
 
 def test_elements_sort_by_kind_then_key_however_they_are_listed():
-    from lrp.language.diff import Element, _order
+    from lrp.language.diff import _order
 
     elements = [Element(kind, machine, name) for kind in ("var", "machine", "state", "event",
                                                           "transition", "spawn")
@@ -121,16 +120,22 @@ def test_elements_sort_by_kind_then_key_however_they_are_listed():
     assert [_order(e) for e in elements] == [e.sort_key() for e in elements]
 
 
-def test_the_elements_of_one_kind_are_found_in_each_list_with_or_without_texts():
+def test_the_elements_of_one_kind_are_found_in_each_list_listed_by_scope_or_one_by_one():
     old = lrp.parse("(var g := [1])\n(machine m (var a := [1]) (state s) (state t) (eps s -> t))\n"
                 "(spawn m s)\n")
     new = lrp.parse("(var h := [1])\n(machine m (var b := [1]) (state s) (state u) (eps s -> u))\n"
                 "(machine k (state x))\n")
     changes = diff(old, new)
-    bare = dataclasses.replace(changes, texts=None)
+    bare = diff_elements(elements(old), elements(new))
     for listing in ("added", "removed", "changed"):
         for kind in KINDS:
             expected = tuple(e for e in getattr(changes, listing) if e.kind == kind)
             assert changes.of_kind(listing, kind) == expected == bare.of_kind(listing, kind)
     assert [str(e) for e in changes.of_kind("added", "var")] == ["var h", "var m:b"]
     assert changes.listed() == bare.listed()
+    assert changes.listings == bare.listings
+    for listing, elements_listed in zip(changes.listings, (bare.added, bare.removed,
+                                                           bare.changed), strict=True):
+        assert all(element in listing for element in elements_listed)
+        assert len(listing) == len(elements_listed)
+    assert Element("state", "m", "t") not in changes.listings[0]

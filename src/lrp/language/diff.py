@@ -9,9 +9,8 @@ comments outside blocks are not part of any key or content, so they never count 
 from __future__ import annotations
 
 from bisect import bisect_left
-from collections.abc import Callable, Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
-from functools import partial
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from itertools import repeat
 from typing import Any, Literal, NamedTuple
 
@@ -148,14 +147,6 @@ def _transition_names(machine: Machine) -> list[str]:
     return names
 
 
-def _elements(kind: str, machine: str, names: Iterable[str]) -> list[Element]:
-    """Elements of one kind in one machine, built in C (thousands when a machine moves)."""
-    return list(map(_make_element, zip(repeat(kind), repeat(machine), names)))
-
-
-_make_element = partial(tuple.__new__, Element)
-
-
 class Contents(Mapping[Element, Content]):
     """The elements of one program as a read-only mapping to their contents, answered from
     the syntax tree on demand (looking one element up does not compute them all)."""
@@ -225,44 +216,136 @@ def _named(items: Iterable[Any], name: str, content: Callable[[Any], Content],
     return False, None
 
 
+class Listing:
+    """One list of a `ProgramDiff` (the elements added, removed or changed), in the order of
+    their texts (``state big/s1``), which is the order of kind, then key.
+
+    It is kept as the names the diff listed in each scope: an edit that moves a machine
+    lists thousands of elements, and what an update reads of most of them is their texts
+    (the update's result lists them). The `Element` tuples are made when first asked for,
+    so that listing thousands allocates no object per element for the cyclic garbage
+    collector to pass over (its passes over 6,000 elements cost more than the diff)."""
+
+    __slots__ = ("_scopes", "_texts", "_sorted", "_elements")
+
+    def __init__(self) -> None:
+        self._scopes: list[tuple[str, str, Sequence[str]]] = []  # kind, machine, names
+        self._texts: list[str] = []  # of every name of every scope, in that order
+        self._sorted: tuple[str, ...] | None = None
+        self._elements: tuple[Element, ...] | None = None
+
+    @classmethod
+    def of(cls, elements: Iterable[Element]) -> Listing:
+        """The listing of elements already made."""
+        listing = cls()
+        for element in elements:
+            listing.extend(element.kind, element.machine, (element.name,))
+        return listing
+
+    def extend(self, kind: str, machine: str, names: Sequence[str]) -> None:
+        """List more elements of one kind in one scope; `names` must not change later."""
+        if names:
+            self._scopes.append((kind, machine, names))
+            prefix = _prefix(kind, machine)
+            self._texts.extend([prefix + name for name in names])
+
+    @property
+    def texts(self) -> tuple[str, ...]:
+        """``str()`` of each element, in order."""
+        if self._sorted is None:
+            self._sorted = tuple(sorted(self._texts))
+        return self._sorted
+
+    @property
+    def elements(self) -> tuple[Element, ...]:
+        if self._elements is None:
+            kinds: list[str] = []
+            machines: list[str] = []
+            names: list[str] = []
+            for kind, machine, scope in self._scopes:
+                kinds.extend(repeat(kind, len(scope)))
+                machines.extend(repeat(machine, len(scope)))
+                names.extend(scope)
+            order = sorted(range(len(names)), key=self._texts.__getitem__)
+            self._elements = tuple([Element(kinds[i], machines[i], names[i]) for i in order])
+        return self._elements
+
+    def of_kind(self, kind: str) -> tuple[Element, ...]:
+        """The elements of one kind, in order, made from the scopes of that kind alone (a
+        machine split in two lists thousands of states and transitions, and few vars)."""
+        if self._elements is not None:
+            return tuple(element for element in self._elements if element.kind == kind)
+        found = [Element(kind, machine, name)
+                 for listed, machine, names in self._scopes if listed == kind
+                 for name in names]
+        if len(found) > 1:
+            found.sort(key=_order)
+        return tuple(found)
+
+    def scopes(self) -> list[tuple[str, str, Sequence[str]]]:
+        """The kind, the machine and the names of each scope listed, in the order listed."""
+        return self._scopes
+
+    def __contains__(self, element: object) -> bool:
+        if not isinstance(element, Element):
+            return False
+        texts, text = self.texts, str(element)
+        index = bisect_left(texts, text)
+        return index < len(texts) and texts[index] == text
+
+    def __len__(self) -> int:
+        return len(self._texts)
+
+    def __eq__(self, other: object) -> bool:
+        """Equal when they list the same elements (the text names the element: a machine
+        path holds no blank or ``:``, and a name no ``/``)."""
+        if not isinstance(other, Listing):
+            return NotImplemented
+        return self.texts == other.texts
+
+    __hash__ = None  # type: ignore[assignment]
+
+
 @dataclass(frozen=True, slots=True)
 class ProgramDiff:
     """What changed between two programs; `changed` elements kept their key. `old` and
     `new` map each program's elements to their contents. `renamed` pairs the machines and
     states a diff with a rename rule recognised (old element, new element), outer first:
-    each is listed once as removed and once as added, what it holds not at all."""
+    each is listed once as removed and once as added, what it holds not at all.
+    `listings` holds the added, removed and changed elements (see `Listing`)."""
 
-    added: tuple[Element, ...]
-    removed: tuple[Element, ...]
-    changed: tuple[Element, ...]
+    listings: tuple[Listing, Listing, Listing]
     old: Mapping[Element, Content]
     new: Mapping[Element, Content]
     renamed: tuple[tuple[Element, Element], ...] = ()
-    #: ``str()`` of the added, removed and changed elements, when the diff made them already.
-    texts: tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]] | None = field(
-        default=None, compare=False, repr=False)
+
+    @property
+    def added(self) -> tuple[Element, ...]:
+        return self.listings[0].elements
+
+    @property
+    def removed(self) -> tuple[Element, ...]:
+        return self.listings[1].elements
+
+    @property
+    def changed(self) -> tuple[Element, ...]:
+        return self.listings[2].elements
 
     @property
     def empty(self) -> bool:
-        return not (self.added or self.removed or self.changed)
+        return not any(self.listings)
 
     def of_kind(self, listing: Literal["added", "removed", "changed"], kind: str
                 ) -> tuple[Element, ...]:
-        """The elements of one kind in one of the lists: they sit together, as the lists
-        are in the order of ``kind key``, so a machine split in two (thousands of states
-        and transitions) is not read through to find its few variables."""
-        elements: tuple[Element, ...] = getattr(self, listing)
-        if self.texts is None:
-            return tuple(element for element in elements if element.kind == kind)
-        texts = self.texts[_LISTINGS.index(listing)]
-        return elements[bisect_left(texts, f"{kind} "):bisect_left(texts, f"{kind}!")]
+        """The elements of one kind in one of the lists, in order (found without making the
+        elements of the others: a machine split in two lists thousands of states and
+        transitions, and the planner reads its few variables)."""
+        return self.listings[_LISTINGS.index(listing)].of_kind(kind)
 
     def listed(self) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
         """The added, removed and changed elements as text (``state big/s1``), in order."""
-        if self.texts is not None:
-            return self.texts
-        return (tuple(map(str, self.added)), tuple(map(str, self.removed)),
-                tuple(map(str, self.changed)))
+        added, removed, changed = self.listings
+        return added.texts, removed.texts, changed.texts
 
 
 Container = State | Machine
@@ -290,21 +373,9 @@ def diff(old: Program, new: Program, renamed: RenameRule | None = None) -> Progr
         new_spawns.setdefault(spawn.machine, spawn.state)
     found.compare("spawn", "", old_spawns, new_spawns)
     _diff_machines(found, "", "", old.machines, new.machines)
-    added, added_texts = _sorted(found.added, found.added_texts)
-    removed, removed_texts = _sorted(found.removed, found.removed_texts)
-    changed, changed_texts = _sorted(found.changed, found.changed_texts)
-    return ProgramDiff(added, removed, changed, Contents(old), Contents(new),
-                       tuple(found.renamed), (added_texts, removed_texts, changed_texts))
-
-
-def _sorted(elements: list[Element], texts: list[str]
-            ) -> tuple[tuple[Element, ...], tuple[str, ...]]:
-    """Elements in the order of their keys, with their texts: ``kind key`` sorts as
-    (kind, key) does, since no kind's name begins another's."""
-    if len(elements) < 2:
-        return tuple(elements), tuple(texts)
-    order = sorted(range(len(texts)), key=texts.__getitem__)
-    return tuple(map(elements.__getitem__, order)), tuple(map(texts.__getitem__, order))
+    found.change_scope()
+    return ProgramDiff((found.added, found.removed, found.changed), Contents(old),
+                       Contents(new), tuple(found.renamed))
 
 
 def _prefix(kind: str, machine: str) -> str:
@@ -319,32 +390,37 @@ def _prefix(kind: str, machine: str) -> str:
 
 
 class _Found:
-    """The elements a diff finds, each list with the elements' texts beside it (an edit
-    that moves a machine lists thousands: the texts are made per scope, in one go)."""
+    """The elements a diff finds (see `Listing`: their texts are made per scope, in one go,
+    and their `Element` tuples only when read)."""
 
     def __init__(self, rule: RenameRule | None = None) -> None:
-        self.added: list[Element] = []
-        self.removed: list[Element] = []
-        self.changed: list[Element] = []
-        self.added_texts: list[str] = []
-        self.removed_texts: list[str] = []
-        self.changed_texts: list[str] = []
+        self.added = Listing()
+        self.removed = Listing()
+        self.changed = Listing()
+        self._changing: tuple[str, str, list[str]] | None = None  # the scope of the last change
         self.rule = rule
         self.renamed: list[tuple[Element, Element]] = []
 
-    def add(self, kind: str, machine: str, names: list[str]) -> None:
-        self.added.extend(_elements(kind, machine, names))
-        prefix = _prefix(kind, machine)
-        self.added_texts.extend([prefix + name for name in names])
+    def add(self, kind: str, machine: str, names: Sequence[str]) -> None:
+        self.added.extend(kind, machine, names)
 
-    def remove(self, kind: str, machine: str, names: list[str]) -> None:
-        self.removed.extend(_elements(kind, machine, names))
-        prefix = _prefix(kind, machine)
-        self.removed_texts.extend([prefix + name for name in names])
+    def remove(self, kind: str, machine: str, names: Sequence[str]) -> None:
+        self.removed.extend(kind, machine, names)
 
     def change(self, kind: str, machine: str, name: str) -> None:
-        self.changed.append(Element(kind, machine, name))
-        self.changed_texts.append(_prefix(kind, machine) + name)
+        """One changed element: listed with the others of its scope found in a row."""
+        scope = self._changing
+        if scope is not None and scope[0] == kind and scope[1] == machine:
+            scope[2].append(name)
+            return
+        self.change_scope()
+        self._changing = (kind, machine, [name])
+
+    def change_scope(self) -> None:
+        """List the changed elements of the last scope."""
+        if self._changing is not None:
+            self.changed.extend(*self._changing)
+            self._changing = None
 
     def compare(self, kind: str, machine: str, before: dict[str, Any], after: dict[str, Any],
                 old_machine: str | None = None) -> None:
@@ -481,4 +557,5 @@ def diff_elements(before: Mapping[Element, Content], after: Mapping[Element, Con
             key=order,
         )
     )
-    return ProgramDiff(added, removed, changed, before, after)
+    return ProgramDiff((Listing.of(added), Listing.of(removed), Listing.of(changed)), before,
+                       after)

@@ -40,6 +40,8 @@ class Token(NamedTuple):
 
 def normalize_newlines(text: str) -> str:
     """Accept ``\\n``, ``\\r\\n`` and lone ``\\r`` (old LRP files) alike."""
+    if "\r" not in text:  # the usual case: a search, where replacing copies the text twice
+        return text
     return text.replace("\r\n", "\n").replace("\r", "\n")
 
 

@@ -7,6 +7,7 @@ in that place; duplicate names in one scope name both positions.
 from __future__ import annotations
 
 from collections.abc import Callable
+from itertools import groupby
 from typing import Any
 
 from .blocks import compile_block
@@ -139,12 +140,22 @@ class Parser:
         taken = run.top_level() if path is None else run.in_machine(path)
         if taken is None:
             return False
-        named = [item for item in taken if type(item) in _UNIQUE]
-        keys = [(_UNIQUE[type(item)], item.name) for item in named]
-        if not seen.keys().isdisjoint(keys):
-            return False  # a duplicate: reading the text names both, in textual order
-        seen.update(zip(keys, named, strict=True))
-        items.extend(taken)
+        named = []
+        for group in taken:  # each of one kind, its names unique (they were in the old scope)
+            kind = _UNIQUE.get(type(group[0]))
+            if kind is not None:
+                names = [item.name for item in group]
+                known = seen.get(kind)
+                if known is not None and not known.keys().isdisjoint(names):
+                    return False  # a duplicate: reading the text names both, in textual order
+                named.append((kind, names, group))
+        for kind, names, group in named:
+            known = seen.get(kind)
+            if known is None:
+                known = seen[kind] = {}
+            known.update(zip(names, group, strict=True))
+        for group in taken:
+            items.extend(group)
         self.index += 1
         return True
 
@@ -192,7 +203,10 @@ class Parser:
     def unique(
         self, seen: Seen, kind: str, name: str, span: Span, scope: str
     ) -> None:
-        found = seen.get((kind, name))
+        names = seen.get(kind)
+        if names is None:
+            names = seen[kind] = {}
+        found = names.get(name)
         if found is not None:
             first = found if type(found) is Span else found.span
             named = f"{kind} '{name}'" if name else kind
@@ -201,7 +215,7 @@ class Parser:
                 f"{first.line}:{first.column}, again at {span.line}:{span.column}",
                 span,
             )
-        seen[(kind, name)] = span
+        names[name] = span
 
     def var(self, opener: Token) -> Var:
         name = self.name("a variable name after 'var'")
@@ -380,7 +394,7 @@ class ReusingParser(Parser):
 
 TopItem = Var | Machine | Spawn | Import | Export
 MachineItem = State | Var | Event | Transition
-Seen = dict[tuple[str, str], Any]  # (kind, name) -> the span, or the node, of its first
+Seen = dict[str, dict[str, Any]]  # kind -> name -> the span, or the node, of its first
 _UNIQUE: dict[type, str] = {Var: "var", Machine: "machine", State: "state", Event: "event"}
 
 
@@ -405,9 +419,9 @@ _MACHINE_KINDS = (State, Var, Event, Transition)
 def _by_kind(items: list[Any], kinds: tuple[type, ...]) -> list[tuple[Any, ...]]:
     """The items of each kind, in their order: one pass, as a machine has thousands."""
     groups: list[list[Any]] = [[] for _ in kinds]
-    add = {kind: group.append for kind, group in zip(kinds, groups, strict=True)}
-    for item in items:
-        add[type(item)](item)
+    add = {kind: group.extend for kind, group in zip(kinds, groups, strict=True)}
+    for kind, run in groupby(items, type):  # runs: the items a re-read took as they were
+        add[kind](run)
     return [tuple(group) for group in groups]
 
 

@@ -14,7 +14,7 @@ the new text gives.
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import fields
 from types import CodeType
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -74,40 +74,62 @@ class _Copies(dict[type, Any]):
     """For each node class, the function that moves one of its nodes (built on first use)."""
 
     def __missing__(self, kind: type) -> Any:
-        copy = self[kind] = _copier(kind)
+        copy = self[kind] = _copier(kind, batch=False)
+        return copy
+
+
+class _BatchCopies(dict[type, Any]):
+    """For each node class, the function that moves a list of its nodes in one loop."""
+
+    def __missing__(self, kind: type) -> Any:
+        copy = self[kind] = _copier(kind, batch=True)
         return copy
 
 
 _COPIES = _Copies()
+_BATCH_COPIES = _BatchCopies()
 # Per class, the fields set on first read: their slot, and what moves the origin's value.
 _MOVED: dict[type, dict[str, tuple[Any, Callable[[Any, int], Any]]]] = {}
 
 
-def _copier(kind: type) -> Any:
-    """The function moving a node of class `kind`, generated (as dataclasses generates
-    ``__init__``) so that a copy runs no loop over fields: moving 2,000 states is a hot path.
-    It copies the compared fields that hold no node or are read in bulk (names, a machine's
-    states), moving the nodes in them; it leaves the others unset (see `_LAZY`) but for
-    an empty value, and sets none of the positions."""
-    code = ["def copy(source, lines):",
-            "    try:",
-            "        origin = get_origin(source)",
-            "    except AttributeError:  # unpickled: built without __post_init__",
-            "        origin = None",
-            "    if origin is None:",
-            "        origin = source",
-            "    else:  # moved already: move its origin further, so no chain of moves builds up",
-            "        lines += get_lines(source)",
-            "        if lines == 0:",
-            "            return origin",
-            "    node = new(kind)",
-            "    set_origin(node, origin)",
-            "    set_lines(node, lines)"]
+def _copier(kind: type, batch: bool) -> Any:
+    """The function moving a node of class `kind` (or, `batch`, a sequence of nodes: those
+    of another class are moved one by one), generated (as dataclasses generates
+    ``__init__``) so that a copy runs no loop over fields: moving 2,000 states is a hot path,
+    and the batch runs no call per node. It copies the compared fields that hold no node
+    or are read in bulk (names, a machine's states), moving the nodes in them; it leaves the
+    others unset (see `_LAZY`) but for an empty value, and sets none of the positions."""
+    head = ["def copy(source, lines):"]
+    indent = "    "
+    done = "return origin"
+    if batch:
+        head = ["def copy(sources, moved):",
+                "    found = []",
+                "    append = found.append",
+                "    for source in sources:",
+                "        lines = moved",
+                "        if type(source) is not kind:",
+                "            append(shifted(source, lines))",
+                "            continue"]
+        indent = "        "
+        done = "append(origin); continue"
+    body = ["try:",
+            "    origin = get_origin(source)",
+            "except AttributeError:  # unpickled: built without __post_init__",
+            "    origin = None",
+            "if origin is None:",
+            "    origin = source",
+            "else:  # moved already: move its origin further, so no chain of moves builds up",
+            "    lines += get_lines(source)",
+            "    if lines == 0:",
+            f"        {done}",
+            "node = new(twin)",
+            "node._origin = origin",
+            "node._lines = lines"]
     namespace: dict[str, Any] = {
-        "new": object.__new__, "kind": kind, "get_origin": _get_origin,
-        "get_lines": _LINES.__get__, "set_origin": _ORIGIN.__set__,
-        "set_lines": _LINES.__set__, "copies": _COPIES, "Positioned": Positioned,
-        "Block": _block_class(),
+        "new": object.__new__, "kind": kind, "twin": _twin(kind), "get_origin": _get_origin,
+        "get_lines": _LINES.__get__, "copies": _COPIES, "Positioned": Positioned,
+        "Block": _block_class(), "shifted": shifted,
     }
     moved_later: dict[str, tuple[Any, Callable[[Any, int], Any]]] = {}
     for field in fields(kind):
@@ -115,30 +137,43 @@ def _copier(kind: type) -> Any:
         if not field.compare:
             moved_later[field.name] = (slot, _moved)
             continue
-        namespace[f"_{field.name}"] = slot.__set__
         annotation = str(field.type)
         if annotation in _PLAIN:
-            code.append(f"    _{field.name}(node, origin.{field.name})")
+            body.append(f"node.{field.name} = origin.{field.name}")
             continue
-        code.append(f"    value = origin.{field.name}")
+        body.append(f"value = origin.{field.name}")
         if annotation in _LAZY:
             moved_later[field.name] = (slot, _shifted_value)
             if annotation.startswith("tuple["):
-                code.append(f"    if not value: _{field.name}(node, ())")
+                body.append(f"if not value: node.{field.name} = ()")
             elif annotation == "Block":
-                code.pop()
+                body.pop()
             else:  # a value that holds no node is set now
-                code.append(f"    if type(value) is not Block: _{field.name}(node, value)")
+                body.append(f"if type(value) is not Block: node.{field.name} = value")
             continue
         if annotation.startswith("tuple["):  # of nodes
             moved = "tuple([copies[type(item)](item, lines) for item in value]) if value else ()"
         else:
             moved = "copies[type(value)](value, lines) if isinstance(value, Positioned) else value"
-        code.append(f"    _{field.name}(node, {moved})")
-    code.append("    return node")
+        body.append(f"node.{field.name} = {moved}")
+    body.append("node.__class__ = kind")
+    body.append("append(node)" if batch else "return node")
+    code = head + [indent + line for line in body]
+    if batch:
+        code.append("    return found")
     exec("\n".join(code), namespace)
     _MOVED[kind] = moved_later
     return namespace["copy"]
+
+
+def _twin(kind: type) -> type:
+    """A class with the slots of the node class `kind` (the same layout) and no frozen
+    ``__setattr__``: a copy is made as one of these, its fields set as plain attributes
+    (setting a frozen dataclass's slot through its descriptor costs several times as
+    much), then made a `kind` by assigning ``__class__``, which Python allows between
+    classes of one layout. No twin is ever seen outside the copier."""
+    assert kind.__bases__ == (Positioned,), kind
+    return type(f"_Moving{kind.__name__}", (Positioned,), {"__slots__": kind.__dict__["__slots__"]})
 
 
 def _block_class() -> type:
@@ -154,13 +189,15 @@ def shifted(node: Node, lines: int) -> Node:
     return _COPIES[type(node)](node, lines)  # type: ignore[no-any-return]
 
 
-def shifted_all(nodes: Iterable[Node], lines: int) -> list[Node]:
-    """`shifted` of each node, in one loop (an edit mid-machine moves thousands)."""
-    if lines == 0:
+def shifted_all(nodes: Sequence[Node], lines: int) -> list[Node]:
+    """`shifted` of each node, in one loop (an edit mid-machine moves thousands, mostly of
+    one class: the loop is generated for the class of the first)."""
+    if lines == 0 or not nodes:
         return list(nodes)
-    copies = _COPIES
-    return [copies[type(node)](node, lines) if isinstance(node, Positioned) else node
-            for node in nodes]
+    first = nodes[0]
+    if not isinstance(first, Positioned):
+        return [shifted(node, lines) for node in nodes]
+    return _BATCH_COPIES[type(first)](nodes, lines)  # type: ignore[no-any-return]
 
 
 def _shifted_value(value: Any, lines: int) -> Any:

@@ -33,37 +33,36 @@ def _end(item: Any) -> tuple[int, int]:
 class Run:
     """Consecutive sibling items of the old program, unchanged by the edit."""
 
-    __slots__ = ("end", "items", "lines", "path")
+    __slots__ = ("end", "groups", "lines", "path")
 
-    def __init__(self, items: list[Any], lines: int, path: str | None, end: int) -> None:
-        self.items = items  # old nodes, in textual order within each kind
+    def __init__(self, groups: list[tuple[Any, ...]], lines: int, path: str | None,
+                 end: int) -> None:
+        self.groups = groups  # old nodes: of one kind each, in textual order
         self.lines = lines  # how far they moved
         self.path = path  # the path of the machine they belong to; None: top level
         self.end = end  # offset in the new text after the last of them
 
-    def top_level(self) -> list[Any] | None:
-        """The items, moved, when they are top-level items; else None."""
+    def top_level(self) -> list[list[Any]] | None:
+        """The items (by kind), moved, when they are top-level items; else None."""
         if self.path is not None:
             return None
-        return shifted_all(self.items, self.lines)
+        return self.moved()
 
-    def in_machine(self, path: str) -> list[Any] | None:
-        """The items, moved, as items of the machine at `path`; None when they are not
-        machine items, or hold nested machines whose paths would change."""
-        if self.path is None or (self.path != path and _nests_machines(self.items)):
+    def in_machine(self, path: str) -> list[list[Any]] | None:
+        """The items (by kind), moved, as items of the machine at `path`; None when they
+        are not machine items, or hold nested machines whose paths would change."""
+        if self.path is None or (self.path != path and _nests_machines(self.groups)):
             return None
-        return shifted_all(self.items, self.lines)
+        return self.moved()
+
+    def moved(self) -> list[list[Any]]:
+        return [shifted_all(group, self.lines) for group in self.groups]
 
 
-def _nests_machines(items: list[Any]) -> bool:
-    """Does one of a machine's items (its states first: `ItemRuns.at` groups them by kind)
-    hold nested machines?"""
-    for item in items:
-        if type(item) is not State:
-            return False
-        if item.machines:
-            return True
-    return False
+def _nests_machines(groups: list[tuple[Any, ...]]) -> bool:
+    """Does one of a machine's items (states hold machines) hold nested machines?"""
+    return any(type(group[0]) is State and any(state.machines for state in group)
+               for group in groups)
 
 
 class ItemRuns:
@@ -117,7 +116,7 @@ class ItemRuns:
         if found is None:
             return None
         kinds, path = found
-        items: list[Any] = []
+        groups: list[tuple[Any, ...]] = []
         last = where
         for group in kinds:
             first = bisect_left(group, where, key=_start)
@@ -126,14 +125,14 @@ class ItemRuns:
             else:  # before it: those that end before it starts
                 stop_index = bisect_right(group, self.boundary, key=_end, lo=first)
             if stop_index > first:
-                items.extend(group[first:stop_index])
+                groups.append(group[first:stop_index])
                 last = max(last, _end(group[stop_index - 1]))
         if last == where:
             return None  # the item starting here is one the edit touched
         end = self.old_offset(last) + (self.delta if after else 0)
         if end > stop:
             return None
-        self.found[offset] = Run(items, lines, path, end)
+        self.found[offset] = Run(groups, lines, path, end)
         return end
 
     def siblings(self, where: tuple[int, int]) -> tuple[Kinds, str | None] | None:

@@ -18,7 +18,7 @@ from ..language.errors import LRPSyntaxError
 from ..language.incremental import reparse
 from ..language.modules import link
 from ..language.parser import parse
-from ..language.positions import origin
+from ..language.positions import memos, origin
 from ..language.syntax import Block, Program, Spawn, State, Var
 from .instances import Instance
 from .planner import LiveInstance, UpdatePlan, plan_update
@@ -247,30 +247,33 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> list[Block]:
     """The blocks with Python warnings among those of the elements an update added or
     changed. Most blocks have none, and whether one has is read from the block the parser
     made (`origin`): a moved block's code is moved only when read. A machine split in two
-    adds thousands of states: their blocks are looked at in one loop."""
-    changes = plan.changes
+    adds thousands of states: whether each has such blocks is computed once for the state
+    the parser made and its moved copies (`memos`), and the diff's listings are read by
+    scope, without making an element of each."""
     found: list[Block] = []
     inline: set[str] = set()  # machines with added transitions: their inline events
     states, machines = new.index.states, new.index.machines
-    for element in (*changes.added, *changes.changed):
-        kind = element.kind
-        if kind == "state":  # the most numerous when a machine moves
-            state = states.get(element.machine, _NO_STATES).get(element.name)
-            if state is not None:
-                _warned_state_blocks(state, found)
-            continue
-        if kind == "transition":
-            inline.add(element.machine)
-            continue
-        machine = machines.get(element.machine)
-        if kind == "var":
-            scope = machine.variables if machine is not None else new.program.variables
-            found.extend(var.init for var in scope if var.name == element.name
-                         and _warned(var.init))
-        elif kind == "event" and machine is not None:
-            event = machine.event(element.name)
-            if event is not None and _warned(event.block):
-                found.append(event.block)
+    added, _, changed = plan.changes.listings
+    for listing in (added, changed):
+        for kind, path, names in listing.scopes():
+            if kind == "state":  # the most numerous when a machine moves
+                scope = states.get(path, _NO_STATES)
+                listed = [scope[name] for name in names if name in scope]
+                for state, warned in zip(listed, memos(listed, _has_warnings), strict=True):
+                    if warned:
+                        _warned_state_blocks(state, found)
+            elif kind == "transition":
+                inline.add(path)
+            elif kind == "var":
+                machine = machines.get(path)
+                scope_vars = machine.variables if machine is not None else new.program.variables
+                found.extend(var.init for var in scope_vars
+                             if var.name in names and _warned(var.init))
+            elif kind == "event" and (machine := machines.get(path)) is not None:
+                for name in names:
+                    event = machine.event(name)
+                    if event is not None and _warned(event.block):
+                        found.append(event.block)
     for path in inline:
         if path in machines:
             found.extend(t.trigger for t in machines[path].transitions
@@ -280,6 +283,13 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> list[Block]:
 
 def _warned(block: Block) -> bool:
     return bool(origin(block).code.warnings)
+
+
+def _has_warnings(state: State) -> bool:
+    """Has one of the state's own blocks Python warnings? (Read from the state the parser
+    made: a function of the blocks' texts, so the same for its moved copies.)"""
+    return any(type(item) is Block and _warned(item)
+               for item in (state.running, state.onexit, *state.onentry))
 
 
 def _warned_state_blocks(state: State, found: list[Block]) -> None:

@@ -113,7 +113,7 @@ def plan_update(old: ProgramVersion | Program, new: ProgramVersion | Program,
 
 def _paper_reason(changes: ProgramDiff, live: tuple[LiveInstance, ...]) -> str | None:
     """U3 as the paper has it: why the whole program restarts, naming the element."""
-    removed, changed = set(changes.removed), set(changes.changed)
+    _, removed, changed = changes.listings  # looked up without making every element
     for instance in live:
         parent, _, name = instance.machine.rpartition("/")
         if Element("machine", parent, name) in removed:
