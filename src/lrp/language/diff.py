@@ -11,7 +11,8 @@ from __future__ import annotations
 from bisect import bisect_left
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from itertools import repeat
+from itertools import compress, count, repeat
+from operator import is_not
 from typing import Any, Literal, NamedTuple
 
 from .positions import same_node, same_nodes
@@ -515,9 +516,10 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
         kept, dropped = set(before), set(after)
         found.add("transition", path, [t for t in after if t not in kept])
         found.remove("transition", old.path, [t for t in before if t not in dropped])
-    old_states = {state.name: state for state in old.states}
+    before_states, after_states = _edited(old.states, new.states)
+    old_states = {state.name: state for state in before_states}
     came: list[State] = []
-    for state in new.states:
+    for state in after_states:
         previous = old_states.pop(state.name, None)
         if previous is None:
             came.append(state)
@@ -542,6 +544,20 @@ def _diff_machine(found: _Found, old: Machine, new: Machine) -> None:
     for state in gone:
         for nested in state.machines:
             found.subtree(nested, f"{old.path}/{state.name}", added=False)
+
+
+def _edited(before: tuple[State, ...], after: tuple[State, ...]
+            ) -> tuple[tuple[State, ...], tuple[State, ...]]:
+    """The states of two versions of a machine less the common start (the same nodes: a
+    re-parse reuses those before the edit) and the common end (moved copies of the same
+    nodes), which compare equal: a split or an insertion in a machine of 2,000 states
+    compares only the states around the edit one by one."""
+    start = next(compress(count(), map(is_not, before, after)), min(len(before), len(after)))
+    end = 0
+    limit = min(len(before), len(after)) - start
+    while end < limit and same_node(before[-1 - end], after[-1 - end]):
+        end += 1
+    return before[start:len(before) - end], after[start:len(after) - end]
 
 
 def diff_elements(before: Mapping[Element, Content], after: Mapping[Element, Content]

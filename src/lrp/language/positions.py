@@ -243,36 +243,35 @@ def origin(node: Any) -> Any:
     return node if source is None else source
 
 
+# The functions below read `_origin` and `_memo` as plain attributes, which Python reads
+# from their slots several times faster than through the slots' descriptors (they run over
+# every transition of a machine); an unset slot raises AttributeError through
+# `Positioned.__getattr__`, which `_origin_of` (reading the descriptor) keeps from recursing.
+
+
 def memo(node: Node, compute: Callable[[Node], Value]) -> Value:
     """`compute(node)`, computed once for `node`'s origin and every moved copy of it:
     `compute` must read only compared fields (equal nodes may still compute it twice)."""
-    source = _origin_of(node)
-    if source is None:
-        source = node
-    try:
-        return _MEMO.__get__(source)  # type: ignore[no-any-return]
-    except AttributeError:
-        value = compute(source)
-        _MEMO.__set__(source, value)
-        return value
+    return memos((node,), compute)[0]
 
 
 def memos(nodes: Iterable[Node], compute: Callable[[Node], Value]) -> list[Value]:
     """`memo` of each node, in one loop (a machine's 2,000 transitions are compared at once)."""
     found: list[Value] = []
-    append, get_memo, set_memo = found.append, _MEMO.__get__, _MEMO.__set__
+    append = found.append
     for node in nodes:
+        item: Any = node
         try:
-            source = _get_origin(node)
+            source = item._origin
         except AttributeError:  # unpickled: built without __post_init__
             source = None
         if source is None:
-            source = node
+            source = item
         try:
-            append(get_memo(source))
+            append(source._memo)
         except AttributeError:
             value = compute(source)
-            set_memo(source, value)
+            _MEMO.__set__(source, value)
             append(value)
     return found
 
@@ -282,12 +281,18 @@ def same_node(a: Any, b: Any) -> bool:
     positions never count in comparisons; answered without comparing their contents."""
     if a is b:
         return True
-    b_origin = _origin_of(b)
+    try:
+        b_origin = b._origin
+    except AttributeError:  # unpickled, or not a node
+        b_origin = None
     if b_origin is None:
         b_origin = b
     elif b_origin is a:
         return True
-    a_origin = _origin_of(a)
+    try:
+        a_origin = a._origin
+    except AttributeError:
+        return False
     return a_origin is not None and a_origin is b_origin
 
 
