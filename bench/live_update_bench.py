@@ -8,10 +8,18 @@ happen; one line applies 20 edits in a row to one interpreter, as typing does. B
 printed beside each figure, are for the default policy `local`: 16 ms (one frame of the
 editor) for 2,000 states, 0.5 ms for the line follower; `paper`'s figures are beside them.
 The load average is printed too: the machine may be shared and noisy.
+
+Before each timed update on a fresh interpreter the garbage of the earlier ones is
+collected, untimed: a dropped interpreter is a reference cycle that keeps its program
+version (thousands of nodes) alive until the cyclic collector finds it, so without this
+the collector's passes over the dead interpreters of earlier repeats fell inside the
+updates timed after them. An editor runs one interpreter, whose replaced program versions
+reference counting frees at once; the collections the update itself causes are timed.
 """
 
 from __future__ import annotations
 
+import gc
 import os
 import statistics
 import time
@@ -104,6 +112,7 @@ def median_update_ms(source: str, edited: str, policy: str,
         interpreter = lrp.Interpreter(program, bindings=bindings(), clock=lrp.ManualClock(),
                                       update_policy=policy)
         interpreter.step()
+        gc.collect()  # the earlier repeats' interpreters (see the module docstring)
         result = timings.measure(lambda: interpreter.update(edited))  # noqa: B023
         assert result.applied, result.summary()
         summary = result.summary()
@@ -138,6 +147,7 @@ def letter_by_letter(source: str) -> tuple[int, bool, Timings]:
               interpreter.variables("big"))
     restarts = 0
     name = "s0"
+    gc.collect()
     timings = Timings()
     for letter in "abcdefghij":
         source = source.replace(f"(state {name} ", f"(state {name}{letter} ")
@@ -156,6 +166,7 @@ def consecutive(source: str, count: int = REPEATS) -> tuple[Timings, bool]:
     each edit made to the text of the last: what typing in an editor does."""
     interpreter = lrp.Interpreter(source, clock=lrp.ManualClock())
     interpreter.step()
+    gc.collect()
     timings = Timings()
     mid = "  (state s1000 "
     continued = True
@@ -176,6 +187,7 @@ def syntax_error(source: str) -> Timings:
     for _ in range(REPEATS):
         interpreter = lrp.Interpreter(program, clock=lrp.ManualClock())
         interpreter.step()
+        gc.collect()
         result = timings.measure(lambda: interpreter.update(broken))  # noqa: B023
         assert not result.applied and result.error is not None
     return timings

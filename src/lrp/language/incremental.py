@@ -125,24 +125,28 @@ class _Lines:
         return self.starts[line] if line < len(self.starts) else self.length
 
 
-# The line starts of the last programs re-read, so the next edit need not scan their text.
-_KNOWN_LINES: OrderedDict[int, tuple[Program, list[int]]] = OrderedDict()
+# The line starts of the last texts re-read, so the next edit need not scan them: keyed by
+# the text object (kept, so its id is not reused), not by the program, which would keep
+# four versions of a large program alive and free one inside a later update.
+_KNOWN_LINES: OrderedDict[int, tuple[str, list[int]]] = OrderedDict()
 _KNOWN_LOCK = threading.Lock()
 
 
 def _line_starts(program: Program) -> list[int]:
+    source = program.source
     with _KNOWN_LOCK:
-        known = _KNOWN_LINES.get(id(program))
-    if known is not None and known[0] is program:
+        known = _KNOWN_LINES.get(id(source))
+    if known is not None and known[0] is source:
         return known[1]
-    starts = [0] + [match.end() for match in _NEWLINE.finditer(program.source)]
+    starts = [0] + [match.end() for match in _NEWLINE.finditer(source)]
     _remember_lines(program, starts)  # a failed re-read's fallback reads them again
     return starts
 
 
 def _remember_lines(program: Program, starts: list[int]) -> None:
+    source = program.source
     with _KNOWN_LOCK:
-        _KNOWN_LINES[id(program)] = (program, starts)
+        _KNOWN_LINES[id(source)] = (source, starts)
         while len(_KNOWN_LINES) > 4:
             _KNOWN_LINES.popitem(last=False)
 
