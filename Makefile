@@ -82,15 +82,18 @@ $(ROS1_STAMP): pyproject.toml | ros1-debs
 
 test-ros: test-ros2 test-ros1
 
-# As root a plain network namespace; otherwise inside a user namespace of our own.
-NETNS := unshare --net --fork $(shell [ "$$(id -u)" = 0 ] || echo --map-root-user)
+# As root a plain network namespace; otherwise inside a user namespace of our own. A mount
+# namespace too, for a /dev/shm of the run's own: Fast DDS's shared-memory ports are named
+# by number only (fastrtps_port7000, ...), so concurrent runs on one machine (other network
+# namespaces, other domains) and files left by killed processes would otherwise meet there.
+NETNS := unshare --net --mount --fork $(shell [ "$$(id -u)" = 0 ] || echo --map-root-user)
 
 netns-tools:
 	@command -v ip >/dev/null || flock /tmp/lrp-apt.lock $(SUDO) sh -c \
 		'apt-get update -qq && apt-get install -y -qq --no-install-recommends iproute2'
 
 test-ros2: $(ROS2_STAMP) netns-tools
-	$(NETNS) bash -c 'ip link set lo up && \
+	$(NETNS) bash -c 'ip link set lo up && mount -t tmpfs -o size=256m lrp-shm /dev/shm && \
 		ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID=$$((RANDOM % 100 + 1)) \
 		LRP_ROS_TESTS=2 $(ROS2_VENV)/bin/python -m pytest -q -p no:cacheprovider tests/ros'
 
