@@ -58,3 +58,12 @@ def test_a_ros2_node_whose_spin_thread_dies_says_why_and_the_run_ends_on_it(ros_
         backend.close()
     err = capfd.readouterr().err
     assert "the node hears nothing more" in err and "Traceback" in err, err
+
+
+@pytest.mark.ros2
+def test_a_ros2_node_that_cannot_be_made_ends_the_run_with_its_reason(spawn, write):
+    run = spawn(*lrp_args("run", write(DRIVE), ros_flag(), "--node-name", "bad name",
+                          "--duration", "1"))
+    assert run.wait() == 2, run.stderr
+    assert "error: ROS 2 node: Invalid node name" in run.stderr
+    assert "Traceback" not in run.stderr, run.stderr  # the teardown had nothing to tear down

@@ -50,6 +50,7 @@ class Ros2Node:
         self.use_sim_time = use_sim_time
         self.node: Any = None
         self._context: Any = None
+        self._executor: Any = None
         self._thread: threading.Thread | None = None
         self._failure: str | None = None
         self._clients: dict[tuple[str, type], Any] = {}
@@ -164,7 +165,8 @@ class Ros2Node:
                                  f"{JOIN_S:g} s of the shutdown; the node is left to the "
                                  "process's exit\n")
                 return
-        self._executor.shutdown(timeout_sec=JOIN_S)
+        if self._executor is not None:  # none if the node could not be made
+            self._executor.shutdown(timeout_sec=JOIN_S)
         if self.node is not None:
             self.node.destroy_node()
         context.destroy()
