@@ -50,6 +50,9 @@ def test_a_ros2_node_whose_spin_thread_dies_says_why_and_the_run_ends_on_it(ros_
         # an exception out of a callback ends rclpy's spin (on the spin thread)
         backend.transport.node.create_timer(0.01, broken)
         wait_until(lambda: backend.transport.failure() is not None, what="the failure")
+        # failure() is set before the thread writes its traceback and returns: under load it
+        # can still be alive for a moment (seen once), so give it the time to end
+        backend.transport._thread.join(timeout=30)
         assert not backend.transport._thread.is_alive()
         with pytest.raises(BackendError, match="spin thread stopped on RuntimeError: a "
                                                "callback nobody expected to fail"):
