@@ -232,6 +232,9 @@ class Document:
         self.last_update = update_message(result, program_version, text_version)
         self._send(self.last_update, None, None)
         self.send_program()
+        # The pages' senders were woken by those two messages: let them send before the
+        # check runs (a few ms for 300 states, which the diagram would wait for otherwise).
+        await asyncio.sleep(0)
         self._finish_checks(text_version)
 
     def send_program(self) -> None:
