@@ -57,3 +57,24 @@ def test_a_chain_of_edits_encodes_as_the_whole_message_at_every_version() -> Non
         assert isinstance(message, Encoded) and encode(message) is message.text
         assert dict(message) == {"type": "program", "program_version": version}
         assert json.loads(message.text)["machines"][0]["path"] == "ring"
+
+
+def test_a_chain_of_reparsed_edits_encodes_as_the_whole_message_at_every_version() -> None:
+    """Re-parsed versions share the nodes an edit left alone (found by identity): a machine
+    kept whole, states and transitions kept from a machine that changed, and a transition
+    that kept its object but not its position."""
+    from lrp.language.incremental import reparse
+
+    encoder = ProgramEncoder()
+    program = parse(RING, "ring.lrp")
+    chain = [*EDITS[1:], RING.replace("(on go a -> b)\n", ""),  # every transition moves up
+             RING.replace("(state x)", "(state xx)").replace("x -> y", "xx -> y"),  # inner
+             RING]
+    for version, text in enumerate(chain * 2, start=1):
+        before = program
+        program = reparse(program, text)
+        shared = [s for s in program.machines[0].states if any(s is t for t in
+                                                               before.machines[0].states)]
+        assert shared or text == before.source  # the identity path is taken
+        message = encoder.message(program, version)
+        assert message.text == encode(program_message(program, version))

@@ -107,41 +107,82 @@ def program_message(program: Program, version: int) -> dict[str, Any]:
 
 class ProgramEncoder:
     """`program` messages as JSON text, byte for byte `encode(program_message(...))`, made
-    from the JSON of each state and transition kept across versions: a keystroke in a
-    300-state machine changes one state, and encoding the other 599 elements again cost
-    the server about 2 ms per edit. One per document (nothing is shared between runs); it
-    forgets everything once it holds `limit` elements."""
+    from the JSON of each machine, state and transition kept across versions: a keystroke
+    in a 300-state machine changes one state, and encoding the other 600 elements again
+    cost the server about 2 ms per edit. A node the re-parse reused (the same object: syntax
+    nodes are immutable) is found by identity, which costs far less than building its key
+    (reading a state's key alone cost about 1 ms per edit for 300 states); a node made anew
+    with the same content by its key. One per document (nothing is shared between runs);
+    the keyed JSON is forgotten once it holds `limit` elements, the identities after each
+    message but those of the newest version."""
 
     def __init__(self, limit: int = 50_000) -> None:
         self._json: dict[tuple[Any, ...], str] = {}
         self._limit = limit
+        # id(node) -> (node, its JSON) of the last message's nodes (holding the node keeps
+        # its id from being reused); a transition's JSON also depends on its position.
+        self._machines: dict[int, tuple[Machine, str]] = {}
+        self._states: dict[int, tuple[State, str]] = {}
+        self._transitions: dict[int, tuple[Transition, int, str]] = {}
+        self._seen: tuple[dict[int, Any], dict[int, Any], dict[int, Any]] = ({}, {}, {})
 
     def message(self, program: Program, version: int) -> Encoded:
         if len(self._json) > self._limit:
             self._json.clear()
+        self._seen = ({}, {}, {})
         head = encode({"type": "program", "program_version": version,
                        "filename": program.filename})
         machines = ",".join(self._machine(m) for m in program.all_machines())
+        self._machines, self._states, self._transitions = self._seen
         return Encoded(f'{head[:-1]},"machines":[{machines}]}}', type="program",
                        program_version=version)
 
     def _machine(self, machine: Machine) -> str:
+        known = self._machines.get(id(machine))
+        if known is not None and known[0] is machine:
+            self._seen[0][id(machine)] = known
+            self._keep_parts(machine)
+            return known[1]
         head = encode(_machine_head(machine))
         states = ",".join(self._state(s) for s in machine.states)
         tail = encode(_machine_names(machine))
         transitions = ",".join(self._transition(i, t)
                                for i, t in enumerate(machine.transitions))
-        return (f'{head[:-1]},"states":[{states}],{tail[1:-1]},'
+        text = (f'{head[:-1]},"states":[{states}],{tail[1:-1]},'
                 f'"transitions":[{transitions}]}}')
+        self._seen[0][id(machine)] = (machine, text)
+        return text
+
+    def _keep_parts(self, machine: Machine) -> None:
+        """The states and transitions of a machine found whole, kept for the next version
+        (whose machine is likely new, with most of these nodes in it)."""
+        states, transitions = self._seen[1], self._seen[2]
+        for state in machine.states:
+            known = self._states.get(id(state))
+            if known is not None and known[0] is state:
+                states[id(state)] = known
+        for transition in machine.transitions:
+            moved = self._transitions.get(id(transition))
+            if moved is not None and moved[0] is transition:
+                transitions[id(transition)] = moved
 
     def _state(self, state: State) -> str:
+        known = self._states.get(id(state))
+        if known is not None and known[0] is state:
+            self._seen[1][id(state)] = known
+            return known[1]
         key = _state_key(state)
         text = self._json.get(key)
         if text is None:
             text = self._json[key] = encode(_state(key))
+        self._seen[1][id(state)] = (state, text)
         return text
 
     def _transition(self, position: int, transition: Transition) -> str:
+        known = self._transitions.get(id(transition))
+        if known is not None and known[0] is transition and known[1] == position:
+            self._seen[2][id(transition)] = known
+            return known[2]
         trigger = transition.trigger
         key = (position, transition.kind, transition.name, transition.source,
                transition.target, transition.span.line,
@@ -150,6 +191,7 @@ class ProgramEncoder:
         text = self._json.get(key)
         if text is None:
             text = self._json[key] = encode(_transition(position, transition))
+        self._seen[2][id(transition)] = (transition, position, text)
         return text
 
 
