@@ -136,6 +136,16 @@ def test_an_edit_is_checked_applied_saved_and_seen_by_the_other_page(server):
     second.close()
 
 
+def test_messages_go_uncompressed_even_to_a_page_that_offers_deflate(shared_server):
+    """The client offers permessage-deflate (websockets does by default); the server
+    declines it: compressing each `program` cost more CPU than moving its bytes."""
+    page = shared_server.page()
+    offered = page.socket.request.headers.get("Sec-WebSocket-Extensions")
+    assert offered is not None and "permessage-deflate" in offered
+    assert page.socket.response.headers.get("Sec-WebSocket-Extensions") is None
+    page.close()
+
+
 def test_a_reopened_page_gets_the_current_text_and_state(server):
     page = server.page()
     text = COUNTER.replace("(var limit := [5])", "(var limit := [6])")

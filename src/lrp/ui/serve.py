@@ -75,9 +75,13 @@ async def _main(runner: Runner, path: Path, shown_name: str, raw_text: str,
                 on_ready: Callable[[], None] | None) -> Served:
     hub = Hub(runner, shown_name, sim)
     document = Document(path, shown_name, runner, hub.send, hub.notify, raw_text=raw_text)
+    # No permessage-deflate: the pages are on this machine (or its network), where
+    # compressing a 300-state `program` (58 kB) cost the server about 0.7 ms of CPU per edit
+    # and the page as much again to inflate it, to save bytes that cost nothing to move.
     config = uvicorn.Config(make_app(Pages(hub, document), access), log_level="warning",
                             lifespan="off", ws="websockets-sansio", ws_max_size=WS_MAX_BYTES,
-                            access_log=False, timeout_graceful_shutdown=2)
+                            ws_per_message_deflate=False, access_log=False,
+                            timeout_graceful_shutdown=2)
     server = _Server(config)
     loop = asyncio.get_running_loop()
 
