@@ -76,3 +76,19 @@ def _positions(code: CodeType) -> set[tuple[int | None, int | None, int | None, 
     return {tuple(instruction.positions) for instruction in dis.get_instructions(code)  # type: ignore[misc]
             if instruction.opname != "RESUME" and instruction.positions is not None
             and instruction.positions.lineno is not None}
+
+
+def inline_statements(block: Block) -> tuple[list[ast.stmt], frozenset[str]] | None:
+    """The statements of a block `function_code` accepts, parsed afresh at the block's lines
+    and columns (those of its module code), to be written into a compiled step as they
+    stand, with the names they read; None for any other block. The caller may change
+    the statements: they are its own."""
+    code = block.code
+    parts = [part for part in (code.body, code.tail) if part is not None]
+    if function_code(block) is None or not parts:
+        return None
+    statements = ast.parse(block.source.lstrip(), mode="exec").body
+    module = ast.Module(body=statements, type_ignores=[])
+    ast.increment_lineno(module, parts[0].co_firstlineno - 1)
+    names = frozenset(node.id for node in ast.walk(module) if isinstance(node, ast.Name))
+    return statements, names

@@ -17,12 +17,14 @@ a number is compared inline. Every other check and block goes through the genera
 
 from __future__ import annotations
 
+import ast
+import copy
 from collections.abc import Callable
 from types import CodeType, FunctionType
 from typing import Any
 
 from ..language.syntax import Block, Code, State, Transition
-from .block_functions import function_code
+from .block_functions import function_code, inline_statements
 from .evaluator import Evaluator
 from .execution import BlockRunner
 from .instances import Instance
@@ -33,6 +35,11 @@ from .triggers import EPS, INLINE, ONTIME, ONTIME_VARIABLE, OWN_EVENT, Check, St
 
 _MISSING = object()
 MAX_SOURCES = 512  # compiled sources kept for reuse; beyond that the cache starts afresh
+#: What a name of the generated code becomes in a step that runs block code inline: no name
+#: a block can spell (the block's own names are left as they are).
+MANGLE = "@"
+_GENERATED = "<lrp compiled state>"  # the file of a step that runs no block code inline
+Inline = tuple[list[ast.stmt], frozenset[str]]  # `block_functions.inline_statements`
 
 
 class StepCompiler:
@@ -64,9 +71,14 @@ class StepCompiler:
             # a reading block that took less timer time than this was not slow (the margin
             # leaves the rounding at the budget's edge to `overran`'s exact sum)
             "BUDGET_S": evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9),
+            # the builtins the generated code names (its names may be mangled, see `tree`)
+            "type": type, "int": int, "float": float, "KeyError": KeyError,
+            "Exception": Exception, "BaseException": BaseException,
         }
-        self._codes: dict[str, CodeType] = {}  # by source: a state's generated code
+        self._mangled = {MANGLE + name: value for name, value in self._shared.items()}
+        self._codes: dict[object, CodeType] = {}  # by source: a state's generated code
         self._functions: dict[int, tuple[Code, CodeType | None]] = {}  # by id(block.code)
+        self._inlines: dict[int, tuple[Code, Inline | None]] = {}  # by id(block.code)
 
     def prepare(self, instance: Instance) -> StatePlan:
         """The plan of `instance`'s active state in the running version, with its compiled
@@ -115,7 +127,18 @@ class StepCompiler:
 
     def _writer(self, plan: StatePlan, instance: Instance) -> _Writer:
         return _Writer(plan, (*instance.scopes, self._evaluator.globals),
-                       self._triggers.index.states[instance.machine.path], self._function_of)
+                       self._triggers.index.states[instance.machine.path], self._function_of,
+                       self._inline_of)
+
+    def _inline_of(self, block: Block) -> Inline | None:
+        """`block_functions.inline_statements(block)`, worked out once per block code (the
+        statements are copied before they are changed)."""
+        known = self._inlines.get(id(block.code))
+        if known is None or known[0] is not block.code:
+            if len(self._inlines) >= MAX_SOURCES:
+                self._inlines = {}
+            known = self._inlines[id(block.code)] = (block.code, inline_statements(block))
+        return known[1]
 
     def _function_of(self, block: Block) -> CodeType | None:
         """`block_functions.function_code(block)`, worked out once per block code."""
@@ -131,20 +154,28 @@ class StepCompiler:
         with the machine's reading blocks bound to its namespace (`reader_namespace`)."""
         writer = self._writer(plan, instance)
         source = writer.source
-        code = self._codes.get(source)
+        key: object = source if not writer.inlined else (source, writer.filename, *(
+            (text, line, tuple(scopes.items())) for text, line, _, scopes in writer.inlined))
+        code = self._codes.get(key)
         if code is None:
             if len(self._codes) >= MAX_SOURCES:
                 self._codes = {}
-            code = self._codes[source] = compile(source, "<lrp compiled state>", "exec")
-        namespace = {**self._shared, **writer.constants}
+            code = self._codes[key] = (writer.tree() if writer.inlined else
+                                       compile(source, _GENERATED, "exec"))
+        if writer.inlined:  # its names mangled, beside the names blocks read
+            namespace = {**self._evaluator.initial, **self._mangled,
+                         **{MANGLE + name: value for name, value in writer.constants.items()}}
+        else:
+            namespace = {**self._shared, **writer.constants}
+        prefix = MANGLE if writer.inlined else ""
         if writer.parts or writer.depths:
             readers = self._evaluator.reader_namespace(instance.machine.path)
-            namespace["N"] = readers
-            namespace["S"] = self._evaluator.globals
+            namespace[prefix + "N"] = readers
+            namespace[prefix + "S"] = self._evaluator.globals
             for number, part in enumerate(writer.parts):
-                namespace[f"F{number}"] = FunctionType(part, readers)
+                namespace[f"{prefix}F{number}"] = FunctionType(part, readers)
         exec(code, namespace)
-        step: Callable[[Instance], None] = namespace["step"]
+        step: Callable[[Instance], None] = namespace[prefix + "step"]
         return step
 
 
@@ -160,9 +191,15 @@ class _Writer:
 
     def __init__(self, plan: StatePlan, chain: tuple[dict[str, Any], ...],
                  states: dict[str, State],
-                 functions: Callable[[Block], CodeType | None]) -> None:
+                 functions: Callable[[Block], CodeType | None],
+                 inlines: Callable[[Block], Inline | None]) -> None:
         self._plan = plan
         self._functions = functions  # a block's code as one function, when it can be
+        self._inlines = inlines  # a block's statements, to write out, when they can be
+        #: The blocks written out (placeholder `INLINE<n>` is the n-th): their text, line,
+        #: statements (not to be changed) and the scope (`S<depth>`) of each variable read
+        self.inlined: list[tuple[str, int, list[ast.stmt], dict[str, int]]] = []
+        self.filename = _GENERATED  # of the blocks written out: their file
         self._states = states  # of the plan's machine, by name: the targets
         self._chain = chain
         self.constants: dict[str, Any] = {}
@@ -343,10 +380,11 @@ class _Writer:
         self._line(1, "try:")
         self._line(2, f"window = guard.window = (W{key}, path, L{key}, {start}, thread, "
                       f"evaluator.slept_ms, K{key})")
-        for variable, depth in reads:
-            self._scope_at(depth)
-            self._line(2, f"N[{variable!r}] = S{depth}[{variable!r}]")
-        self._call(block, result)
+        if not self._inline_block(block, result):
+            for variable, depth in reads:
+                self._scope_at(depth)
+                self._line(2, f"N[{variable!r}] = S{depth}[{variable!r}]")
+            self._call(block, result)
         self._line(2, "guard.window = None")
         self._line(2, "if guard.pending and guard.settle():")
         self._line(3, "raise BlockInterrupted  # it struck as the window closed")
@@ -363,6 +401,49 @@ class _Writer:
         self._line(3, f"{end} = timer()")
         self._fresh = True
         return name
+
+    def _inline_block(self, block: Block, result: str) -> bool:
+        """Write the block's statements out here, when they can be (`inline_statements`;
+        those of one file per step, the step's), each variable read from its scope."""
+        inline = self._inlines(block)
+        if inline is None:
+            return False
+        part = block.code.tail if block.code.tail is not None else block.code.body
+        assert part is not None
+        if self.inlined and part.co_filename != self.filename:
+            return False
+        self.filename = part.co_filename
+        statements, names = inline
+        scopes: dict[str, int] = {}
+        for name in sorted(names):
+            for depth, scope in enumerate(self._chain):
+                if name in scope:
+                    self._scope_at(depth)
+                    scopes[name] = depth
+                    break
+        self._line(2, f"{result}INLINE{len(self.inlined)}")
+        self.inlined.append((block.source.lstrip(), part.co_firstlineno, statements, scopes))
+        return True
+
+    def tree(self) -> CodeType:
+        """The step's code with the blocks written out (`inlined`): the generated code
+        at line 0 with its names mangled (`MANGLE`), each block's statements at their own
+        lines and columns, in their file, reading their variables from the scopes."""
+        module = ast.parse(self.source)
+        for node in ast.walk(module):
+            if isinstance(node, ast.Name):
+                node.id = MANGLE + node.id
+            elif isinstance(node, ast.arg):
+                node.arg = MANGLE + node.arg
+            elif isinstance(node, ast.ExceptHandler) and node.name is not None:
+                node.name = MANGLE + node.name
+            elif isinstance(node, ast.FunctionDef):
+                node.name = MANGLE + node.name
+            if hasattr(node, "lineno"):
+                node.lineno = node.end_lineno = 0  # type: ignore[attr-defined]
+                node.col_offset = node.end_col_offset = 0  # type: ignore[attr-defined]
+        _Splicer(self.inlined).visit(module)
+        return compile(module, self.filename, "exec", dont_inherit=True)
 
     def _call(self, block: Block, result: str) -> None:
         """Call the block's code, its value (None without a final expression) into `result`
@@ -397,3 +478,48 @@ class _Writer:
         self._line(1, f"ok, value = {run}({name}, instance, WR)")
         self._line(1, "if ok and reported:")
         self._line(2, f"notices.succeeded({name}.span, path)")
+
+
+class _Splicer(ast.NodeTransformer):
+    """Puts each block's statements in place of its placeholder (`INLINE<n>`, as an
+    expression statement or the value of an assignment: the block's value), its variables
+    read as `S<depth>[name]`."""
+
+    def __init__(self, inlined: list[tuple[str, int, list[ast.stmt], dict[str, int]]]) -> None:
+        self._inlined = inlined
+
+    def _statements(self, node: ast.expr) -> list[ast.stmt] | None:
+        if not (isinstance(node, ast.Name) and node.id.startswith(MANGLE + "INLINE")):
+            return None
+        _, _, statements, scopes = self._inlined[int(node.id[len(MANGLE + "INLINE"):])]
+        copied = [_Reader(scopes).visit(copy.deepcopy(statement)) for statement in statements]
+        return copied
+
+    def visit_Expr(self, node: ast.Expr) -> Any:
+        statements = self._statements(node.value)
+        return node if statements is None else statements
+
+    def visit_Assign(self, node: ast.Assign) -> Any:
+        statements = self._statements(node.value)
+        if statements is None:
+            return node
+        last = statements[-1]
+        assert isinstance(last, ast.Expr)  # every statement is (`inline_statements`)
+        node.value = last.value
+        return [*statements[:-1], node]
+
+
+class _Reader(ast.NodeTransformer):
+    """A block's variable `name` (held by scope `S<depth>`) read as `S<depth>[name]`, at
+    the name's position."""
+
+    def __init__(self, scopes: dict[str, int]) -> None:
+        self._scopes = scopes
+
+    def visit_Name(self, node: ast.Name) -> Any:
+        depth = self._scopes.get(node.id)
+        if depth is None:
+            return node
+        scope = ast.copy_location(ast.Name(id=f"{MANGLE}S{depth}", ctx=ast.Load()), node)
+        key = ast.copy_location(ast.Constant(value=node.id), node)
+        return ast.copy_location(ast.Subscript(value=scope, slice=key, ctx=node.ctx), node)

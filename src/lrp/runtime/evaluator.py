@@ -95,6 +95,12 @@ class Evaluator:
         self._epoch += 1
         self._initial = initial_names(self.base)
 
+    @property
+    def initial(self) -> Scope:
+        """The builtins, then the host bindings (with ``lrp``), in this epoch: what a
+        block's name that is no variable is looked up in (not to be changed)."""
+        return self._initial
+
     def busy_ms(self, block: RunningBlock) -> float:
         """How long `block` (running now) has been busy, in ms, not counting lrp.sleep;
         for the watchdog's thread (a racing sleep only makes it read low)."""
