@@ -110,14 +110,14 @@ class StepCompiler:
         window): close the window, as `Evaluator.run_kept` does, and report the failure."""
         evaluator = self._evaluator
         evaluator.guard.close()  # it may have struck before the window was closed
-        spent = (evaluator.timer() - run[3]) * 1000.0 - (evaluator.slept_ms - run[5])
+        spent = (evaluator.timer() - run[2]) * 1000.0 - evaluator.slept_in(run)
         self._blocks.report(block, path, where, None, error, spent)
 
     def overran(self, block: Block, path: str, where: str, run: Run, ended: float) -> None:
         """A reading block that succeeded took more timer time than the budget (`run` is
         its window, `ended` when it ended): warn if it did so outside lrp.sleep (E5)."""
         evaluator = self._evaluator
-        spent = (ended - run[3]) * 1000.0 - (evaluator.slept_ms - run[5])
+        spent = (ended - run[2]) * 1000.0 - evaluator.slept_in(run)
         if spent > evaluator.slow_block_ms:
             self._blocks.report(block, path, where, None, None, spent)
 
@@ -236,9 +236,9 @@ class _Writer:
 
     def _text(self) -> str:
         globals_depth = len(self._chain) - 1
+        # No block runs when a step starts: a root's is called by `Interpreter.step`, which
+        # no block can call, a child's after its owner's blocks closed their windows.
         head = ["def step(instance):",
-                "    if guard.window is not None:  # run inside a block: share its window",
-                "        return interpret(instance)",
                 "    path = instance.path"]
         inner = sorted(depth for depth in self.depths if depth < globals_depth)
         if len(inner) > 1:
@@ -248,8 +248,6 @@ class _Writer:
                                               f"instance.scopes[{depth}]"))
         if globals_depth in self.depths:
             head.append(f"    S{globals_depth} = S")
-        if self._blocks:
-            head.append("    thread = evaluator.thread")
         return "\n".join([*head, *self._lines, ""])
 
     def _line(self, indent: int, text: str) -> None:
@@ -369,8 +367,7 @@ class _Writer:
         in `value` (when `result` names it). Returns the block's name."""
         name = self._constant(f"B{key}", block)
         self._constant(f"W{key}", where)
-        self._constant(f"L{key}", block.span.line)
-        self._constant(f"K{key}", block.span.column)
+        self._constant(f"I{key}", (where, block.span.line, block.span.column))
         if not self._fresh:
             self._line(1, f"t{self._clock} = timer()")
         start = f"t{self._clock}"
@@ -378,8 +375,7 @@ class _Writer:
         end = f"t{self._clock}"
         self._blocks += 1
         self._line(1, "try:")
-        self._line(2, f"window = guard.window = (W{key}, path, L{key}, {start}, thread, "
-                      f"evaluator.slept_ms, K{key})")
+        self._line(2, f"window = guard.window = (I{key}, path, {start})")
         if not self._inline_block(block, result):
             for variable, depth in reads:
                 self._scope_at(depth)

@@ -20,7 +20,7 @@ from typing import Any
 from ..language.syntax import Block, Code
 from .clock import Clock
 from .instances import Instance
-from .interrupts import BlockGuard, BlockInterrupted, RunningBlock
+from .interrupts import BlockGuard, BlockInterrupted, Run, RunningBlock
 from .namespaces import InstanceNamespace, LiveNamespace, Scope, initial_names, read_names
 from .values import short_repr, timeout_ms
 
@@ -81,13 +81,16 @@ class Evaluator:
         self.filename = filename
         self.slept_ms = 0.0  # real time spent in lrp.sleep, excluded from the slow-block budget
         self.guard = BlockGuard()  # the window in which Interpreter.interrupt() can strike
+        self.guard.slept_before = self.slept_before
+        #: The run (the guard's window) the last lrp.sleep was in, and the ms slept in it.
+        self.slept_run: Run | None = None
+        self.slept_in_run = 0.0
         self.sleeping_since: float | None = None  # on the timer, while in lrp.sleep
         self.report: Report = _unreported  # see `run_kept`
         self._initial = initial_names(self.base)
         self._epoch = 0
         self._readers: dict[str, dict[str, Any]] = {}  # by machine path (`reader_namespace`)
         self._readers_epoch = 0
-        self.thread = get_ident()  # of the step running now (read by the compiled steps)
 
     def new_epoch(self) -> None:
         """Variables may have been added or removed (an update, a restart), or the host
@@ -100,6 +103,15 @@ class Evaluator:
         """The builtins, then the host bindings (with ``lrp``), in this epoch: what a
         block's name that is no variable is looked up in (not to be changed)."""
         return self._initial
+
+    def slept_in(self, run: Run) -> float:
+        """The ms spent in lrp.sleep so far during `run` (a window of the guard)."""
+        return self.slept_in_run if self.slept_run is run else 0.0
+
+    def slept_before(self, run: Run) -> float:
+        """`slept_ms` when `run` (open now) started: every sleep since was in it (blocks
+        run inside it share its window)."""
+        return self.slept_ms - self.slept_in(run)
 
     def busy_ms(self, block: RunningBlock) -> float:
         """How long `block` (running now) has been busy, in ms, not counting lrp.sleep;
@@ -163,8 +175,8 @@ class Evaluator:
             failure = None
             try:
                 try:
-                    guard.window = (where, instance.path, span.line, started, get_ident(),
-                                    slept_before, span.column)
+                    guard.thread = get_ident()
+                    guard.window = ((where, span.line, span.column), instance.path, started)
                     if code.body is not None:
                         exec(code.body, namespace)
                     if code.tail is not None:
@@ -240,8 +252,9 @@ class Evaluator:
         failure: BaseException | None = None
         try:
             try:
-                guard.open((where, path, span.line, started, get_ident(), slept_before,
-                            span.column))
+                if guard.window is None:
+                    guard.thread = get_ident()
+                guard.open(((where, span.line, span.column), path, started))
                 if code.body is not None:
                     exec(code.body, namespace)
                 if code.tail is not None:
@@ -318,12 +331,20 @@ class Helper:
             raise ValueError("lrp.sleep() needs a finite non-negative number of seconds, "
                              f"got {short_repr(seconds)}")
         evaluator = self._evaluator
+        run = evaluator.guard.window  # the block's run (or that of the one it runs in)
         started = evaluator.timer()
         evaluator.sleeping_since = started
         try:
             self._clock.sleep(number * 1000.0)
         finally:
-            evaluator.slept_ms += (evaluator.timer() - started) * 1000.0
+            slept = (evaluator.timer() - started) * 1000.0
+            # the run's share first: a reader in between counts low, not high
+            if evaluator.slept_run is run:
+                evaluator.slept_in_run += slept
+            else:
+                evaluator.slept_in_run = slept
+                evaluator.slept_run = run
+            evaluator.slept_ms += slept
             evaluator.sleeping_since = None  # after the sum: a reader may count low, not high
 
     def now(self) -> float:

@@ -265,7 +265,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         closure over the parts of the run that never change, made once: a step reads each
         of them without an attribute lookup."""
         lock, notices, triggers = self._lock, self._notices, self._triggers
-        evaluator, times, prepare = self._evaluator, self._times, self._steps.prepare
+        guard, times, prepare = self._evaluator.guard, self._times, self._steps.prepare
         holdings, breakpoints, wall = self._holdings, self.breakpoints, _time.perf_counter
 
         def take_step(records: list[Record | Notification] | None) -> StepRecord | None:
@@ -277,7 +277,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                 notices.step_records = records
                 if triggers.cache:
                     triggers.new_step()
-                evaluator.thread = get_ident()
+                guard.thread = get_ident()  # the blocks' (for an interrupt)
                 try:
                     if times.frozen_at is None:
                         generation = triggers.generation

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import ctypes
 import threading
+from collections.abc import Callable
 from typing import NamedTuple
 
 
@@ -59,10 +60,15 @@ class RunningBlock(NamedTuple):
     column: int = 0  # of the block's ``[``
 
 
-#: What the evaluator opens a window with: the fields of a `RunningBlock`, as a plain tuple
-#: (one is made per block run, and a plain tuple is the cheapest to make; the `RunningBlock`
-#: is made only when someone asks).
-Run = tuple[str, str, int, float, int, float, int]
+#: What the evaluator opens a window with: ((where, line, column), path, started), the
+#: parts of a `RunningBlock` that differ from run to run, as a small plain tuple (one is
+#: made per block run: the first part is made once per block, and the thread and the time
+#: slept before are the guard's to give; the `RunningBlock` is made only when someone asks).
+Run = tuple[tuple[str, int, int], str, float]
+
+
+def _no_sleep(run: Run) -> float:
+    return 0.0
 
 
 class BlockGuard:
@@ -83,6 +89,10 @@ class BlockGuard:
         self.pending = False
         self._nested = 0  # blocks run inside the one whose window is open
         self.reason = ""  # why the pending or last interrupt was made
+        #: The thread the blocks run on now (set by whoever runs them, before the window).
+        self.thread = threading.get_ident()
+        #: The time slept (`RunningBlock.slept_ms`) when a run started (the evaluator's).
+        self.slept_before: Callable[[Run], float] = _no_sleep
 
     @property
     def running(self) -> RunningBlock | None:
@@ -92,11 +102,13 @@ class BlockGuard:
             return None
         asked = self._asked
         if asked is None or asked[0] is not run:
-            asked = self._asked = (run, RunningBlock._make(run))
+            (where, line, column), path, started = run
+            asked = self._asked = (run, RunningBlock(where, path, line, started, self.thread,
+                                                     self.slept_before(run), column))
         return asked[1]
 
     def open(self, run: Run) -> bool:
-        """The block starts, on its own thread (``run[4]``); False when it runs inside
+        """The block starts, on its own thread (`thread`); False when it runs inside
         another block and shares its window."""
         if self.window is None:
             self.window = run
