@@ -118,7 +118,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         self.roots: list[Instance] = []
         self._holdings = Holdings()
         self.breakpoints = Breakpoints(lambda: self.program)
-        self._take_step = self._stepper()  # what `step()` and `tick()` do
+        # what `step()` does, and `tick()` itself (an attribute: no method call on the way)
+        self._take_step, self.tick = self._stepper()  # type: ignore[method-assign]
         self._notices.subscribe(self.breakpoints.observe)
         for spec in breakpoints:  # before the start too: a start state can be hit
             self.breakpoints.add(spec)
@@ -256,14 +257,16 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
     def tick(self) -> None:
         """One step, as `step()` takes it, without making its `StepRecord` (a loop that
         does not read it, as `lrp run`'s, saves that; subscribers hear every record as
-        ever)."""
+        ever). Each interpreter replaces this method by its own `_stepper` closure."""
         self._take_step(None)
 
-    def _stepper(self) -> Callable[[list[Record | Notification] | None], StepRecord | None]:
+    def _stepper(self) -> tuple[
+            Callable[[list[Record | Notification] | None], StepRecord | None],
+            Callable[[], None]]:
         """`_take_step(records)`: `step()`, collecting the step's records into `records` (a
-        StepRecord of them is returned), or none of that when it is None (`tick()`). A
-        closure over the parts of the run that never change, made once: a step reads each
-        of them without an attribute lookup."""
+        StepRecord of them is returned), or none of that when it is None; and `tick()`,
+        the same step written out for None. Closures over the parts of the run that never
+        change, made once: a step reads each of them without an attribute lookup."""
         lock, notices, triggers = self._lock, self._notices, self._triggers
         guard, times, prepare = self._evaluator.guard, self._times, self._steps.prepare
         holdings, breakpoints, wall = self._holdings, self.breakpoints, _time.perf_counter
@@ -312,7 +315,43 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             finally:
                 lock.release()
 
-        return take_step
+        def tick() -> None:
+            """`take_step(None)`, written out (the step of `lrp run`'s loop)."""
+            lock.acquire()
+            try:
+                if self._busy:
+                    self._claim("tick()")  # raises
+                self._busy = True
+                if triggers.cache:
+                    triggers.new_step()
+                guard.thread = get_ident()  # the blocks' (for an interrupt)
+                try:
+                    if times.frozen_at is None:
+                        generation = triggers.generation
+                        for root in self.roots:
+                            plan = root.plan
+                            if plan is None or plan.generation != generation:
+                                plan = prepare(root)
+                            plan.step(root)  # type: ignore[misc]  # prepared
+                    else:  # paused: one step period passes
+                        with times.stepping():
+                            for root in tuple(self.roots):
+                                self._process(root)
+                finally:
+                    self.step_count += 1
+                    if breakpoints.hits:
+                        self._break()
+                    self._busy = False
+                    self._changes += 1
+                    now = wall()
+                    if now >= self._view_due:
+                        self._build_view(now)
+                if holdings.active:
+                    self._released()
+            finally:
+                lock.release()
+
+        return take_step, tick
 
     def _process(self, instance: Instance) -> None:
         plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid
