@@ -65,8 +65,12 @@ export class AfterDraw {
     this.timer = null;
   }
 
+  /** The held jobs, the `check` first: its diagnostics make CodeMirror set the page's
+   * selection, which lays the page out at once; before the update's status line, toast and
+   * log entry, that layout has nothing left to do (the diagram's frame did it), and the
+   * frame after lays those out once. */
   private take(): (() => void)[] {
-    const jobs = [...this.jobs.values()];
+    const jobs = [...this.jobs].sort(([a], [b]) => Number(b === "check") - Number(a === "check")).map(([, job]) => job);
     this.jobs.clear();
     return jobs;
   }

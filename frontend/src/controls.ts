@@ -116,10 +116,13 @@ export class Controls {
       this.status.textContent = text;
       this.status.title = hits.length ? `${text}\n${hitDetail(hits)}` : text;
       this.status.classList.toggle("at-breakpoint", hits.length > 0);
-      this.hit.hidden = hits.length === 0;
-      this.hit.textContent = hits.length ? hitDetail(hits) : "";
+      // each write only when it changes something: at 30 state messages a second, an
+      // attribute set to its own value still makes the browser recalculate the style
+      if (this.hit.hidden !== (hits.length === 0)) this.hit.hidden = hits.length === 0;
+      const detail = hits.length ? hitDetail(hits) : "";
+      if (this.hit.textContent !== detail) this.hit.textContent = detail;
     }
-    this.status.dataset.status = s.status;
+    if (this.status.dataset.status !== s.status) this.status.dataset.status = s.status;
     const paused = s.status === "paused";
     const enable = (action: string, on: boolean) => {
       const b = this.buttons.get(action)!;

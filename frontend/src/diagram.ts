@@ -1,7 +1,7 @@
 /** The machine diagram (SVG): states as nodes, transitions as edges styled by kind, the active
  * state, the last fired transition fading over a second, ontime progress, pan and zoom.
  * Structure changes re-draw; live changes (active state, fired, timers) touch only what changed. */
-import { EdgeCurves } from "./edge-geometry";
+import { EdgeCurves, type Curve } from "./edge-geometry";
 import type { Box } from "./layout";
 import { WILDCARD, diagramNodes } from "./layout";
 import type { Fired, InstanceView, MachineDef, TransitionDef } from "./protocol";
@@ -47,7 +47,91 @@ export function edgeLabel(t: TransitionDef, values: (name: string) => unknown): 
   }
 }
 
-interface EdgeView { t: TransitionDef; group: SVGGElement; title: SVGTitleElement; d: string; lx: number; ly: number; barWidth: number; sig: string }
+/** How many tiles each of the static drawing's two layers (edges, then nodes) is split into. */
+const TILES = 16;
+
+/** The tile of a node or edge, from its name alone: stable across edits, whatever the layout. */
+function tileOf(key: string): number {
+  let h = 2166136261;
+  for (let i = 0; i < key.length; i++) h = Math.imul(h ^ key.charCodeAt(i), 16777619);
+  return (h >>> 0) % TILES;
+}
+
+/**
+ * The static drawing (nodes and edges), split into tiles: small SVG roots, one above the
+ * other, each holding the nodes (or edges) whose name hashes to it. The browser repaints a
+ * whole SVG root when anything inside it changes, so a keystroke that adds or renames a node
+ * of a 300-state machine made it repaint 600 nodes and edges (some 8-17 ms of the page's main
+ * thread, in the frame that shows the keystroke); now it repaints the one or two tiles that
+ * hold what changed (1/16 of that).
+ */
+class Tiles {
+  readonly host: HTMLDivElement;
+  private layers: HTMLDivElement[];
+  private made = new Map<string, { svg: SVGSVGElement; g: SVGGElement }>();
+  private transform = "";
+  private size: [string, string] = ["0", "0"];
+
+  constructor(parent: HTMLElement, before: Element) {
+    this.host = document.createElement("div");
+    this.host.className = "lrp-diagram-tiles";
+    this.layers = ["lrp-edges", "lrp-nodes"].map((name) => {
+      const layer = document.createElement("div");
+      layer.className = `lrp-diagram-layer ${name}`;
+      this.host.appendChild(layer);
+      return layer;
+    });
+    parent.insertBefore(this.host, before);
+  }
+
+  /** The group that holds `key`'s drawing in `layer` (0: edges, 1: nodes). */
+  group(layer: 0 | 1, key: string): SVGGElement {
+    const id = `${layer}:${tileOf(key)}`;
+    let tile = this.made.get(id);
+    if (!tile) {
+      const svg = el("svg", { class: "lrp-diagram-tile", width: this.size[0], height: this.size[1] });
+      const g = el("g", this.transform ? { transform: this.transform } : {}, svg);
+      this.layers[layer].appendChild(svg);
+      tile = { svg, g };
+      this.made.set(id, tile);
+    }
+    return tile.g;
+  }
+
+  clear(): void {
+    for (const tile of this.made.values()) tile.svg.remove();
+    this.made.clear();
+  }
+
+  setTransform(t: string): void {
+    this.transform = t;
+    for (const tile of this.made.values()) tile.g.setAttribute("transform", t);
+  }
+
+  setSize(w: string, h: string): void {
+    this.size = [w, h];
+    for (const { svg } of this.made.values()) {
+      if (svg.getAttribute("width") !== w) svg.setAttribute("width", w);
+      if (svg.getAttribute("height") !== h) svg.setAttribute("height", h);
+    }
+  }
+}
+
+/** A drawn edge, with what its drawing was made from (its ends' boxes, bend and curve). */
+interface EdgeView {
+  t: TransitionDef; group: SVGGElement; title: SVGTitleElement; d: string; lx: number; ly: number; barWidth: number; sig: string;
+  a: Box; b: Box; bend: number; curve: Curve; text: string;
+}
+
+/** Drawn the same way (the title, with the line, aside)? */
+function sameEdge(x: TransitionDef, y: TransitionDef): boolean {
+  return x.kind === y.kind && x.label === y.label && x.name === y.name && x.source === y.source && x.target === y.target
+    && x.trigger === y.trigger && x.ontime === y.ontime && x.inline === y.inline;
+}
+
+function edgeTitle(t: TransitionDef): string {
+  return `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line}); click to set or clear a breakpoint`;
+}
 
 export interface DiagramHooks {
   /** A state node was clicked (after a drag, not called). */
@@ -74,20 +158,29 @@ export class Diagram {
   /** Every node shape drawn (states and the wildcard), with what it was drawn from: an edit
    * re-draws only the shapes whose drawing changed, so a keystroke in a 300-state machine
    * costs the browser one node's layout, not 300. */
-  private shapes = new Map<string, { g: SVGGElement; title: SVGTitleElement; sig: string }>();
+  private shapes = new Map<string, { g: SVGGElement; title: SVGTitleElement; sig: string; box: Box; spawns: boolean; tip: string }>();
   private curves = new EdgeCurves();
-  private gEdges: SVGGElement | null = null;
-  private gNodes: SVGGElement | null = null;
+  private tiles: Tiles;
   private edges: EdgeView[] = [];
+  /** The drawn edges by the index of their transition in the machine drawn. */
+  private edgeAt: (EdgeView | undefined)[] = [];
   private active: string | null = null;
   private def: MachineDef | null = null;
   private instancePath = "";
   private key = "";
   private boxes = new Map<string, Box>();
-  /** One overlay path shows the last fired transition (one element to repaint, whatever the
-   * machine's size). */
+  /** The live parts (active box, timers) on an overlay layer: a few elements to repaint,
+   * whatever the machine's size. */
   private overlay: SVGSVGElement;
   private overlayRoot: SVGGElement;
+  /** The last fired transition, on a layer of its own whose opacity fades: the browser's
+   * compositor runs that animation, so the fade costs the page's main thread no frame (a
+   * fading path in the overlay cost a style recalc and a repaint at every frame, some 60 a
+   * second while transitions fire). The layer's SVG is 1x1 px and lets its drawing
+   * overflow: the layer is then only as big as the fired edge, which is all the compositor
+   * redraws at each frame of the fade (a pane-sized one cost that thread twice as much). */
+  private firedLayer: SVGSVGElement;
+  private firedRoot: SVGGElement;
   private firedPath: SVGPathElement;
   private activeRect: SVGRectElement;
   /** The state the run is paused at (a breakpoint), outlined above the active box. */
@@ -100,13 +193,16 @@ export class Diagram {
     this.svg.innerHTML = `<defs>${(["event", "inline", "ontime", "eps", "wildcard"] as const)
       .map((k) => `<marker id="arrow-${k}" class="lrp-arrow-${k}" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z"/></marker>`)
       .join("")}</defs>`;
-    this.root = el("g", {}, this.svg);
+    this.root = el("g", {}, this.svg); // holds only the message of an empty diagram
+    this.firedLayer = el("svg", { class: "lrp-diagram-fired", width: 1, height: 1 });
+    this.firedRoot = el("g", {}, this.firedLayer);
+    this.firedPath = el("path", { class: "lrp-edge-glow lrp-fired" }, this.firedRoot);
     this.overlay = el("svg", { class: "lrp-diagram-overlay" });
     this.overlayRoot = el("g", {}, this.overlay);
-    this.firedPath = el("path", { class: "lrp-edge-glow lrp-fired" }, this.overlayRoot);
     this.activeRect = el("rect", { class: "lrp-active-box", rx: 9, visibility: "hidden" }, this.overlayRoot);
     this.hitRect = el("rect", { class: "lrp-hit-box", rx: 12, visibility: "hidden" }, this.overlayRoot);
-    host.append(this.svg, this.overlay);
+    host.append(this.svg, this.firedLayer, this.overlay);
+    this.tiles = new Tiles(host, this.firedLayer);
     // A fixed pixel size, changed only when the pane really resizes: a size change makes the
     // browser lay out every text of the SVG again (seconds for a 1,000-state machine).
     const size = () => {
@@ -115,6 +211,7 @@ export class Diagram {
         if (svg.getAttribute("width") !== String(w)) svg.setAttribute("width", String(w));
         if (svg.getAttribute("height") !== String(h)) svg.setAttribute("height", String(h));
       }
+      this.tiles.setSize(String(w), String(h));
     };
     size();
     new ResizeObserver(size).observe(host);
@@ -131,13 +228,13 @@ export class Diagram {
   render(def: MachineDef, instancePath: string, boxes: Map<string, Box>, values: (name: string) => unknown, fit: boolean): void {
     const key = `${instancePath}|${def.path}`;
     if (this.active) this.nodes.get(this.active)?.setAttribute("data-active", "false");
-    if (key !== this.key || !this.gEdges || !this.gNodes) {
+    if (key !== this.key) {
       this.root.textContent = "";
+      this.tiles.clear();
       this.shapes.clear();
       this.curves = new EdgeCurves();
       this.edges = [];
-      this.gEdges = el("g", { class: "lrp-edges" }, this.root);
-      this.gNodes = el("g", { class: "lrp-nodes" }, this.root);
+      this.edgeAt = [];
     }
     this.def = def;
     this.instancePath = instancePath;
@@ -145,7 +242,7 @@ export class Diagram {
     this.key = key;
     this.nodes.clear();
     this.active = null;
-    this.drawEdges(def, boxes, this.gEdges, values);
+    this.drawEdges(def, boxes, values);
     this.firedAnimation?.cancel();
     this.firedAnimation = null;
     this.firedPath.setAttribute("d", "");
@@ -161,17 +258,22 @@ export class Diagram {
       drawn.add(name);
       const state = states.get(name);
       const spawns = state ? state.machines.length > 0 || (state.spawns ?? []).length > 0 : false;
-      const sig = `${b.x},${b.y},${b.w},${b.h}|${spawns}`;
       let shape = this.shapes.get(name);
-      if (!shape || shape.sig !== sig) {
-        shape?.g.remove();
-        shape = { ...this.drawNode(name, b, spawns, this.gNodes), sig };
-        this.shapes.set(name, shape);
+      if (!shape || shape.box !== b || shape.spawns !== spawns) { // the same box object: drawn from it
+        const sig = `${b.x},${b.y},${b.w},${b.h}|${spawns}`;
+        if (!shape || shape.sig !== sig) {
+          shape?.g.remove();
+          shape = { ...this.drawNode(name, b, spawns, this.tiles.group(1, name)), sig, box: b, spawns, tip: "" };
+          this.shapes.set(name, shape);
+        } else {
+          shape.box = b;
+          shape.spawns = spawns;
+        }
       }
       const title = name === WILDCARD ? "every state (wildcard transitions start here)" : spawns
         ? `state ${name} (line ${state?.line}): spawns ${(state?.machines ?? []).map((m) => m.split("/").pop()).join(", ")}; click to open`
         : `state ${name} (line ${state?.line})`;
-      if (shape.title.textContent !== title) shape.title.textContent = title;
+      if (shape.tip !== title) shape.title.textContent = shape.tip = title;
       if (name !== WILDCARD) this.nodes.set(name, shape.g);
     }
     for (const [name, shape] of this.shapes) {
@@ -230,7 +332,7 @@ export class Diagram {
     return this.key === `${instancePath}|${def.path}` && this.def === def;
   }
 
-  private drawEdges(def: MachineDef, boxes: Map<string, Box>, parent: SVGGElement, values: (name: string) => unknown): void {
+  private drawEdges(def: MachineDef, boxes: Map<string, Box>, values: (name: string) => unknown): void {
     const pairs = new Map<string, number>();
     const index = new Map<TransitionDef, number>();
     const count = (a: string, b: string) => `${a}\u0000${b}`;
@@ -241,33 +343,67 @@ export class Diagram {
       pairs.set(k, (pairs.get(k) ?? 0) + 1);
     }
     this.curves.begin(boxes);
+    // First the edges drawn as before at the same place in the list (same transition, same
+    // boxes at both ends, same bend, a curve no change reached): kept without computing
+    // anything, which after an edit is nearly all of them.
+    const before = this.edges;
+    const at = this.edgeAt;
+    const made: (EdgeView | null)[] = [];
+    const taken = new Set<EdgeView>();
+    const ends = def.transitions.map((t, k) => {
+      const s = t.kind === "wildcard" ? WILDCARD : t.source ?? WILDCARD;
+      const a = boxes.get(s), b = boxes.get(t.target);
+      if (!a || !b) return null;
+      const n = pairs.get(count(s, t.target)) ?? 1;
+      const reverse = s !== t.target && pairs.has(count(t.target, s));
+      const i = index.get(t) ?? 0;
+      const bend = (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0);
+      const prev = at[k];
+      let kept: EdgeView | null = null;
+      if (prev && prev.a === a && prev.b === b && prev.bend === bend && sameEdge(prev.t, t)) {
+        const text = edgeKind(t) === "ontime" && typeof (t.ontime ?? t.trigger) === "string" ? edgeLabel(t, values) : prev.text;
+        if (text === prev.text && this.curves.reuse(prev.curve)) kept = prev;
+      }
+      if (kept) {
+        taken.add(kept);
+        if (kept.t.line !== t.line) kept.title.textContent = edgeTitle(t);
+        made[k] = { ...kept, t };
+      } else made[k] = null;
+      return { s, a, b, i, bend };
+    });
     const old = new Map<string, EdgeView[]>();
-    for (const e of this.edges) {
+    for (const e of before) {
+      if (taken.has(e)) continue;
       const same = old.get(e.sig);
       if (same) same.push(e);
       else old.set(e.sig, [e]);
     }
     this.edges = [];
-    for (const t of def.transitions) {
-      const s = t.kind === "wildcard" ? WILDCARD : t.source ?? WILDCARD;
-      const a = boxes.get(s), b = boxes.get(t.target);
-      if (!a || !b) continue;
+    this.edgeAt = [];
+    def.transitions.forEach((t, k) => {
+      const end = ends[k];
+      if (!end) return;
+      const done = made[k];
+      if (done) {
+        this.edges.push(done);
+        this.edgeAt[k] = done;
+        return;
+      }
+      const { s, a, b, i, bend } = end;
       const kind = edgeKind(t);
-      const n = pairs.get(count(s, t.target)) ?? 1;
-      const reverse = s !== t.target && pairs.has(count(t.target, s));
-      const i = index.get(t) ?? 0;
-      const bend = (i - (n - 1) / 2) * 26 + (reverse ? 16 : 0);
-      const geometry = this.curves.curve(s, t.target, a, b, bend, i);
+      const curve = this.curves.curve(s, t.target, a, b, bend, i);
+      const geometry = curve.g;
       const text = edgeLabel(t, values);
-      const title = `${t.kind}${t.name ? ` ${t.name}` : ""}: ${t.source ?? "*"} -> ${t.target} (line ${t.line}); click to set or clear a breakpoint`;
+      const title = edgeTitle(t);
       const sig = [kind, t.label, t.name, t.source, t.target, geometry.d, text].join("\u0000");
       const kept = old.get(sig)?.pop();
       if (kept) { // drawn the same: keep it (only its title, with the line, may change)
         if (kept.title.textContent !== title) kept.title.textContent = title;
-        this.edges.push({ ...kept, t });
-        continue;
+        this.edges.push(this.edgeAt[k] = { ...kept, t, a, b, bend, curve, text });
+        return;
       }
-      const group = el("g", { class: `lrp-edge lrp-edge-${kind}`, "data-lrp-transition": t.label, "data-kind": kind }, parent);
+      const group = el("g", { class: `lrp-edge lrp-edge-${kind}`, "data-lrp-transition": t.label, "data-kind": kind },
+        this.tiles.group(0, `${s}\u0000${t.target}`));
       el("path", { class: "lrp-edge-hit", d: geometry.d }, group); // a wide, invisible target
       el("path", { class: "lrp-edge-line", d: geometry.d, "marker-end": `url(#arrow-${kind})` }, group);
       group.addEventListener("click", () => { // the transition drawn now (a kept group outlives its def)
@@ -284,8 +420,8 @@ export class Diagram {
       }
       const tip = el("title", {}, group);
       tip.textContent = title;
-      this.edges.push({ t, group, title: tip, d: geometry.d, lx: geometry.lx, ly: geometry.ly, barWidth, sig });
-    }
+      this.edges.push(this.edgeAt[k] = { t, group, title: tip, d: geometry.d, lx: geometry.lx, ly: geometry.ly, barWidth, sig, a, b, bend, curve, text });
+    });
     for (const gone of old.values()) for (const e of gone) e.group.remove();
   }
 
@@ -317,7 +453,7 @@ export class Diagram {
         this.firedPath.setAttribute("d", edge.d);
         this.firedPath.setAttribute("data-lrp-fired", edge.t.label);
         const elapsed = Number.isFinite(now) ? Math.max(0, Math.min(FADE_MS, now - f.time_ms)) : 0;
-        this.firedAnimation = this.firedPath.animate([{ opacity: 1 }, { opacity: 0 }], { duration: FADE_MS, easing: "ease-in", fill: "forwards" });
+        this.firedAnimation = this.firedLayer.animate([{ opacity: 1 }, { opacity: 0 }], { duration: FADE_MS, easing: "ease-in", fill: "forwards" });
         this.firedAnimation.currentTime = elapsed;
       }
     }
@@ -377,7 +513,8 @@ export class Diagram {
     this.nodes.clear();
     this.shapes.clear();
     this.edges = [];
-    this.gEdges = this.gNodes = null;
+    this.edgeAt = [];
+    this.tiles.clear();
     this.root.textContent = "";
     const t = el("text", { x: 20, y: 30, class: "lrp-diagram-empty" }, this.root);
     t.textContent = message;
@@ -402,6 +539,8 @@ export class Diagram {
     // transform, even to the value it has, invalidates it for the browser
     if (this.root.getAttribute("transform") === t) return;
     this.root.setAttribute("transform", t);
+    this.tiles.setTransform(t);
+    this.firedRoot.setAttribute("transform", t);
     this.overlayRoot.setAttribute("transform", t);
   }
 
@@ -409,7 +548,8 @@ export class Diagram {
 
   private enablePanZoom(): void {
     let start: { x: number; y: number; vx: number; vy: number } | null = null;
-    this.svg.addEventListener("pointerdown", (ev) => {
+    // on the host: a press on a node or edge (in a tile, above this.svg) starts a drag too
+    this.host.addEventListener("pointerdown", (ev) => {
       start = { x: ev.clientX, y: ev.clientY, vx: this.view.x, vy: this.view.y };
       this.dragged = false;
     });
@@ -424,7 +564,7 @@ export class Diagram {
       }
     });
     window.addEventListener("pointerup", () => { start = null; });
-    this.svg.addEventListener("wheel", (ev) => {
+    this.host.addEventListener("wheel", (ev) => {
       ev.preventDefault();
       const r = this.svg.getBoundingClientRect();
       const px = ev.clientX - r.left, py = ev.clientY - r.top;

@@ -118,7 +118,8 @@ export function selfLoop(b: Box, i: number): Geometry {
 const boxKey = (b: Box) => `${b.x},${b.y},${b.w},${b.h}`;
 
 type Area = [number, number, number, number];
-interface Curve { g: Geometry; reach: Area | null }
+/** A curve as cached: `stale` once a drawing forgot it (a box within its reach changed). */
+export interface Curve { g: Geometry; reach: Area | null; key: string; stale?: boolean }
 
 /** Does box `o` overlap the area (as `BoxGrid.near` counts it)? */
 const within = (o: Box, [x0, y0, x1, y1]: Area) => !(o.x + o.w < x0 || o.x > x1 || o.y + o.h < y0 || o.y > y1);
@@ -145,11 +146,17 @@ export class EdgeCurves {
     }
     for (const [name, old] of this.boxes) if (!boxes.has(name)) changed.push(old);
     const last = this.used; // the curves of the last drawing; older ones are forgotten
-    if ((boxes.size > AVOID_UP_TO) !== (this.boxes.size > AVOID_UP_TO)) last.clear();
-    else if (changed.length) {
+    for (const c of this.kept.values()) if (!last.has(c.key)) c.stale = true;
+    if ((boxes.size > AVOID_UP_TO) !== (this.boxes.size > AVOID_UP_TO)) {
+      for (const c of last.values()) c.stale = true;
+      last.clear();
+    } else if (changed.length) {
       for (const [key, c] of last) {
         const r = c.reach;
-        if (r && changed.some((o) => within(o, r))) last.delete(key);
+        if (r && changed.some((o) => within(o, r))) {
+          c.stale = true;
+          last.delete(key);
+        }
       }
     }
     this.kept = last;
@@ -159,20 +166,28 @@ export class EdgeCurves {
   }
 
   /** The curve of the `i`th edge from `from` (box a) to `to` (box b), bending `bend`. */
-  curve(from: string, to: string, a: Box, b: Box, bend: number, i: number): Geometry {
+  curve(from: string, to: string, a: Box, b: Box, bend: number, i: number): Curve {
     const key = from === to ? `${from}\u0000${i}\u0000${boxKey(a)}` : `${from}\u0000${to}\u0000${bend}\u0000${boxKey(a)}\u0000${boxKey(b)}`;
     const known = this.used.get(key) ?? this.kept.get(key);
     if (known) {
       this.used.set(key, known);
-      return known.g;
+      return known;
     }
     let made: Curve;
-    if (from === to) made = { g: selfLoop(a, i), reach: null };
+    if (from === to) made = { g: selfLoop(a, i), reach: null, key };
     else {
       this.grid ??= new BoxGrid(this.boxes);
-      made = { g: avoiding(a, b, bend, from, to, this.grid), reach: reach(a, b) };
+      made = { g: avoiding(a, b, bend, from, to, this.grid), reach: reach(a, b), key };
     }
     this.used.set(key, made);
-    return made.g;
+    return made;
+  }
+
+  /** Keeps `c`, a curve of the last drawing, in this one if no change reached it (the same
+   * ends, the same bend: the caller checks those). */
+  reuse(c: Curve): boolean {
+    if (c.stale || !this.kept.has(c.key) && !this.used.has(c.key)) return false;
+    this.used.set(c.key, c);
+    return true;
   }
 }

@@ -78,8 +78,9 @@ export class LayoutStore {
     for (const n of keep) {
       const b = old.get(n)!;
       const size = nodeSize(n, spawning.has(n));
-      // a renamed label may change the width; the position (top left) stays
-      boxes.set(n, { x: b.x, y: b.y, w: size.w, h: size.h });
+      // a renamed label may change the width; the position (top left) stays. The same box
+      // object when nothing changed: the diagram keeps what was drawn from it at a glance.
+      boxes.set(n, b.w === size.w && b.h === size.h ? b : { x: b.x, y: b.y, w: size.w, h: size.h });
     }
     for (const n of nodes) {
       if (!boxes.has(n)) boxes.set(n, this.place(def, n, boxes, spawning.has(n)));

@@ -41,7 +41,7 @@ const page: Page = {
 };
 
 /** Measurements for tests and benchmarks (read through `window.lrpPage`). */
-const probe = { diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, frames: [] as number[], fired: {} as Record<string, number> };
+const probe = { diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, fired: {} as Record<string, number> };
 (window as unknown as { lrpPage: unknown }).lrpPage = probe;
 /** Where a keystroke's time goes (bench/page_bench.py): when this page's edit was answered
  * by its `check`, and when the browser had drawn the frame holding the new diagram. */
@@ -216,7 +216,9 @@ function render(): void {
   page.fired = [];
   tree.render(page.instances, page.selected);
   variables.render(page.selected, page.instances);
-  $("lrp-var-scope").textContent = page.selected ? `in scope of ${page.selected}` : "";
+  const scope = page.selected ? `in scope of ${page.selected}` : "";
+  const scopeEl = $("lrp-var-scope");
+  if (scopeEl.textContent !== scope) scopeEl.textContent = scope; // a new text node (and layout) otherwise, every frame
 }
 
 /** Run `job` in a task after the browser painted the frame that shows what was drawn now:
@@ -483,15 +485,5 @@ function hello(h: HelloMsg): void {
   if (h.save) receive(h.save);
   schedule();
 }
-
-// frame times, for the page benchmark (bench/page_bench.py)
-let lastFrame = performance.now();
-const frameLoop = (now: number) => {
-  probe.frames.push(now - lastFrame);
-  if (probe.frames.length > 2000) probe.frames.splice(0, 1000);
-  lastFrame = now;
-  requestAnimationFrame(frameLoop);
-};
-requestAnimationFrame(frameLoop);
 
 conn.connect();

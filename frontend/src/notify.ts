@@ -12,6 +12,7 @@ export class Notifier {
   private toasts = new Map<string, { el: HTMLElement; timer: number; count: number }>();
   private log: HTMLElement;
   private quiet = new Map<string, number>();
+  private scrollQueued = false;
 
   constructor(private readonly toastHost: HTMLElement, logHost: HTMLElement, private readonly goTo: (line: number, column: number) => void) {
     this.log = document.createElement("ol");
@@ -26,7 +27,19 @@ export class Notifier {
       if (toast) this.toast(n);
     }
     while (this.log.childElementCount > MAX_LOG) this.log.firstElementChild?.remove();
-    this.log.parentElement?.scrollTo({ top: this.log.parentElement.scrollHeight });
+    this.scrollToEnd();
+  }
+
+  /** The log shows its newest entry, once the next frame laid it out: reading its height
+   * now would make the browser lay the page out at once, and again in that frame. */
+  private scrollToEnd(): void {
+    if (this.scrollQueued) return;
+    this.scrollQueued = true;
+    requestAnimationFrame(() => setTimeout(() => {
+      this.scrollQueued = false;
+      const box = this.log.parentElement;
+      box?.scrollTo({ top: box.scrollHeight });
+    }, 0));
   }
 
   private where(n: Notification, short = false): string {

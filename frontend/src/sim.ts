@@ -12,8 +12,10 @@ export class SimView {
   private frame: SimFrame | null = null;
   private trail: [number, number][] = [];
   private dirty = false;
-  /** While set, the view is not redrawn (a keystroke's frames are kept for its diagram). */
-  hold = false;
+  private held = false;
+  /** A frame is requested (only while there is something to draw: an idle page asks the
+   * browser for no frames). */
+  private queued = false;
   private lastDraw = 0;
   private background: HTMLCanvasElement | null = null;
   private bgKey = "";
@@ -25,24 +27,46 @@ export class SimView {
     this.readout = document.createElement("div");
     this.readout.className = "lrp-sim-readout";
     host.append(this.canvas, this.readout);
-    new ResizeObserver(() => { this.bgKey = ""; this.dirty = true; }).observe(host);
-    const loop = (now: number) => {
-      if (this.dirty && !this.hold && now - this.lastDraw >= FRAME_MS - 2) {
-        this.lastDraw = now;
-        this.dirty = false;
-        this.draw();
-      }
-      requestAnimationFrame(loop);
-    };
-    requestAnimationFrame(loop);
+    new ResizeObserver(() => { this.bgKey = ""; this.changed(); }).observe(host);
   }
+
+  /** While set, the view is not redrawn (a keystroke's frames are kept for its diagram). */
+  get hold(): boolean {
+    return this.held;
+  }
+
+  set hold(on: boolean) {
+    this.held = on;
+    if (!on && this.dirty) this.request();
+  }
+
+  private changed(): void {
+    this.dirty = true;
+    if (!this.held) this.request();
+  }
+
+  private request(): void {
+    if (this.queued) return;
+    this.queued = true;
+    requestAnimationFrame(this.loop);
+  }
+
+  /** Draws at most every FRAME_MS, from a frame, and asks for frames only while dirty. */
+  private loop = (now: number): void => {
+    this.queued = false;
+    if (!this.dirty || this.held) return; // `hold = false` asks again
+    if (now - this.lastDraw < FRAME_MS - 2) return this.request();
+    this.lastDraw = now;
+    this.dirty = false;
+    this.draw();
+  };
 
   setWorld(world: World | null, frame: SimFrame | null): void {
     this.world = world;
     this.trail = frame ? [...frame.trail] : [];
     this.frame = frame;
     this.bgKey = "";
-    this.dirty = true;
+    this.changed();
     this.host.classList.toggle("no-sim", world === null);
   }
 
@@ -52,7 +76,7 @@ export class SimView {
     this.host.setAttribute("data-lrp-pose", `${frame.pose.x.toFixed(2)},${frame.pose.y.toFixed(2)},${frame.pose.theta.toFixed(4)}`);
     for (const p of frame.trail) this.trail.push(p);
     if (this.trail.length > MAX_TRAIL) this.trail.splice(0, this.trail.length - MAX_TRAIL);
-    this.dirty = true;
+    this.changed();
   }
 
   private transform(): { s: number; ox: number; oy: number; w: number; h: number } {
