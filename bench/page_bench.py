@@ -115,6 +115,10 @@ WAIT_FOR_NODE = """(name) => { window.__drawn = new Promise((resolve) => {
 
 #: Trace categories for `--cpu`: every task of every thread, and the page's marks.
 CPU_CATEGORIES = "toplevel,blink.user_timing"
+#: `--trace FILE`: also what the tasks did (V8 functions sampled, style, layout, paint, GC),
+#: for a profile in Chromium's DevTools (its sampling inflates the CPU figures).
+TRACE_CATEGORIES = ("toplevel,blink.user_timing,devtools.timeline,v8.execute,"
+                    "disabled-by-default-v8.cpu_profiler")
 #: The page's background work is measured from this long (ms) after a keystroke's frame.
 QUIET_AFTER_MS = 60.0
 
@@ -157,7 +161,7 @@ def main_thread_cpu(events: list[dict[str, Any]]) -> tuple[list[float], float]:
 
 
 def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str,
-               cpu: bool = False, command: str | None = None,
+               cpu: bool = False, command: str | None = None, trace: str | None = None,
                ) -> tuple[list[list[float]], tuple[list[float], float]]:
     with tempfile.TemporaryDirectory() as folder:
         file = Path(folder) / "program.lrp"
@@ -190,7 +194,8 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str,
                 cdp.on("Tracing.tracingComplete", lambda e: traced.append(True))
             for i in range(keys + warm):
                 if cdp is not None and i == warm:
-                    cdp.send("Tracing.start", {"categories": CPU_CATEGORIES})
+                    cdp.send("Tracing.start", {"categories": TRACE_CATEGORIES if trace
+                                               else CPU_CATEGORIES})
                 digit = str((i % 9) + 1)
                 name += digit
                 # Wait in the page without polling it (Playwright's wait_for_selector queries
@@ -209,6 +214,9 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str,
                 while not traced:
                     page.wait_for_timeout(50)  # Playwright hands events over while it waits
             page.close()
+            if trace:
+                import json
+                Path(trace).write_text(json.dumps({"traceEvents": events}))
             return times, main_thread_cpu(events)
         finally:
             stop(process)
@@ -267,10 +275,16 @@ def frames(browser: Any, seconds: float) -> tuple[list[float], int]:
                         window.__changes++;
                 }).observe(document.querySelector('.lrp-nodes'),
                            {subtree: true, attributes: true, attributeFilter: ['data-active']});
-                window.lrpPage.frames.length = 0;
+                // frame times: the page asks for frames only when it has something to show,
+                // so the benchmark's own loop asks for every one (and times it)
+                window.__frames = [];
+                let last = performance.now();
+                const loop = (now) => { window.__frames.push(now - last); last = now;
+                                        requestAnimationFrame(loop); };
+                requestAnimationFrame(loop);
             }""")
             time.sleep(seconds)
-            times = page.evaluate("window.lrpPage.frames.slice()")
+            times = page.evaluate("window.__frames.slice(1)")
             changes = page.evaluate("window.__changes")
             page.close()
             return times, changes
@@ -291,14 +305,16 @@ def row(label: str, rows: list[list[float]], cpu: list[float], rate: float | Non
 
 
 def side_by_side(browser: Any, programs: list[tuple[str, str, str, tuple[str, ...]]],
-                 against: str, rounds: int, keys: int, cpu: bool) -> None:
+                 against: str, rounds: int, keys: int, cpu: bool, trace: str | None = None,
+                 ) -> None:
     """(a) for CMD and for this checkout, in alternating rounds; then both pooled."""
     pooled: dict[tuple[str, str], tuple[list[list[float]], list[float]]] = {}
     for number in range(1, rounds + 1):
         for label, text, machine, extra in programs:
             for who, command in (("before", against), ("after", None)):
-                rows, (times, rate) = keystrokes(browser, text, machine, keys, *extra,
-                                                 cpu=cpu, command=command)
+                rows, (times, rate) = keystrokes(
+                    browser, text, machine, keys, *extra, cpu=cpu, command=command,
+                    trace=f"{trace}.{machine}.{who}{number}.json" if trace else None)
                 kept = pooled.setdefault((label, who), ([], []))
                 kept[0].extend(rows)
                 kept[1].extend(times)
@@ -315,6 +331,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=5.0)
     parser.add_argument("--cpu", action="store_true",
                         help="also the page's main-thread CPU time per keystroke (a trace)")
+    parser.add_argument("--trace", metavar="FILE",
+                        help="with --cpu: save the keystrokes' Chromium trace in FILE (with --against:"
+                             " FILE.MACHINE.WHO-ROUND.json per round), for DevTools' Performance panel")
     parser.add_argument("--against", metavar="CMD",
                         help="measure (a) side by side: alternate with `CMD edit ...`")
     parser.add_argument("--rounds", type=int, default=3, help="rounds of --against")
@@ -343,13 +362,17 @@ def main() -> None:
               f"{'send':>7}{'check':>7}{'update':>8}{'page':>7}{'draw':>7}{'paint':>7}"
               + (f"{'cpu':>7}{'cpu p95':>9}{'quiet':>9}" if args.cpu else ""))
         if args.against:
-            side_by_side(browser, programs, args.against, args.rounds, args.keys, args.cpu)
+            side_by_side(browser, programs, args.against, args.rounds, args.keys, args.cpu,
+                         args.trace)
             browser.close()
             return
         for label, text, machine, extra in programs:
             rows, (cpu, rate) = keystrokes(browser, text, machine, args.keys, *extra,
-                                           cpu=args.cpu)
+                                           cpu=args.cpu, trace=args.trace)
             print(row(label, rows, cpu, rate))
+        if args.trace:
+            browser.close()
+            return
         print()
         print("the server alone: edit -> program message back over the WebSocket (ms, no browser)")
         print(f"{'program':<28}{'edits':>6}{'median':>9}{'p95':>9}")
