@@ -332,8 +332,9 @@ def main() -> None:
     parser.add_argument("--cpu", action="store_true",
                         help="also the page's main-thread CPU time per keystroke (a trace)")
     parser.add_argument("--trace", metavar="FILE",
-                        help="with --cpu: save the keystrokes' Chromium trace in FILE (with --against:"
-                             " FILE.MACHINE.WHO-ROUND.json per round), for DevTools' Performance panel")
+                        help="with --cpu: save the keystrokes' Chromium trace in FILE (with"
+                             " --against: FILE.MACHINE.WHOROUND.json per round, e.g."
+                             " FILE.big.after1.json), for DevTools' Performance panel")
     parser.add_argument("--against", metavar="CMD",
                         help="measure (a) side by side: alternate with `CMD edit ...`")
     parser.add_argument("--rounds", type=int, default=3, help="rounds of --against")
