@@ -129,7 +129,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         self._unwatch: Callable[[], None] | None = None
         self._block_timeout_ms: float | None = None
         self.block_timeout_ms = block_timeout_ms
-        self._changes = self._view_changes = 0
+        self._changes = self._view_changes = 0  # changes but steps (`step_count` counts those)
         self._built_at = self._view_due = -math.inf
         self._start()
         self._report_python_warnings(program_blocks(program))
@@ -301,7 +301,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                         self._break()
                     notices.step_records = None
                     self._busy = False
-                    self._changes += 1  # `_publish(every_s=VIEW_EVERY_S)`, written out
+                    # `_publish(every_s=VIEW_EVERY_S)`, written out (a step is a change)
                     now = wall()
                     if now >= self._view_due:
                         self._build_view(now)
@@ -342,8 +342,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                     if breakpoints.hits:
                         self._break()
                     self._busy = False
-                    self._changes += 1
-                    now = wall()
+                    now = wall()  # `_publish(every_s=VIEW_EVERY_S)`: a step is a change
+
                     if now >= self._view_due:
                         self._build_view(now)
                 if holdings.active:
@@ -430,7 +430,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             self._build_view(now)
 
     def _build_view(self, now: float) -> None:
-        self._view_changes = self._changes
+        self._view_changes = self._changes + self.step_count
         self._built_at = now
         self._view_due = now + VIEW_EVERY_S
         self._view = build_view(self.step_count, self.time(), self.paused, self.program,
@@ -441,7 +441,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         an immutable value, returned at once from any thread. While a step runs on another
         thread it is the view published before it (at most a few ms older than the last
         step's end); between steps it is exact."""
-        if self._view_changes != self._changes and self._lock.acquire(blocking=False):
+        if self._view_changes != self._changes + self.step_count and \
+                self._lock.acquire(blocking=False):
             try:
                 self._build_view(_time.perf_counter())
             finally:
