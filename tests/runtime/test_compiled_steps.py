@@ -173,3 +173,54 @@ def test_a_failing_compiled_block_is_reported_at_its_column_and_cleared_by_a_suc
     assert (failure.line, failure.column) == (1, 44)  # the division
     steps(it, 2)  # a success in between: the failure is reported again
     assert kinds(it) == [Kind.EXCEPTION, Kind.EXCEPTION]
+
+
+def test_slow_compiled_blocks_are_warned_of_in_order_before_what_follows(make):
+    """A compiled step asks whether its blocks were slow once, before anything else can
+    run: each slow block is still warned of, in order, ahead of a later block's failure
+    and of the transition an event fires."""
+    from .test_errors import slow
+
+    it = slow("""
+(machine m
+  (state a (running [work(100)]))
+  (state b)
+  (event one [work(10) or False])
+  (event two [work(700) or False])
+  (event three [work(5) or 1 / 0])
+  (event four [work(600) or True])
+  (on one a -> b) (on two a -> b) (on three a -> b) (on four a -> b t-four))
+(spawn m a)
+""")
+    records: list[Any] = []
+    it.subscribe(records.append)
+    it.step()
+    seen = [(r.kind, getattr(r, "message", "") or getattr(r, "name", "")) for r in records
+            if r.kind in (Kind.SLOW_BLOCK, Kind.EXCEPTION, "transition")]
+    assert seen == [
+        (Kind.SLOW_BLOCK, "slow block: event 'two' took 700 ms (budget 500 ms)"),
+        (Kind.EXCEPTION, "ZeroDivisionError: division by zero (in event 'three')"),
+        (Kind.SLOW_BLOCK, "slow block: event 'four' took 600 ms (budget 500 ms)"),
+        ("transition", "t-four"),
+    ]
+    assert it.active_states() == ["m/b"]
+
+
+def test_a_fast_block_after_a_slow_one_is_not_warned_of(make):
+    from .test_errors import slow
+
+    it = slow("(machine m (state a (running [work(450)])) (event e [work(450) or False])"
+              " (on e a -> a)) (spawn m a)")
+    steps(it, 3)
+    assert kinds(it) == []  # 900 ms in the step, no block over the budget
+
+
+def test_an_update_that_only_moves_lines_compiles_no_step_again(make):
+    it = make(FOLLOWER, log=[], sensor=lambda: 5)
+    steps(it, 2)
+    compiled = dict(it._steps._codes)  # type: ignore[attr-defined]
+    assert compiled
+    for lines in range(1, 4):
+        assert it.update("\n" * lines + FOLLOWER).applied
+        it.step()
+    assert it._steps._codes == compiled  # type: ignore[attr-defined]

@@ -79,16 +79,14 @@ def _positions(code: CodeType) -> set[tuple[int | None, int | None, int | None, 
 
 
 def inline_statements(block: Block) -> tuple[list[ast.stmt], frozenset[str]] | None:
-    """The statements of a block `function_code` accepts, parsed afresh at the block's lines
-    and columns (those of its module code), to be written into a compiled step as they
-    stand, with the names they read; None for any other block. The caller may change
-    the statements: they are its own."""
-    code = block.code
-    parts = [part for part in (code.body, code.tail) if part is not None]
-    if function_code(block) is None or not parts:
+    """The statements of a block `function_code` accepts, parsed afresh from its text at
+    line 1 (moved by the block's first line less one, they stand at its lines and columns,
+    those of its module code), to be written into a compiled step as they stand, with the
+    names they read; None for any other block. The same for every block of the same text
+    (wherever it is): callers copy the statements before they change them."""
+    if function_code(block) is None:
         return None
     statements = ast.parse(block.source.lstrip(), mode="exec").body
-    module = ast.Module(body=statements, type_ignores=[])
-    ast.increment_lineno(module, parts[0].co_firstlineno - 1)
-    names = frozenset(node.id for node in ast.walk(module) if isinstance(node, ast.Name))
+    names = frozenset(node.id for statement in statements for node in ast.walk(statement)
+                      if isinstance(node, ast.Name))
     return statements, names

@@ -23,6 +23,7 @@ from collections.abc import Callable
 from types import CodeType, FunctionType
 from typing import Any
 
+from ..language.positions import shift_code_lines
 from ..language.syntax import Block, Code, State, Transition
 from .block_functions import function_code, inline_statements
 from .evaluator import Evaluator
@@ -65,11 +66,11 @@ class StepCompiler:
             "times": times, "clock_now": times.clock.now,  # `times.now()`, written out
             "first": triggers.first, "judge": triggers.judge, "report": blocks.report,
             "run_kept": blocks.run_kept, "run": blocks.run, "triggers": triggers,
-            "prepare": self.prepare, "failed": self.failed, "overran": self.overran,
+            "prepare": self.prepare, "failed": self.failed, "slow": self.slow,
             # the dict itself (never replaced): are there problems a success could clear?
             "reported": notices.reported,
             # a reading block that took less timer time than this was not slow (the margin
-            # leaves the rounding at the budget's edge to `overran`'s exact sum)
+            # leaves the rounding at the budget's edge to `slow`'s exact sum)
             "BUDGET_S": evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9),
             # the builtins the generated code names (its names may be mangled, see `tree`)
             "type": type, "int": int, "float": float, "KeyError": KeyError,
@@ -78,7 +79,9 @@ class StepCompiler:
         self._mangled = {MANGLE + name: value for name, value in self._shared.items()}
         self._codes: dict[object, CodeType] = {}  # by source: a state's generated code
         self._functions: dict[int, tuple[Code, CodeType | None]] = {}  # by id(block.code)
-        self._inlines: dict[int, tuple[Code, Inline | None]] = {}  # by id(block.code)
+        self._inlines: dict[str, Inline | None] = {}  # by block text
+        #: By source: the generated code parsed, its names mangled, at line 0 (`_scaffold`)
+        self._scaffolds: dict[str, tuple[ast.Module, list[tuple[list[ast.stmt], int]]]] = {}
 
     def prepare(self, instance: Instance) -> StatePlan:
         """The plan of `instance`'s active state in the running version, with its compiled
@@ -113,13 +116,20 @@ class StepCompiler:
         spent = (evaluator.timer() - run[2]) * 1000.0 - evaluator.slept_in(run)
         self._blocks.report(block, path, where, None, error, spent)
 
-    def overran(self, block: Block, path: str, where: str, run: Run, ended: float) -> None:
-        """A reading block that succeeded took more timer time than the budget (`run` is
-        its window, `ended` when it ended): warn if it did so outside lrp.sleep (E5)."""
+    def slow(self, path: str, since: float,
+             blocks: tuple[tuple[Block, str, Run, float, float], ...]) -> float:
+        """Some of `blocks` (reading blocks that succeeded: each with its name, window,
+        start and end, in the order they ran) may have taken more timer time than the
+        budget: warn of each that started at `since` or later and did so outside lrp.sleep
+        (E5). Returns a fresh timer read (observers may have run)."""
         evaluator = self._evaluator
-        spent = (ended - run[2]) * 1000.0 - evaluator.slept_in(run)
-        if spent > evaluator.slow_block_ms:
-            self._blocks.report(block, path, where, None, None, spent)
+        budget_s = evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9)
+        for block, where, run, started, ended in blocks:
+            if started >= since and ended - started > budget_s:
+                spent = (ended - started) * 1000.0 - evaluator.slept_in(run)
+                if spent > evaluator.slow_block_ms:
+                    self._blocks.report(block, path, where, None, None, spent)
+        return evaluator.timer()
 
     def source(self, plan: StatePlan, instance: Instance) -> str:
         """The Python source of `plan`'s step for instances laid out as `instance`."""
@@ -131,14 +141,39 @@ class StepCompiler:
                        self._inline_of)
 
     def _inline_of(self, block: Block) -> Inline | None:
-        """`block_functions.inline_statements(block)`, worked out once per block code (the
-        statements are copied before they are changed)."""
-        known = self._inlines.get(id(block.code))
-        if known is None or known[0] is not block.code:
-            if len(self._inlines) >= MAX_SOURCES:
-                self._inlines = {}
-            known = self._inlines[id(block.code)] = (block.code, inline_statements(block))
-        return known[1]
+        """`block_functions.inline_statements(block)`, worked out once per block text (a
+        block that moved has the same; the statements are copied before they change)."""
+        text = block.source
+        if text in self._inlines:
+            return self._inlines[text]
+        if len(self._inlines) >= MAX_SOURCES:
+            self._inlines = {}
+        known = self._inlines[text] = inline_statements(block)
+        return known
+
+    def _tree(self, writer: _Writer, base: int) -> CodeType:
+        """The code of `writer`'s step with its blocks written out (`writer.inlined`): the
+        generated code without a position, its names mangled (`MANGLE`; parsed once per
+        source), each block's statements at their own lines (less `base`, plus one: the
+        caller moves them) and columns, in their file, reading their variables from the
+        scopes."""
+        scaffold = self._scaffolds.get(writer.source)
+        if scaffold is None:
+            if len(self._scaffolds) >= MAX_SOURCES:
+                self._scaffolds = {}
+            scaffold = self._scaffolds[writer.source] = _scaffold(writer.source)
+        module, holes = scaffold
+        filled: list[tuple[list[ast.stmt], int, int, ast.stmt]] = []
+        try:  # the holes filled, compiled, then emptied again: the scaffold is kept
+            for (body, index), inlined in zip(holes, writer.inlined, strict=True):
+                hole = body[index]
+                statements = _filled(hole, inlined, base)
+                body[index:index + 1] = statements
+                filled.append((body, index, len(statements), hole))
+            return compile(module, writer.filename, "exec", dont_inherit=True)
+        finally:
+            for body, index, count, hole in reversed(filled):
+                body[index:index + count] = [hole]
 
     def _function_of(self, block: Block) -> CodeType | None:
         """`block_functions.function_code(block)`, worked out once per block code."""
@@ -154,14 +189,19 @@ class StepCompiler:
         with the machine's reading blocks bound to its namespace (`reader_namespace`)."""
         writer = self._writer(plan, instance)
         source = writer.source
+        # With blocks written out, the code is kept for their lines relative to the first
+        # one's, and moved to where they are: an edit that moves them costs no compile.
+        base = writer.inlined[0][1] if writer.inlined else 1
         key: object = source if not writer.inlined else (source, writer.filename, *(
-            (text, line, tuple(scopes.items())) for text, line, _, scopes in writer.inlined))
+            (text, line - base, tuple(scopes.items()))
+            for text, line, _, scopes in writer.inlined))
         code = self._codes.get(key)
         if code is None:
             if len(self._codes) >= MAX_SOURCES:
                 self._codes = {}
-            code = self._codes[key] = (writer.tree() if writer.inlined else
+            code = self._codes[key] = (self._tree(writer, base) if writer.inlined else
                                        compile(source, _GENERATED, "exec"))
+        code = shift_code_lines(code, base - 1)
         if writer.inlined:  # its names mangled, beside the names blocks read
             namespace = {**self._evaluator.initial, **self._mangled,
                          **{MANGLE + name: value for name, value in writer.constants.items()}}
@@ -187,7 +227,13 @@ class _Writer:
     Consecutive reading blocks share their timer reads: the one that ends a block starts
     the next (`t<n>`, the start of the next block to run, is `_fresh` while only generated
     code ran since it was read; anything that can run other code, a general check or a
-    report whose observers run, is followed by a fresh read before the next block)."""
+    report whose observers run, is followed by a fresh read before the next block).
+
+    Whether a block that succeeded was slow is not asked after each block but once, before
+    anything else can run (a transition, a report, a general check, the children): if the
+    time since `p` (the first of these blocks' starts, moved on by every fresh read) is
+    within the budget, none was (`_flush`); else `slow` looks at each, in order, so the
+    warnings come where they came before, ahead of whatever follows."""
 
     def __init__(self, plan: StatePlan, chain: tuple[dict[str, Any], ...],
                  states: dict[str, State],
@@ -209,6 +255,8 @@ class _Writer:
         self._clock = 0  # the number of the timer read `t<n>` the next block starts at
         self._fresh = False  # has it been read since anything but generated code ran?
         self._blocks = 0  # reading blocks written
+        #: The blocks written since the last fresh read (key, start, end): not checked yet.
+        self._unchecked: list[tuple[str, str, str]] = []
         self._write()
         self.source = self._text()
 
@@ -224,6 +272,7 @@ class _Writer:
                 return  # an eps: nothing after it runs
         self._general(pending, len(self._plan.checks) - len(pending))
         self._running()
+        self._flush(1)
         self._line(1, "children = instance.children")
         self._line(1, "if children:")
         self._line(2, "generation = triggers.generation")
@@ -274,9 +323,27 @@ class _Writer:
         return f"F{len(self.parts) - 1}"
 
     def _reread(self, indent: int) -> None:
-        """Other code may have run here: the next block starts at a fresh timer read."""
+        """Other code may have run here (after a `_flush`): the next block starts at a
+        fresh timer read."""
         if self._fresh:
-            self._line(indent, f"t{self._clock} = timer()")
+            self._line(indent, f"t{self._clock} = p = timer()")
+
+    def _flush(self, indent: int, now: str | None = None) -> None:
+        """Before other code can run: warn of the blocks not checked yet that were slow
+        (`now`, the last timer read, is the start of the next block unless given)."""
+        if not self._unchecked:
+            return
+        assert self._fresh  # anything else ran after a flush that emptied the list
+        blocks = ", ".join(f"(B{key}, W{key}, w{key}, {start}, {end})"
+                           for key, start, end in self._unchecked)
+        read = f"t{self._clock}" if now is None else now
+        self._line(indent, f"if {read} - p > BUDGET_S:  # one of them may have been slow")
+        self._line(indent + 1, ("" if now is not None else f"{read} = ") +
+                   f"p = slow(path, p, ({blocks},))")
+
+    def _fire(self, indent: int, fire: str) -> None:
+        self._flush(indent)
+        self._line(indent, fire)
 
     # -- checks ----------------------------------------------------------------------------
 
@@ -296,6 +363,8 @@ class _Writer:
         if not checks:
             return
         name = self._constant(f"G{number}", tuple(checks))
+        self._flush(1)
+        self._unchecked = []
         self._line(1, f"transition = first(instance, {name})")
         self._line(1, "if transition is not None:")
         self._line(2, "return fire(instance, transition)")
@@ -309,7 +378,7 @@ class _Writer:
         label = self._constant(f"A{number}", transition.label(self._plan.state.name))
         fire = f"return transit(instance, {target}, {label})"
         if what == EPS:
-            self._line(1, fire)
+            self._fire(1, fire)
             return False
         if what in (ONTIME, ONTIME_VARIABLE):
             self._ontime(number, check, fire)
@@ -324,8 +393,9 @@ class _Writer:
         self._line(2, "elif value is True:")
         self._line(3, "if reported:")
         self._line(4, f"notices.succeeded({name}.span, path)")
-        self._line(3, fire)
+        self._fire(3, fire)
         self._line(2, "else:")
+        self._flush(3)
         self._line(3, f"if judge({name}, instance, W{number}, value):")
         self._line(4, fire)
         self._reread(3)  # a value that is not a boolean was reported
@@ -345,6 +415,7 @@ class _Writer:
             self._line(2, "limit = MISSING")
             self._line(1, "if not ((type(limit) is int or type(limit) is float)"
                           " and 0 <= limit <= 1e300):")
+            self._flush(2)
             self._line(2, f"if first(instance, {self._constant(f'P{number}', (check,))}):")
             self._line(3, fire)
             self._reread(2)
@@ -355,27 +426,28 @@ class _Writer:
         self._line(indent, "frozen = times.frozen_at  # `now()`, written out")
         self._line(indent, "if (clock_now() if frozen is None else frozen) - times.offset - "
                            f"instance.entered_at >= {limit}:")
-        self._line(indent + 1, fire)
+        self._fire(indent + 1, fire)
 
     # -- blocks ----------------------------------------------------------------------------
 
     def _block(self, key: str, block: Block, where: str,
                reads: tuple[tuple[str, int], ...], result: str) -> str:
         """Write out running a reading block as `Evaluator.run_kept` does, the window opened
-        and closed as `BlockGuard` says; a failure or an overrun is reported by `failed` or
-        `overran`. What follows at indent 2 runs after a success, with the block's value
-        in `value` (when `result` names it). Returns the block's name."""
+        and closed as `BlockGuard` says; a failure is reported by `failed`, an overrun by
+        `slow` at the next `_flush`. What follows at indent 2 runs after a success, with the
+        block's value in `value` (when `result` names it). Returns the block's name."""
         name = self._constant(f"B{key}", block)
         self._constant(f"W{key}", where)
         self._constant(f"I{key}", (where, block.span.line, block.span.column))
         if not self._fresh:
-            self._line(1, f"t{self._clock} = timer()")
+            self._line(1, f"t{self._clock} = p = timer()")
+            self._unchecked = []
         start = f"t{self._clock}"
         self._clock += 1
         end = f"t{self._clock}"
         self._blocks += 1
         self._line(1, "try:")
-        self._line(2, f"window = guard.window = (I{key}, path, {start})")
+        self._line(2, f"w{key} = guard.window = (I{key}, path, {start})")
         if not self._inline_block(block, result):
             for variable, depth in reads:
                 self._scope_at(depth)
@@ -385,16 +457,15 @@ class _Writer:
         self._line(2, "if guard.pending and guard.settle():")
         self._line(3, "raise BlockInterrupted  # it struck as the window closed")
         self._line(1, "except (Exception, BlockInterrupted) as error:")
-        self._line(2, f"failed({name}, path, W{key}, error, window)")
-        self._line(2, f"{end} = timer()")
+        self._flush(2, start)  # the blocks before it
+        self._line(2, f"failed({name}, path, W{key}, error, w{key})")
+        self._line(2, f"{end} = p = timer()")
         self._line(1, "except BaseException:  # KeyboardInterrupt, SystemExit: they stop the run")
         self._line(2, "guard.close()")
         self._line(2, "raise")
         self._line(1, "else:")
         self._line(2, f"{end} = timer()")
-        self._line(2, f"if {end} - {start} > BUDGET_S:  # maybe slow: `overran` tells")
-        self._line(3, f"overran({name}, path, W{key}, window, {end})")
-        self._line(3, f"{end} = timer()")
+        self._unchecked.append((key, start, end))
         self._fresh = True
         return name
 
@@ -420,26 +491,6 @@ class _Writer:
         self._line(2, f"{result}INLINE{len(self.inlined)}")
         self.inlined.append((block.source.lstrip(), part.co_firstlineno, statements, scopes))
         return True
-
-    def tree(self) -> CodeType:
-        """The step's code with the blocks written out (`inlined`): the generated code
-        at line 0 with its names mangled (`MANGLE`), each block's statements at their own
-        lines and columns, in their file, reading their variables from the scopes."""
-        module = ast.parse(self.source)
-        for node in ast.walk(module):
-            if isinstance(node, ast.Name):
-                node.id = MANGLE + node.id
-            elif isinstance(node, ast.arg):
-                node.arg = MANGLE + node.arg
-            elif isinstance(node, ast.ExceptHandler) and node.name is not None:
-                node.name = MANGLE + node.name
-            elif isinstance(node, ast.FunctionDef):
-                node.name = MANGLE + node.name
-            if hasattr(node, "lineno"):
-                node.lineno = node.end_lineno = 0  # type: ignore[attr-defined]
-                node.col_offset = node.end_col_offset = 0  # type: ignore[attr-defined]
-        _Splicer(self.inlined).visit(module)
-        return compile(module, self.filename, "exec", dont_inherit=True)
 
     def _call(self, block: Block, result: str) -> None:
         """Call the block's code, its value (None without a final expression) into `result`
@@ -470,39 +521,64 @@ class _Writer:
             return
         name = self._constant("BR", running)
         self._constant("WR", where)
+        self._flush(1)
+        self._unchecked = []
         run = "run_kept" if plan.running_simple else "run"
         self._line(1, f"ok, value = {run}({name}, instance, WR)")
         self._line(1, "if ok and reported:")
         self._line(2, f"notices.succeeded({name}.span, path)")
 
 
-class _Splicer(ast.NodeTransformer):
-    """Puts each block's statements in place of its placeholder (`INLINE<n>`, as an
-    expression statement or the value of an assignment: the block's value), its variables
-    read as `S<depth>[name]`."""
+_HOLE = MANGLE + "INLINE"  # a block's placeholder, `INLINE<n>` mangled
 
-    def __init__(self, inlined: list[tuple[str, int, list[ast.stmt], dict[str, int]]]) -> None:
-        self._inlined = inlined
 
-    def _statements(self, node: ast.expr) -> list[ast.stmt] | None:
-        if not (isinstance(node, ast.Name) and node.id.startswith(MANGLE + "INLINE")):
-            return None
-        _, _, statements, scopes = self._inlined[int(node.id[len(MANGLE + "INLINE"):])]
-        copied = [_Reader(scopes).visit(copy.deepcopy(statement)) for statement in statements]
-        return copied
+def _scaffold(source: str) -> tuple[ast.Module, list[tuple[list[ast.stmt], int]]]:
+    """The generated code of a step, parsed, with every name it binds or reads mangled
+    and no position (-1: a traceback through it shows no line, never one in a block, and
+    moving the code's lines leaves it so), and where each block's placeholder is (the body
+    holding it, its index), in order. Blocks run in a `try` of the function's own body."""
+    module = ast.parse(source)
+    for node in ast.walk(module):
+        if isinstance(node, ast.Name):
+            node.id = MANGLE + node.id
+        elif isinstance(node, ast.arg):
+            node.arg = MANGLE + node.arg
+        elif isinstance(node, ast.ExceptHandler) and node.name is not None:
+            node.name = MANGLE + node.name
+        elif isinstance(node, ast.FunctionDef):
+            node.name = MANGLE + node.name
+        if hasattr(node, "lineno"):
+            node.lineno = node.end_lineno = -1  # type: ignore[attr-defined]
+            node.col_offset = node.end_col_offset = -1  # type: ignore[attr-defined]
+    holes: dict[int, tuple[list[ast.stmt], int]] = {}
+    function = module.body[0]
+    assert isinstance(function, ast.FunctionDef)
+    for statement in function.body:
+        if isinstance(statement, ast.Try):
+            for index, inner in enumerate(statement.body):
+                value = inner.value if isinstance(inner, ast.Expr | ast.Assign) else None
+                if isinstance(value, ast.Name) and value.id.startswith(_HOLE):
+                    holes[int(value.id[len(_HOLE):])] = (statement.body, index)
+    return module, [holes[number] for number in range(len(holes))]
 
-    def visit_Expr(self, node: ast.Expr) -> Any:
-        statements = self._statements(node.value)
-        return node if statements is None else statements
 
-    def visit_Assign(self, node: ast.Assign) -> Any:
-        statements = self._statements(node.value)
-        if statements is None:
-            return node
-        last = statements[-1]
+def _filled(hole: ast.stmt, inlined: tuple[str, int, list[ast.stmt], dict[str, int]],
+            base: int) -> list[ast.stmt]:
+    """What takes the place of a block's placeholder (an expression statement, or the
+    assignment of the block's value): a copy of its statements, moved to its line less
+    `base`, plus one, its variables read as `S<depth>[name]`."""
+    _, line, statements, scopes = inlined
+    copied = ast.Module(body=[copy.deepcopy(statement) for statement in statements],
+                        type_ignores=[])
+    ast.increment_lineno(copied, line - base)
+    reader = _Reader(scopes)
+    moved: list[ast.stmt] = [reader.visit(statement) for statement in copied.body]
+    if isinstance(hole, ast.Assign):
+        last = moved.pop()
         assert isinstance(last, ast.Expr)  # every statement is (`inline_statements`)
-        node.value = last.value
-        return [*statements[:-1], node]
+        moved.append(ast.Assign(targets=hole.targets, value=last.value, lineno=-1,
+                                col_offset=-1, end_lineno=-1, end_col_offset=-1))
+    return moved
 
 
 class _Reader(ast.NodeTransformer):

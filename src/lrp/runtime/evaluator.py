@@ -47,7 +47,8 @@ def locate(error: BaseException, block: Block, filename: str) -> tuple[int, int]
     first, last = block.span.line, block.span.end_line
     while traceback is not None:
         code = traceback.tb_frame.f_code
-        if code.co_filename == filename and first <= traceback.tb_lineno <= last:
+        lineno = traceback.tb_lineno  # None in a compiled step's own code (compiled.py)
+        if code.co_filename == filename and lineno is not None and first <= lineno <= last:
             innermost = traceback
         traceback = traceback.tb_next
     if innermost is None:
