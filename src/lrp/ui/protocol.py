@@ -300,14 +300,35 @@ def decode(raw: str | bytes | None) -> dict[str, Any]:
         raise ProtocolError("bad-json", f"not JSON: {str(error)[:120]}") from None
     if not isinstance(message, dict):
         raise ProtocolError("bad-message", "a message is a JSON object with a 'type'")
-    try:
-        json.dumps(message, ensure_ascii=False).encode("utf-8")
-    except (UnicodeEncodeError, RecursionError):
-        raise ProtocolError("bad-json", "not valid text: a lone surrogate (\\ud800) or "
-                            "nesting too deep") from None
+    if _may_not_be_text(raw):
+        try:
+            json.dumps(message, ensure_ascii=False).encode("utf-8")
+        except (UnicodeEncodeError, RecursionError):
+            raise ProtocolError("bad-json", "not valid text: a lone surrogate (\\ud800) or "
+                                "nesting too deep") from None
     if not isinstance(message.get("type"), str):
         raise ProtocolError("bad-message", "a message needs a 'type' string")
     return message
+
+
+#: Nesting that a message's JSON may reach without being written back to check it.
+SHALLOW = 500
+
+
+def _may_not_be_text(raw: str) -> bool:
+    """Whether a frame that parsed may hold a lone surrogate or nest too deeply to be
+    written: only a `\\u` escape or a surrogate in the frame makes one, and only as
+    many brackets as it has nest. Writing the message back to find out cost as much as
+    parsing it (a 300-state program's edit: 12 kB), for what almost no frame holds."""
+    if "\\u" in raw or raw.count("{") + raw.count("[") >= SHALLOW:
+        return True
+    if raw.isascii():
+        return False
+    try:
+        raw.encode("utf-8")
+    except UnicodeEncodeError:
+        return True
+    return False
 
 
 def field(message: dict[str, Any], name: str, kind: type | tuple[type, ...]) -> Any:
