@@ -16,6 +16,7 @@ import asyncio
 import time
 from collections import deque
 from collections.abc import Callable
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ from ..language.check import check
 from ..language.errors import Diagnostic
 from ..language.incremental import reparse
 from ..language.modules import link
+from ..runtime.records import UpdateResult
 from ..runtime.runner import Runner
 from .files import (
     SaveError,
@@ -154,7 +156,7 @@ class Document:
         if program is not None and run:
             future = self.runner.update(program)
             self._unchecked[version] = (program, seq, author)
-            self._spawn(self._updated(asyncio.wrap_future(future), version))
+            self._when_taken(future, version)
             return
         if program is not None:
             diagnostics = self._diagnostics_of(program)
@@ -215,15 +217,29 @@ class Document:
         if {m.parent for m in modules} - folders - {self.path.resolve().parent}:
             self._rewatch.set()  # a module in a folder not watched yet
 
-    async def _updated(self, done: asyncio.Future[Any], text_version: int) -> None:
-        """Once the run took the text of `text_version`: its `update`, the `program`, then
-        its `check`."""
-        try:
+    def _when_taken(self, future: Future[UpdateResult], text_version: int) -> None:
+        """Answer the text of `text_version` once the run took it (`_updated`): the runner's
+        thread hands its future to the loop in one wake-up (awaiting it in a task took the
+        loop three more turns), and a timer sends the check first when the run is busy in
+        a long step (CHECK_WAIT_S)."""
+        loop = asyncio.get_running_loop()
+        late = loop.call_later(CHECK_WAIT_S, self._finish_checks, text_version)
+
+        def taken(done: Future[UpdateResult]) -> None:  # on the runner's thread, mostly
             try:
-                result = await asyncio.wait_for(asyncio.shield(done), CHECK_WAIT_S)
-            except TimeoutError:  # a long step: the check does not wait for it
-                self._finish_checks(text_version)
-                result = await done
+                loop.call_soon_threadsafe(self._updated, done, text_version, late)
+            except RuntimeError:  # the loop has closed: no page to tell
+                pass
+
+        future.add_done_callback(taken)
+
+    def _updated(self, done: Future[UpdateResult], text_version: int,
+                 late: asyncio.TimerHandle) -> None:
+        """The run took the text of `text_version`: its `update`, the `program`, then (once
+        the pages' senders have sent those) its `check`."""
+        late.cancel()
+        try:
+            result = done.result()
         except RuntimeError:  # the run has ended
             self._finish_checks(text_version)
             return
@@ -232,10 +248,10 @@ class Document:
         self.last_update = update_message(result, program_version, text_version)
         self._send(self.last_update, None, None)
         self.send_program()
-        # The pages' senders were woken by those two messages: let them send before the
-        # check runs (a few ms for 300 states, which the diagram would wait for otherwise).
-        await asyncio.sleep(0)
-        self._finish_checks(text_version)
+        # The pages' senders were woken by those two messages (their turns are queued
+        # first): they send before the check runs, a few ms for 300 states, which the
+        # diagram would wait for otherwise.
+        asyncio.get_running_loop().call_soon(self._finish_checks, text_version)
 
     def send_program(self) -> None:
         """Send `program` to every page when the running program changed."""
