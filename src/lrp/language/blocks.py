@@ -233,24 +233,29 @@ def block_warnings(block: Block, source: str) -> list[tuple[str, int, int]]:
     return found
 
 
-def program_blocks(program: Program) -> list[Block]:
-    """Every block of the program, in no particular order."""
+def program_blocks(program: Program, *, states: bool = True) -> list[Block]:
+    """Every block of the program, in no particular order (without the states' blocks when
+    `states` is false)."""
     found = [var.init for var in program.variables]
     for machine in program.all_machines():
-        found.extend(machine_blocks(machine, nested=False))
+        found.extend(machine_blocks(machine, nested=False, states=states))
     return found
 
 
-def machine_blocks(machine: Machine, *, nested: bool = True) -> list[Block]:
-    """The blocks of a machine (of its nested machines too, with `nested`)."""
+def machine_blocks(machine: Machine, *, nested: bool = True, states: bool = True
+                   ) -> list[Block]:
+    """The blocks of a machine (of its nested machines too, with `nested`; without its
+    states' blocks when `states` is false)."""
     found = [var.init for var in machine.variables]
     found.extend(event.block for event in machine.events)
     found.extend(t.trigger for t in machine.transitions if isinstance(t.trigger, Block))
-    for state in machine.states:
-        found.extend(state_blocks(state))
-        if nested:
-            for inner in state.machines:
-                found.extend(machine_blocks(inner))
+    if states or nested:
+        for state in machine.states:
+            if states:
+                found.extend(state_blocks(state))
+            if nested:
+                for inner in state.machines:
+                    found.extend(machine_blocks(inner, states=states))
     return found
 
 

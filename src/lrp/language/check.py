@@ -14,10 +14,11 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-from .blocks import block_warnings, program_blocks
+from .blocks import block_warnings, program_blocks, state_blocks
 from .errors import Codes, Diagnostic, Span
+from .positions import origin
 from .suggest import MAX_LISTED, Names, closest, did_you_mean, listing
-from .syntax import Event, Machine, Program, Spawn, State, Transition
+from .syntax import Block, Event, Machine, Program, Spawn, State, Transition
 
 __all__ = ["MAX_LISTED", "check", "closest", "did_you_mean", "listing"]
 
@@ -57,6 +58,9 @@ class _SpawnSite:
     start: str | None = None
 
 
+_NONE_NESTED: dict[str, Machine] = {}  # the machines nested in a state that has none
+
+
 def _first_by_name(machines: tuple[Machine, ...] | list[Machine]) -> dict[str, Machine]:
     found: dict[str, Machine] = {}
     for machine in machines:
@@ -89,8 +93,7 @@ class _Checker:
         self._index()
         used: set[tuple[str, str]] = set()
         for machine in self.machines:
-            for transition in machine.transitions:
-                self._transition(machine, transition, used)
+            self._transitions(machine, used)
         sites = list(self._spawn_sites())
         for site in sites:
             self._spawn(site)
@@ -102,9 +105,9 @@ class _Checker:
     def _python_warnings(self) -> None:
         """Python's own compile warnings in blocks (``invalid decimal literal``), where
         Python points."""
-        for block in program_blocks(self.program):
+        for block in _warned_blocks(self.program):
             source = self.program.source_of(block.span)  # a module's block: its file's text
-            if block.code.warnings and source is not None:
+            if source is not None:
                 for message, line, column in block_warnings(block, source):
                     self.report("warning", f"Python {message} in block",
                                 Span(line, column, line, column + 1, block.span.file),
@@ -127,8 +130,9 @@ class _Checker:
             for var in machine.variables:
                 self.variable_owner.setdefault(var.name, machine)
             for state in machine.states:
-                self.nested.setdefault(
-                    (machine.path, state.name), _first_by_name(state.machines))
+                if state.machines:  # the rest read as _NONE_NESTED
+                    self.nested.setdefault(
+                        (machine.path, state.name), _first_by_name(state.machines))
 
     # -- reporting -------------------------------------------------------------------------
 
@@ -205,7 +209,7 @@ class _Checker:
         """The machine `name` means in a spawn in `owner`'s onentry: nested in the state,
         nested in an enclosing state, then a top-level machine (innermost wins)."""
         for key in self._owners(owner):
-            found = self.nested[key].get(name)
+            found = self.nested.get(key, _NONE_NESTED).get(name)
             if found is not None:
                 return found
         return self.top.get(name)
@@ -215,12 +219,24 @@ class _Checker:
         key = None if owner is None else (owner[0].path, owner[1].name)
         found = self.spawnable_names.get(key)
         if found is None:
-            names = [name for place in self._owners(owner) for name in self.nested[place]]
+            names = [name for place in self._owners(owner)
+                     for name in self.nested.get(place, _NONE_NESTED)]
             found = Names(names + [machine.name for machine in self.program.machines])
             self.spawnable_names[key] = found
         return found
 
     # -- transitions -----------------------------------------------------------------------
+
+    def _transitions(self, machine: Machine, used: set[tuple[str, str]]) -> None:
+        """Every transition of `machine` (`_transition`), the usual case in one tight loop:
+        both ends declared and a trigger that names nothing."""
+        declared = self.states[machine.path].declared
+        for transition in machine.transitions:
+            source = transition.source
+            if ((source is None or source in declared) and transition.target in declared
+                    and not isinstance(transition.trigger, str)):
+                continue
+            self._transition(machine, transition, used)
 
     def _transition(
         self, machine: Machine, transition: Transition, used: set[tuple[str, str]]
@@ -354,12 +370,19 @@ class _Checker:
     # -- reachability ----------------------------------------------------------------------
 
     def _reachability(self, sites: list[_SpawnSite]) -> None:
-        reached = self._reached(sites)
+        reached: dict[str, set[str]] = {}  # the reached states, by machine path
+        for path, name in self._reached(sites):
+            found = reached.get(path)
+            if found is None:
+                reached[path] = {name}
+            else:
+                found.add(name)
         spawned = {site.intended.path for site in sites if site.intended is not None}
         for machine in self.machines:
             if not machine.states:
                 continue
-            if not any((machine.path, state.name) in reached for state in machine.states):
+            names = reached.get(machine.path)
+            if not names:  # (only declared states are ever reached)
                 if machine.path not in spawned:
                     self.report(
                         "warning", f"machine '{machine.name}' is never spawned",
@@ -368,7 +391,7 @@ class _Checker:
                     )
                 continue  # spawned only from unreachable places: reported there
             for state in machine.states:
-                if (machine.path, state.name) not in reached:
+                if state.name not in names:
                     self.report(
                         "warning", f"unreachable state '{state.name}' in machine "
                         f"'{machine.name}'", self.name_span(state),
@@ -400,9 +423,13 @@ class _Checker:
                 if key in reached:
                     continue
                 reached.add(key)
-                pending.extend(inner.get(key, ()))
+                if key in inner:
+                    pending.extend(inner[key])
                 path = key[0]
-                work.extend((path, target) for target in edges.get(key, ()))
+                targets = edges.get(key)
+                if targets is not None:
+                    for target in targets:
+                        work.append((path, target))
                 if path not in entered:
                     entered.add(path)
                     work.extend((path, target) for target in wildcards.get(path, ()))
@@ -414,17 +441,28 @@ class _Checker:
         edges: dict[tuple[str, str], list[str]] = {}
         wildcards: dict[str, list[str]] = {}
         for machine in self.machines:
-            names = self.states[machine.path]
+            path = machine.path
+            names = self.states[path]
+            declared = names.declared
             for transition in machine.transitions:
-                target = names.closest(transition.target)
-                if target is None:
-                    continue
+                target: str | None = transition.target
+                if target not in declared:
+                    target = names.closest(transition.target)
+                    if target is None:
+                        continue
                 if transition.kind == "wildcard":
-                    wildcards.setdefault(machine.path, []).append(target)
+                    wildcards.setdefault(path, []).append(target)
                     continue
-                source = None if transition.source is None else names.closest(transition.source)
+                source = transition.source
+                if source is not None and source not in declared:
+                    source = names.closest(source)
                 if source is not None:
-                    edges.setdefault((machine.path, source), []).append(target)
+                    key = (path, source)
+                    targets = edges.get(key)
+                    if targets is None:
+                        edges[key] = [target]
+                    else:
+                        targets.append(target)
         return edges, wildcards
 
     def _unused_events(self, used: set[tuple[str, str]]) -> None:
@@ -437,6 +475,26 @@ class _Checker:
                         "no transition of this machine or of a machine nested in it uses it",
                         code=Codes.UNUSED_EVENT,
                     )
+
+
+def _warned_blocks(program: Program) -> list[Block]:
+    """The blocks of `program` that Python gave compile warnings for. The bulk of them, the
+    states', is looked at in the states as the parser built them (`origin`: the warnings
+    are the same in a moved copy), so that a state a re-parse moved to another line is not
+    moved in full just to find that its blocks have none; only a warned one is read moved."""
+    found = [block for block in program_blocks(program, states=False)
+             if block.code.warnings]
+    for machine in program.all_machines():
+        for state in machine.states:
+            built = origin(state)
+            running, onexit = built.running, built.onexit
+            if (running is None or not running.code.warnings) and \
+                    (onexit is None or not onexit.code.warnings) and \
+                    not any(isinstance(item, Block) and item.code.warnings
+                            for item in built.onentry):
+                continue
+            found.extend(block for block in state_blocks(state) if block.code.warnings)
+    return found
 
 
 def _spawn_hint(machine: Machine, places: dict[str, _Place | None]) -> str:

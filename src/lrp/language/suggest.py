@@ -52,11 +52,13 @@ def _deletions(name: str) -> set[str]:
 class Names:
     """Declared names, in declaration order, indexed for lookup and suggestions."""
 
-    __slots__ = ("_by_deletion", "_listing", "_set", "_suggested", "names")
+    __slots__ = ("_by_deletion", "_listing", "_set", "_suggested", "declared", "names")
 
     def __init__(self, names: Iterable[str]) -> None:
         self.names: tuple[str, ...] = tuple(dict.fromkeys(names))
         self._set = frozenset(self.names)
+        #: The names as a set, for a membership test in a loop without a method call.
+        self.declared: frozenset[str] = self._set
         self._by_deletion: dict[str, list[str]] | None = None
         self._suggested: dict[str, str | None] = {}
         self._listing: str | None = None
