@@ -553,8 +553,11 @@ def _edited(before: tuple[State, ...], after: tuple[State, ...]
     nodes), which compare equal: a split or an insertion in a machine of 2,000 states
     compares only the states around the edit one by one."""
     start = next(compress(count(), map(is_not, before, after)), min(len(before), len(after)))
-    end = 0
     limit = min(len(before), len(after)) - start
+    # from the end: the same nodes first (in C: an edit that moved no line left them all
+    # as they were), then moved copies of the same nodes
+    end = min(next(compress(count(), map(is_not, reversed(before), reversed(after))), limit),
+              limit)
     while end < limit and same_node(before[-1 - end], after[-1 - end]):
         end += 1
     return before[start:len(before) - end], after[start:len(after) - end]
