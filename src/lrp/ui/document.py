@@ -138,7 +138,7 @@ class Document:
         author, with `in_reply_to`, and to everyone else without): at once when the text
         does not parse (or is not run); otherwise once the run has taken the update, after
         its `update` and `program` (or after CHECK_WAIT_S, when the run is busy in a long
-        step): the semantic check of a 300-state program takes a few ms, which the
+        step): the semantic check of a 300-state program takes about 1 ms, which the
         keystroke's diagram no longer waits for."""
         program: Program | None = None
         diagnostics: list[dict[str, Any]] = []
@@ -249,7 +249,7 @@ class Document:
         self._send(self.last_update, None, None)
         self.send_program()
         # The pages' senders were woken by those two messages (their turns are queued
-        # first): they send before the check runs, a few ms for 300 states, which the
+        # first): they send before the check runs, about 1 ms for 300 states, which the
         # diagram would wait for otherwise.
         asyncio.get_running_loop().call_soon(self._finish_checks, text_version)
 
