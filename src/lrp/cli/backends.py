@@ -85,7 +85,7 @@ def _simulator(options: RunOptions, plot: Path | None) -> BackendChoice:
     world = simulated.choose_world(options.sim_world, options.world_file)
     backend = simulated.SimBackend(
         world, seed=options.seed or 0, noise=options.noise or options.seed is not None,
-        plot=plot,
+        plot=plot, labels=plot is not None,  # the labels are only ever drawn
         # A bounded run that is plotted keeps every sample; any other is bounded in memory.
         whole_trajectory=plot is not None and (
             options.ticks is not None or options.duration is not None

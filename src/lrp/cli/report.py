@@ -3,7 +3,9 @@ interpreter's records (`Record`, `Notification`, `UpdateResult`) through `subscr
 
 Each line is written and flushed as it comes, unless the output is batched (`batch()`, for a
 run that never waits, whose output no terminal shows): lines are then gathered and written
-together by a `Flusher`, every `FLUSH_EVERY_S` and when the batch ends."""
+together by a `Flusher`, every `FLUSH_EVERY_S` and when the batch ends. A batched line is
+gathered without a lock (a deque's append is atomic; the writer takes the lines out one by
+one, in order), since a ``--speed max`` run gathers one for most of its steps."""
 
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ import json
 import re
 import sys
 import threading
+from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any, Protocol, TextIO
@@ -41,6 +44,18 @@ def stamp(time_ms: float) -> str:
     return f"[{time_ms / 1000.0:8.3f} s]"
 
 
+def _taken(pending: deque[str]) -> list[str]:
+    """The lines gathered in `pending`, taken out in order (other threads may still be
+    adding to it: what they add later stays for the next take)."""
+    lines = []
+    take = pending.popleft
+    while True:
+        try:
+            lines.append(take())
+        except IndexError:
+            return lines
+
+
 def interactive(stream: TextIO) -> bool:
     """Whether `stream` is a terminal (someone reads it as it is written)."""
     try:
@@ -60,7 +75,7 @@ class Log:
         self.verbosity = verbosity
         self.failed: OSError | None = None  # the stream could not be written: log no more
         self._lock = threading.Lock()  # the slow-block watchdog writes from its thread
-        self._pending: list[str] | None = None  # batched: the lines not written yet
+        self._pending: deque[str] | None = None  # batched: the lines not written yet
 
     @property
     def record_kinds(self) -> frozenset[str]:
@@ -117,9 +132,15 @@ class Log:
     def write(self, line: str) -> None:
         if self.failed is not None:
             return
+        pending = self._pending
+        if pending is not None:  # batched: gathered without a lock (see the module)
+            pending.append(line)
+            if self._pending is pending:
+                return  # the next flush writes it
+            # the batch ended meanwhile, maybe after its lines were written: write the rest
         with self._lock:
-            if self._pending is not None:
-                self._pending.append(line)
+            if pending is not None:
+                self._write(pending)
             else:
                 self._put(line + "\n")
 
@@ -127,17 +148,21 @@ class Log:
         """Gather lines from now on (written by `flush`); off: write what is gathered,
         then each line as it comes again."""
         with self._lock:
-            pending, self._pending = self._pending, [] if on else None
+            pending, self._pending = self._pending, deque() if on else None
             if pending:
-                self._put("".join(line + "\n" for line in pending))
+                self._write(pending)
 
     def flush(self) -> None:
         """Write the lines gathered so far (batched), in one write and one flush."""
         with self._lock:
             pending = self._pending
             if pending:
-                self._pending = []
-                self._put("".join(line + "\n" for line in pending))
+                self._write(pending)
+
+    def _write(self, pending: deque[str]) -> None:  # with the lock held
+        lines = _taken(pending)
+        if lines:
+            self._put("".join(line + "\n" for line in lines))
 
     def _put(self, text: str) -> None:  # with the lock held
         if self.failed is not None:
@@ -167,7 +192,7 @@ class Trace:
         self.name = name
         self.problem: str | None = None
         self._lock = threading.Lock()  # the slow-block watchdog traces from its thread
-        self._pending: list[str] | None = None  # batched: the lines not written yet
+        self._pending: deque[str] | None = None  # batched: the lines not written yet
 
     def __call__(self, record: Any) -> None:
         if type(record) is Record:  # most of them: their own JSON text, written out
@@ -207,29 +232,39 @@ class Trace:
         self._line(_encode(data) + "\n")
 
     def _line(self, line: str) -> None:
+        if self.problem is not None:
+            return
+        pending = self._pending
+        if pending is not None:  # batched: gathered without a lock (see the module)
+            pending.append(line)
+            if self._pending is pending:
+                return  # the next flush writes it
+            # the batch ended meanwhile, maybe after its lines were written: write the rest
         with self._lock:
-            if self.problem is not None:
-                return
-            if self._pending is not None:
-                self._pending.append(line)
-                return
-            self._put(line)
+            if pending is not None:
+                self._write(pending)
+            else:
+                self._put(line)
 
     def batch(self, on: bool = True) -> None:
         """Gather lines from now on (written by `flush`); off: write what is gathered,
         then each line as it comes again."""
         with self._lock:
-            pending, self._pending = self._pending, [] if on else None
+            pending, self._pending = self._pending, deque() if on else None
             if pending:
-                self._put("".join(pending))
+                self._write(pending)
 
     def flush(self) -> None:
         """Write the lines gathered so far (batched), in one write and one flush."""
         with self._lock:
             pending = self._pending
             if pending:
-                self._pending = []
-                self._put("".join(pending))
+                self._write(pending)
+
+    def _write(self, pending: deque[str]) -> None:  # with the lock held
+        lines = _taken(pending)
+        if lines:
+            self._put("".join(lines))
 
     def _put(self, text: str) -> None:  # with the lock held
         if self.problem is not None:

@@ -55,6 +55,11 @@ def choose_world(sim_world: str | None, world_file: str | None) -> World:
         raise BackendError(f"error: {error}") from None
 
 
+@wants()
+def _unheard(record: RunEvent) -> None:
+    """The records of a run whose trajectory is not labelled: none is wanted."""
+
+
 def make_fleet(world: World, robots: int) -> Any:
     """`robots` robots in `world` (an `lrp.sim.fleet.Fleet`), for ``lrp sim-node``."""
     from ..sim.fleet import Fleet
@@ -69,9 +74,11 @@ class SimBackend:
     """One `lrp.sim.Simulation`: its devices as bindings, its clock as interpreter time.
 
     After every step the world advances by the step's dt; its trajectory samples are
-    labelled with the active states of the root instances; `close()` writes the ``--plot``
-    PNG. The trajectory is bounded (see `lrp.sim.trajectory`) unless `whole_trajectory`
-    (a bounded run that is plotted keeps every sample).
+    labelled with the active states of the root instances (unless `labels` is false: a run
+    whose trajectory nobody draws, `lrp run` without ``--plot``, hears no record at all);
+    `close()` writes the ``--plot`` PNG. The trajectory is bounded (see
+    `lrp.sim.trajectory`) unless `whole_trajectory` (a bounded run that is plotted keeps
+    every sample).
     """
 
     def __init__(
@@ -82,6 +89,7 @@ class SimBackend:
         noise: bool = False,
         plot: Path | None = None,
         whole_trajectory: bool = False,
+        labels: bool = True,
     ) -> None:
         self.world = world
         self.whole_trajectory = whole_trajectory
@@ -93,6 +101,9 @@ class SimBackend:
         #: After every step (`RobotBackend.after_step`): the simulation's own `advance` once
         #: it is built, so a step costs no call of this backend's.
         self.after_step: Callable[[float], None] = self._not_set_up
+        #: What the run's records go to (`RobotBackend.on_record`): the labelling, or
+        #: nothing (an observer that wants no kind is never called).
+        self.on_record: Callable[[RunEvent], None] = self._label if labels else _unheard
 
     def setup(self) -> None:
         """Build the simulation (the world's floor and obstacle maps)."""
@@ -126,7 +137,7 @@ class SimBackend:
         return self.simulation.bindings()
 
     @wants("transition", "enter", "spawn", "stop", "restart", "update")
-    def on_record(self, record: RunEvent) -> None:
+    def _label(self, record: RunEvent) -> None:
         """Label the trajectory with the active states of the root instances, from the
         moment a transition is taken (so a blocking ``lrp.sleep`` in the target's onentry
         counts for the target). The label is rebuilt only when a root's state changes:

@@ -279,11 +279,11 @@ class Runner:
                 self._publish()
             commands = self._commands
             # `free`: the pacing never waits (``--speed max``); it changes only by a command
-            free: bool = getattr(self.pacing, "free", False)
+            free = self._free()
             while True:
                 if not commands.empty():  # the usual case between two steps: none queued
                     self._apply_commands()
-                    free = getattr(self.pacing, "free", False)
+                    free = self._free()
                 if self._stopping:
                     reason = self._stop_reason
                 else:
@@ -296,7 +296,11 @@ class Runner:
                 if interpreter is None or self._paused:
                     self._publish()
                     self._wait(IDLE_WAKE_S)  # applies the commands that come meanwhile
-                    free = getattr(self.pacing, "free", False)
+                    free = self._free()
+                    continue
+                if free and self.should_stop is None and self.between_steps is None and \
+                        self._before_step is None:
+                    self._run_free(interpreter)  # until a command comes or a breakpoint
                     continue
                 # `tick()`: `step()` without its StepRecord, which nobody reads here
                 self._take_step(interpreter, interpreter.tick)
@@ -304,13 +308,45 @@ class Runner:
                     wait = self.pacing.pace(self.backend.clock.now())
                     if wait > 0:
                         self._wait(wait)
-                    free = getattr(self.pacing, "free", False)  # commands applied meanwhile
+                    free = self._free()  # commands applied meanwhile
         finally:
             self._stopping = True
             with self._submitting:
                 self._ended.set()
             self._publish()
             self._fail_pending()
+
+    def _free(self) -> bool:
+        """Whether the pacing never waits (``--speed max``, a manual clock): read again
+        after every command, since `set_delay` and `set_speed` change it."""
+        return bool(getattr(self.pacing, "free", False))
+
+    def _run_free(self, interpreter: Interpreter) -> None:
+        """Steps of a run that nothing paces, asks before each step or runs between steps
+        (``lrp run --speed max`` without ``--ticks``, ``--duration`` or ``--watch``), as
+        `_take_step` takes them, until a command is queued (`stop()` among them) or a
+        breakpoint pauses the run: the same loop with what never changes in it read once,
+        since each line counts here."""
+        empty, tick, wall = self._commands.empty, interpreter.tick, self._wall
+        after_step, step_ms = self.backend.after_step, self.step_ms
+        while empty():
+            self._step_started = started = wall()
+            try:
+                tick()  # `step()` without its StepRecord, which nobody reads here
+            finally:
+                self._step_started = None
+            if self._hit:  # the interpreter paused itself (a breakpoint)
+                self._hit = False
+                self._follow_pause(interpreter)
+            self.steps += 1
+            after_step(step_ms)
+            if self._paused:
+                self._publish()  # the exact view
+                return
+            if started - self._looked_at >= VIEW_LOOK_S:  # as `_take_step`
+                self._looked_at = started
+                if self._view.run is not interpreter.last_view():
+                    self._publish(fresh=False)
 
     def _heard(self, event: RunEvent) -> None:
         """Everything the interpreter tells its subscribers: to the feed; a breakpoint
