@@ -8,11 +8,12 @@ Three kinds, each written as text the same way everywhere (API, `lrp run --break
   (``*->target``: any transition into that state, a wildcard's among them);
 - a notification of a kind: ``notification:exception``.
 
-The interpreter feeds every record to `Breakpoints.observe` while a step runs; hits are
-kept until the end of the step, when the interpreter emits one ``breakpoint`` record per hit
-and pauses. After a live update, breakpoints follow the update's renames
-(`breakpoint_moves`); those whose target no longer exists are dropped (the interpreter
-reports each with a notification).
+While there are breakpoints, the interpreter feeds the records that can hit one to
+`Breakpoints.observe` (subscribed only then: a run without breakpoints needs no record for
+them, and calls nothing per record); hits are kept until the end of the step, when the
+interpreter emits one ``breakpoint`` record per hit and pauses. After a live update,
+breakpoints follow the update's renames (`breakpoint_moves`); those whose target no longer
+exists are dropped (the interpreter reports each with a notification).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import Any
 
 from ..language.check import did_you_mean
 from ..language.syntax import Program
@@ -116,12 +118,21 @@ class Breakpoints:
 
     def __init__(self, program: Callable[[], Program]) -> None:
         self._program = program
+        self._subscribe: Callable[[Any], Callable[[], None]] | None = None
+        self._unsubscribe: Callable[[], None] | None = None
         self._lock = threading.Lock()
         self._all: tuple[Breakpoint, ...] = ()
         self._states: frozenset[str] = frozenset()
         self._names: frozenset[str] = frozenset()
         self._kinds: frozenset[str] = frozenset()
         self.hits: list[Hit] = []  # this step's, taken by the interpreter at its end
+
+    def attach(self, subscribe: Callable[[Any], Callable[[], None]]) -> None:
+        """Have `observe` hear the run's records through `subscribe` (the interpreter's
+        `Notices.subscribe`) whenever there are breakpoints, and only then."""
+        with self._lock:
+            self._subscribe = subscribe
+            self._listen()
 
     # -- changing them --------------------------------------------------------------------
 
@@ -185,6 +196,17 @@ class Breakpoints:
         self._states = frozenset(b.target for b in breakpoints if b.kind == STATE)
         self._names = frozenset(b.target for b in breakpoints if b.kind == TRANSITION)
         self._kinds = frozenset(b.target for b in breakpoints if b.kind == NOTIFICATION)
+        self._listen()
+
+    def _listen(self) -> None:  # with the lock held
+        """Subscribe `observe` while there are breakpoints, unsubscribe it once none is."""
+        if self._subscribe is None:
+            return
+        if self._all and self._unsubscribe is None:
+            self._unsubscribe = self._subscribe(self.observe)
+        elif not self._all and self._unsubscribe is not None:
+            self._unsubscribe()
+            self._unsubscribe = None
 
     # -- reading them ---------------------------------------------------------------------
 

@@ -120,7 +120,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         self.breakpoints = Breakpoints(lambda: self.program)
         # what `step()` does, and `tick()` itself (an attribute: no method call on the way)
         self._take_step, self.tick = self._stepper()  # type: ignore[method-assign]
-        self._notices.subscribe(self.breakpoints.observe)
+        self.breakpoints.attach(self._notices.subscribe)  # heard while there are some
         for spec in breakpoints:  # before the start too: a start state can be hit
             self.breakpoints.add(spec)
         for subscriber in subscribers:  # before the start, so they see its records too

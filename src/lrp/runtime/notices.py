@@ -12,6 +12,7 @@ flood. Slow-block warnings stay reported until the program changes.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable, Iterable
 from typing import Any, TypeVar
 
@@ -80,6 +81,7 @@ class Notices:
     def __init__(self, now: Callable[[], float]) -> None:
         self._now = now
         self._subscriptions: tuple[tuple[Observer, frozenset[str] | None], ...] = ()
+        self._subscribing = threading.Lock()  # (un)subscribing may come from any thread
         self._routes: dict[str, tuple[Observer, ...]] = dict.fromkeys(EVENT_KINDS, ())
         #: The kinds no subscriber hears: a record of one needs making only for a step's
         #: record (`step_records`), so the run need not build it at all.
@@ -96,12 +98,15 @@ class Notices:
         if kinds is None:
             kinds = getattr(callback, "record_kinds", None)
         subscription = (callback, None if kinds is None else frozenset(kinds))
-        self._subscriptions = (*self._subscriptions, subscription)
-        self._reroute()
+        with self._subscribing:
+            self._subscriptions = (*self._subscriptions, subscription)
+            self._reroute()
 
         def unsubscribe() -> None:
-            self._subscriptions = tuple(s for s in self._subscriptions if s is not subscription)
-            self._reroute()
+            with self._subscribing:
+                self._subscriptions = tuple(s for s in self._subscriptions
+                                            if s is not subscription)
+                self._reroute()
 
         return unsubscribe
 
