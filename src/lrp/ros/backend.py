@@ -70,12 +70,10 @@ class RosClock:
         now = self.now()
         if now >= target_ms:
             return
-        failure = getattr(self._transport, "failure", _no_failure)
+        transport = self._transport
         seen, since, warned = now, self._wall(), False
         while now < target_ms:
-            problem = failure()
-            if problem is not None:
-                raise BackendError(problem)
+            check_transport(transport)
             self._pause(POLL_S)
             now = self.now()
             if now != seen:
@@ -98,8 +96,15 @@ class RosClock:
                 "Ctrl-C or SIGTERM stops the run")
 
 
-def _no_failure() -> str | None:
-    return None
+def check_transport(transport: Any) -> None:
+    """Raise `BackendError` when `transport` says its node hears nothing any more (ROS 2:
+    its spin thread died; a transport without `failure()` never does): the run ends, and
+    says why."""
+    failure = getattr(transport, "failure", None)
+    if failure is not None:
+        problem = failure()
+        if problem is not None:
+            raise BackendError(problem)
 
 
 class RosPacer:
@@ -183,11 +188,7 @@ class RosBackend:
         pass
 
     def after_step(self, dt_ms: float) -> None:
-        failure = getattr(self.transport, "failure", None)
-        if failure is not None:
-            problem = failure()
-            if problem is not None:  # the node hears nothing more: end the run, say why
-                raise BackendError(problem)
+        check_transport(self.transport)  # the node hears nothing more: end the run, say why
 
     def summary(self) -> list[tuple[str, str]]:
         if self.ros is None:
