@@ -177,3 +177,104 @@ for _ in range(n % 300):
     before = it.variables()["n"]
     it.step()
     assert it.variables()["n"] >= before
+
+
+# -- interrupts that Python swallows --------------------------------------------------------
+
+SWALLOWED = """
+(machine m (state s (running [
+spin_in_python()
+after.set()
+while True:
+    pass])))
+(spawn m s)
+"""
+
+
+class Swallowing:
+    """Runs, inside the block, code in which Python itself swallows an exception raised
+    there (reports it to `sys.unraisablehook` instead): a finalizer, or a gc callback,
+    that spins until the interrupt lands in it."""
+
+    def __init__(self, where: str) -> None:
+        self.where = where
+        self.inside = threading.Event()
+        self.thread = 0
+
+    def __call__(self) -> None:
+        self.thread = threading.get_ident()
+        if self.where == "finalizer":
+            spinner = self.Spinner(self.inside)
+            del spinner  # its __del__ runs here, inside the block
+        else:
+            gc.callbacks.append(self.callback)
+            try:
+                gc.collect()  # the callback runs here, inside the block
+            finally:
+                gc.callbacks.remove(self.callback)
+
+    def callback(self, phase: str, info: object) -> None:
+        if phase == "stop" and threading.get_ident() == self.thread:
+            self.spin()
+
+    def spin(self) -> None:
+        self.inside.set()
+        while True:
+            pass
+
+    class Spinner:
+        def __init__(self, inside: threading.Event) -> None:
+            self.inside = inside
+
+        def __del__(self) -> None:
+            self.inside.set()
+            while True:
+                pass
+
+
+@pytest.mark.parametrize("where", ["finalizer", "gc callback"])
+def test_an_interrupt_python_swallows_in_the_block_is_delivered_again(where, monkeypatch):
+    """The interrupt lands in a finalizer or a gc callback running inside the block: Python
+    swallows it there (an "Exception ignored" report, which must not reach the process's
+    unraisable hook: pytest fails a test on one), the block goes on, and the next
+    interrupt() reaches it."""
+    unraisable: list[object] = []
+    monkeypatch.setattr(sys, "unraisablehook", unraisable.append)
+    swallowing, after = Swallowing(where), threading.Event()
+    it = lrp.Interpreter(SWALLOWED, {"spin_in_python": swallowing, "after": after},
+                         clock=lrp.ManualClock())
+    results: list[lrp.StepRecord] = []
+    thread = step_in_thread(it, results)
+    while not swallowing.inside.wait(0.01):
+        assert thread.is_alive(), "the step ended without running the block"
+    assert it.interrupt() is not None  # lands in the finalizer or callback: swallowed
+    while not after.wait(0.01):
+        assert thread.is_alive()
+    assert it.interrupt() is not None  # the block goes on in its loop: delivered again
+    thread.join(30)
+    assert not thread.is_alive()
+    assert len(interrupted(it)) == 1 and results[0].records[-1].kind == "interrupted"
+    assert unraisable == []
+    assert it.interrupt() is None  # nothing runs between steps
+
+
+def test_a_second_interrupt_waits_while_the_first_has_not_been_raised():
+    """An interrupt on its way (delivered, not yet raised: the block is inside C) is not
+    delivered twice; once it is raised it ends the block as usual."""
+    release = threading.Event()
+    program = """
+(machine m (state s (running [
+release.wait()
+while True:
+    pass])))
+(spawn m s)
+"""
+    it = lrp.Interpreter(program, {"release": release}, clock=lrp.ManualClock())
+    results: list[lrp.StepRecord] = []
+    thread = step_in_thread(it, results)
+    wait_for_block(it, thread)
+    assert it.interrupt() is not None
+    assert it.interrupt() is None  # on its way: raised when the wait returns to Python
+    release.set()
+    thread.join(30)
+    assert not thread.is_alive() and len(interrupted(it)) == 1

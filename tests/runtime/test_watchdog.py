@@ -4,6 +4,7 @@ count; queries made while a block sleeps answer at once."""
 from __future__ import annotations
 
 import gc
+import sys
 import threading
 import weakref
 
@@ -111,3 +112,57 @@ def test_an_interpreter_that_is_dropped_leaves_the_watchdog():
     it2 = lrp.Interpreter(SPIN, clock=lrp.ManualClock(), block_timeout_ms=1000)
     it2.block_timeout_ms = None
     assert it2.block_timeout_ms is None
+
+
+def test_a_block_that_swallows_the_interrupt_is_interrupted_again():
+    """`except BaseException` in the block catches the first interrupt; the watchdog
+    delivers it again after a further timeout, and again, until the block lets it out."""
+    program = """
+(var caught := [0])
+(machine m (state s (running [
+while True:
+    try:
+        while True:
+            pass
+    except BaseException:
+        caught = caught + 1
+        if caught == 3:
+            raise])))
+(spawn m s)
+"""
+    it = lrp.Interpreter(program, clock=lrp.ManualClock(), block_timeout_ms=30)
+    stepping = threading.Thread(target=it.step, daemon=True)
+    stepping.start()
+    stepping.join(JOIN_S)
+    assert not stepping.is_alive()
+    assert len(interrupted(it)) == 1 and it.variables()["caught"] == 3
+
+
+def test_an_interrupt_python_swallows_in_a_finalizer_is_delivered_again(monkeypatch):
+    """The block timeout's interrupt lands in a finalizer running inside the block: Python
+    swallows it there, and nothing reaches the process's unraisable hook (pytest fails a
+    test on an "Exception ignored" report); the block goes on, and the watchdog delivers
+    the interrupt again."""
+    unraisable: list[object] = []
+    monkeypatch.setattr(sys, "unraisablehook", unraisable.append)
+
+    class Spinner:
+        def __del__(self) -> None:
+            while True:
+                pass
+
+    program = """
+(machine m (state s (running [
+spinner = Spinner()
+del spinner
+while True:
+    pass])))
+(spawn m s)
+"""
+    it = lrp.Interpreter(program, {"Spinner": Spinner}, clock=lrp.ManualClock(),
+                         block_timeout_ms=30)
+    stepping = threading.Thread(target=it.step, daemon=True)
+    stepping.start()
+    stepping.join(JOIN_S)
+    assert not stepping.is_alive()
+    assert len(interrupted(it)) == 1 and unraisable == []

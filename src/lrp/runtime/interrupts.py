@@ -17,15 +17,28 @@ at `pending`, so either the interrupter sees the window closed or the closer see
 and settles it under the lock.
 
 Code blocked inside C (`time.sleep`, a socket read) gets the exception only when it returns
-to Python; a block that catches `BaseException` can swallow it.
+to Python; a block that catches `BaseException` can swallow it, and so does Python itself when
+the exception is raised inside a finalizer (`__del__`) or a garbage collector callback that
+runs in the block. Such an interrupt is not lost: the block's window stays open, and the
+interrupt can be delivered again (`BlockGuard.interrupt`; the watchdog does so after each
+further timeout, at once when Python swallowed it). Delivering again is safe only once the
+first exception is gone, never while it still travels out of the block (a second one could
+then surface in the evaluator's own code, outside the block): each delivered exception
+registers itself with its guard as it is made (`BlockInterrupted.__init__`, which Python calls
+when it raises it), so the guard delivers again only after that exception has been freed.
+Python reports a swallowed one to `sys.unraisablehook` ("Exception ignored in ..."): a filter
+that this module puts in front of the hook when it first delivers one takes ours out (the
+block is interrupted all the same) and passes every other on.
 """
 
 from __future__ import annotations
 
 import ctypes
+import sys
 import threading
+import weakref
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 
 class BlockInterrupted(BaseException):
@@ -33,6 +46,49 @@ class BlockInterrupted(BaseException):
 
     A `BaseException`, so a block's own `except Exception:` does not swallow it.
     """
+
+    def __init__(self, *args: object) -> None:
+        super().__init__(*args)
+        # Python makes the instance of a delivered interrupt as it raises it: the guard of
+        # this thread's open window, if one was delivered to it, notes it (see the module).
+        guard = _delivered.get(threading.get_ident())
+        if guard is not None and guard._raised is None:
+            guard._raised = weakref.ref(self)
+
+
+#: The guard each thread has an interrupt delivered to, until its window is settled.
+_delivered: dict[int, BlockGuard] = {}
+
+
+class _Unraisable:
+    """`sys.unraisablehook` with a `BlockInterrupted` taken out: one that Python swallowed
+    in a finalizer or a gc callback run inside a block. Its guard is told (`lost`), so the
+    watchdog delivers it again at its next look; any other goes on to the hook before."""
+
+    def __init__(self, previous: Callable[[Any], object]) -> None:
+        self.previous = previous
+
+    def __call__(self, unraisable: Any) -> None:
+        if isinstance(unraisable.exc_value, BlockInterrupted) or (
+                isinstance(unraisable.exc_type, type)
+                and issubclass(unraisable.exc_type, BlockInterrupted)):
+            guard = _delivered.get(threading.get_ident())
+            if guard is not None:
+                guard.lost = True
+            return
+        self.previous(unraisable)
+
+
+_hooking = threading.Lock()
+
+
+def _filter_unraisable() -> None:
+    """Put `_Unraisable` in front of the process's unraisable hook, unless it is there
+    (whoever replaced the hook since, a test runner among them, gets it in front again)."""
+    with _hooking:
+        hook = sys.unraisablehook
+        if not isinstance(hook, _Unraisable):
+            sys.unraisablehook = _Unraisable(hook)
 
 
 _set_async_exc = ctypes.pythonapi.PyThreadState_SetAsyncExc
@@ -89,6 +145,12 @@ class BlockGuard:
         self.pending = False
         self._nested = 0  # blocks run inside the one whose window is open
         self.reason = ""  # why the pending or last interrupt was made
+        # The exception of the delivered interrupt, once Python has made it (it is raised):
+        # while it lives it may still be on its way out of the block.
+        self._raised: weakref.ref[BlockInterrupted] | None = None
+        #: Python swallowed the delivered interrupt (in a finalizer or a gc callback): the
+        #: block goes on, and it may be delivered again at once.
+        self.lost = False
         #: The thread the blocks run on now (set by whoever runs them, before the window).
         self.thread = threading.get_ident()
         #: The time slept (`RunningBlock.slept_ms`) when a run started (the evaluator's).
@@ -141,20 +203,34 @@ class BlockGuard:
             if self.pending:  # delivered in the window; raised or not, it counts
                 self.pending = False
                 _deliver(threading.get_ident(), None)  # if not raised yet: cancel it
+                _delivered.pop(threading.get_ident(), None)
+                self._raised, self.lost = None, False
                 return True
         return False
 
     def interrupt(self, reason: str) -> RunningBlock | None:
         """Make the running block fail; returns it, or None when no block is running (or an
-        interrupt of it is already on its way)."""
+        interrupt of it is already on its way). An interrupt the block swallowed (a
+        finalizer or a gc callback running in it, or its own ``except BaseException``) is
+        delivered again, once its exception is gone (see the module)."""
         with self._lock:
-            if self.pending:
-                return None
+            if self.pending:  # delivered to the window open now, which is not settled yet
+                running = self.running
+                raised = self._raised
+                if running is None or raised is None or raised() is not None:
+                    return None  # not raised yet, on its way out, or the window closes
+                self._raised, self.lost = None, False  # swallowed: deliver it again
+                self.reason = reason
+                _deliver(running.thread, BlockInterrupted)
+                return running
             self.pending = True  # before looking: a closer that misses it was closed first
             running = self.running
             if running is None:
                 self.pending = False
                 return None
             self.reason = reason
+            _filter_unraisable()
+            self._raised, self.lost = None, False
+            _delivered[running.thread] = self
             _deliver(running.thread, BlockInterrupted)
             return running

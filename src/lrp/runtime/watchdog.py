@@ -6,8 +6,9 @@ and an action. The thread looks at each registered evaluator's running block eve
 when a block has been busy for longer than a limit, the limit's action is called once for
 that run of the block, and again after each further limit if the block is still busy (on
 the watchdog's thread: it must be quick and thread-safe, such as
-`Interpreter.interrupt`). Busy time is the block's real time less the time it spent in
-`lrp.sleep`, which never counts.
+`Interpreter.interrupt`), or at the next look if Python swallowed the interrupt in a
+finalizer or a gc callback run inside the block (`BlockGuard.lost`). Busy time is the
+block's real time less the time it spent in `lrp.sleep`, which never counts.
 
 Entries hold their evaluator and action weakly: an interpreter that is dropped leaves the
 watchdog by itself; the thread ends when nothing is watched.
@@ -104,7 +105,12 @@ class Watchdog:
         if running is None:
             return span
         busy = evaluator.busy_ms(running)
-        limit = entry.next_ms if running is entry.handled else entry.limit_ms
+        if running is not entry.handled:
+            limit = entry.limit_ms
+        elif evaluator.guard.lost:  # swallowed by Python, not by the block: again now
+            limit = 0.0
+        else:
+            limit = entry.next_ms
         if busy > limit:
             entry.handled = running
             entry.next_ms = busy + entry.limit_ms
