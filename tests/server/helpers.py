@@ -16,6 +16,11 @@ from typing import Any
 from websockets.sync.client import ClientConnection, connect
 
 WAIT_S = 20.0  # the most a test waits for the server; it normally takes well under a second
+#: The most a test waits for a server to start and print its URL, only so a broken build
+#: fails instead of hanging: the start (a fresh interpreter importing the server, building
+#: the simulator's world maps) is seconds of CPU, which on a loaded machine (load 35 on
+#: two cores) was once more than `WAIT_S` of wall time before the URL came.
+START_S = 300.0
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -73,7 +78,7 @@ def start_server(file: Path, *args: str) -> Server:
     assert process.stdout is not None
     selector = selectors.DefaultSelector()
     selector.register(process.stdout, selectors.EVENT_READ)
-    deadline = time.monotonic() + WAIT_S
+    deadline = time.monotonic() + START_S
     while time.monotonic() < deadline:
         if not selector.select(timeout=deadline - time.monotonic()):
             break
