@@ -133,6 +133,21 @@ def test_noise_perturbs_readings_but_keeps_them_in_range() -> None:
     128.50000000000003, 229.99999999999997, 254.5, 255.5, 300.0, -0.5, -3.0, 125.25,
 ])
 def test_a_light_reading_rounds_the_brightness_half_to_even_within_0_to_255(value):
-    simulation = Simulation(straight_line_world())
-    simulation._brightness = lambda x, y: value  # the floor map's answer, pinned
-    assert simulation.bindings()["light"].read() == min(255, max(0, round(value)))
+    # The floor's answer pinned to `value`: on the line (dark `value`, white 0), a line wide
+    # enough to cover the whole spot, so the brightness is 0 + (value - 0) * 1.0, exactly;
+    # and off it, plain floor whose white is `value`.
+    on_line = dataclasses.replace(straight_line_world(), white=0.0, dark=value)
+    on_line = dataclasses.replace(on_line, lines=(dataclasses.replace(on_line.lines[0],
+                                                                      width=200.0),))
+    off_line = empty_world(white=value)
+    for world in (on_line, off_line):
+        simulation = Simulation(world)
+        if world is on_line:  # (the spot on the line, wholly covered)
+            assert simulation._floor.brightness(*_spot(simulation)) == value
+        assert simulation.bindings()["light"].read() == min(255, max(0, round(value)))
+
+
+def _spot(simulation: Simulation) -> tuple[float, float]:
+    x, y, theta = simulation.pose
+    offset = simulation.spec.light_offset
+    return x + offset * math.cos(theta), y + offset * math.sin(theta)

@@ -153,6 +153,27 @@ class FloorMap:
                                        row * self._stride + high_column + 1))
         return found
 
+    @property
+    def last_column(self) -> int:
+        """The grid's last node column (a cell's corner column is below it)."""
+        return self._last_column
+
+    @property
+    def last_row(self) -> int:
+        """The grid's last node row."""
+        return self._last_row
+
+    def tables(self) -> tuple[Callable[[int], tuple[array[float], array[float]] | None], int,
+                              float]:
+        """What a reading looks up, for a reader written out elsewhere (the simulation's light
+        sensor): the tiles' ``get`` (by key ``tile_row * stride + tile_column``), the stride,
+        and 1 / `resolution`, by which a coordinate is multiplied to give its grid position
+        (the same float as dividing: the resolution is a power of two, or ValueError)."""
+        if math.frexp(self.resolution)[0] != 0.5:
+            raise ValueError(f"a written-out reader needs a power-of-two resolution, "
+                             f"not {self.resolution!r} mm")
+        return self._tiles.get, self._stride, 1.0 / self.resolution
+
     def reader(self) -> Callable[[float, float], float]:
         """A `brightness` function of one's own: each simulation reads through its own, since
         a reader keeps the last cell it read (and the map is shared between simulations,

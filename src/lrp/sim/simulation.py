@@ -8,16 +8,19 @@ the interpreter drives the world through `Simulation.clock`.
 from __future__ import annotations
 
 import math
+from array import array
 from collections.abc import Callable
 from dataclasses import dataclass
-from math import cos, floor, hypot, sin
+from functools import partial
+from math import acos, cos, floor, hypot, pi, sin, sqrt
+from operator import getitem
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 import numpy as np
 
 from .devices import make_bindings
-from .floor import floor_map
+from .floor import _TILE_BITS, _TILE_MASK, _TILE_NODES, _disc_fraction, floor_map
 from .obstacles import Contact, obstacle_map
 from .robot import TRAVEL_EPSILON, Drive, Wheel
 from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, Sample, Trajectory
@@ -88,20 +91,21 @@ class SimClock:
     the simulation's own `Simulation.advance`, bound when the clock is made.
     """
 
-    __slots__ = ("_simulation", "advance", "sleep")
+    __slots__ = ("_simulation", "advance", "sleep", "now")
 
     #: Advance the world by `ms` milliseconds.
     advance: Callable[[float], None]
     #: Advance the world by `ms` milliseconds (the same as `advance`).
     sleep: Callable[[float], None]
+    #: Simulated time since the start, ms. The interpreter asks several times a step, so it
+    #: is no Python method: it reads the simulation's time cell (`Simulation._now`, which
+    #: `advance` keeps) through C calls only (``partial(getitem, cell, 0)``).
+    now: Callable[[], float]
 
     def __init__(self, simulation: Simulation):
         self._simulation = simulation
         self.advance = self.sleep = simulation.advance
-
-    def now(self) -> float:
-        """Simulated time since the start, ms."""
-        return self._simulation._time  # the interpreter asks several times a step
+        self.now = cast("Callable[[], float]", partial(getitem, simulation._now, 0))
 
 
 class Simulation:
@@ -125,6 +129,11 @@ class Simulation:
     travel_queue: Callable[[tuple[Wheel, ...]], Callable[[float], None]]
     #: The light sensor's reading, 0..255, with noise if it is on (see `_light_reader`).
     read_light: Callable[[], int]
+    #: Whether the front bumper touches an obstacle. A program asks twice a step, so it is no
+    #: Python method: it reads the bumper's cell (`_pressed`) through C calls only
+    #: (``partial(getitem, cell, 0)``); whatever moves the robot or its contact refreshes
+    #: the cell (`_refresh_bumper`).
+    read_bumper: Callable[[], bool]
 
     def __init__(
         self,
@@ -142,10 +151,10 @@ class Simulation:
         self.spec = self.world.robot
         self.dt_ms = float(dt_ms)
         self.noise = noise
+        self._now = [0.0]  # the simulated time, ms, for `SimClock.now` (as `_time`)
         self.clock = SimClock(self)
         self._light_offset = self.spec.light_offset
         self._floor = floor_map(self.world, self.spec.light_radius)
-        self._brightness = self._floor.reader()  # its own: a reader keeps its last cell
         self._obstacles = obstacle_map(self.world)
         self._drive = drive = Drive(self.spec)
         self.queue_travel = drive.queue
@@ -181,6 +190,9 @@ class Simulation:
         x, y = self._x, self._y
         self._contact = Contact(x, y, *self._obstacles.nearest(x, y))
         self._note_contact(self._contact)
+        self._pressed = [False]  # what `read_bumper` returns (`_refresh_bumper` keeps it)
+        self.read_bumper = cast("Callable[[], bool]", partial(getitem, self._pressed, 0))
+        self._refresh_bumper()
         self._read_light = self.read_light = self._light_reader()
 
     # -- time ---------------------------------------------------------------------------
@@ -281,12 +293,18 @@ class Simulation:
             if boundary == target:  # the usual case: whole substeps
                 break
         self._time, self._tick, self._free = time, tick, free
+        self._now[0] = time
         self._heading, self._cos_heading, self._sin_heading = cached, cos_theta, sin_theta
         # A pose that moved and came back exactly keys the caches as before; the contact,
         # the other thing the bumper depends on, bumps the version itself (`_note_contact`).
         if x != self._x or y != self._y or theta != self._theta:
             self._x, self._y, self._theta = x, y, theta
             self._version += 1
+        if free > 0:  # not touching anything: the bumper is free (`_refresh_bumper`)
+            if self._pressed[0]:
+                self._pressed[0] = False
+        else:
+            self._refresh_bumper()
 
     def _constrain(self, old_x: float, old_y: float, x: float, y: float,
                    theta: float) -> tuple[float, float, float]:
@@ -339,6 +357,7 @@ class Simulation:
         self._version += 1
         self._stalled = None
         self._note_contact(contact)
+        self._refresh_bumper()
         return True
 
     def clearance(self) -> float:
@@ -349,14 +368,16 @@ class Simulation:
         """Drop the travel queued on one wheel, or on both."""
         self._drive.clear(wheel)
 
-    def read_bumper(self) -> bool:
-        """Whether the front bumper touches an obstacle."""
+    def _refresh_bumper(self) -> None:
+        """Set `read_bumper`'s cell for the current pose and contact: called by whatever
+        changes them (`advance`, `place`), so a read is only a look at the cell."""
         if self._free > 0:  # not touching anything (see `_bumper_value`): the usual case
-            return False
+            self._pressed[0] = False
+            return
         if self._bumper_version != self._version:
             self._bumper = self._bumper_value()
             self._bumper_version = self._version
-        return self._bumper
+        self._pressed[0] = self._bumper
 
     def read_range(self) -> float:
         """Distance (mm) from the front of the body to the nearest obstacle ahead, capped."""
@@ -429,20 +450,39 @@ class Simulation:
         noise-free, once per pose (the pose's version keys it), with the spot's offset from
         the axle kept while the heading stays, as it does driving straight, and taken from
         `advance`'s cos and sin of the heading when it turned; noise is added when it is on
-        (`noisy`; `observe` reads without)."""
+        (`noisy`; `observe` reads without).
+
+        The floor lookup is the floor map's own (`FloorMap.reader`), written out here on
+        the same tables, constants and operations, so the same floats: a reading after the
+        robot moved is then one Python call, not two. Like a reader, it keeps the corner
+        values of the last grid cell it read."""
         simulation = self
         offset = self._light_offset
+        floor_map_ = self._floor
+        tiles_get, stride, scale = floor_map_.tables()
+        last_column, last_row = float(floor_map_.last_column), float(floor_map_.last_row)
+        white, radius = floor_map_.white, floor_map_.spot_radius
+        contrast = floor_map_.dark - white
+        white_reading = min(255, max(0, round(white)))  # (`round` of a float: half to even)
         seen = -1  # the pose version `light` and `reading` are for (none yet)
         light = 0.0  # the noise-free brightness before rounding
         reading = 0  # and the reading it rounds to
         spot_theta = math.nan  # the heading `spot_dx`, `spot_dy` are for (none yet)
         spot_dx = spot_dy = 0.0
+        # The last cell read (see `FloorMap.reader`): its corner (as floats) and the one
+        # after it, its four edge distances, its tile's widths and its corner's index in them.
+        cell_u = cell_v = next_u = next_v = math.inf  # (none yet: no u is in [inf, inf))
+        e00 = e01 = e10 = e11 = 0.0
+        widths = array("d")
+        corner = 0
 
         def read_light(noisy: bool = True) -> int:
             """The light sensor's reading, 0..255, with noise if it is on."""
             nonlocal seen, light, reading, spot_theta, spot_dx, spot_dy
+            nonlocal cell_u, cell_v, next_u, next_v, e00, e01, e10, e11, widths, corner
             version = simulation._version
             if version != seen:
+                seen = version
                 theta = simulation._theta
                 if theta != spot_theta:
                     spot_theta = theta
@@ -451,14 +491,62 @@ class Simulation:
                         spot_dy = offset * simulation._sin_heading
                     else:
                         spot_dx, spot_dy = offset * cos(theta), offset * sin(theta)
-                light = simulation._brightness(simulation._x + spot_dx,
-                                               simulation._y + spot_dy)
-                # `round(light)` (half to even), on `floor`: the builtin costs several times more
-                whole = floor(light)
-                rest = light - whole  # exact
-                rounded = whole + 1 if rest > 0.5 or (rest == 0.5 and whole & 1) else whole
-                reading = 0 if rounded < 0 else 255 if rounded > 255 else rounded
-                seen = version
+                # the floor map's `brightness` at the spot's centre, written out
+                u = (simulation._x + spot_dx) * scale  # (x / resolution: a power of two)
+                v = (simulation._y + spot_dy) * scale
+                if cell_u <= u < next_u and cell_v <= v < next_v:  # the last cell again
+                    fu = u - cell_u  # (exact: u - column)
+                    fv = v - cell_v
+                    gu = 1.0 - fu
+                    edge = (e00 * gu + e01 * fu) * (1.0 - fv) + (e10 * gu + e11 * fu) * fv
+                else:
+                    edge = radius  # white, unless a tile of the arena holds the cell
+                    # floor(u) < n exactly when u < n for an integer n; NaN and infinities
+                    # read white
+                    if 0.0 <= u < last_column and 0.0 <= v < last_row:
+                        column = floor(u)
+                        row = floor(v)
+                        tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
+                        if tile is not None:
+                            edges = tile[0]
+                            corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
+                            above = corner + _TILE_NODES
+                            e00, e01, e10, e11 = (edges[corner], edges[corner + 1],
+                                                  edges[above], edges[above + 1])
+                            widths = tile[1]
+                            cell_u = float(column)
+                            cell_v = float(row)
+                            next_u = cell_u + 1.0
+                            next_v = cell_v + 1.0
+                            fu = u - cell_u
+                            fv = v - cell_v
+                            gu = 1.0 - fu
+                            edge = ((e00 * gu + e01 * fu) * (1.0 - fv)
+                                    + (e10 * gu + e11 * fu) * fv)
+                if edge >= radius:
+                    light = white
+                    reading = white_reading
+                else:
+                    # the width at the nearest node: `round` of a fraction in [0, 1) is 1
+                    # above a half
+                    width = widths[corner + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
+                    near_side = -edge / radius  # `_disc_fraction` of it, written out
+                    if near_side <= -1.0:
+                        covered = 0.0
+                    elif near_side >= 1.0:
+                        covered = 1.0
+                    else:
+                        covered = (acos(-near_side)
+                                   + near_side * sqrt(1.0 - near_side * near_side)) / pi
+                    far_side = (-edge - width) / radius
+                    if far_side > -1.0:  # the spot also reaches past the stroke's other edge
+                        covered -= _disc_fraction(far_side)
+                    light = white + contrast * covered
+                    # `round(light)` (half to even), on `floor`: the builtin costs more
+                    whole = floor(light)
+                    rest = light - whole  # exact
+                    rounded = whole + 1 if rest > 0.5 or (rest == 0.5 and whole & 1) else whole
+                    reading = 0 if rounded < 0 else 255 if rounded > 255 else rounded
             if noisy:
                 noise = simulation.noise
                 if noise is not None and noise.light > 0:
