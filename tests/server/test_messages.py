@@ -202,7 +202,10 @@ def test_a_runaway_block_shows_as_stuck_and_is_interrupted_from_the_page(tmp_pat
 
     path = tmp_path / "runaway.lrp"
     path.write_text(RUNAWAY)
-    server = start_server(path)
+    # The watchdog is off: this is the page's interrupt. With `lrp edit`'s default 2,000 ms
+    # block timeout, a loaded machine could let the watchdog end the spin before the page
+    # had connected, and then no state message ever says "stuck".
+    server = start_server(path, "--block-timeout", "0")
     try:
         page = server.page()
         stuck = page.until(lambda m: m["type"] == "state" and m["stuck"], "stuck")["stuck"]
