@@ -56,6 +56,52 @@ def _taken(pending: deque[str]) -> list[str]:
             return lines
 
 
+class _Lines:
+    """An output of lines (`Log`, `Trace`): each is written as it comes (`_put`, under the
+    lock), or, while batched, gathered without a lock and written by `flush`."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()  # the slow-block watchdog writes from its thread
+        self._pending: deque[str] | None = None  # batched: the lines not written yet
+
+    def _emit(self, line: str) -> None:
+        """Write `line` (ending in a newline) now, or gather it when batched."""
+        pending = self._pending
+        if pending is not None:  # batched: gathered without a lock (see the module)
+            pending.append(line)
+            if self._pending is pending:
+                return  # the next flush writes it
+            # the batch ended meanwhile, maybe after its lines were written: write the rest
+        with self._lock:
+            if pending is not None:
+                self._write(pending)
+            else:
+                self._put(line)
+
+    def batch(self, on: bool = True) -> None:
+        """Gather lines from now on (written by `flush`); off: write what is gathered,
+        then each line as it comes again."""
+        with self._lock:
+            pending, self._pending = self._pending, deque() if on else None
+            if pending:
+                self._write(pending)
+
+    def flush(self) -> None:
+        """Write the lines gathered so far (batched), in one write and one flush."""
+        with self._lock:
+            pending = self._pending
+            if pending:
+                self._write(pending)
+
+    def _write(self, pending: deque[str]) -> None:  # with the lock held
+        lines = _taken(pending)
+        if lines:
+            self._put("".join(lines))
+
+    def _put(self, text: str) -> None:  # with the lock held
+        raise NotImplementedError
+
+
 def interactive(stream: TextIO) -> bool:
     """Whether `stream` is a terminal (someone reads it as it is written)."""
     try:
@@ -64,7 +110,7 @@ def interactive(stream: TextIO) -> bool:
         return False
 
 
-class Log:
+class Log(_Lines):
     """Renders records for a terminal: transitions, spawns and stops (enters and exits too
     when verbose, only problems and updates when quiet), notifications in the compiler format
     ``file:line:col: error: message [instance path]``."""
@@ -74,8 +120,7 @@ class Log:
         self.filename = filename
         self.verbosity = verbosity
         self.failed: OSError | None = None  # the stream could not be written: log no more
-        self._lock = threading.Lock()  # the slow-block watchdog writes from its thread
-        self._pending: deque[str] | None = None  # batched: the lines not written yet
+        super().__init__()
 
     @property
     def record_kinds(self) -> frozenset[str]:
@@ -132,37 +177,7 @@ class Log:
     def write(self, line: str) -> None:
         if self.failed is not None:
             return
-        pending = self._pending
-        if pending is not None:  # batched: gathered without a lock (see the module)
-            pending.append(line)
-            if self._pending is pending:
-                return  # the next flush writes it
-            # the batch ended meanwhile, maybe after its lines were written: write the rest
-        with self._lock:
-            if pending is not None:
-                self._write(pending)
-            else:
-                self._put(line + "\n")
-
-    def batch(self, on: bool = True) -> None:
-        """Gather lines from now on (written by `flush`); off: write what is gathered,
-        then each line as it comes again."""
-        with self._lock:
-            pending, self._pending = self._pending, deque() if on else None
-            if pending:
-                self._write(pending)
-
-    def flush(self) -> None:
-        """Write the lines gathered so far (batched), in one write and one flush."""
-        with self._lock:
-            pending = self._pending
-            if pending:
-                self._write(pending)
-
-    def _write(self, pending: deque[str]) -> None:  # with the lock held
-        lines = _taken(pending)
-        if lines:
-            self._put("".join(line + "\n" for line in lines))
+        self._emit(line + "\n")
 
     def _put(self, text: str) -> None:  # with the lock held
         if self.failed is not None:
@@ -180,7 +195,7 @@ class Log:
 SEVERITY = re.compile(r"(?:\S+:\d+:\d+: )?(error|warning):")
 
 
-class Trace:
+class Trace(_Lines):
     """One JSON object per record, one per line: the records' own `to_dict()`.
 
     If the stream fails (a full disk, a closed pipe), writing stops and `problem` says why:
@@ -191,8 +206,7 @@ class Trace:
         self.stream = stream
         self.name = name
         self.problem: str | None = None
-        self._lock = threading.Lock()  # the slow-block watchdog traces from its thread
-        self._pending: deque[str] | None = None  # batched: the lines not written yet
+        super().__init__()
 
     def __call__(self, record: Any) -> None:
         if type(record) is Record:  # most of them: their own JSON text, written out
@@ -234,37 +248,7 @@ class Trace:
     def _line(self, line: str) -> None:
         if self.problem is not None:
             return
-        pending = self._pending
-        if pending is not None:  # batched: gathered without a lock (see the module)
-            pending.append(line)
-            if self._pending is pending:
-                return  # the next flush writes it
-            # the batch ended meanwhile, maybe after its lines were written: write the rest
-        with self._lock:
-            if pending is not None:
-                self._write(pending)
-            else:
-                self._put(line)
-
-    def batch(self, on: bool = True) -> None:
-        """Gather lines from now on (written by `flush`); off: write what is gathered,
-        then each line as it comes again."""
-        with self._lock:
-            pending, self._pending = self._pending, deque() if on else None
-            if pending:
-                self._write(pending)
-
-    def flush(self) -> None:
-        """Write the lines gathered so far (batched), in one write and one flush."""
-        with self._lock:
-            pending = self._pending
-            if pending:
-                self._write(pending)
-
-    def _write(self, pending: deque[str]) -> None:  # with the lock held
-        lines = _taken(pending)
-        if lines:
-            self._put("".join(lines))
+        self._emit(line)
 
     def _put(self, text: str) -> None:  # with the lock held
         if self.problem is not None:
