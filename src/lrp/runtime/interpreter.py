@@ -343,7 +343,6 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                         self._break()
                     self._busy = False
                     now = wall()  # `_publish(every_s=VIEW_EVERY_S)`: a step is a change
-
                     if now >= self._view_due:
                         self._build_view(now)
                 if holdings.active:
