@@ -136,13 +136,27 @@ def test_an_edit_is_checked_applied_saved_and_seen_by_the_other_page(server):
     second.close()
 
 
-def test_messages_go_uncompressed_even_to_a_page_that_offers_deflate(shared_server):
-    """The client offers permessage-deflate (websockets does by default); the server
-    declines it: compressing each `program` cost more CPU than moving its bytes."""
+def test_messages_are_deflated_for_a_page_that_offers_it(shared_server):
+    """The client offers permessage-deflate (websockets does, as browsers do); the server
+    takes it, so a big `program` reaches a browser page in a few socket reads rather than
+    one per kilobyte; the messages read back the same."""
     page = shared_server.page()
     offered = page.socket.request.headers.get("Sec-WebSocket-Extensions")
     assert offered is not None and "permessage-deflate" in offered
+    taken = page.socket.response.headers.get("Sec-WebSocket-Extensions")
+    assert taken is not None and "permessage-deflate" in taken
+    assert page.hello["type"] == "hello" and page.hello["program"]["machines"]
+    seq = page.send("ping")
+    assert page.of("pong", in_reply_to=seq)["in_reply_to"] == seq
+    page.close()
+
+
+def test_messages_go_uncompressed_to_a_page_that_does_not_offer_deflate(shared_server):
+    """Compression is the page's choice: a client without the extension reads plain frames."""
+    page = shared_server.page(compression=None)
+    assert page.socket.request.headers.get("Sec-WebSocket-Extensions") is None
     assert page.socket.response.headers.get("Sec-WebSocket-Extensions") is None
+    assert page.hello["program"]["machines"]
     page.close()
 
 

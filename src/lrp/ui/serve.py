@@ -75,12 +75,16 @@ async def _main(runner: Runner, path: Path, shown_name: str, raw_text: str,
                 on_ready: Callable[[], None] | None) -> Served:
     hub = Hub(runner, shown_name, sim)
     document = Document(path, shown_name, runner, hub.send, hub.notify, raw_text=raw_text)
-    # No permessage-deflate: the pages are on this machine (or its network), where
-    # compressing a 300-state `program` (58 kB) cost the server about 0.7 ms of CPU per edit
-    # and the page as much again to inflate it, to save bytes that cost nothing to move.
+    # permessage-deflate on (when the page offers it, as browsers do): moving the bytes is
+    # not free even on loopback. Chromium reads a WebSocket that is mostly quiet in
+    # 1000-byte pieces, each handed on to the page's renderer on its own, so a 300-state
+    # `program` (58 kB, about 6 kB deflated) reached the page's JavaScript 4-8 ms after the
+    # small `update` written just before it, and 1-2 ms after it deflated
+    # (bench/edit_path_bench.py, load 8-10). Deflating it costs the server about 0.6 ms,
+    # a `state` message about 5 us; the browser inflates it off the page's main thread.
     config = uvicorn.Config(make_app(Pages(hub, document), access), log_level="warning",
                             lifespan="off", ws="websockets-sansio", ws_max_size=WS_MAX_BYTES,
-                            ws_per_message_deflate=False, access_log=False,
+                            ws_per_message_deflate=True, access_log=False,
                             timeout_graceful_shutdown=2)
     server = _Server(config)
     loop = asyncio.get_running_loop()
