@@ -23,6 +23,9 @@ function fmtTime(ms: number): string {
 export class Controls {
   private buttons = new Map<string, HTMLButtonElement>();
   private status: HTMLElement;
+  /** The status line's box and how many characters wide it was made. */
+  private statusBox: HTMLElement;
+  private statusChars = 0;
   private update: HTMLElement;
   private stuck: HTMLElement;
   private hit: HTMLElement;
@@ -80,10 +83,16 @@ export class Controls {
     this.speedBox.appendChild(this.speed);
     this.speedBox.hidden = true;
 
+    this.statusBox = document.createElement("div");
+    this.statusBox.className = "lrp-status-box";
+    const fit = document.createElement("div");
+    fit.className = "lrp-status-fit";
     this.status = document.createElement("div");
     this.status.className = "lrp-status";
     this.status.setAttribute("data-lrp-status", "");
-    this.status.textContent = "connecting…";
+    fit.appendChild(this.status);
+    this.statusBox.appendChild(fit);
+    this.setStatus("connecting…");
     this.update = document.createElement("div");
     this.update.className = "lrp-update";
     this.stuck = document.createElement("div");
@@ -93,7 +102,7 @@ export class Controls {
     this.hit.className = "lrp-hit";
     this.hit.setAttribute("data-lrp-hit", "");
     this.hit.hidden = true;
-    host.append(bar, delayBox, this.speedBox, this.status);
+    host.append(bar, delayBox, this.speedBox, this.statusBox);
     footer.append(this.stuck, this.hit, this.update);
   }
 
@@ -101,21 +110,34 @@ export class Controls {
     this.speedBox.hidden = !on;
   }
 
+  /** The status line's text; its box is made as wide as the text (in the box's monospace
+   * characters, plus its padding and the running / paused mark) only when the text's length
+   * changes, so the 30 Hz new texts of a run are laid out inside the box alone. */
+  private setStatus(text: string, paused = false): void {
+    this.status.textContent = text;
+    const chars = text.length + (paused ? 6 : 5); // "● " or "❚❚ ", and the padding
+    if (chars !== this.statusChars) {
+      this.statusChars = chars;
+      this.statusBox.style.width = `${chars}ch`;
+    }
+  }
+
   disconnected(): void {
-    this.status.textContent = "disconnected: reconnecting…";
+    this.setStatus("disconnected: reconnecting…");
     this.status.classList.add("offline");
   }
 
   showState(s: StateMsg, onStuck: (line: number | null) => void): void {
-    this.status.classList.remove("offline");
+    if (this.status.classList.contains("offline")) this.status.classList.remove("offline");
     const hits = s.paused_at ?? [];
     const head = hits.length ? hitText(hits) : s.status; // "paused at breakpoint ...": still starts with the status
     const rate = hits.length ? "" : ` · ${counts.format(Math.round(s.steps_per_s))} steps/s`;
     const text = `${head} · step ${counts.format(s.step)}${rate} · t = ${fmtTime(s.time_ms)}`;
     if (this.status.textContent !== text) {
-      this.status.textContent = text;
+      this.setStatus(text, s.status === "paused");
       this.status.title = hits.length ? `${text}\n${hitDetail(hits)}` : text;
       this.status.classList.toggle("at-breakpoint", hits.length > 0);
+      this.statusBox.classList.toggle("at-breakpoint", hits.length > 0);
       // each write only when it changes something: at 30 state messages a second, an
       // attribute set to its own value still makes the browser recalculate the style
       if (this.hit.hidden !== (hits.length === 0)) this.hit.hidden = hits.length === 0;

@@ -49,7 +49,10 @@ const latency = { checkAt: 0, paintedAt: 0 };
 (window as unknown as { lrpLatency: unknown }).lrpLatency = latency;
 
 const conn = new Connection(receive, (open) => {
-  if (!open) controls.disconnected();
+  if (!open) {
+    live.shown = null; // a state shown after this would hide that the page is offline
+    controls.disconnected();
+  }
 });
 
 /**
@@ -75,7 +78,7 @@ function clearOldNotices(): void {
  * and simulator messages a second, about half of those frames also redrew them: some 5 ms of
  * the page's main thread each). What arrived meanwhile is shown in the frame after.
  */
-const live = { held: false, timer: 0, status: null as StateMsg | null };
+const live = { held: false, timer: 0, status: null as StateMsg | null, shown: null as StateMsg | null };
 
 function holdLive(): void {
   if (live.held) return; // typing on: the views still catch up every HOLD_MS
@@ -87,7 +90,7 @@ function releaseLive(): void {
   if (!live.held) return;
   live.held = sim.hold = false;
   window.clearTimeout(live.timer);
-  if (live.status) showStatus(live.status);
+  if (live.status) live.shown = live.status;
   live.status = null;
   schedule();
 }
@@ -209,6 +212,8 @@ function render(): void {
   if (live.held && !page.structureDirty) return; // releaseLive() schedules the frame
   if (page.structureDirty) drawStructure(true);
   if (live.held) return;
+  if (live.shown) showStatus(live.shown);
+  live.shown = null;
   fixSelection();
   const instance = page.instances.find((i) => i.path === page.selected) ?? null;
   diagram.update(instance, page.fired, page.status?.time_ms ?? Infinity);
@@ -357,7 +362,7 @@ function applyState(s: StateMsg): void {
   pausedAt = hits;
   page.status = s;
   if (live.held) live.status = s;
-  else showStatus(s);
+  else live.shown = s; // in the frame, with the other live views (one layout for all of them)
   schedule();
 }
 
