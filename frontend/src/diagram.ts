@@ -198,6 +198,11 @@ export class Diagram {
     this.firedRoot = el("g", {}, this.firedLayer);
     this.firedPath = el("path", { class: "lrp-edge-glow lrp-fired" }, this.firedRoot);
     this.overlay = el("svg", { class: "lrp-diagram-overlay" });
+    // An empty rectangle the size of the pane: what the overlay draws then always spans the
+    // same area, so the active box moving, a timer bar growing is a repaint of its layer; a
+    // layer whose drawn area changes makes the browser sort the whole page into layers again
+    // (Layerize: 0.9 ms a frame for 300 states, 0.1 ms with this).
+    el("rect", { class: "lrp-overlay-extent", x: 0, y: 0, width: "100%", height: "100%", fill: "none" }, this.overlay);
     this.overlayRoot = el("g", {}, this.overlay);
     this.activeRect = el("rect", { class: "lrp-active-box", rx: 9, visibility: "hidden" }, this.overlayRoot);
     this.hitRect = el("rect", { class: "lrp-hit-box", rx: 12, visibility: "hidden" }, this.overlayRoot);
