@@ -4,7 +4,7 @@
  * it to the running interpreter when it parses. */
 import { EditorState, StateEffect, StateField, RangeSet, Annotation, Transaction, type Text } from "@codemirror/state";
 import {
-  EditorView, keymap, lineNumbers, highlightActiveLine, highlightActiveLineGutter, drawSelection,
+  EditorView, keymap, lineNumbers, highlightActiveLine, highlightActiveLineGutter,
   gutter, GutterMarker, highlightSpecialChars,
 } from "@codemirror/view";
 import { defaultKeymap, history, historyKeymap, indentWithTab } from "@codemirror/commands";
@@ -79,7 +79,10 @@ export class ProgramEditor {
           noticeField,
           highlightSpecialChars(),
           history(),
-          drawSelection(),
+          // The browser's own caret and selection, not CodeMirror's drawSelection(): its
+          // cursor layer was measured, redrawn and restyled at every keystroke and blinked
+          // by an animation of its own (about 3 ms of the page's main thread per key, 300
+          // states, in a trace; the `program` of the key before waits for that thread).
           indentOnInput(),
           bracketMatching(),
           highlightActiveLine(),
