@@ -16,6 +16,8 @@ Each keystroke renames a state, as in page_bench (a): the 300-state ring by defa
 server alone with a WebSocket client (edit -> `program`), leg by leg.
 Run: ``python bench/edit_path_bench.py [--keys 30] [--program ring|follower] [--no-browser]``.
 Prints medians and 90th percentiles (ms); asserts nothing. Say the load when quoting it.
+To compare another checkout, copy this file into its bench/ and run it there (the server is
+always the checkout the file is in); alternate the runs, as the legs move with the load.
 """
 
 from __future__ import annotations
