@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
+import random
 
 import pytest
 import shapely
@@ -11,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lrp.sim import Box, Pose, SensorNoise, Simulation, World, load_world
+from lrp.sim.floor import light_at, reading_of, reading_steps
 
 from .helpers import empty_world, straight_line_world, wall_world
 
@@ -151,3 +154,61 @@ def _spot(simulation: Simulation) -> tuple[float, float]:
     x, y, theta = simulation.pose
     offset = simulation.spec.light_offset
     return x + offset * math.cos(theta), y + offset * math.sin(theta)
+
+
+@pytest.mark.parametrize(("width", "white", "dark", "radius"), [
+    (20.0, 230.0, 20.0, 5.0),  # the shipped worlds
+    (1.0, 230.0, 20.0, 5.0),  # narrower than the spot: it never covers the stroke
+    (3.0, 230.0, 20.0, 5.0),
+    (200.0, 0.0, 300.0, 5.0),  # a dark brighter than white, past 255
+    (7.3, 240.0, -40.0, 11.0),
+])
+def test_the_light_steps_read_as_the_floor_formula(width, white, dark, radius):
+    # A reading after the robot moved is a step of the edge distance (`reading_steps`, one
+    # bisect) instead of the formula (`light_at`, rounded); the same reading everywhere but
+    # right at a step, where the formula's own rounding makes it wobble.
+    steps = reading_steps(width, white, dark, radius)
+    assert steps is not None
+    breaks, readings, low = steps
+    assert breaks == sorted(breaks) and len(readings) == len(breaks) + 1
+    assert readings == sorted(readings, reverse=dark > white)  # whiter away from it
+
+    def formula(edge: float) -> int:
+        return reading_of(light_at(edge, width, white, dark - white, radius))
+
+    def stepped(edge: float) -> int:
+        return readings[bisect.bisect_right(breaks, edge)]
+
+    rng = random.Random(5)
+    for edge in [low, radius - 1e-12, *(rng.uniform(low, radius) for _ in range(20_000))]:
+        assert stepped(edge) == formula(edge)
+    for at in breaks:  # the floats around each step: one count apart at most, only right at it
+        assert formula(at) != formula(math.nextafter(at, -math.inf)) or \
+            stepped(at) != formula(at)
+        edge = at
+        for _ in range(200):
+            edge = math.nextafter(edge, -math.inf)
+        for _ in range(400):
+            edge = math.nextafter(edge, math.inf)
+            if low <= edge < radius and stepped(edge) != formula(edge):
+                assert abs(stepped(edge) - formula(edge)) == 1
+                assert abs(edge - at) < 1e-12
+
+
+def test_a_simulation_reads_the_light_as_the_rounded_floor_brightness() -> None:
+    world = load_world("line")
+    simulation = Simulation(world)
+    light = simulation.bindings()["light"]
+    centreline = shapely.LineString(world.lines[0].path())
+    rng = random.Random(11)
+    darkened = 0
+    for _ in range(1500):
+        point = centreline.interpolate(rng.random(), normalized=True)
+        x, y = point.x + rng.uniform(-15, 15), point.y + rng.uniform(-15, 15)
+        theta = rng.uniform(-math.pi, math.pi)
+        offset = simulation.spec.light_offset
+        simulation.place(Pose(x - offset * math.cos(theta), y - offset * math.sin(theta), theta))
+        expected = reading_of(simulation._floor.brightness(*_spot(simulation)))
+        assert light.read() == expected
+        darkened += expected < world.white
+    assert darkened > 500

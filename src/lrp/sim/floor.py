@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import math
+import struct
 from array import array
 from collections.abc import Callable
 from math import acos, floor, pi, sqrt
@@ -57,6 +58,91 @@ def _disc_fraction(offset: float) -> float:
     return (math.acos(-offset) + offset * math.sqrt(1.0 - offset * offset)) / math.pi
 
 
+def light_at(edge: float, width: float, white: float, contrast: float, radius: float) -> float:
+    """The brightness (before rounding) a spot of `radius` sees at signed distance `edge` from
+    the near edge of a straight stroke of `width` (negative inside it): the floor map's
+    formula, operation for operation (`FloorMap.reader`), for `edge` below `radius`."""
+    covered = _disc_fraction(-edge / radius)
+    far_side = (-edge - width) / radius
+    if far_side > -1.0:  # the spot also reaches past the stroke's other edge
+        covered -= _disc_fraction(far_side)
+    return white + contrast * covered
+
+
+def reading_of(light: float) -> int:
+    """A light sensor's reading of brightness `light`: rounded half to even, within 0..255."""
+    return min(255, max(0, round(light)))
+
+
+_SIGN = 1 << 63
+
+
+def _ordinal(value: float) -> int:
+    """An integer that orders floats as they compare (adjacent floats: adjacent integers)."""
+    bits: int = struct.unpack("<Q", struct.pack("<d", value))[0]
+    return -(bits - _SIGN) if bits & _SIGN else bits
+
+
+def _of_ordinal(ordinal: int) -> float:
+    bits = ordinal if ordinal >= 0 else -ordinal | _SIGN
+    value: float = struct.unpack("<d", struct.pack("<Q", bits))[0]
+    return value
+
+
+#: A stroke width's readings as a step function of the edge distance: the edges at which the
+#: reading changes (sorted), the reading below the first and from each on, and the lowest
+#: edge it holds for (``readings[bisect_right(breaks, edge)]`` for `edge` in [low, radius)).
+ReadingSteps = tuple[list[float], list[int], float]
+
+
+@functools.lru_cache(maxsize=64)
+def reading_steps(width: float, white: float, dark: float, radius: float) -> ReadingSteps | None:
+    """The light readings of a spot of `radius` near a straight stroke of `width`, as steps.
+
+    A reading is the floor map's brightness (`light_at`) rounded (`reading_of`). From the
+    stroke's centreline out (edge -width/2 up to `radius`) the covered fraction only falls,
+    so the reading is monotone and changes at most 256 times: a light reading after the
+    robot moved is then one `bisect` (in C) instead of the formula's float arithmetic,
+    `acos` and `sqrt`. The breakpoints are found on the formula itself, by bisection over
+    the floats between: each is the first float found with a reading past the one before.
+    So the steps read as the formula does except right at a breakpoint, where its rounding
+    makes it wobble (49, 50, 49, 50 over neighbouring floats, within about 1e-13 mm) and
+    the steps do not: there they may read one count apart from it. None when the edge
+    range is empty. Memoised: the same for every map with that width, floor and spot.
+    """
+    contrast = dark - white
+    low, high = -width / 2, radius  # the edges held: [low, high)
+    if not low < high:
+        return None
+
+    def reading(ordinal: int) -> int:
+        return reading_of(light_at(_of_ordinal(ordinal), width, white, contrast, radius))
+
+    first, last = _ordinal(low), _ordinal(high) - 1
+    found: list[tuple[int, int]] = []  # (an ordinal, its reading, unlike the float's before)
+    pending = [(first, reading(first), last, reading(last))]
+    while pending:  # ranges whose ends read differently: split them down to neighbours
+        start, at_start, end, at_end = pending.pop()
+        if end == start + 1:
+            found.append((end, at_end))
+            continue
+        middle = (start + end) // 2
+        at_middle = reading(middle)
+        if at_middle != at_start:
+            pending.append((start, at_start, middle, at_middle))
+        if at_middle != at_end:
+            pending.append((middle, at_middle, end, at_end))
+    found.sort()
+    rising = reading(last) > reading(first)
+    breaks: list[float] = []
+    readings = [reading(first)]
+    for ordinal, value in found:  # the wobbles left out: only steps onwards count
+        if (value > readings[-1]) if rising else (value < readings[-1]):
+            breaks.append(_of_ordinal(ordinal))
+            readings.append(value)
+    return breaks, readings, low
+
+
 class FloorMap:
     """Brightness (0..255, before rounding) of the floor as seen through the light sensor's spot.
 
@@ -91,6 +177,7 @@ class FloorMap:
         # Per tile key: its edge-distance and line-width nodes, row after row (`array` rather
         # than numpy: indexing one is several times cheaper than ndarray.item).
         self._tiles: dict[int, tuple[array[float], array[float]]] = {}
+        self._steps: dict[float, ReadingSteps] | None = None
         self._compute(world)
         self.brightness = self.reader()
 
@@ -173,6 +260,20 @@ class FloorMap:
             raise ValueError(f"a written-out reader needs a power-of-two resolution, "
                              f"not {self.resolution!r} mm")
         return self._tiles.get, self._stride, 1.0 / self.resolution
+
+    def steps(self) -> dict[float, ReadingSteps]:
+        """`reading_steps` for every stroke width a node of the map holds (the placeholder
+        width of the nodes no line reaches included), for a reader that rounds the reading
+        (the simulation's light sensor); a width whose steps are None gets steps that hold
+        for no edge (`low` is infinite). Built on first use, then kept."""
+        if self._steps is None:
+            widths: set[float] = set()
+            for _, tile_widths in self._tiles.values():
+                widths.update(tile_widths)
+            none: ReadingSteps = ([], [0], math.inf)
+            self._steps = {width: reading_steps(width, self.white, self.dark, self.spot_radius)
+                           or none for width in widths}
+        return self._steps
 
     def reader(self) -> Callable[[float, float], float]:
         """A `brightness` function of one's own: each simulation reads through its own, since

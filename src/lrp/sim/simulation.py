@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import math
 from array import array
+from bisect import bisect_right
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
-from math import acos, cos, floor, hypot, pi, sin, sqrt
+from math import cos, floor, hypot, sin
 from operator import getitem
 from pathlib import Path
 from typing import Any, Protocol, cast
@@ -20,7 +21,7 @@ from typing import Any, Protocol, cast
 import numpy as np
 
 from .devices import make_bindings
-from .floor import _TILE_BITS, _TILE_MASK, _TILE_NODES, _disc_fraction, floor_map
+from .floor import _TILE_BITS, _TILE_MASK, _TILE_NODES, floor_map, light_at, reading_of
 from .obstacles import Contact, obstacle_map
 from .robot import TRAVEL_EPSILON, Drive, Wheel
 from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, Sample, Trajectory
@@ -455,18 +456,24 @@ class Simulation:
         The floor lookup is the floor map's own (`FloorMap.reader`), written out here on
         the same tables, constants and operations, so the same floats: a reading after the
         robot moved is then one Python call, not two. Like a reader, it keeps the corner
-        values of the last grid cell it read."""
+        values of the last grid cell it read. The edge distance it interpolates is then
+        turned into the reading by the stroke width's steps (`FloorMap.steps`: one bisect)
+        rather than by the coverage formula and rounding: the same reading but within about
+        1e-13 mm of a step, where the formula's own rounding wobbles (see `reading_steps`).
+        With noise on, the brightness before rounding is the floor map's (a reader of its
+        own), so noisy readings are the formula's, as before."""
         simulation = self
         offset = self._light_offset
         floor_map_ = self._floor
         tiles_get, stride, scale = floor_map_.tables()
+        steps_of = floor_map_.steps()
+        brightness = floor_map_.reader()  # the brightness before rounding, for the noise
         last_column, last_row = float(floor_map_.last_column), float(floor_map_.last_row)
         white, radius = floor_map_.white, floor_map_.spot_radius
         contrast = floor_map_.dark - white
-        white_reading = min(255, max(0, round(white)))  # (`round` of a float: half to even)
-        seen = -1  # the pose version `light` and `reading` are for (none yet)
-        light = 0.0  # the noise-free brightness before rounding
-        reading = 0  # and the reading it rounds to
+        white_reading = reading_of(white)
+        seen = -1  # the pose version `reading` is for (none yet)
+        reading = 0
         spot_theta = math.nan  # the heading `spot_dx`, `spot_dy` are for (none yet)
         spot_dx = spot_dy = 0.0
         # The last cell read (see `FloorMap.reader`): its corner (as floats) and the one
@@ -478,7 +485,7 @@ class Simulation:
 
         def read_light(noisy: bool = True) -> int:
             """The light sensor's reading, 0..255, with noise if it is on."""
-            nonlocal seen, light, reading, spot_theta, spot_dx, spot_dy
+            nonlocal seen, reading, spot_theta, spot_dx, spot_dy
             nonlocal cell_u, cell_v, next_u, next_v, e00, e01, e10, e11, widths, corner
             version = simulation._version
             if version != seen:
@@ -524,33 +531,23 @@ class Simulation:
                             edge = ((e00 * gu + e01 * fu) * (1.0 - fv)
                                     + (e10 * gu + e11 * fu) * fv)
                 if edge >= radius:
-                    light = white
                     reading = white_reading
                 else:
                     # the width at the nearest node: `round` of a fraction in [0, 1) is 1
                     # above a half
                     width = widths[corner + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
-                    near_side = -edge / radius  # `_disc_fraction` of it, written out
-                    if near_side <= -1.0:
-                        covered = 0.0
-                    elif near_side >= 1.0:
-                        covered = 1.0
+                    # the rounded reading of the floor map's formula, as steps of the edge
+                    # (`FloorMap.steps`; the formula itself where they do not hold)
+                    breaks, readings, low = steps_of[width]
+                    if edge >= low:
+                        reading = readings[bisect_right(breaks, edge)]
                     else:
-                        covered = (acos(-near_side)
-                                   + near_side * sqrt(1.0 - near_side * near_side)) / pi
-                    far_side = (-edge - width) / radius
-                    if far_side > -1.0:  # the spot also reaches past the stroke's other edge
-                        covered -= _disc_fraction(far_side)
-                    light = white + contrast * covered
-                    # `round(light)` (half to even), on `floor`: the builtin costs more
-                    whole = floor(light)
-                    rest = light - whole  # exact
-                    rounded = whole + 1 if rest > 0.5 or (rest == 0.5 and whole & 1) else whole
-                    reading = 0 if rounded < 0 else 255 if rounded > 255 else rounded
+                        reading = reading_of(light_at(edge, width, white, contrast, radius))
             if noisy:
                 noise = simulation.noise
                 if noise is not None and noise.light > 0:
-                    value = light + simulation._rng.normal(0.0, noise.light)
+                    value = brightness(simulation._x + spot_dx, simulation._y + spot_dy)
+                    value += simulation._rng.normal(0.0, noise.light)
                     return min(255, max(0, round(value)))
             return reading
 
