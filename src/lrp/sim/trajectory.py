@@ -18,7 +18,9 @@ from __future__ import annotations
 import itertools
 from collections import deque
 from collections.abc import Callable
+from itertools import accumulate
 from math import hypot
+from operator import add, itemgetter, sub
 from typing import NamedTuple
 
 DEFAULT_MAX_SAMPLES = 100_000  # about 19 MB
@@ -26,6 +28,8 @@ DEFAULT_MAX_SAMPLES = 100_000  # about 19 MB
 #: Samples taken but not yet thinned, at most (a power of two: the simulation tests the
 #: substep count against `CHUNK - 1`).
 CHUNK = 1024
+
+_X, _Y = itemgetter(1), itemgetter(2)
 
 #: A sample as it is taken: ``(t_ms, x, y, theta, label)``, a `Sample` without its class.
 RawSample = tuple[float, float, float, float, "str | None"]
@@ -76,12 +80,13 @@ class Trajectory:
         waiting = self._waiting
         if not waiting:
             return
+        # The distance: hypot(x - last_x, y - last_y) of each sample, added in order (the
+        # same sum as sample by sample), by C-level iterators rather than a Python loop.
+        xs = list(map(_X, waiting))
+        ys = list(map(_Y, waiting))
         last = self._last
-        distance, last_x, last_y = self._distance, last[1], last[2]
-        for _, x, y, _, _ in waiting:  # in order: the same sum as sample by sample
-            distance += hypot(x - last_x, y - last_y)
-            last_x, last_y = x, y
-        self._distance = distance
+        steps = map(hypot, map(sub, xs, [last[1], *xs]), map(sub, ys, [last[2], *ys]))
+        self._distance = deque(accumulate(steps, add, initial=self._distance), 1)[0]
         self._last = waiting[-1]
         self._keep(waiting)
         waiting.clear()
