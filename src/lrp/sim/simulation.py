@@ -122,6 +122,10 @@ class Simulation:
     interpreter and hand snapshots (`observe`) to others.
     """
 
+    #: Move the world forward by `ms` milliseconds of simulated time (in physics substeps;
+    #: ValueError for a negative or NaN `ms`). Called after every interpretation step, so it
+    #: is a closure over the state that changes every step (see `_core`), not a method.
+    advance: Callable[[float], None]
     #: Queue a signed wheel travel in mm (what ``leftmotor.forward(d)`` does): the drive's own
     #: `Drive.queue`, bound per simulation, since the motors call it every step.
     queue_travel: Callable[[Wheel, float], None]
@@ -152,317 +156,193 @@ class Simulation:
         self.spec = self.world.robot
         self.dt_ms = float(dt_ms)
         self.noise = noise
-        self._now = [0.0]  # the simulated time, ms, for `SimClock.now` (as `_time`)
-        self.clock = SimClock(self)
+        self._now = [0.0]  # the simulated time, ms, for `SimClock.now` (`advance` keeps it)
         self._light_offset = self.spec.light_offset
         self._floor = floor_map(self.world, self.spec.light_radius)
         self._obstacles = obstacle_map(self.world)
         self._drive = drive = Drive(self.spec)
         self.queue_travel = drive.queue
         self.travel_queue = drive.travel_queue
-        # The wheel queues and the drive's constants, for `advance`, which runs them.
-        self._left, self._right = drive.left, drive.right
-        self._speed, self._longest_piece = drive.speed, drive.longest_piece
-        self._wheel_base = drive.wheel_base
-        # How far (mm) the axle centre may still move before an obstacle could be touched
-        # (conservative advancement): a piece of motion that moves it less needs no geometry.
-        # Set whenever the obstacles are looked at (`_note_contact`); 0 means "look at once".
-        self._free = 0.0
-        # A heading and its cos and sin, kept from the piece before while the heading stays
-        # (driving straight) or is where the last arc ended: the same values, computed once.
-        self._heading = self._cos_heading = self._sin_heading = math.nan
         self._rng = np.random.default_rng(seed)
-        # The pose, as plain floats (`pose` makes the `Pose`): it changes every substep.
-        self._x, self._y, self._theta = self.world.start
-        self._time = 0.0
-        self._tick = 0
-        self._label: str | None = None
         self._trajectory = Trajectory(Sample(0.0, *self.world.start), limit=trajectory_limit,
                                       max_samples=trajectory_max_samples)
-        # What every substep calls, bound once.
-        self._take_sample = self._trajectory.append
-        self._settle = self._trajectory.settle
-        # Bumped whenever the pose or the contact changes; keys the sensor caches.
-        self._version = 0
         self._bumper_version = self._range_version = -1
         self._bumper = False
         self._range = 0.0
         self._stalled: tuple[float, float, float, float] | None = None
-        x, y = self._x, self._y
-        self._contact = Contact(x, y, *self._obstacles.nearest(x, y))
-        self._note_contact(self._contact)
+        self._label: str | None = None
         self._pressed = [False]  # what `read_bumper` returns (`_refresh_bumper` keeps it)
         self.read_bumper = cast("Callable[[], bool]", partial(getitem, self._pressed, 0))
+        self._core()  # `advance`, `read_light` and the state they share
+        self.clock = SimClock(self)
+        x, y, _ = self.world.start
+        self._contact = Contact(x, y, *self._obstacles.nearest(x, y))
+        self._note_contact(self._contact)
         self._refresh_bumper()
-        self._read_light = self.read_light = self._light_reader()
 
-    # -- time ---------------------------------------------------------------------------
-
-    @property
-    def time_ms(self) -> float:
-        """Simulated time since the start, ms."""
-        return self._time
-
-    def advance(self, ms: float) -> None:
-        """Move the world forward by `ms` milliseconds of simulated time."""
-        if not ms >= 0:
-            raise ValueError(f"cannot advance time by {ms!r} ms")
-        # Called after every interpretation step, usually for one whole substep with a
-        # command a wheel that it finishes: one pass of each loop below. Written out on
-        # locals (no call per substep or piece, no object made but the sample), so the pose,
-        # the free travel and the heading's cos and sin are read once and written back once.
-        time = self._time
-        target = time + ms
-        dt, tick, label = self.dt_ms, self._tick, self._label
-        left, right = self._left, self._right
-        x, y, theta = self._x, self._y, self._theta
-        free = self._free
-        cached, cos_theta, sin_theta = self._heading, self._cos_heading, self._sin_heading
-        while True:  # substeps: each ends on a multiple of `dt`, or at `target` within one
-            boundary = (tick + 1) * dt
-            inside = boundary > target + 1e-9  # the rest of `ms` ends inside this substep
-            duration = (target if inside else boundary) - time
-            while duration > 0 and (left or right):
-                # Pieces: each ends where a wheel's command does, or after `longest_piece`
-                # (`MAX_PIECE_MM` of travel), so each has constant wheel speeds.
-                speed = self._speed
-                piece = self._longest_piece
-                if duration < piece:
-                    piece = duration
-                if left:  # (magnitudes without abs(): the builtin call costs more, same float)
-                    head_left = left[0]
-                    size_left = head_left if head_left >= 0 else -head_left
-                    reach = size_left / speed
-                    if reach < piece:
-                        piece = reach
-                if right:
-                    head_right = right[0]
-                    size_right = head_right if head_right >= 0 else -head_right
-                    reach = size_right / speed
-                    if reach < piece:
-                        piece = reach
-                travel = speed * piece
-                done = travel + TRAVEL_EPSILON
-                dl = dr = 0.0
-                if left:  # each wheel takes `travel` off its head command
-                    if size_left <= done:
-                        left.popleft()
-                        dl = head_left
-                    else:  # copysign(travel, head): heads are never zero (see `Drive.queue`)
-                        dl = travel if head_left > 0 else -travel
-                        left[0] = head_left - dl
-                if right:
-                    if size_right <= done:
-                        right.popleft()
-                        dr = head_right
-                    else:
-                        dr = travel if head_right > 0 else -travel
-                        right[0] = head_right - dr
-                # the piece's arc (`robot.arc_xy`, written out)
-                if theta != cached:
-                    cached, cos_theta, sin_theta = theta, cos(theta), sin(theta)
-                turn = (dr - dl) / self._wheel_base
-                forward = (dl + dr) / 2
-                if -1e-12 < turn < 1e-12:
-                    moved_x = x + forward * cos_theta
-                    moved_y = y + forward * sin_theta
-                    moved_theta = theta
-                else:
-                    radius = forward / turn
-                    moved_theta = heading = theta + turn
-                    cos_heading, sin_heading = cos(heading), sin(heading)
-                    moved_x = x + radius * (sin_heading - sin_theta)
-                    moved_y = y - radius * (cos_heading - cos_theta)
-                    cached, cos_theta, sin_theta = heading, cos_heading, sin_heading
-                moved = hypot(moved_x - x, moved_y - y)
-                if moved < free:  # cannot have reached an obstacle: no geometry
-                    free -= moved
-                    x, y, theta = moved_x, moved_y, moved_theta
-                else:
-                    self._free = free
-                    x, y, theta = self._constrain(x, y, moved_x, moved_y, moved_theta)
-                    free = self._free
-                duration -= piece
-            if inside:
-                time = target
-                break
-            time = boundary
-            tick += 1
-            self._take_sample((boundary, x, y, theta, label))
-            if not tick & _SETTLE_MASK:
-                self._settle()
-            if boundary == target:  # the usual case: whole substeps
-                break
-        self._time, self._tick, self._free = time, tick, free
-        self._now[0] = time
-        self._heading, self._cos_heading, self._sin_heading = cached, cos_theta, sin_theta
-        # A pose that moved and came back exactly keys the caches as before; the contact,
-        # the other thing the bumper depends on, bumps the version itself (`_note_contact`).
-        if x != self._x or y != self._y or theta != self._theta:
-            self._x, self._y, self._theta = x, y, theta
-            self._version += 1
-        if free > 0:  # not touching anything: the bumper is free (`_refresh_bumper`)
-            if self._pressed[0]:
-                self._pressed[0] = False
-        else:
-            self._refresh_bumper()
-
-    def _constrain(self, old_x: float, old_y: float, x: float, y: float,
-                   theta: float) -> tuple[float, float, float]:
-        """Keep the body disc out of obstacles: slide along what it touches, never through.
-
-        `advance` asks only when a piece may reach an obstacle (it used up the free travel).
-        """
-        attempt = (old_x, old_y, x, y)
-        if attempt == self._stalled:  # still pushing the same way: same answer, no geometry
-            return (old_x, old_y, theta)
-        contact = self._obstacles.push_out(x, y, self.spec.body_radius)
-        if contact is None:  # wedged: keep the old position, still turn
-            contact = Contact(old_x, old_y, *self._obstacles.nearest(old_x, old_y))
-        elif math.hypot(contact.x - old_x, contact.y - old_y) < 1e-9:
-            contact = contact._replace(x=old_x, y=old_y)
-        self._note_contact(contact)
-        # Remembered only while touching (no free travel): then `advance` keeps asking, and
-        # the same push gets the same answer. With free travel left, asking again would give
-        # the same answer too, and a free move in between could not reset it.
-        stuck = (contact.x, contact.y) == (old_x, old_y) and self._free <= 0
-        self._stalled = attempt if stuck else None
-        return (contact.x, contact.y, theta)
-
-    def _note_contact(self, contact: Contact) -> None:
-        """Remember the nearest obstacle of the pose being taken, for the bumper and for
-        skipping geometry until the robot has moved far enough to possibly touch something."""
-        self._contact = contact
-        self._free = contact.distance - self.spec.body_radius - CONTACT_TOLERANCE
-        self._version += 1
-
-    # -- devices ------------------------------------------------------------------------
-
-    def bindings(self) -> dict[str, Any]:
-        """The device objects for LRP blocks: motors, leftmotor, rightmotor, light, bumper, range,
-        robot (fresh objects, all bound to this simulation)."""
-        return make_bindings(self)
-
-    @property
-    def pose(self) -> Pose:
-        """The robot's current pose."""
-        return Pose(self._x, self._y, self._theta)
-
-    def place(self, pose: Pose) -> bool:
-        """Move the robot to `pose` at once (another robot pushed it), kept out of obstacles;
-        False (and no move) if it would not fit there."""
-        contact = self._obstacles.push_out(pose.x, pose.y, self.spec.body_radius)
-        if contact is None:
-            return False
-        self._x, self._y, self._theta = contact.x, contact.y, pose.theta
-        self._version += 1
-        self._stalled = None
-        self._note_contact(contact)
-        self._refresh_bumper()
-        return True
-
-    def clearance(self) -> float:
-        """Distance (mm) from the body's rim to the nearest obstacle, at the current pose."""
-        return self._obstacles.nearest(self._x, self._y)[2] - self.spec.body_radius
-
-    def stop_wheel(self, wheel: Wheel | None = None) -> None:
-        """Drop the travel queued on one wheel, or on both."""
-        self._drive.clear(wheel)
-
-    def _refresh_bumper(self) -> None:
-        """Set `read_bumper`'s cell for the current pose and contact: called by whatever
-        changes them (`advance`, `place`), so a read is only a look at the cell."""
-        if self._free > 0:  # not touching anything (see `_bumper_value`): the usual case
-            self._pressed[0] = False
-            return
-        if self._bumper_version != self._version:
-            self._bumper = self._bumper_value()
-            self._bumper_version = self._version
-        self._pressed[0] = self._bumper
-
-    def read_range(self) -> float:
-        """Distance (mm) from the front of the body to the nearest obstacle ahead, capped."""
-        distance = self._range_value_cached()
-        if self.noise is not None and self.noise.range > 0:
-            noisy = distance + self._rng.normal(0.0, self.noise.range)
-            distance = min(self.spec.range_max, max(0.0, noisy))
-        return distance
-
-    def _bumper_value(self) -> bool:
-        if self._free > 0:
-            return False
-        # With no free travel left, the last contact check was made at the current pose.
-        x, y, theta = self._x, self._y, self._theta
-        contact = self._contact
-        bearing = math.atan2(contact.py - y, contact.px - x) - theta
-        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
-        return abs(bearing) <= self.spec.bumper_half_angle
-
-    def _range_value(self) -> float:
-        x, y, theta = self._x, self._y, self._theta
-        radius = self.spec.body_radius
-        front_x, front_y = x + radius * math.cos(theta), y + radius * math.sin(theta)
-        return self._obstacles.ray(front_x, front_y, theta, self.spec.range_max)
-
-    # -- observation --------------------------------------------------------------------
-
-    def set_label(self, label: str | None) -> None:
-        """Label the trajectory samples recorded from now on (e.g. the active state's name)."""
-        self._label = label
-
-    def trajectory(self) -> tuple[Sample, ...]:
-        """The samples so far: the start, then one at the end of every physics substep, or
-        of every 2nd, 4th, ... once `trajectory_max_samples` were taken (the latest sample
-        always ends it); only the latest `trajectory_limit`, if that was set."""
-        return self._trajectory.samples()
-
-    @property
-    def distance_mm(self) -> float:
-        """How far the robot's centre has travelled, whatever the trajectory keeps."""
-        return self._trajectory.distance_mm
-
-    def observe(self) -> Observation:
-        """A snapshot of time, pose, queues and noise-free sensor readings.
-
-        Observing never changes the run: it draws no noise, so a UI polling it cannot make a
-        seeded run diverge.
-        """
-        x, y, theta = self._x, self._y, self._theta
-        return Observation(
-            time_ms=self._time,
-            x=x,
-            y=y,
-            theta=theta,
-            left_queue=self._drive.pending(Wheel.LEFT),
-            right_queue=self._drive.pending(Wheel.RIGHT),
-            light=self._light_noise_free(),
-            bumper=self.read_bumper(),
-            range_mm=self._range_value_cached(),
-            moving=self._drive.busy,
-            label=self._label,
-        )
-
-    def _light_noise_free(self) -> int:
-        return self._read_light(False)
-
-    def _light_reader(self) -> _LightReader:
-        """`read_light`: a closure over its cache and constants, since a program reads the
-        light every step. It reads the floor under the light spot at the current pose,
-        noise-free, once per pose (the pose's version keys it), with the spot's offset from
-        the axle kept while the heading stays, as it does driving straight, and taken from
-        `advance`'s cos and sin of the heading when it turned; noise is added when it is on
-        (`noisy`; `observe` reads without).
-
-        The floor lookup is the floor map's own (`FloorMap.reader`), written out here on
-        the same tables, constants and operations, so the same floats: a reading after the
-        robot moved is then one Python call, not two. Like a reader, it keeps the corner
-        values of the last grid cell it read. The edge distance it interpolates is then
-        turned into the reading by the stroke width's steps (`FloorMap.steps`: one bisect)
-        rather than by the coverage formula and rounding: the same reading but within about
-        1e-13 mm of a step, where the formula's own rounding wobbles (see `reading_steps`).
-        With noise on, the brightness before rounding is the floor map's (a reader of its
-        own), so noisy readings are the formula's, as before."""
+    def _core(self) -> None:
+        """Make `advance` and `read_light`: closures over the state that changes every step,
+        the pose, the free travel, the heading's cos and sin, the time and the pose's version
+        (cells they share, read and written without an attribute lookup; the rest of the
+        simulation reaches them through the accessors made here too)."""
         simulation = self
+        drive = self._drive
+        # The wheel queues and the drive's constants, which `advance` runs.
+        left, right = drive.left, drive.right
+        speed, longest_piece, wheel_base = drive.speed, drive.longest_piece, drive.wheel_base
+        dt = self.dt_ms
+        now = self._now
+        pressed = self._pressed
+        # What every substep calls, bound once.
+        take_sample, settle = self._trajectory.append, self._trajectory.settle
+        constrain, refresh_bumper = self._constrain, self._refresh_bumper
+        # The pose, as plain floats (`pose` makes the `Pose`): it changes every substep.
+        x, y, theta = self.world.start
+        time = 0.0
+        tick = 0
+        label: str | None = None
+        # How far (mm) the axle centre may still move before an obstacle could be touched
+        # (conservative advancement): a piece of motion that moves it less needs no geometry.
+        # Set whenever the obstacles are looked at (`_note_contact`); 0 means "look at once".
+        free = 0.0
+        # A heading and its cos and sin, kept from the piece before while the heading stays
+        # (driving straight) or is where the last arc ended: the same values, computed once.
+        heading = cos_heading = sin_heading = math.nan
+        # Bumped whenever the pose or the contact changes; keys the sensor caches.
+        version = 0
+
+        def advance(ms: float) -> None:
+            """Move the world forward by `ms` milliseconds of simulated time."""
+            nonlocal x, y, theta, time, tick, free, heading, cos_heading, sin_heading, version
+            if not ms >= 0:
+                raise ValueError(f"cannot advance time by {ms!r} ms")
+            # Called after every interpretation step, usually for one whole substep with a
+            # command a wheel that it finishes: one pass of each loop below, no call per
+            # substep or piece, no object made but the sample.
+            target = time + ms
+            while True:  # substeps: each ends on a multiple of `dt`, or at `target` within one
+                boundary = (tick + 1) * dt
+                inside = boundary > target + 1e-9  # the rest of `ms` ends inside this substep
+                duration = (target if inside else boundary) - time
+                while duration > 0 and (left or right):
+                    # Pieces: each ends where a wheel's command does, or after
+                    # `longest_piece` (`MAX_PIECE_MM` of travel), so each has constant wheel
+                    # speeds.
+                    piece = longest_piece
+                    if duration < piece:
+                        piece = duration
+                    if left:  # (magnitudes without abs(): the builtin call costs more)
+                        head_left = left[0]
+                        size_left = head_left if head_left >= 0 else -head_left
+                        reach = size_left / speed
+                        if reach < piece:
+                            piece = reach
+                    if right:
+                        head_right = right[0]
+                        size_right = head_right if head_right >= 0 else -head_right
+                        reach = size_right / speed
+                        if reach < piece:
+                            piece = reach
+                    travel = speed * piece
+                    done = travel + TRAVEL_EPSILON
+                    dl = dr = 0.0
+                    if left:  # each wheel takes `travel` off its head command
+                        if size_left <= done:
+                            left.popleft()
+                            dl = head_left
+                        else:  # copysign(travel, head): heads are never zero (`Drive.queue`)
+                            dl = travel if head_left > 0 else -travel
+                            left[0] = head_left - dl
+                    if right:
+                        if size_right <= done:
+                            right.popleft()
+                            dr = head_right
+                        else:
+                            dr = travel if head_right > 0 else -travel
+                            right[0] = head_right - dr
+                    # the piece's arc (`robot.arc_xy`, written out)
+                    if theta != heading:
+                        heading, cos_heading, sin_heading = theta, cos(theta), sin(theta)
+                    if dl == dr:  # straight: no turn, and (dl + dr) / 2 is dl exactly
+                        moved_x = x + dl * cos_heading
+                        moved_y = y + dl * sin_heading
+                        moved_theta = theta
+                    else:
+                        turn = (dr - dl) / wheel_base
+                        forward = (dl + dr) / 2
+                        if -1e-12 < turn < 1e-12:
+                            moved_x = x + forward * cos_heading
+                            moved_y = y + forward * sin_heading
+                            moved_theta = theta
+                        else:
+                            radius = forward / turn
+                            moved_theta = turned = theta + turn
+                            cos_turned, sin_turned = cos(turned), sin(turned)
+                            moved_x = x + radius * (sin_turned - sin_heading)
+                            moved_y = y - radius * (cos_turned - cos_heading)
+                            heading, cos_heading, sin_heading = turned, cos_turned, sin_turned
+                    moved = hypot(moved_x - x, moved_y - y)
+                    if moved < free:  # cannot have reached an obstacle: no geometry
+                        free -= moved
+                        x, y, theta = moved_x, moved_y, moved_theta
+                        version += 1  # (a piece always moves: travel is never zero)
+                    else:  # (the contact, looked at, bumps the version and sets `free`)
+                        old = (x, y, theta)
+                        x, y, theta = constrain(x, y, moved_x, moved_y, moved_theta)
+                        if (x, y, theta) != old:
+                            version += 1
+                    duration -= piece
+                if inside:
+                    time = target
+                    break
+                time = boundary
+                tick += 1
+                take_sample((boundary, x, y, theta, label))
+                if not tick & _SETTLE_MASK:
+                    settle()
+                if boundary == target:  # the usual case: whole substeps
+                    break
+            now[0] = time
+            if free > 0:  # not touching anything: the bumper is free (`_refresh_bumper`)
+                if pressed[0]:
+                    pressed[0] = False
+            else:
+                refresh_bumper()
+
+        def state() -> tuple[float, float, float, float, int, float]:
+            """The shared state: x, y, theta, free travel, pose version, time."""
+            return (x, y, theta, free, version, time)
+
+        def place(new_x: float, new_y: float, new_theta: float) -> None:
+            nonlocal x, y, theta, version
+            x, y, theta = new_x, new_y, new_theta
+            version += 1
+
+        def contacted(new_free: float) -> None:
+            nonlocal free, version
+            free = new_free
+            version += 1
+
+        def set_label(new_label: str | None) -> None:
+            nonlocal label
+            label = new_label
+
+        # `read_light`: a closure over its cache and constants and the state it shares with
+        # `advance`, since a program reads the light every step. It reads the floor under the
+        # light spot at the current pose, noise-free, once per pose (the pose's version keys
+        # it), with the spot's offset from the axle kept while the heading stays, as it does
+        # driving straight, and taken from `advance`'s cos and sin of the heading when it
+        # turned; noise is added when it is on (`noisy`; `observe` reads without).
+        #
+        # The floor lookup is the floor map's own (`FloorMap.reader`), written out here on
+        # the same tables, constants and operations, so the same floats: a reading after the
+        # robot moved is then one Python call, not two. Like a reader, it keeps the corner
+        # values of the last grid cell it read. The edge distance it interpolates is then
+        # turned into the reading by the stroke width's steps (`FloorMap.steps`: one bisect)
+        # rather than by the coverage formula and rounding: the same reading but within about
+        # 1e-13 mm of a step, where the formula's own rounding wobbles (see `reading_steps`).
+        # With noise on, the brightness before rounding is the floor map's (a reader of its
+        # own), so noisy readings are the formula's, as before.
         offset = self._light_offset
         floor_map_ = self._floor
         tiles_get, stride, scale = floor_map_.tables()
@@ -487,20 +367,18 @@ class Simulation:
             """The light sensor's reading, 0..255, with noise if it is on."""
             nonlocal seen, reading, spot_theta, spot_dx, spot_dy
             nonlocal cell_u, cell_v, next_u, next_v, e00, e01, e10, e11, widths, corner
-            version = simulation._version
             if version != seen:
                 seen = version
-                theta = simulation._theta
                 if theta != spot_theta:
                     spot_theta = theta
-                    if theta == simulation._heading:  # the same values as cos(), sin()
-                        spot_dx = offset * simulation._cos_heading
-                        spot_dy = offset * simulation._sin_heading
+                    if theta == heading:  # the same values as cos(), sin()
+                        spot_dx = offset * cos_heading
+                        spot_dy = offset * sin_heading
                     else:
                         spot_dx, spot_dy = offset * cos(theta), offset * sin(theta)
                 # the floor map's `brightness` at the spot's centre, written out
-                u = (simulation._x + spot_dx) * scale  # (x / resolution: a power of two)
-                v = (simulation._y + spot_dy) * scale
+                u = (x + spot_dx) * scale  # (x / resolution: a power of two)
+                v = (y + spot_dy) * scale
                 if cell_u <= u < next_u and cell_v <= v < next_v:  # the last cell again
                     fu = u - cell_u  # (exact: u - column)
                     fv = v - cell_v
@@ -546,15 +424,170 @@ class Simulation:
             if noisy:
                 noise = simulation.noise
                 if noise is not None and noise.light > 0:
-                    value = brightness(simulation._x + spot_dx, simulation._y + spot_dy)
+                    value = brightness(x + spot_dx, y + spot_dy)
                     value += simulation._rng.normal(0.0, noise.light)
                     return min(255, max(0, round(value)))
             return reading
 
-        return read_light
+        self._read_light: _LightReader = read_light
+        self.read_light = read_light
+
+        self.advance = advance
+        self._state = state
+        self._place = place
+        self._contacted = contacted
+        self._set_label = set_label
+
+    # -- time ---------------------------------------------------------------------------
+
+    @property
+    def time_ms(self) -> float:
+        """Simulated time since the start, ms."""
+        return self._state()[5]
+
+    def _constrain(self, old_x: float, old_y: float, x: float, y: float,
+                   theta: float) -> tuple[float, float, float]:
+        """Keep the body disc out of obstacles: slide along what it touches, never through.
+
+        `advance` asks only when a piece may reach an obstacle (it used up the free travel).
+        """
+        attempt = (old_x, old_y, x, y)
+        if attempt == self._stalled:  # still pushing the same way: same answer, no geometry
+            return (old_x, old_y, theta)
+        contact = self._obstacles.push_out(x, y, self.spec.body_radius)
+        if contact is None:  # wedged: keep the old position, still turn
+            contact = Contact(old_x, old_y, *self._obstacles.nearest(old_x, old_y))
+        elif math.hypot(contact.x - old_x, contact.y - old_y) < 1e-9:
+            contact = contact._replace(x=old_x, y=old_y)
+        self._note_contact(contact)
+        # Remembered only while touching (no free travel): then `advance` keeps asking, and
+        # the same push gets the same answer. With free travel left, asking again would give
+        # the same answer too, and a free move in between could not reset it.
+        stuck = (contact.x, contact.y) == (old_x, old_y) and self._state()[3] <= 0
+        self._stalled = attempt if stuck else None
+        return (contact.x, contact.y, theta)
+
+    def _note_contact(self, contact: Contact) -> None:
+        """Remember the nearest obstacle of the pose being taken, for the bumper and for
+        skipping geometry until the robot has moved far enough to possibly touch something."""
+        self._contact = contact
+        self._contacted(contact.distance - self.spec.body_radius - CONTACT_TOLERANCE)
+
+    # -- devices ------------------------------------------------------------------------
+
+    def bindings(self) -> dict[str, Any]:
+        """The device objects for LRP blocks: motors, leftmotor, rightmotor, light, bumper, range,
+        robot (fresh objects, all bound to this simulation)."""
+        return make_bindings(self)
+
+    @property
+    def pose(self) -> Pose:
+        """The robot's current pose."""
+        x, y, theta, _, _, _ = self._state()
+        return Pose(x, y, theta)
+
+    def place(self, pose: Pose) -> bool:
+        """Move the robot to `pose` at once (another robot pushed it), kept out of obstacles;
+        False (and no move) if it would not fit there."""
+        contact = self._obstacles.push_out(pose.x, pose.y, self.spec.body_radius)
+        if contact is None:
+            return False
+        self._place(contact.x, contact.y, pose.theta)
+        self._stalled = None
+        self._note_contact(contact)
+        self._refresh_bumper()
+        return True
+
+    def clearance(self) -> float:
+        """Distance (mm) from the body's rim to the nearest obstacle, at the current pose."""
+        x, y, _, _, _, _ = self._state()
+        return self._obstacles.nearest(x, y)[2] - self.spec.body_radius
+
+    def stop_wheel(self, wheel: Wheel | None = None) -> None:
+        """Drop the travel queued on one wheel, or on both."""
+        self._drive.clear(wheel)
+
+    def _refresh_bumper(self) -> None:
+        """Set `read_bumper`'s cell for the current pose and contact: called by whatever
+        changes them (`advance`, `place`), so a read is only a look at the cell."""
+        _, _, _, free, version, _ = self._state()
+        if free > 0:  # not touching anything (see `_bumper_value`): the usual case
+            self._pressed[0] = False
+            return
+        if self._bumper_version != version:
+            self._bumper = self._bumper_value()
+            self._bumper_version = version
+        self._pressed[0] = self._bumper
+
+    def read_range(self) -> float:
+        """Distance (mm) from the front of the body to the nearest obstacle ahead, capped."""
+        distance = self._range_value_cached()
+        if self.noise is not None and self.noise.range > 0:
+            noisy = distance + self._rng.normal(0.0, self.noise.range)
+            distance = min(self.spec.range_max, max(0.0, noisy))
+        return distance
+
+    def _bumper_value(self) -> bool:
+        x, y, theta, free, _, _ = self._state()
+        if free > 0:
+            return False
+        # With no free travel left, the last contact check was made at the current pose.
+        contact = self._contact
+        bearing = math.atan2(contact.py - y, contact.px - x) - theta
+        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
+        return abs(bearing) <= self.spec.bumper_half_angle
+
+    def _range_value(self) -> float:
+        x, y, theta, _, _, _ = self._state()
+        radius = self.spec.body_radius
+        front_x, front_y = x + radius * math.cos(theta), y + radius * math.sin(theta)
+        return self._obstacles.ray(front_x, front_y, theta, self.spec.range_max)
+
+    # -- observation --------------------------------------------------------------------
+
+    def set_label(self, label: str | None) -> None:
+        """Label the trajectory samples recorded from now on (e.g. the active state's name)."""
+        self._label = label
+        self._set_label(label)
+
+    def trajectory(self) -> tuple[Sample, ...]:
+        """The samples so far: the start, then one at the end of every physics substep, or
+        of every 2nd, 4th, ... once `trajectory_max_samples` were taken (the latest sample
+        always ends it); only the latest `trajectory_limit`, if that was set."""
+        return self._trajectory.samples()
+
+    @property
+    def distance_mm(self) -> float:
+        """How far the robot's centre has travelled, whatever the trajectory keeps."""
+        return self._trajectory.distance_mm
+
+    def observe(self) -> Observation:
+        """A snapshot of time, pose, queues and noise-free sensor readings.
+
+        Observing never changes the run: it draws no noise, so a UI polling it cannot make a
+        seeded run diverge.
+        """
+        x, y, theta, _, _, time = self._state()
+        return Observation(
+            time_ms=time,
+            x=x,
+            y=y,
+            theta=theta,
+            left_queue=self._drive.pending(Wheel.LEFT),
+            right_queue=self._drive.pending(Wheel.RIGHT),
+            light=self._light_noise_free(),
+            bumper=self.read_bumper(),
+            range_mm=self._range_value_cached(),
+            moving=self._drive.busy,
+            label=self._label,
+        )
+
+    def _light_noise_free(self) -> int:
+        return self._read_light(False)
 
     def _range_value_cached(self) -> float:
-        if self._range_version != self._version:
+        version = self._state()[4]
+        if self._range_version != version:
             self._range = self._range_value()
-            self._range_version = self._version
+            self._range_version = version
         return self._range
