@@ -211,3 +211,33 @@ def test_a_long_substep_cannot_tunnel_through_a_thin_wall() -> None:
     simulation.bindings()["motors"].forward(500)
     simulation.advance(5000)
     assert simulation.pose.y == pytest.approx(1950.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("name", ["motors", "leftmotor", "rightmotor"])
+def test_a_simulations_motors_check_and_queue_as_the_runtime_motors_do(name: str) -> None:
+    # A simulation's motors queue in one call (`SimMotor`, `Drive.commands`): the same
+    # checks, errors and queued floats as the runtime's `Motor` on the same simulation.
+    from lrp.runtime.devices import Motor, make_bindings
+
+    ours, theirs = empty_world_simulation(), empty_world_simulation()
+    motor, reference = ours.bindings()[name], make_bindings(theirs)[name]
+    assert isinstance(motor, Motor) and repr(motor) == repr(reference) == f"<{name}>"
+    for distance in (3, 2.5, -1, 0, 1e-12, -7.25, 10**6, 1e-9, 2e-9):
+        for method in ("forward", "backward"):
+            getattr(motor, method)(distance)
+            getattr(reference, method)(distance)
+    assert ours.observe() == theirs.observe()
+    for bad in (True, math.nan, math.inf, "3", None, 2j):
+        for method in ("forward", "backward"):
+            with pytest.raises((TypeError, ValueError)) as caught:
+                getattr(motor, method)(bad)
+            with pytest.raises(type(caught.value)) as expected:
+                getattr(reference, method)(bad)
+            assert str(caught.value) == str(expected.value)
+    motor.stop()
+    reference.stop()
+    assert ours.observe() == theirs.observe()
+
+
+def empty_world_simulation() -> Simulation:
+    return Simulation(empty_world())

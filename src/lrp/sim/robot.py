@@ -13,6 +13,7 @@ from collections.abc import Callable
 from math import cos, sin
 
 from ..runtime.devices import Wheel as Wheel  # re-exported: its home moved to the runtime
+from ..runtime.devices import _distance
 from .world import Pose, RobotSpec
 
 _LEFT = Wheel.LEFT
@@ -103,6 +104,49 @@ class Drive:
                     commands.append(travel)
 
         return queue_each
+
+    def commands(self, wheels: tuple[Wheel, ...],
+                 name: str) -> tuple[Callable[[float], None], Callable[[float], None]]:
+        """A motor's ``forward(d)`` and ``backward(d)`` for `wheels` (`name` is the device's,
+        for errors): `Motor.forward` and `Motor.backward` with the queueing of
+        `travel_queue` written in, the same checks, errors and queued floats in one Python
+        call instead of two, since a program drives a motor every step."""
+        appends = [self._commands(wheel).append for wheel in wheels]
+        second: Callable[[float], None] | None = None
+        if len(appends) == 1:
+            first = appends[0]
+        elif len(appends) == 2:
+            first, second = appends
+        else:  # (no motor of the simulation's has no wheel or more than two)
+            first = self.travel_queue(wheels)
+
+        def forward(distance: float) -> None:
+            kind = type(distance)  # as `Motor.forward`
+            if kind is int:
+                travel = float(distance)
+            elif kind is float and distance - distance == 0.0:
+                travel = distance
+            else:
+                travel = _distance(distance, name, "forward")
+            if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
+                first(travel)
+                if second is not None:
+                    second(travel)
+
+        def backward(distance: float) -> None:
+            kind = type(distance)  # as `Motor.backward`
+            if kind is int:
+                travel = -float(distance)
+            elif kind is float and distance - distance == 0.0:
+                travel = -distance
+            else:
+                travel = -_distance(distance, name, "backward")
+            if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
+                first(travel)
+                if second is not None:
+                    second(travel)
+
+        return forward, backward
 
     def clear(self, wheel: Wheel | None = None) -> None:
         """Drop the queued travel of one wheel, or of both."""

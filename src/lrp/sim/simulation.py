@@ -20,7 +20,7 @@ from typing import Any, Protocol, cast
 
 import numpy as np
 
-from .devices import make_bindings
+from .devices import sim_bindings
 from .floor import _TILE_BITS, _TILE_MASK, _TILE_NODES, floor_map, light_at, reading_of
 from .obstacles import Contact, obstacle_map
 from .robot import TRAVEL_EPSILON, Drive, Wheel
@@ -132,6 +132,10 @@ class Simulation:
     #: A function that queues one travel (mm, a float) on each of the given wheels at once
     #: (what the motor devices call): the drive's own `Drive.travel_queue`.
     travel_queue: Callable[[tuple[Wheel, ...]], Callable[[float], None]]
+    #: A motor's ``forward`` and ``backward`` for the given wheels (the device's name for
+    #: errors): the drive's own `Drive.commands`, for the simulation's `SimMotor`s.
+    motor_commands: Callable[[tuple[Wheel, ...], str], tuple[Callable[[float], None],
+                                                             Callable[[float], None]]]
     #: The light sensor's reading, 0..255, with noise if it is on (see `_light_reader`).
     read_light: Callable[[], int]
     #: Whether the front bumper touches an obstacle. A program asks twice a step, so it is no
@@ -163,6 +167,7 @@ class Simulation:
         self._drive = drive = Drive(self.spec)
         self.queue_travel = drive.queue
         self.travel_queue = drive.travel_queue
+        self.motor_commands = drive.commands
         self._rng = np.random.default_rng(seed)
         self._trajectory = Trajectory(Sample(0.0, *self.world.start), limit=trajectory_limit,
                                       max_samples=trajectory_max_samples)
@@ -477,8 +482,9 @@ class Simulation:
 
     def bindings(self) -> dict[str, Any]:
         """The device objects for LRP blocks: motors, leftmotor, rightmotor, light, bumper, range,
-        robot (fresh objects, all bound to this simulation)."""
-        return make_bindings(self)
+        robot (fresh objects, all bound to this simulation; the motors queue through
+        `motor_commands`)."""
+        return sim_bindings(self)
 
     @property
     def pose(self) -> Pose:
