@@ -16,9 +16,11 @@ from __future__ import annotations
 import ast
 import dis
 from types import CodeType
+from typing import NamedTuple
 
 from ..language.syntax import Block
 
+_RESUME = dis.opmap["RESUME"]
 _NAME = "<module>"  # what a traceback showed for the module code: it still does
 #: Builtins that see their caller's local names (module code's are the namespace, a
 #: function's are its own): a block that names one keeps its module code. (`locals`,
@@ -31,6 +33,12 @@ def function_code(block: Block) -> CodeType | None:
     None unless the block is one line (its text compiled as it stands, without dedenting
     across lines) of expression statements only, and the function's positions are those
     of its module code."""
+    made = _function(block)
+    return None if made is None else made[0]
+
+
+def _function(block: Block) -> tuple[CodeType, list[ast.stmt]] | None:
+    """`function_code`, with the block's statements as parsed for it (at line 1)."""
     code = block.code
     source = block.source
     if "\n" in source or "\t" in source or code.assigns is None or code.assigns:
@@ -67,26 +75,39 @@ def function_code(block: Block) -> CodeType | None:
     inner = inner.replace(co_firstlineno=inner.co_firstlineno + parts[0].co_firstlineno - 1)
     if _positions(inner) != set().union(*(_positions(part) for part in parts)):
         return None
-    return inner
+    return inner, statements
 
 
 def _positions(code: CodeType) -> set[tuple[int | None, int | None, int | None, int | None]]:
     """The source positions of `code`'s instructions that come from the block's text (not
     the RESUME a code object opens with)."""
-    return {tuple(instruction.positions) for instruction in dis.get_instructions(code)  # type: ignore[misc]
-            if instruction.opname != "RESUME" and instruction.positions is not None
-            and instruction.positions.lineno is not None}
+    return {position for operation, position in zip(code.co_code[::2], code.co_positions(),
+                                                    strict=True)
+            if operation != _RESUME and position[0] is not None}  # a cache unit's is 0
 
 
-def inline_statements(block: Block) -> tuple[list[ast.stmt], frozenset[str]] | None:
-    """The statements of a block `function_code` accepts, parsed afresh from its text at
-    line 1 (moved by the block's first line less one, they stand at its lines and columns,
-    those of its module code), to be written into a compiled step as they stand, with the
-    names they read; None for any other block. The same for every block of the same text
-    (wherever it is): callers copy the statements before they change them."""
-    if function_code(block) is None:
+class Inline(NamedTuple):
+    """A block `function_code` accepts, as text to write into a compiled step as it stands
+    (compiled.py): its text without leading blanks, in UTF-8 (the columns of its statements
+    parsed at line 1 are offsets in it; moved by the block's first line less one, they
+    stand at its lines and columns, those of its module code)."""
+
+    text: bytes
+    names: frozenset[str]  # the names it reads
+    reads: tuple[tuple[int, int, str], ...]  # every name read: its start, end, name
+    last: int  # where its last statement starts
+
+
+def inline_text(block: Block) -> Inline | None:
+    """The text of a block `function_code` accepts, with where it reads names, to be
+    written into a compiled step; None for any other block. The same for every block of
+    the same text (wherever it is)."""
+    made = _function(block)
+    if made is None:
         return None
-    statements = ast.parse(block.source.lstrip(), mode="exec").body
-    names = frozenset(node.id for statement in statements for node in ast.walk(statement)
-                      if isinstance(node, ast.Name))
-    return statements, names
+    statements = made[1]
+    reads = sorted((node.col_offset, node.end_col_offset or node.col_offset, node.id)
+                   for statement in statements for node in ast.walk(statement)
+                   if isinstance(node, ast.Name))
+    return Inline(block.source.lstrip().encode("utf-8"), frozenset(name for *_, name in reads),
+                  tuple(reads), statements[-1].col_offset)

@@ -17,15 +17,14 @@ a number is compared inline. Every other check and block goes through the genera
 
 from __future__ import annotations
 
-import ast
-import copy
+import re
 from collections.abc import Callable
 from types import CodeType, FunctionType
 from typing import Any
 
 from ..language.positions import shift_code_lines
 from ..language.syntax import Block, Code, State, Transition
-from .block_functions import function_code, inline_statements
+from .block_functions import Inline, function_code, inline_text
 from .evaluator import Evaluator
 from .execution import BlockRunner
 from .instances import Instance
@@ -40,7 +39,9 @@ MAX_SOURCES = 512  # compiled sources kept for reuse; beyond that the cache star
 #: a block can spell (the block's own names are left as they are).
 MANGLE = "@"
 _GENERATED = "<lrp compiled state>"  # the file of a step that runs no block code inline
-Inline = tuple[list[ast.stmt], frozenset[str]]  # `block_functions.inline_statements`
+#: What `_Writer` writes before each name of the generated code (not a character of a name,
+#: a key or Python code: its `source` is without it).
+SIGIL = "$"
 
 
 class StepCompiler:
@@ -80,8 +81,8 @@ class StepCompiler:
         self._codes: dict[object, CodeType] = {}  # by source: a state's generated code
         self._functions: dict[int, tuple[Code, CodeType | None]] = {}  # by id(block.code)
         self._inlines: dict[str, Inline | None] = {}  # by block text
-        #: By source: the generated code parsed, its names mangled, at line 0 (`_scaffold`)
-        self._scaffolds: dict[str, tuple[ast.Module, list[tuple[list[ast.stmt], int]]]] = {}
+        #: By source and prefix: the generated code's lines, its names prefixed (`_scaffold`)
+        self._scaffolds: dict[tuple[str, str], Scaffold] = {}
 
     def prepare(self, instance: Instance) -> StatePlan:
         """The plan of `instance`'s active state in the running version, with its compiled
@@ -141,39 +142,42 @@ class StepCompiler:
                        self._inline_of)
 
     def _inline_of(self, block: Block) -> Inline | None:
-        """`block_functions.inline_statements(block)`, worked out once per block text (a
-        block that moved has the same; the statements are copied before they change)."""
+        """`block_functions.inline_text(block)`, worked out once per block text (a block
+        that moved has the same)."""
         text = block.source
         if text in self._inlines:
             return self._inlines[text]
         if len(self._inlines) >= MAX_SOURCES:
             self._inlines = {}
-        known = self._inlines[text] = inline_statements(block)
+        known = self._inlines[text] = inline_text(block)
         return known
 
     def _tree(self, writer: _Writer, base: int) -> CodeType:
         """The code of `writer`'s step with its blocks written out (`writer.inlined`): the
-        generated code without a position, its names mangled (`MANGLE`; parsed once per
-        source), each block's statements at their own lines (less `base`, plus one: the
-        caller moves them) and columns, in their file, reading their variables from the
-        scopes."""
-        scaffold = self._scaffolds.get(writer.source)
+        generated code without a position, its names mangled (`MANGLE`), each block's
+        statements at their own lines (less `base`, plus one: the caller moves them) and
+        columns, in their file, reading their variables from the scopes.
+
+        It is compiled from text, as it stands: the generated code's names carry a prefix
+        that no block's text holds (`_prefix`), each block's text stands on its own line,
+        its variables read as `S<depth>[name]`; then every position is moved to where it
+        is in the block (`_moved`), or to none, and the prefix becomes `MANGLE`."""
+        prefix = _prefix(writer.inlined)
+        key = (writer.source, prefix)
+        scaffold = self._scaffolds.get(key)
         if scaffold is None:
             if len(self._scaffolds) >= MAX_SOURCES:
                 self._scaffolds = {}
-            scaffold = self._scaffolds[writer.source] = _scaffold(writer.source)
-        module, holes = scaffold
-        filled: list[tuple[list[ast.stmt], int, int, ast.stmt]] = []
-        try:  # the holes filled, compiled, then emptied again: the scaffold is kept
-            for (body, index), inlined in zip(holes, writer.inlined, strict=True):
-                hole = body[index]
-                statements = _filled(hole, inlined, base)
-                body[index:index + 1] = statements
-                filled.append((body, index, len(statements), hole))
-            return compile(module, writer.filename, "exec", dont_inherit=True)
-        finally:
-            for body, index, count, hole in reversed(filled):
-                body[index:index + count] = [hole]
+            scaffold = self._scaffolds[key] = _scaffold(writer.code, prefix)
+        lines, holes = scaffold
+        lines = list(lines)
+        moves: dict[int, tuple[int, list[Segment]]] = {}
+        for (index, indent, assign), (_, line, inline, scopes) in zip(holes, writer.inlined,
+                                                                      strict=True):
+            lines[index], segments = _hole(inline, scopes, indent, assign, prefix)
+            moves[index + 1] = (line - base + 1, segments)
+        code = compile("\n".join(lines), writer.filename, "exec", dont_inherit=True)
+        return _moved(code, moves, prefix)
 
     def _function_of(self, block: Block) -> CodeType | None:
         """`block_functions.function_code(block)`, worked out once per block code."""
@@ -243,8 +247,8 @@ class _Writer:
         self._functions = functions  # a block's code as one function, when it can be
         self._inlines = inlines  # a block's statements, to write out, when they can be
         #: The blocks written out (placeholder `INLINE<n>` is the n-th): their text, line,
-        #: statements (not to be changed) and the scope (`S<depth>`) of each variable read
-        self.inlined: list[tuple[str, int, list[ast.stmt], dict[str, int]]] = []
+        #: what `inline_text` made of them and the scope (`S<depth>`) of each variable read
+        self.inlined: list[tuple[str, int, Inline, dict[str, int]]] = []
         self.filename = _GENERATED  # of the blocks written out: their file
         self._states = states  # of the plan's machine, by name: the targets
         self._chain = chain
@@ -258,7 +262,10 @@ class _Writer:
         #: The blocks written since the last fresh read (key, start, end): not checked yet.
         self._unchecked: list[tuple[str, str, str]] = []
         self._write()
-        self.source = self._text()
+        #: The source, each name of the generated code marked with `SIGIL` (`_scaffold`)
+        self.code = self._text()
+        self.source = "\n".join(line if line.lstrip().startswith("#") else
+                                 line.replace(SIGIL, "") for line in self.code.split("\n"))
 
     def _write(self) -> None:
         pending: list[Check] = []  # consecutive checks left to the general code
@@ -273,30 +280,30 @@ class _Writer:
         self._general(pending, len(self._plan.checks) - len(pending))
         self._running()
         self._flush(1)
-        self._line(1, "children = instance.children")
-        self._line(1, "if children:")
-        self._line(2, "generation = triggers.generation")
+        self._line(1, "$children = $instance.children")
+        self._line(1, "if $children:")
+        self._line(2, "$generation = $triggers.generation")
         # `process`, written out; a child's step never changes its owner's children
-        self._line(2, "for child in children:")
-        self._line(3, "plan = child.plan  # None since it entered another state")
-        self._line(3, "if plan is None or plan.generation != generation:")
-        self._line(4, "plan = prepare(child)")
-        self._line(3, "plan.step(child)")
+        self._line(2, "for $child in $children:")
+        self._line(3, "$plan = $child.plan  # None since it entered another state")
+        self._line(3, "if $plan is None or $plan.generation != $generation:")
+        self._line(4, "$plan = $prepare($child)")
+        self._line(3, "$plan.step($child)")
 
     def _text(self) -> str:
         globals_depth = len(self._chain) - 1
         # No block runs when a step starts: a root's is called by `Interpreter.step`, which
         # no block can call, a child's after its owner's blocks closed their windows.
-        head = ["def step(instance):",
-                "    path = instance.path"]
+        head = ["def $step($instance):",
+                "    $path = $instance.path"]
         inner = sorted(depth for depth in self.depths if depth < globals_depth)
         if len(inner) > 1:
-            head.append("    scopes = instance.scopes")
+            head.append("    $scopes = $instance.scopes")
         for depth in inner:
-            head.append(f"    S{depth} = " + (f"scopes[{depth}]" if len(inner) > 1 else
-                                              f"instance.scopes[{depth}]"))
+            head.append(f"    $S{depth} = " + (f"$scopes[{depth}]" if len(inner) > 1 else
+                                              f"$instance.scopes[{depth}]"))
         if globals_depth in self.depths:
-            head.append(f"    S{globals_depth} = S")
+            head.append(f"    $S{globals_depth} = $S")
         return "\n".join([*head, *self._lines, ""])
 
     def _line(self, indent: int, text: str) -> None:
@@ -304,14 +311,14 @@ class _Writer:
 
     def _constant(self, name: str, value: object) -> str:
         self.constants[name] = value
-        return name
+        return SIGIL + name
 
     def _scope(self, name: str) -> str | None:
         """`S<depth>`, the scope that holds variable `name` in this layout, or None."""
         for depth, scope in enumerate(self._chain):
             if name in scope:
                 self._scope_at(depth)
-                return f"S{depth}"
+                return f"$S{depth}"
         return None
 
     def _scope_at(self, depth: int) -> None:
@@ -320,13 +327,13 @@ class _Writer:
 
     def _function(self, part: CodeType) -> str:
         self.parts.append(part)
-        return f"F{len(self.parts) - 1}"
+        return f"$F{len(self.parts) - 1}"
 
     def _reread(self, indent: int) -> None:
         """Other code may have run here (after a `_flush`): the next block starts at a
         fresh timer read."""
         if self._fresh:
-            self._line(indent, f"t{self._clock} = p = timer()")
+            self._line(indent, f"$t{self._clock} = $p = $timer()")
 
     def _flush(self, indent: int, now: str | None = None) -> None:
         """Before other code can run: warn of the blocks not checked yet that were slow
@@ -334,12 +341,12 @@ class _Writer:
         if not self._unchecked:
             return
         assert self._fresh  # anything else ran after a flush that emptied the list
-        blocks = ", ".join(f"(B{key}, W{key}, w{key}, {start}, {end})"
+        blocks = ", ".join(f"($B{key}, $W{key}, $w{key}, {start}, {end})"
                            for key, start, end in self._unchecked)
-        read = f"t{self._clock}" if now is None else now
-        self._line(indent, f"if {read} - p > BUDGET_S:  # one of them may have been slow")
+        read = f"$t{self._clock}" if now is None else now
+        self._line(indent, f"if {read} - $p > $BUDGET_S:  # one of them may have been slow")
         self._line(indent + 1, ("" if now is not None else f"{read} = ") +
-                   f"p = slow(path, p, ({blocks},))")
+                   f"$p = $slow($path, $p, ({blocks},))")
 
     def _fire(self, indent: int, fire: str) -> None:
         self._flush(indent)
@@ -365,9 +372,9 @@ class _Writer:
         name = self._constant(f"G{number}", tuple(checks))
         self._flush(1)
         self._unchecked = []
-        self._line(1, f"transition = first(instance, {name})")
-        self._line(1, "if transition is not None:")
-        self._line(2, "return fire(instance, transition)")
+        self._line(1, f"$transition = $first($instance, {name})")
+        self._line(1, "if $transition is not None:")
+        self._line(2, "return $fire($instance, $transition)")
         self._fresh = False
 
     def _check(self, number: int, check: Check) -> bool:
@@ -376,7 +383,7 @@ class _Writer:
         self._constant(f"T{number}", transition)
         target = self._constant(f"D{number}", self._states[transition.target])
         label = self._constant(f"A{number}", transition.label(self._plan.state.name))
-        fire = f"return transit(instance, {target}, {label})"
+        fire = f"return $transit($instance, {target}, {label})"
         if what == EPS:
             self._fire(1, fire)
             return False
@@ -385,18 +392,18 @@ class _Writer:
             return True
         block = data.block if what == OWN_EVENT else data
         self._line(1, f"# {where}, for {transition.label()!r}")
-        name = self._block(f"{number}", block, where, reads, "value = ")
+        name = self._block(f"{number}", block, where, reads, "$value = ")
         # `Triggers.judge`, written out for a boolean; False, the usual value, tested first
-        self._line(2, "if value is False:")
-        self._line(3, "if reported:")
-        self._line(4, f"notices.succeeded({name}.span, path)")
-        self._line(2, "elif value is True:")
-        self._line(3, "if reported:")
-        self._line(4, f"notices.succeeded({name}.span, path)")
+        self._line(2, "if $value is False:")
+        self._line(3, "if $reported:")
+        self._line(4, f"$notices.succeeded({name}.span, $path)")
+        self._line(2, "elif $value is True:")
+        self._line(3, "if $reported:")
+        self._line(4, f"$notices.succeeded({name}.span, $path)")
         self._fire(3, fire)
         self._line(2, "else:")
         self._flush(3)
-        self._line(3, f"if judge({name}, instance, W{number}, value):")
+        self._line(3, f"if $judge({name}, $instance, $W{number}, $value):")
         self._line(4, fire)
         self._reread(3)  # a value that is not a boolean was reported
         return True
@@ -408,24 +415,24 @@ class _Writer:
         if what == ONTIME:
             limit = self._constant(f"M{number}", data)
         else:  # a variable: a plain number is compared here, anything else in `first`
-            limit = "limit"
+            limit = "$limit"
             self._line(1, "try:  # not `.get`: no call when it is there, as it almost always is")
-            self._line(2, f"limit = {self._scope(data)}[{data!r}]")
-            self._line(1, "except KeyError:")
-            self._line(2, "limit = MISSING")
-            self._line(1, "if not ((type(limit) is int or type(limit) is float)"
-                          " and 0 <= limit <= 1e300):")
+            self._line(2, f"$limit = {self._scope(data)}[{data!r}]")
+            self._line(1, "except $KeyError:")
+            self._line(2, "$limit = $MISSING")
+            self._line(1, "if not (($type($limit) is $int or $type($limit) is $float)"
+                          " and 0 <= $limit <= 1e300):")
             self._flush(2)
-            self._line(2, f"if first(instance, {self._constant(f'P{number}', (check,))}):")
+            self._line(2, f"if $first($instance, {self._constant(f'P{number}', (check,))}):")
             self._line(3, fire)
             self._reread(2)
             self._line(1, "else:")
             indent = 2
-        self._line(indent, "if reported:")
-        self._line(indent + 1, f"notices.succeeded(T{number}.span, path)")
-        self._line(indent, "frozen = times.frozen_at  # `now()`, written out")
-        self._line(indent, "if (clock_now() if frozen is None else frozen) - times.offset - "
-                           f"instance.entered_at >= {limit}:")
+        self._line(indent, "if $reported:")
+        self._line(indent + 1, f"$notices.succeeded($T{number}.span, $path)")
+        self._line(indent, "$frozen = $times.frozen_at  # `now()`, written out")
+        self._line(indent, "if ($clock_now() if $frozen is None else $frozen) - $times.offset - "
+                           f"$instance.entered_at >= {limit}:")
         self._fire(indent + 1, fire)
 
     # -- blocks ----------------------------------------------------------------------------
@@ -440,31 +447,31 @@ class _Writer:
         self._constant(f"W{key}", where)
         self._constant(f"I{key}", (where, block.span.line, block.span.column))
         if not self._fresh:
-            self._line(1, f"t{self._clock} = p = timer()")
+            self._line(1, f"$t{self._clock} = $p = $timer()")
             self._unchecked = []
-        start = f"t{self._clock}"
+        start = f"$t{self._clock}"
         self._clock += 1
-        end = f"t{self._clock}"
+        end = f"$t{self._clock}"
         self._blocks += 1
         self._line(1, "try:")
-        self._line(2, f"w{key} = guard.window = (I{key}, path, {start})")
+        self._line(2, f"$w{key} = $guard.window = ($I{key}, $path, {start})")
         if not self._inline_block(block, result):
             for variable, depth in reads:
                 self._scope_at(depth)
-                self._line(2, f"N[{variable!r}] = S{depth}[{variable!r}]")
+                self._line(2, f"$N[{variable!r}] = $S{depth}[{variable!r}]")
             self._call(block, result)
-        self._line(2, "guard.window = None")
-        self._line(2, "if guard.pending and guard.settle():")
-        self._line(3, "raise BlockInterrupted  # it struck as the window closed")
-        self._line(1, "except (Exception, BlockInterrupted) as error:")
+        self._line(2, "$guard.window = None")
+        self._line(2, "if $guard.pending and $guard.settle():")
+        self._line(3, "raise $BlockInterrupted  # it struck as the window closed")
+        self._line(1, "except ($Exception, $BlockInterrupted) as $error:")
         self._flush(2, start)  # the blocks before it
-        self._line(2, f"failed({name}, path, W{key}, error, w{key})")
-        self._line(2, f"{end} = p = timer()")
-        self._line(1, "except BaseException:  # KeyboardInterrupt, SystemExit: they stop the run")
-        self._line(2, "guard.close()")
+        self._line(2, f"$failed({name}, $path, $W{key}, $error, $w{key})")
+        self._line(2, f"{end} = $p = $timer()")
+        self._line(1, "except $BaseException:  # KeyboardInterrupt, SystemExit: they stop the run")
+        self._line(2, "$guard.close()")
         self._line(2, "raise")
         self._line(1, "else:")
-        self._line(2, f"{end} = timer()")
+        self._line(2, f"{end} = $timer()")
         self._unchecked.append((key, start, end))
         self._fresh = True
         return name
@@ -480,16 +487,15 @@ class _Writer:
         if self.inlined and part.co_filename != self.filename:
             return False
         self.filename = part.co_filename
-        statements, names = inline
         scopes: dict[str, int] = {}
-        for name in sorted(names):
+        for name in sorted(inline.names):
             for depth, scope in enumerate(self._chain):
                 if name in scope:
                     self._scope_at(depth)
                     scopes[name] = depth
                     break
-        self._line(2, f"{result}INLINE{len(self.inlined)}")
-        self.inlined.append((block.source.lstrip(), part.co_firstlineno, statements, scopes))
+        self._line(2, f"{result}$INLINE{len(self.inlined)}")
+        self.inlined.append((block.source.lstrip(), part.co_firstlineno, inline, scopes))
         return True
 
     def _call(self, block: Block, result: str) -> None:
@@ -516,82 +522,195 @@ class _Writer:
         self._line(1, f"# {where}")
         if plan.running_reads is not None:
             name = self._block("R", running, where, plan.running_reads, "")
-            self._line(2, "if reported:")
-            self._line(3, f"notices.succeeded({name}.span, path)")
+            self._line(2, "if $reported:")
+            self._line(3, f"$notices.succeeded({name}.span, $path)")
             return
         name = self._constant("BR", running)
         self._constant("WR", where)
         self._flush(1)
         self._unchecked = []
-        run = "run_kept" if plan.running_simple else "run"
-        self._line(1, f"ok, value = {run}({name}, instance, WR)")
-        self._line(1, "if ok and reported:")
-        self._line(2, f"notices.succeeded({name}.span, path)")
+        run = "$run_kept" if plan.running_simple else "$run"
+        self._line(1, f"$ok, $value = {run}({name}, $instance, $WR)")
+        self._line(1, "if $ok and $reported:")
+        self._line(2, f"$notices.succeeded({name}.span, $path)")
 
 
-_HOLE = MANGLE + "INLINE"  # a block's placeholder, `INLINE<n>` mangled
+#: Where a block's text stands in a line of a compiled step: (start, end) in the step's
+#: line, (start, end) in the block's text, and whether the text is the block's as it stands
+#: (else it is a variable read as `S<depth>[name]`, at the name's position).
+Segment = tuple[int, int, int, int, bool]
+#: The generated code's lines, names prefixed, and its blocks' placeholders (`INLINE<n>`,
+#: in order): the line's index, its indent, does it assign the block's value?
+Scaffold = tuple[list[str], list[tuple[int, str, bool]]]
+_HOLE_LINE = re.compile(r"( *)(\$value = )?\$INLINE(\d+)")
 
 
-def _scaffold(source: str) -> tuple[ast.Module, list[tuple[list[ast.stmt], int]]]:
-    """The generated code of a step, parsed, with every name it binds or reads mangled
-    and no position (-1: a traceback through it shows no line, never one in a block, and
-    moving the code's lines leaves it so), and where each block's placeholder is (the body
-    holding it, its index), in order. Blocks run in a `try` of the function's own body."""
-    module = ast.parse(source)
-    for node in ast.walk(module):
-        if isinstance(node, ast.Name):
-            node.id = MANGLE + node.id
-        elif isinstance(node, ast.arg):
-            node.arg = MANGLE + node.arg
-        elif isinstance(node, ast.ExceptHandler) and node.name is not None:
-            node.name = MANGLE + node.name
-        elif isinstance(node, ast.FunctionDef):
-            node.name = MANGLE + node.name
-        if hasattr(node, "lineno"):
-            node.lineno = node.end_lineno = -1  # type: ignore[attr-defined]
-            node.col_offset = node.end_col_offset = -1  # type: ignore[attr-defined]
-    holes: dict[int, tuple[list[ast.stmt], int]] = {}
-    function = module.body[0]
-    assert isinstance(function, ast.FunctionDef)
-    for statement in function.body:
-        if isinstance(statement, ast.Try):
-            for index, inner in enumerate(statement.body):
-                value = inner.value if isinstance(inner, ast.Expr | ast.Assign) else None
-                if isinstance(value, ast.Name) and value.id.startswith(_HOLE):
-                    holes[int(value.id[len(_HOLE):])] = (statement.body, index)
-    return module, [holes[number] for number in range(len(holes))]
+def _prefix(inlined: list[tuple[str, int, Inline, dict[str, int]]]) -> str:
+    """A prefix for the generated code's names that no text of the blocks written out
+    holds: a name of theirs never meets one of the generated code."""
+    prefix, number = "_lrp_", 0
+    while any(prefix.encode() in inline.text for _, _, inline, _ in inlined):
+        number += 1
+        prefix = f"_lrp{number}_"
+    return prefix
 
 
-def _filled(hole: ast.stmt, inlined: tuple[str, int, list[ast.stmt], dict[str, int]],
-            base: int) -> list[ast.stmt]:
-    """What takes the place of a block's placeholder (an expression statement, or the
-    assignment of the block's value): a copy of its statements, moved to its line less
-    `base`, plus one, its variables read as `S<depth>[name]`."""
-    _, line, statements, scopes = inlined
-    copied = ast.Module(body=[copy.deepcopy(statement) for statement in statements],
-                        type_ignores=[])
-    ast.increment_lineno(copied, line - base)
-    reader = _Reader(scopes)
-    moved: list[ast.stmt] = [reader.visit(statement) for statement in copied.body]
-    if isinstance(hole, ast.Assign):
-        last = moved.pop()
-        assert isinstance(last, ast.Expr)  # every statement is (`inline_statements`)
-        moved.append(ast.Assign(targets=hole.targets, value=last.value, lineno=-1,
-                                col_offset=-1, end_lineno=-1, end_col_offset=-1))
-    return moved
+def _scaffold(code: str, prefix: str) -> Scaffold:
+    """The generated code of a step (`_Writer.code`) without its comments, every name it
+    binds or reads prefixed, and where each block's placeholder is (its line left empty)."""
+    lines: list[str] = []
+    holes: dict[int, tuple[int, str, bool]] = {}
+    for line in code.split("\n"):
+        if line.lstrip().startswith("#"):
+            continue
+        line = line.split("  # ", 1)[0]
+        hole = _HOLE_LINE.fullmatch(line)
+        if hole is not None:
+            holes[int(hole[3])] = (len(lines), hole[1], hole[2] is not None)
+            line = ""
+        lines.append(line.replace(SIGIL, prefix))
+    return lines, [holes[number] for number in range(len(holes))]
 
 
-class _Reader(ast.NodeTransformer):
-    """A block's variable `name` (held by scope `S<depth>`) read as `S<depth>[name]`, at
-    the name's position."""
+def _hole(inline: Inline, scopes: dict[str, int], indent: str, assign: bool,
+          prefix: str) -> tuple[str, list[Segment]]:
+    """The line that takes the place of a block's placeholder: the block's text, its last
+    statement's value assigned to `value` when `assign`, its variables read as
+    `S<depth>[name]`; with where the block's text stands in it."""
+    text = inline.text
+    pieces = [indent.encode()]
+    segments: list[Segment] = []
+    at, column = 0, len(indent)  # in the block's text, in the line
 
-    def __init__(self, scopes: dict[str, int]) -> None:
-        self._scopes = scopes
+    def copy(upto: int) -> None:
+        nonlocal at, column
+        if upto > at:
+            pieces.append(text[at:upto])
+            segments.append((column, column + upto - at, at, upto, True))
+            column += upto - at
+            at = upto
 
-    def visit_Name(self, node: ast.Name) -> Any:
-        depth = self._scopes.get(node.id)
+    def insert(made: str, start: int, end: int) -> None:
+        nonlocal column
+        data = made.encode()
+        pieces.append(data)
+        if start >= 0:
+            segments.append((column, column + len(data), start, end, False))
+        column += len(data)
+
+    assigned = not assign
+    for start, end, name in inline.reads:
+        if not assigned and start >= inline.last:
+            copy(inline.last)
+            insert(f"{prefix}value = ", -1, -1)
+            assigned = True
+        depth = scopes.get(name)
         if depth is None:
-            return node
-        scope = ast.copy_location(ast.Name(id=f"{MANGLE}S{depth}", ctx=ast.Load()), node)
-        key = ast.copy_location(ast.Constant(value=node.id), node)
-        return ast.copy_location(ast.Subscript(value=scope, slice=key, ctx=node.ctx), node)
+            continue
+        copy(start)
+        insert(f"{prefix}S{depth}[{name!r}]", start, end)
+        at = end
+    if not assigned:
+        copy(inline.last)
+        insert(f"{prefix}value = ", -1, -1)
+    copy(len(text))
+    return b"".join(pieces).decode("utf-8"), segments
+
+
+def _column(segments: list[Segment], column: int, end: bool) -> int | None:
+    """Where a start (or `end`) `column` of a step's line stands in the block's text."""
+    for start, stop, first, last, plain in segments:
+        if (start < column <= stop) if end else (start <= column < stop):
+            return column - start + first if plain else (last if end else first)
+    return None
+
+
+def _moved(code: CodeType, moves: dict[int, tuple[int, list[Segment]]],
+           prefix: str) -> CodeType:
+    """`code` (nested code included) with each position on a block's line (`moves`: by
+    line, the block's line and segments) moved to where it is in the block, every other
+    position removed, and its names' prefix made `MANGLE`."""
+    first = moves[code.co_firstlineno][0] if code.co_firstlineno in moves else 1
+    table = bytearray()
+    line = first
+    positions: list[tuple[int | None, int | None, int | None, int | None]] | None = None
+    for start, end, number in code.co_lines():  # runs of code units on one line
+        move = moves.get(number) if number is not None else None
+        if move is None:  # the generated code's: no position
+            units = (end - start) // 2
+            table += _NOWHERE * (units // 8)
+            if units % 8:
+                table.append(0xF8 | (units % 8 - 1))
+            continue
+        if positions is None:
+            positions = list(code.co_positions())
+        moved, segments = move
+        run: list[tuple[int, int, int | None, int | None] | None] = []
+        for _, end_line, column, end_column in positions[start // 2:end // 2]:
+            if end_line != number:
+                run.append(None)
+            elif column is None or end_column is None:
+                run.append((moved, moved, None, None))
+            else:
+                begin = _column(segments, column, False)
+                stop = _column(segments, end_column, True)
+                run.append(None if begin is None or stop is None else
+                           (moved, moved, begin, stop))
+        line = _encode(table, run, line)
+    size = len(prefix)
+
+    def names(found: tuple[str, ...]) -> tuple[str, ...]:
+        return tuple(MANGLE + name[size:] if name.startswith(prefix) else name
+                     for name in found)
+
+    consts = tuple(_moved(const, moves, prefix) if isinstance(const, CodeType) else const
+                   for const in code.co_consts)
+    return code.replace(
+        co_firstlineno=first, co_linetable=bytes(table), co_consts=consts,
+        co_names=names(code.co_names), co_varnames=names(code.co_varnames),
+        co_cellvars=names(code.co_cellvars), co_freevars=names(code.co_freevars),
+        co_name=names((code.co_name,))[0], co_qualname=code.co_qualname.replace(prefix, MANGLE))
+
+
+_NOWHERE = bytes([0xFF])  # a location table entry: 8 code units without a position
+
+
+def _encode(table: bytearray, positions: list[tuple[int, int, int | None, int | None] | None],
+            line: int) -> int:
+    """Append to `table` (CPython 3.11's `co_linetable`, Objects/locations.md) the entries
+    giving each code unit its position (no location, a line without columns, or the long
+    form), from `line`, the line of the entry before; returns the last line given."""
+    index, count = 0, len(positions)
+    while index < count:
+        position = positions[index]
+        after = index + 1
+        while after < count and after - index < 8 and positions[after] == position:
+            after += 1
+        size = after - index - 1
+        index = after
+        if position is None:
+            table.append(0xF8 | size)  # 15: no location
+            continue
+        start, end, column, end_column = position
+        if column is None or end_column is None:
+            table.append(0xE8 | size)  # 13: a line, no columns
+            _signed(table, start - line)
+        else:
+            table.append(0xF0 | size)  # 14: the long form
+            _signed(table, start - line)
+            _varint(table, end - start)
+            _varint(table, column + 1)
+            _varint(table, end_column + 1)
+        line = start
+    return line
+
+
+def _varint(table: bytearray, value: int) -> None:
+    while value >= 64:
+        table.append(64 | (value & 63))
+        value >>= 6
+    table.append(value)
+
+
+def _signed(table: bytearray, value: int) -> None:
+    _varint(table, (-value << 1) | 1 if value < 0 else value << 1)
