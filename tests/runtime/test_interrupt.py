@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import os
 import sys
 import threading
 
@@ -278,3 +279,53 @@ while True:
     release.set()
     thread.join(30)
     assert not thread.is_alive() and len(interrupted(it)) == 1
+
+
+def test_an_interrupt_that_strikes_after_a_compiled_block_failed_never_escapes_the_step():
+    """A reading block fails with an ordinary exception raised inside C (a write to a full
+    pipe whose reader goes away) while an interrupt delivered during the block has not
+    struck yet: it strikes at the first call the compiled step makes after the block (no
+    bytecode in between is a point where it can). The step closes the window before any
+    call and settles the interrupt, so it never escapes the step: the block is reported
+    once, as failed (or as interrupted, when the interrupter got in before the block
+    entered C)."""
+    lock = threading.Lock()
+    lock.acquire()
+    reader, writer = os.pipe()
+    os.set_blocking(writer, False)
+    for size in (65536, 4096, 1):  # fill the pipe: a write of one byte waits
+        try:
+            while True:
+                os.write(writer, b"x" * size)
+        except BlockingIOError:
+            pass
+    os.set_blocking(writer, True)
+    program = """
+(machine m
+  (state s)
+  (event got [lock.release() or write(pipe, b'x')])
+  (on got s -> t)
+  (state t))
+(spawn m s)
+"""
+    it = lrp.Interpreter(program, {"lock": lock, "write": os.write, "pipe": writer},
+                         clock=lrp.ManualClock())
+
+    def interrupter() -> None:
+        lock.acquire()  # released by the block, which then waits inside the write
+        assert it.interrupt() is not None
+        os.close(reader)  # the waiting write fails (in C: nothing can strike before)
+
+    thread = threading.Thread(target=interrupter, daemon=True)
+    thread.start()
+    try:
+        it.step()
+    finally:
+        thread.join(30)
+        os.close(writer)
+    reported = [n for n in it.notifications if n.kind in ("exception", "interrupted")]
+    assert len(reported) == 1 and reported[0].line == 4
+    assert reported[0].kind == "interrupted" or "BrokenPipeError" in reported[0].message
+    assert it.interrupt() is None and it.active_states() == ["m/s"]
+    for _ in range(1000):  # nothing is left to strike later
+        len(())

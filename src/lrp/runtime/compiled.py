@@ -111,9 +111,8 @@ class StepCompiler:
     def failed(self, block: Block, path: str, where: str, error: BaseException,
                run: Run) -> None:
         """A reading block run by a compiled step raised, or was interrupted (`run` is its
-        window): close the window, as `Evaluator.run_kept` does, and report the failure."""
-        evaluator = self._evaluator
-        evaluator.guard.close()  # it may have struck before the window was closed
+        window, closed and settled by the step): report the failure."""
+        evaluator = self._evaluator  # the step closed and settled the window
         spent = (evaluator.timer() - run[2]) * 1000.0 - evaluator.slept_in(run)
         self._blocks.report(block, path, where, None, error, spent)
 
@@ -464,6 +463,14 @@ class _Writer:
         self._line(2, "if $guard.pending and $guard.settle():")
         self._line(3, "raise $BlockInterrupted  # it struck as the window closed")
         self._line(1, "except ($Exception, $BlockInterrupted) as $error:")
+        # Closed before any call: an interrupt delivered in the window (the block failed
+        # before it struck) may strike at the first call, which must be inside a `try`.
+        self._line(2, "$guard.window = None")
+        self._line(2, "while $guard.pending:  # settled here (as `BlockGuard.close` does)")
+        self._line(3, "try:")
+        self._line(4, "$guard.settle()")
+        self._line(3, "except $BlockInterrupted:  # it struck just now: settle it again")
+        self._line(4, "pass")
         self._flush(2, start)  # the blocks before it
         self._line(2, f"$failed({name}, $path, $W{key}, $error, $w{key})")
         self._line(2, f"{end} = $p = $timer()")
