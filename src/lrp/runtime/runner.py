@@ -326,10 +326,18 @@ class Runner:
         (``lrp run --speed max`` without ``--ticks``, ``--duration`` or ``--watch``), as
         `_take_step` takes them, until a command is queued (`stop()` among them) or a
         breakpoint pauses the run: the same loop with what never changes in it read once,
-        since each line counts here."""
+        since each line counts here.
+
+        The loop is ``while True`` with a test inside, not ``while empty():``: CPython 3.11
+        specialises a function's bytecode (attribute reads and stores, calls) only once it
+        has warmed up, counted on entry and on an unconditional jump back; the conditional
+        jump back of ``while empty():`` does not count, so a loop entered once per run ran
+        its every step unspecialised (about twice the instructions)."""
         empty, tick, wall = self._commands.empty, interpreter.tick, self._wall
         after_step, step_ms = self.backend.after_step, self.step_ms
-        while empty():
+        while True:  # not `while empty():` (see above)
+            if not empty():
+                return
             self._step_started = started = wall()
             try:
                 tick()  # `step()` without its StepRecord, which nobody reads here
