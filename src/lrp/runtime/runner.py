@@ -14,7 +14,6 @@ that does not return, so it goes straight to `Interpreter.interrupt()`. The shap
 
 from __future__ import annotations
 
-import queue
 import threading
 import time
 from collections import deque
@@ -35,6 +34,10 @@ from .records import StepRecord, UpdateResult
 from .view import RunView
 
 T = TypeVar("T")
+
+#: A queued command: applied with False, or, once the run has ended, with True (its future
+#: fails); it returns whether it ends a wait between steps.
+Command = Callable[[bool], bool]
 
 #: How often (s) an idle loop (paused, or nothing runs yet) looks at its stop conditions.
 IDLE_WAKE_S = 0.05
@@ -126,7 +129,6 @@ class Runner:
         #: The runner's own subscriber: everything to the feed, or only breakpoints.
         heard: Observer = self._heard if live_feed else self._heard_breakpoint
         self.observers: tuple[Observer, ...] = (heard, *observers)
-        self._hit = False  # a breakpoint record was heard since the last look
         self.should_stop = should_stop
         self.between_steps = between_steps
         self._around_update = around_update
@@ -135,7 +137,10 @@ class Runner:
         self._program = program
         self._make: Make = make if make is not None else self._default_make
         self._wall = wall
-        self._commands: queue.SimpleQueue[Callable[[bool], bool]] = queue.SimpleQueue()
+        # Commands in the order they came: a deque, so the free loop's look at it between
+        # two steps is a length read at C level (no call, no lock); `_arrived` wakes a wait.
+        self._commands: deque[Command] = deque()
+        self._arrived = threading.Event()
         # Held while a command is numbered and queued, and while the run ends: so numbers
         # follow the queue's order, and no command is queued after the last is failed.
         self._submitting = threading.RLock()
@@ -145,9 +150,15 @@ class Runner:
         self._stop_reason: str | None = None
         self._stopping = False
         self._ended = threading.Event()
-        self._step_started: float | None = None
+        self._step_started: float | None = None  # a step of `_take_step`: when it began
         self._looked_at = -IDLE_WAKE_S  # when the interpreter's view was last looked at
         self._rates: deque[tuple[float, int]] = deque()
+        self._rating = threading.Lock()  # `_rates` is read by readers of `view()` too
+        # While `_run_free` runs: it neither publishes nor reads a clock per step; `view()`
+        # and `busy_for_s()` find out on the reader's thread (`_read_view`, `_busy_seen`).
+        self._running_free = False
+        self._read_view: RunnerView | None = None
+        self._busy_seen: tuple[int, float] | None = None
         self._thread: threading.Thread | None = None
         self._view = RunnerView(STOPPED, None, 0, 0.0, self._delay(), self._speed())
 
@@ -155,8 +166,30 @@ class Runner:
 
     def view(self) -> RunnerView:
         """The last published view; never waits. While the loop runs it is at most a few ms
-        old (steps included); paused, after a command, and once the loop ended, exact."""
-        return self._view
+        old (steps included); paused, after a command, and once the loop ended, exact.
+
+        While nothing paces the run (`_run_free`), the loop publishes nothing: the reader
+        builds the view from the interpreter's last published one (itself at most a few ms
+        old) when that is newer than the view it has."""
+        view = self._view
+        if not self._running_free:
+            return view
+        interpreter = self.interpreter
+        if interpreter is None:
+            return view
+        run = interpreter.last_view()
+        read = self._read_view
+        if read is not None and read.run is run:
+            return read
+        if run is view.run:
+            return view
+        steps = self.steps
+        if run.step > steps:  # its last step, not yet counted by the loop: count it
+            steps = run.step
+        read = _runner_view((RUNNING, run, steps, self._rate(), self._delay(), self._speed(),
+                             self._stop_reason, self.last_update_number))
+        self._read_view = read
+        return read
 
     @property
     def has_program(self) -> bool:
@@ -164,9 +197,22 @@ class Runner:
         return self._program is not None or self.interpreter is not None
 
     def busy_for_s(self) -> float | None:
-        """How long the step running now has been running (wall s), or None between steps."""
+        """How long the step running now has been running (wall s), or None between steps.
+
+        While nothing paces the run (`_run_free`, which reads no clock per step, and is in
+        a step all but microseconds of the time) it is measured from when a caller first saw
+        the step running: short of the truth by at most the time between two calls."""
         started = self._step_started
-        return None if started is None else self._wall() - started
+        if started is not None:
+            return self._wall() - started
+        if not self._running_free:
+            return None
+        steps, now = self.steps, self._wall()  # `steps` grows after each step
+        seen = self._busy_seen
+        if seen is None or seen[0] != steps:
+            self._busy_seen = (steps, now)
+            return 0.0
+        return now - seen[1]
 
     def running_block(self) -> RunningBlock | None:
         """The block running now (`Interpreter.running_block()`), or None."""
@@ -197,8 +243,12 @@ class Runner:
             if self._ended.is_set():
                 future.set_exception(RuntimeError("the run has ended"))
             else:
-                self._commands.put(command)
+                self._put(command)
         return future
+
+    def _put(self, command: Command) -> None:
+        self._commands.append(command)
+        self._arrived.set()
 
     def update(self, source: str | Program, filename: str = "<program>") -> UpdateFuture:
         """Apply a new version of the program (the first one starts it). Updates from any
@@ -248,7 +298,7 @@ class Runner:
                 self._stop_reason = reason
             return True
 
-        self._commands.put(command)
+        self._put(command)
 
     # -- the loop -------------------------------------------------------------------------
 
@@ -281,7 +331,7 @@ class Runner:
             # `free`: the pacing never waits (``--speed max``); it changes only by a command
             free = self._free()
             while True:
-                if not commands.empty():  # the usual case between two steps: none queued
+                if commands:  # not the usual case between two steps
                     self._apply_commands()
                     free = self._free()
                 if self._stopping:
@@ -333,47 +383,51 @@ class Runner:
         has warmed up, counted on entry and on an unconditional jump back; the conditional
         jump back of ``while empty():`` does not count, so a loop entered once per run ran
         its every step unspecialised (about twice the instructions)."""
-        empty, tick, wall = self._commands.empty, interpreter.tick, self._wall
+        commands, tick = self._commands, interpreter.tick
         after_step, step_ms = self.backend.after_step, self.step_ms
-        while True:  # not `while empty():` (see above)
-            if not empty():
-                return
-            self._step_started = started = wall()
-            try:
+        # Nothing published and no clock read per step: `view()` and `busy_for_s()` work it
+        # out on the reader's thread. A breakpoint that pauses the run queues a command.
+        self._read_view = self._busy_seen = None
+        self._running_free = True
+        try:
+            while True:  # not `while not commands:` (see above)
+                if commands:
+                    return
                 tick()  # `step()` without its StepRecord, which nobody reads here
-            finally:
-                self._step_started = None
-            if self._hit:  # the interpreter paused itself (a breakpoint)
-                self._hit = False
-                self._follow_pause(interpreter)
-            self.steps += 1
-            after_step(step_ms)
-            if self._paused:
-                self._publish()  # the exact view
-                return
-            if started - self._looked_at >= VIEW_LOOK_S:  # as `_take_step`
-                self._looked_at = started
-                if self._view.run is not interpreter.last_view():
-                    self._publish(fresh=False)
+                self.steps += 1
+                after_step(step_ms)
+        finally:
+            self._publish(fresh=False)  # readers go back to the published view: a new one
+            self._running_free = False
+            self._read_view = self._busy_seen = None
 
     def _heard(self, event: RunEvent) -> None:
         """Everything the interpreter tells its subscribers: to the feed; a breakpoint
-        record also means the interpreter may have paused itself (looked at after the
-        step, rather than asking the interpreter after every step)."""
+        record also means the interpreter may have paused itself: a command, so the loop
+        looks at that between steps (rather than asking the interpreter after every step)."""
         self.feed.append(event)
         if event.kind == "breakpoint":
-            self._hit = True
+            self._put(self._follow_hit)
 
     @wants("breakpoint")
     def _heard_breakpoint(self, event: RunEvent) -> None:
         """Without a feed: only a breakpoint record is heard (see `_heard`)."""
-        self._hit = True
+        self._put(self._follow_hit)
+
+    def _follow_hit(self, cancelled: bool) -> bool:
+        """The command a breakpoint record queues: follow the interpreter if it paused."""
+        interpreter = self.interpreter
+        if not cancelled and interpreter is not None and interpreter.paused and \
+                not self._paused:
+            self._follow_pause(interpreter)
+            self._publish()  # the exact view
+        return True  # a pause ends a wait
 
     def _follow_pause(self, interpreter: Interpreter) -> None:
         """The interpreter paused itself (a breakpoint was hit): the run is paused."""
         if interpreter.paused and not self._paused:
             self._paused = True
-            self._rates.clear()
+            self._reset_rate()
 
     def _take_step(self, interpreter: Interpreter, step: Callable[[], T]) -> T:
         """One step of `interpreter` by `step` (its `tick` or, for the StepRecord, its
@@ -386,9 +440,6 @@ class Runner:
             record = step()
         finally:
             self._step_started = None
-        if self._hit:  # the interpreter paused itself (a breakpoint)
-            self._hit = False
-            self._follow_pause(interpreter)
         self.steps += 1
         self.backend.after_step(self.step_ms)
         if self.between_steps is not None:
@@ -405,16 +456,13 @@ class Runner:
         return record
 
     def _apply_commands(self) -> bool:
-        """Apply every queued command; True if one asked to end a wait."""
-        if self._commands.empty():  # the usual case between two steps: no exception raised
-            return False
+        """Apply every queued command (those they queue too); True if one asked to end a
+        wait."""
+        commands = self._commands
         woken = False
-        while True:
-            try:
-                command = self._commands.get_nowait()
-            except queue.Empty:
-                return woken
-            woken = command(False) or woken
+        while commands:  # only this thread takes commands out
+            woken = commands.popleft()(False) or woken
+        return woken
 
     def _wait(self, seconds: float) -> None:
         """Wait up to `seconds`, applying commands as they come; a pacing or pause
@@ -422,24 +470,23 @@ class Runner:
         deadline = self._wall() + seconds
         if seconds >= IDLE_WAKE_S / 10:
             self._publish()  # a wait long enough to show the exact view meanwhile
+        commands, arrived = self._commands, self._arrived
         while not self._stopping:
+            if commands:
+                if commands.popleft()(False):
+                    return
+                continue
             left = deadline - self._wall()
             if left <= 0:
                 return
-            try:
-                command = self._commands.get(timeout=left)
-            except queue.Empty:
-                return
-            if command(False):
-                return
+            arrived.clear()
+            if not commands:  # none came between the look and the clear
+                arrived.wait(left)
 
     def _fail_pending(self) -> None:
-        while True:
-            try:
-                command = self._commands.get_nowait()
-            except queue.Empty:
-                return
-            command(True)  # commands that came too late: their futures fail
+        commands = self._commands
+        while commands:
+            commands.popleft()(True)  # commands that came too late: their futures fail
 
     # -- commands, on the loop's thread ---------------------------------------------------
 
@@ -478,14 +525,14 @@ class Runner:
 
     def _pause(self) -> None:
         self._paused = True
-        self._rates.clear()
+        self._reset_rate()
         if self.interpreter is not None:
             self.interpreter.pause()
         self._publish()
 
     def _resume(self) -> None:
         self._paused = False
-        self._rates.clear()
+        self._reset_rate()
         if self.interpreter is not None:
             self.interpreter.resume()
         rebase = getattr(self.pacing, "rebase", None)
@@ -514,14 +561,19 @@ class Runner:
         return float(getattr(self.pacing, "speed", float("inf")))
 
     def _rate(self) -> float:
-        now = self._wall()
-        rates = self._rates
-        if not rates or now - rates[-1][0] >= RATE_WINDOW_S / 4:
-            rates.append((now, self.steps))
-            while len(rates) > 1 and now - rates[0][0] > RATE_WINDOW_S:
-                rates.popleft()
-        then, steps = rates[0]
-        return (self.steps - steps) / (now - then) if now > then else 0.0
+        with self._rating:  # on the loop's thread, or a reader's (`view()`)
+            now, steps_now = self._wall(), self.steps
+            rates = self._rates
+            if not rates or now - rates[-1][0] >= RATE_WINDOW_S / 4:
+                rates.append((now, steps_now))
+                while len(rates) > 1 and now - rates[0][0] > RATE_WINDOW_S:
+                    rates.popleft()
+            then, steps = rates[0]
+        return (steps_now - steps) / (now - then) if now > then else 0.0
+
+    def _reset_rate(self) -> None:
+        with self._rating:
+            self._rates.clear()
 
     def _publish(self, fresh: bool = True) -> None:
         """Publish the runner's view; `fresh` false (right after a step) takes the
