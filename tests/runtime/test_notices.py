@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
 
 import lrp
@@ -68,6 +70,44 @@ def test_a_failing_subscriber_that_wants_some_kinds_is_still_reported(make):
     assert "ValueError: bug in the UI" in only(it, Kind.SUBSCRIBER).message
 
 
+def test_an_object_with_a_call_method_is_called_as_ever_and_reported_as_subscribed(make):
+    # a subscriber whose class defines `__call__` is called through that method bound to
+    # it (a cheaper call); a static `__call__` and a failing one behave as they would
+    class Counter:
+        def __init__(self) -> None:
+            self.kinds: list[str] = []
+
+        def __call__(self, record: Any) -> None:
+            self.kinds.append(record.kind)
+
+    class Static:
+        kinds: list[str] = []
+
+        @staticmethod
+        def __call__(record: Any) -> None:
+            Static.kinds.append(record.kind)
+
+    class Broken:
+        record_kinds = frozenset({"enter"})
+
+        def __call__(self, record: Any) -> None:
+            raise ValueError("bug in the UI")
+
+        def __repr__(self) -> str:
+            return "<the broken one>"
+
+    it = make(FLIP)
+    counter = Counter()
+    it.subscribe(counter)
+    it.subscribe(Static())
+    it.subscribe(Broken())
+    it.step()
+    # (a notification's `kind` is its own: the broken subscriber's, heard by the others)
+    assert counter.kinds == Static.kinds == ["exit", "transition", "enter", Kind.SUBSCRIBER]
+    problem = only(it, Kind.SUBSCRIBER).message
+    assert "subscriber <the broken one> raised ValueError: bug in the UI" in problem
+
+
 def test_events_go_in_the_order_of_subscription_whatever_each_wants():
     notices = Notices(lambda: 0.0)
     heard: list[tuple[str, str]] = []
@@ -116,20 +156,23 @@ def test_the_interpreters_own_breakpoints_still_hit_on_every_kind_that_can(make)
 
 
 def test_an_exit_nobody_hears_is_not_made_but_a_step_record_still_has_it(make, monkeypatch):
-    from lrp.runtime import lifecycle
+    from lrp.runtime import lifecycle, records
 
     made: list[str] = []
 
-    class Counted(Record):
-        __slots__ = ()
+    def counted_state(kind: str, *args: Any) -> Record:
+        made.append(kind)
+        return records.state_record(kind, *args)
 
-        def __new__(cls, kind: str, *args: object, **fields: object) -> Record:
-            made.append(kind)
-            return Record(kind, *args, **fields)  # type: ignore[arg-type]
+    def counted_transition(*args: Any) -> Record:
+        made.append("transition")
+        return records.transition_record(*args)
 
     it = make(FLIP)
     it.subscribe(wants("transition")(lambda record: None))
-    monkeypatch.setattr(lifecycle, "Record", Counted)
+    # the lifecycle makes a step's records with these two (and `Record` for the rarer kinds)
+    monkeypatch.setattr(lifecycle, "state_record", counted_state)
+    monkeypatch.setattr(lifecycle, "transition_record", counted_transition)
     it.tick()
     assert made == ["transition", "enter"]  # no exit: nobody hears one
     assert [r.kind for r in it.step().records] == ["exit", "transition", "enter"]

@@ -40,8 +40,9 @@ _encode = json.JSONEncoder(default=repr).encode
 
 
 def stamp(time_ms: float) -> str:
-    """``[   1.230 s]``: interpreter time at the start of a log line."""
-    return f"[{time_ms / 1000.0:8.3f} s]"
+    """``[   1.230 s]``: interpreter time at the start of a log line (``%`` rather than an
+    f-string's format spec: the same text, for about two thirds of the instructions)."""
+    return "[%8.3f s]" % (time_ms / 1000.0)
 
 
 def _taken(pending: deque[str]) -> list[str]:
@@ -130,7 +131,18 @@ class Log(_Lines):
 
     def __call__(self, record: Any) -> None:
         if type(record) is Record:  # most records; most of those are not printed
-            if record.kind in SHOWN[self.verbosity]:
+            kind = record.kind
+            if kind == "transition" and self.verbosity != QUIET:
+                # the line most runs print most: `describe`'s, written out
+                if self.failed is None:
+                    source, target, name = record.source, record.target, record.name
+                    if name == f"{source}->{target}":
+                        self._emit(f"{stamp(record.time)} {record.path}: {source} -> "
+                                   f"{target}\n")
+                    else:
+                        self._emit(f"{stamp(record.time)} {record.path}: {source} -> "
+                                   f"{target} ({name})\n")
+            elif kind in SHOWN[self.verbosity]:
                 line = self.describe(record)
                 if line is not None:
                     self.write(f"{stamp(record.time)} {line}")

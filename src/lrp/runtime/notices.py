@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Iterable
+from types import FunctionType, MethodType
 from typing import Any, TypeVar
 
 from ..language.errors import Span
@@ -58,6 +59,21 @@ def event_kind(event: object) -> str:
     return str(getattr(event, "kind", type(event).__name__))
 
 
+def direct_call(observer: Observer) -> Observer:
+    """What calling `observer` runs: for an object whose class defines `__call__` as a
+    Python function (`Log`, `Tally`...), that method bound to it; the same call as
+    ``observer(event)``, without going through the type's call slot (which looks the method
+    up and packs its arguments again at every call, a few hundred instructions)."""
+    if isinstance(observer, (FunctionType, MethodType)):
+        return observer
+    for klass in type(observer).__mro__:
+        method = klass.__dict__.get("__call__")
+        if method is not None:
+            return MethodType(method, observer) if isinstance(method, FunctionType) \
+                else observer
+    return observer
+
+
 def kinds_wanted(observers: Iterable[Any]) -> frozenset[str] | None:
     """The kinds wanted by any of `observers` (None: one of them wants every kind), for
     an object that hands events on to them."""
@@ -80,9 +96,11 @@ class Notices:
 
     def __init__(self, now: Callable[[], float]) -> None:
         self._now = now
-        self._subscriptions: tuple[tuple[Observer, frozenset[str] | None], ...] = ()
+        # (subscriber, its kinds, what calling it runs: `direct_call`)
+        self._subscriptions: tuple[tuple[Observer, frozenset[str] | None, Observer], ...] = ()
         self._subscribing = threading.Lock()  # (un)subscribing may come from any thread
         self._routes: dict[str, tuple[Observer, ...]] = dict.fromkeys(EVENT_KINDS, ())
+        self._subscribers: dict[int, Observer] = {}  # id of its direct call -> subscriber
         #: The kinds no subscriber hears: a record of one needs making only for a step's
         #: record (`step_records`), so the run need not build it at all.
         self.unheard: frozenset[str] = frozenset(EVENT_KINDS)
@@ -97,7 +115,8 @@ class Notices:
         all) from now on; returns the function that unsubscribes it."""
         if kinds is None:
             kinds = getattr(callback, "record_kinds", None)
-        subscription = (callback, None if kinds is None else frozenset(kinds))
+        subscription = (callback, None if kinds is None else frozenset(kinds),
+                        direct_call(callback))
         with self._subscribing:
             self._subscriptions = (*self._subscriptions, subscription)
             self._reroute()
@@ -112,6 +131,7 @@ class Notices:
 
     def _reroute(self) -> None:
         routes = {kind: self._route(kind) for kind in EVENT_KINDS}
+        self._subscribers = {id(call): callback for callback, _, call in self._subscriptions}
         self._routes = routes
         self.unheard = frozenset(kind for kind, observers in routes.items() if not observers)
 
@@ -121,7 +141,7 @@ class Notices:
         return self.step_records is not None or kind not in self.unheard
 
     def _route(self, kind: str) -> tuple[Observer, ...]:
-        return tuple(callback for callback, kinds in self._subscriptions
+        return tuple(call for _, kinds, call in self._subscriptions
                      if kinds is None or kind in kinds)
 
     def emit(self, record: Record | Notification | UpdateResult) -> None:
@@ -143,6 +163,7 @@ class Notices:
                 observer(record)
             except Exception as error:  # an observer's bug must not stop the robot
                 if not isinstance(record, Notification):
+                    observer = self._subscribers.get(id(observer), observer)  # as subscribed
                     self.notify(
                         NotificationKind.SUBSCRIBER,
                         f"subscriber {short_repr(observer)} raised {describe_exception(error)}",
