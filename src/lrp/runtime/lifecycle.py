@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..language.syntax import Block, Machine, Program, Spawn, State, Transition, Var
 from .instances import Instance, lexical_owners, recursion_problem
-from .records import NotificationKind, Record
+from .records import NotificationKind, Record, state_record, transition_record
 
 if TYPE_CHECKING:
     from .evaluator import Evaluator
@@ -148,7 +148,7 @@ class Lifecycle:
         instance = Instance(f"{prefix}{machine.name}", machine, owner,
                             lexical_owners(owner, enclosing))
         (owner.children if owner is not None else self.roots).append(instance)
-        self._notices.emit(Record("spawn", self._times.now(), instance.path, state=start.name))
+        self._notices.emit(state_record("spawn", self._times.now(), instance.path, start.name))
         self._init_variables(machine.variables, instance, instance.variables,
                              f" of machine '{machine.name}'")
         self._enter(instance, start)
@@ -161,7 +161,7 @@ class Lifecycle:
         frozen = times.frozen_at  # `times.now()`, written out: a transition's three times
         entered = instance.entered_at = (times.clock.now() if frozen is None else frozen) - \
             times.offset
-        self._notices.emit(Record("enter", entered, instance.path, state=state.name))
+        self._notices.emit(state_record("enter", entered, instance.path, state.name))
         if not state.onentry:
             return
         self._entering.append((instance.machine.path, state.name))
@@ -208,8 +208,8 @@ class Lifecycle:
             return  # nobody hears exits (`lrp run` logs none): the record is not made
         times = self._times
         frozen = times.frozen_at  # `times.now()`, written out
-        notices.emit(Record("exit", (times.clock.now() if frozen is None else frozen) -
-                            times.offset, instance.path, state=state.name))
+        notices.emit(state_record("exit", (times.clock.now() if frozen is None else frozen) -
+                                  times.offset, instance.path, state.name))
 
     def _stop_root(self, root: Instance) -> None:
         self._exit(root)
@@ -235,7 +235,7 @@ class Lifecycle:
         instance.last_transition = label
         times = self._times
         frozen = times.frozen_at  # `times.now()`, written out
-        self._notices.emit(Record("transition", (times.clock.now() if frozen is None else
-                                                 frozen) - times.offset, instance.path,
-                                  name=label, source=source, target=target.name))
+        self._notices.emit(transition_record((times.clock.now() if frozen is None else
+                                              frozen) - times.offset, instance.path,
+                                             label, source, target.name))
         self._enter(instance, target)

@@ -144,6 +144,39 @@ _string = encode_basestring_ascii  # what json.dumps writes a string as (ensure_
 _dumps = json.dumps
 
 
+# `Record(...)` made by a function: what a step makes most (a transition's records). Calling
+# a class whose `__new__` is Python code packs the arguments into a tuple and the keywords
+# into a dict, then unpacks them again; a function called with positional arguments does
+# neither (about 3,000 instructions a record instead of 5,000).
+
+def state_record(kind: str, time: float, path: str, state: str) -> Record:
+    """``Record(kind, time, path, state=state)`` (``enter``, ``exit``, ``spawn``)."""
+    record: Any = _make(_RecordSlots)
+    record.kind = kind
+    record.time = time
+    record.path = path
+    record.name = record.source = record.target = record.message = record.step = None
+    record.state = state
+    record.__class__ = Record
+    made: Record = record
+    return made
+
+
+def transition_record(time: float, path: str, name: str, source: str, target: str) -> Record:
+    """``Record("transition", time, path, name=name, source=source, target=target)``."""
+    record: Any = _make(_RecordSlots)
+    record.kind = "transition"
+    record.time = time
+    record.path = path
+    record.name = name
+    record.source = source
+    record.target = target
+    record.state = record.message = record.step = None
+    record.__class__ = Record
+    made: Record = record
+    return made
+
+
 @dataclass(frozen=True, slots=True)
 class Notification:
     """A program error the interpreter ignored, or a warning: never a stop.
