@@ -264,3 +264,22 @@ def test_update_policy_is_an_option_of_run_and_edit():
         option = next(p for p in command.params if p.name == "update_policy")
         assert option.default == "local"
         assert list(option.type.choices) == ["local", "paper"]  # type: ignore[attr-defined]
+
+
+def test_the_run_freezes_what_start_up_built_and_unfreezes_it_when_it_ends(write, tmp_path):
+    # The cyclic collector skips start-up's objects while the run goes on (a --speed max
+    # step makes garbage that sets off collections), and is given them back afterwards.
+    import gc
+
+    seen = tmp_path / "frozen.txt"
+    program = write(f"""\
+(machine m
+  (state s (onentry [
+    __import__("pathlib").Path({str(seen)!r}).write_text(str(__import__("gc").get_freeze_count()))])))
+(spawn m s)
+""")
+    assert gc.get_freeze_count() == 0
+    result = invoke("run", program, "--clock", "manual", "--ticks", "2")
+    assert result.exit_code == 0, result.stderr
+    assert int(seen.read_text()) > 1000  # the modules, the program, the run's parts
+    assert gc.get_freeze_count() == 0

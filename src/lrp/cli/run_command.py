@@ -7,6 +7,7 @@ whatever happened, and ends with a summary on stderr.
 
 from __future__ import annotations
 
+import gc
 import sys
 import time
 from dataclasses import dataclass
@@ -365,9 +366,16 @@ class Session:
         )
         if prompt is not None:
             prompt.start(self.runner)
+        # What start-up built (the program, its compiled steps, the world's maps, the
+        # imported modules) lives as long as the run: frozen, the cyclic collector no longer
+        # walks it each time a step's garbage sets off a collection of the older
+        # generations (about 3 % of a --speed max step). Unfrozen when the run ends, so
+        # whatever of it became garbage is collected as ever.
+        gc.freeze()
         try:
             return self.runner.run()
         finally:
+            gc.unfreeze()
             self.interpreter = self.runner.interpreter
             self.slow_blocks.close()
 
