@@ -45,6 +45,15 @@ def stamp(time_ms: float) -> str:
     return "[%8.3f s]" % (time_ms / 1000.0)
 
 
+def _transition_line(record: Record) -> str:
+    """``follower: moving -> looking (t-looking)``: a transition as the log shows it (its
+    name only when it is not the default ``source->target``)."""
+    source, target, name = record.source, record.target, record.name
+    if name == f"{source}->{target}":
+        return f"{record.path}: {source} -> {target}"
+    return f"{record.path}: {source} -> {target} ({name})"
+
+
 def _taken(pending: deque[str]) -> list[str]:
     """The lines gathered in `pending`, taken out in order (other threads may still be
     adding to it: what they add later stays for the next take)."""
@@ -133,15 +142,9 @@ class Log(_Lines):
         if type(record) is Record:  # most records; most of those are not printed
             kind = record.kind
             if kind == "transition" and self.verbosity != QUIET:
-                # the line most runs print most: `describe`'s, written out
+                # the line most runs print most: `write`'s work, without its checks
                 if self.failed is None:
-                    source, target, name = record.source, record.target, record.name
-                    if name == f"{source}->{target}":
-                        self._emit(f"{stamp(record.time)} {record.path}: {source} -> "
-                                   f"{target}\n")
-                    else:
-                        self._emit(f"{stamp(record.time)} {record.path}: {source} -> "
-                                   f"{target} ({name})\n")
+                    self._emit(f"{stamp(record.time)} {_transition_line(record)}\n")
             elif kind in SHOWN[self.verbosity]:
                 line = self.describe(record)
                 if line is not None:
@@ -164,10 +167,7 @@ class Log(_Lines):
         if self.verbosity == QUIET:
             return None
         if kind == "transition":
-            shown = f"{record.path}: {record.source} -> {record.target}"
-            if record.name != f"{record.source}->{record.target}":
-                shown += f" ({record.name})"
-            return shown
+            return _transition_line(record)
         if kind == "spawn":
             return f"{record.path}: spawned in {record.state}"
         if kind == "stop":
