@@ -120,7 +120,8 @@ def reading_steps(width: float, white: float, dark: float, radius: float) -> Rea
 
     first, last = _ordinal(low), _ordinal(high) - 1
     found: list[tuple[int, int]] = []  # (an ordinal, its reading, unlike the float's before)
-    pending = [(first, reading(first), last, reading(last))]
+    at_first, at_last = reading(first), reading(last)
+    pending = [(first, at_first, last, at_last)]
     while pending:  # ranges whose ends read differently: split them down to neighbours
         start, at_start, end, at_end = pending.pop()
         if end == start + 1:
@@ -133,9 +134,9 @@ def reading_steps(width: float, white: float, dark: float, radius: float) -> Rea
         if at_middle != at_end:
             pending.append((middle, at_middle, end, at_end))
     found.sort()
-    rising = reading(last) > reading(first)
+    rising = at_last > at_first
     breaks: list[float] = []
-    readings = [reading(first)]
+    readings = [at_first]
     for ordinal, value in found:  # the wobbles left out: only steps onwards count
         if (value > readings[-1]) if rising else (value < readings[-1]):
             breaks.append(_of_ordinal(ordinal))

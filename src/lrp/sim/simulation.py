@@ -92,7 +92,7 @@ class SimClock:
     the simulation's own `Simulation.advance`, bound when the clock is made.
     """
 
-    __slots__ = ("_simulation", "advance", "sleep", "now")
+    __slots__ = ("advance", "sleep", "now")
 
     #: Advance the world by `ms` milliseconds.
     advance: Callable[[float], None]
@@ -104,7 +104,6 @@ class SimClock:
     now: Callable[[], float]
 
     def __init__(self, simulation: Simulation):
-        self._simulation = simulation
         self.advance = self.sleep = simulation.advance
         self.now = cast("Callable[[], float]", partial(getitem, simulation._now, 0))
 
@@ -136,7 +135,7 @@ class Simulation:
     #: errors): the drive's own `Drive.commands`, for the simulation's `SimMotor`s.
     motor_commands: Callable[[tuple[Wheel, ...], str], tuple[Callable[[float], None],
                                                              Callable[[float], None]]]
-    #: The light sensor's reading, 0..255, with noise if it is on (see `_light_reader`).
+    #: The light sensor's reading, 0..255, with noise if it is on (see `_core`).
     read_light: Callable[[], int]
     #: Whether the front bumper touches an obstacle. A program asks twice a step, so it is no
     #: Python method: it reads the bumper's cell (`_pressed`) through C calls only
@@ -431,7 +430,7 @@ class Simulation:
                 if noise is not None and noise.light > 0:
                     value = brightness(x + spot_dx, y + spot_dy)
                     value += simulation._rng.normal(0.0, noise.light)
-                    return min(255, max(0, round(value)))
+                    return reading_of(value)
             return reading
 
         self._read_light: _LightReader = read_light
