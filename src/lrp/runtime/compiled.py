@@ -60,6 +60,9 @@ class StepCompiler:
         self._notices = notices
         self._fire = fire
         self._process = process
+        #: A reading block that took less timer time than this was not slow (the margin
+        #: leaves the rounding at the budget's edge to `slow`'s exact sum).
+        self._budget_s = evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9)
         self._shared: dict[str, Any] = {
             "guard": evaluator.guard, "evaluator": evaluator, "timer": evaluator.timer,
             "notices": notices, "BlockInterrupted": BlockInterrupted, "MISSING": _MISSING,
@@ -70,10 +73,8 @@ class StepCompiler:
             "prepare": self.prepare, "failed": self.failed, "slow": self.slow,
             # the dict itself (never replaced): are there problems a success could clear?
             "reported": notices.reported,
-            # a reading block that took less timer time than this was not slow (the margin
-            # leaves the rounding at the budget's edge to `slow`'s exact sum)
-            "BUDGET_S": evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9),
-            # the builtins the generated code names (its names may be mangled, see `tree`)
+            "BUDGET_S": self._budget_s,
+            # the builtins the generated code names (its names may be mangled, see `_tree`)
             "type": type, "int": int, "float": float, "KeyError": KeyError,
             "Exception": Exception, "BaseException": BaseException,
         }
@@ -122,8 +123,7 @@ class StepCompiler:
         start and end, in the order they ran) may have taken more timer time than the
         budget: warn of each that started at `since` or later and did so outside lrp.sleep
         (E5). Returns a fresh timer read (observers may have run)."""
-        evaluator = self._evaluator
-        budget_s = evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9)
+        evaluator, budget_s = self._evaluator, self._budget_s
         for block, where, run, started, ended in blocks:
             if started >= since and ended - started > budget_s:
                 spent = (ended - started) * 1000.0 - evaluator.slept_in(run)
@@ -244,7 +244,7 @@ class _Writer:
                  inlines: Callable[[Block], Inline | None]) -> None:
         self._plan = plan
         self._functions = functions  # a block's code as one function, when it can be
-        self._inlines = inlines  # a block's statements, to write out, when they can be
+        self._inlines = inlines  # a block's text, to write out, when it can be
         #: The blocks written out (placeholder `INLINE<n>` is the n-th): their text, line,
         #: what `inline_text` made of them and the scope (`S<depth>`) of each variable read
         self.inlined: list[tuple[str, int, Inline, dict[str, int]]] = []
@@ -484,7 +484,7 @@ class _Writer:
         return name
 
     def _inline_block(self, block: Block, result: str) -> bool:
-        """Write the block's statements out here, when they can be (`inline_statements`;
+        """Write the block's statements out here, when they can be (`inline_text`;
         those of one file per step, the step's), each variable read from its scope."""
         inline = self._inlines(block)
         if inline is None:
