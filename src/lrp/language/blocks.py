@@ -16,6 +16,7 @@ from types import CodeType
 from typing import NamedTuple
 
 from .errors import LRPSyntaxError
+from .positions import origin
 from .syntax import Block, Code, Machine, Program, State
 
 
@@ -264,3 +265,16 @@ def state_blocks(state: State) -> list[Block]:
     found = [item for item in state.onentry if isinstance(item, Block)]
     found.extend(block for block in (state.running, state.onexit) if block is not None)
     return found
+
+
+def warned(block: Block) -> bool:
+    """Has Python compile warnings for `block`? (Read from the block the parser made: a
+    function of its text, so the same for its moved copies, which are not moved to ask.)"""
+    return bool(origin(block).code.warnings)
+
+
+def has_warnings(state: State) -> bool:
+    """Has one of the state's own blocks Python warnings? (Read from the state the parser
+    made: a function of the blocks' texts, so the same for its moved copies.)"""
+    return any(type(item) is Block and warned(item)
+               for item in (state.running, state.onexit, *state.onentry))

@@ -14,9 +14,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-from .blocks import block_warnings, program_blocks, state_blocks
+from .blocks import block_warnings, has_warnings, program_blocks, state_blocks, warned
 from .errors import Codes, Diagnostic, Span
-from .positions import origin
 from .suggest import MAX_LISTED, Names, closest, did_you_mean, listing
 from .syntax import Block, Event, Machine, Program, Spawn, State, Transition
 
@@ -482,18 +481,11 @@ def _warned_blocks(program: Program) -> list[Block]:
     states', is looked at in the states as the parser built them (`origin`: the warnings
     are the same in a moved copy), so that a state a re-parse moved to another line is not
     moved in full just to find that its blocks have none; only a warned one is read moved."""
-    found = [block for block in program_blocks(program, states=False)
-             if block.code.warnings]
+    found = [block for block in program_blocks(program, states=False) if warned(block)]
     for machine in program.all_machines():
         for state in machine.states:
-            built = origin(state)
-            running, onexit = built.running, built.onexit
-            if (running is None or not running.code.warnings) and \
-                    (onexit is None or not onexit.code.warnings) and \
-                    not any(isinstance(item, Block) and item.code.warnings
-                            for item in built.onentry):
-                continue
-            found.extend(block for block in state_blocks(state) if block.code.warnings)
+            if has_warnings(state):
+                found.extend(block for block in state_blocks(state) if block.code.warnings)
     return found
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from ..language.blocks import block_warnings
+from ..language.blocks import block_warnings, has_warnings, warned
 from ..language.diff import Element
 from ..language.errors import LRPSyntaxError
 from ..language.incremental import reparse
@@ -259,8 +259,8 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> list[Block]:
             if kind == "state":  # the most numerous when a machine moves
                 scope = states.get(path, _NO_STATES)
                 listed = [scope[name] for name in names if name in scope]
-                for state, warned in zip(listed, memos(listed, _has_warnings), strict=True):
-                    if warned:
+                for state, has in zip(listed, memos(listed, has_warnings), strict=True):
+                    if has:
                         _warned_state_blocks(state, found)
             elif kind == "transition":
                 inline.add(path)
@@ -268,40 +268,29 @@ def _new_blocks(plan: UpdatePlan, new: ProgramVersion) -> list[Block]:
                 machine = machines.get(path)
                 scope_vars = machine.variables if machine is not None else new.program.variables
                 found.extend(var.init for var in scope_vars
-                             if var.name in names and _warned(var.init))
+                             if var.name in names and warned(var.init))
             elif kind == "event" and (machine := machines.get(path)) is not None:
                 for name in names:
                     event = machine.event(name)
-                    if event is not None and _warned(event.block):
+                    if event is not None and warned(event.block):
                         found.append(event.block)
     for path in inline:
         if path in machines:
             found.extend(t.trigger for t in machines[path].transitions
-                         if type(t.trigger) is Block and _warned(t.trigger))
+                         if type(t.trigger) is Block and warned(t.trigger))
     return found
-
-
-def _warned(block: Block) -> bool:
-    return bool(origin(block).code.warnings)
-
-
-def _has_warnings(state: State) -> bool:
-    """Has one of the state's own blocks Python warnings? (Read from the state the parser
-    made: a function of the blocks' texts, so the same for its moved copies.)"""
-    return any(type(item) is Block and _warned(item)
-               for item in (state.running, state.onexit, *state.onentry))
 
 
 def _warned_state_blocks(state: State, found: list[Block]) -> None:
     """The blocks of `state` that have Python warnings, read from its origin's (whose
     fields are set) so that a moved state's blocks are moved only when they have some."""
     parsed = origin(state)
-    if parsed.running is not None and _warned(parsed.running):
+    if parsed.running is not None and warned(parsed.running):
         found.append(state.running)  # type: ignore[arg-type]  # as its origin's
-    if parsed.onexit is not None and _warned(parsed.onexit):
+    if parsed.onexit is not None and warned(parsed.onexit):
         found.append(state.onexit)  # type: ignore[arg-type]
     for position, item in enumerate(parsed.onentry):
-        if type(item) is Block and _warned(item):
+        if type(item) is Block and warned(item):
             found.append(state.onentry[position])  # type: ignore[arg-type]
 
 
