@@ -52,19 +52,18 @@ def _deletions(name: str) -> set[str]:
 class Names:
     """Declared names, in declaration order, indexed for lookup and suggestions."""
 
-    __slots__ = ("_by_deletion", "_listing", "_set", "_suggested", "declared", "names")
+    __slots__ = ("_by_deletion", "_listing", "_suggested", "declared", "names")
 
     def __init__(self, names: Iterable[str]) -> None:
         self.names: tuple[str, ...] = tuple(dict.fromkeys(names))
-        self._set = frozenset(self.names)
         #: The names as a set, for a membership test in a loop without a method call.
-        self.declared: frozenset[str] = self._set
+        self.declared: frozenset[str] = frozenset(self.names)
         self._by_deletion: dict[str, list[str]] | None = None
         self._suggested: dict[str, str | None] = {}
         self._listing: str | None = None
 
     def __contains__(self, name: object) -> bool:
-        return name in self._set
+        return name in self.declared
 
     def __len__(self) -> int:
         return len(self.names)
@@ -80,7 +79,7 @@ class Names:
 
     def closest(self, wanted: str) -> str | None:
         """`wanted` itself if declared, else its most likely intended name (or None)."""
-        if wanted in self._set:
+        if wanted in self.declared:
             return wanted
         if wanted not in self._suggested:
             candidates = self._candidates(wanted)
@@ -90,7 +89,7 @@ class Names:
 
     def did_you_mean(self, wanted: str) -> str:
         """`` (did you mean 'x'?)`` for a missing `wanted`, or an empty string."""
-        close = None if wanted in self._set else self.closest(wanted)
+        close = None if wanted in self.declared else self.closest(wanted)
         return f" (did you mean '{close}'?)" if close else ""
 
     def _candidates(self, wanted: str) -> list[str]:
