@@ -133,17 +133,14 @@ def edits_of(events: list[list[Any]]) -> list[dict[str, float]]:
     return [e for e in edits if "program" in e and "applied0" in e and "answered0" in e]
 
 
-def percentile(values: list[float], q: float) -> float:
-    ordered = sorted(values)
-    return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
-
-
 def show(title: str, legs: list[tuple[str, list[float]]]) -> None:
+    from page_bench import pct  # (on the path: `main` put this folder there)
+
     print(title)
     for label, values in legs:
         if values:
             print(f"  {label:<46}{statistics.median(values):>8.1f}"
-                  f"{percentile(values, 0.9):>8.1f}")
+                  f"{pct(values, 0.9):>8.1f}")
 
 
 SERVER_LEGS = (
