@@ -12,10 +12,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lrp.sim import Simulation
+from lrp.sim import Pose, Simulation
 from lrp.sim.trajectory import DEFAULT_MAX_SAMPLES, Sample, Trajectory
 
-from .helpers import empty_world
+from .helpers import box_ahead_world, empty_world
 
 
 def walk(trajectory: Trajectory, substeps: int) -> None:
@@ -128,3 +128,47 @@ def test_settling_in_chunks_keeps_what_keeping_one_by_one_keeps(count, limit, ma
             assert trajectory.samples() == reference.kept()
     assert trajectory.samples() == reference.kept()
     assert trajectory.distance_mm == reference.distance  # the same sum, in the same order
+
+
+def _measured(samples: tuple[Sample, ...]) -> float:
+    """The distance a measuring `Trajectory` sums over `samples` (the reference)."""
+    trajectory = Trajectory(samples[0], max_samples=None)
+    for sample in samples[1:]:
+        trajectory.record(*sample)
+    return trajectory.distance_mm
+
+
+def test_the_simulation_sums_the_distance_its_samples_make():
+    # The simulation sums the distance as it takes each sample, reusing a lone free piece's
+    # step: the same sum, bit for bit, as the trajectory's over the samples, through
+    # straight runs, turns in place (no step), pieces that end inside a substep, idle
+    # substeps, jumps (`place`) and pushing into a box (contact).
+    simulation = Simulation(box_ahead_world(gap=30.0), trajectory_max_samples=None)
+    devices = simulation.bindings()
+    devices["motors"].forward(12.5)
+    simulation.advance(55.0)
+    devices["rightmotor"].forward(3.0)
+    devices["leftmotor"].backward(3.0)  # in place
+    simulation.advance(40.0)
+    simulation.advance(3.3)
+    devices["leftmotor"].forward(0.7)
+    simulation.advance(3.3)
+    simulation.advance(100.0)  # the rest of it, then idle
+    simulation.place(Pose(simulation.pose.x - 5.0, simulation.pose.y, 0.0))
+    assert not simulation.observe().moving
+    simulation.advance(13.4)  # idle, after a jump
+    devices["motors"].forward(60.0)  # into the box, and on pushing
+    for _ in range(100):
+        simulation.advance(10.0)
+        devices["leftmotor"].forward(0.5)
+    samples = simulation.trajectory()
+    assert len(samples) == 1 + 121 and simulation.time_ms == 1215.0  # (the start, substeps)
+    assert simulation.bindings()["bumper"].is_pressed()
+    assert simulation.distance_mm == _measured(samples)
+    assert simulation.distance_mm > 30.0 + 5.0
+
+
+def test_the_trajectory_does_not_measure_for_a_simulation():
+    trajectory = Simulation(empty_world())._trajectory
+    with pytest.raises(ValueError, match="does not measure"):
+        _ = trajectory.distance_mm

@@ -24,17 +24,12 @@ from .devices import sim_bindings
 from .floor import _TILE_BITS, _TILE_MASK, _TILE_NODES, floor_map, light_at, reading_of
 from .obstacles import Contact, obstacle_map
 from .robot import TRAVEL_EPSILON, Drive, Wheel
-from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, Sample, Trajectory
+from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, RawSample, Sample, Trajectory
 from .world import Pose, World
 from .worldfile import load_world
 
 #: Distance (mm) within which the body counts as touching an obstacle.
 CONTACT_TOLERANCE = 0.5
-
-#: The trajectory's waiting samples are settled whenever the substep count is a multiple of
-#: `CHUNK` (a power of two): at most that many wait.
-_SETTLE_MASK = CHUNK - 1
-
 
 @dataclass(frozen=True, slots=True)
 class SensorNoise:
@@ -169,7 +164,7 @@ class Simulation:
         self.motor_commands = drive.commands
         self._rng = np.random.default_rng(seed)
         self._trajectory = Trajectory(Sample(0.0, *self.world.start), limit=trajectory_limit,
-                                      max_samples=trajectory_max_samples)
+                                      max_samples=trajectory_max_samples, measure=False)
         self._bumper_version = self._range_version = -1
         self._bumper = False
         self._range = 0.0
@@ -186,9 +181,10 @@ class Simulation:
 
     def _core(self) -> None:
         """Make `advance` and `read_light`: closures over the state that changes every step,
-        the pose, the free travel, the heading's cos and sin, the time and the pose's version
-        (cells they share, read and written without an attribute lookup; the rest of the
-        simulation reaches them through the accessors made here too)."""
+        the pose, the free travel, the heading's cos and sin, the time, the pose's version
+        and the distance travelled (cells they share, read and written without an attribute
+        lookup; the rest of the simulation reaches them through the accessors made here
+        too)."""
         simulation = self
         drive = self._drive
         # The wheel queues and the drive's constants, which `advance` runs.
@@ -203,7 +199,10 @@ class Simulation:
         # The pose, as plain floats (`pose` makes the `Pose`): it changes every substep.
         x, y, theta = self.world.start
         time = 0.0
-        tick = 0
+        # Substeps done, as a float: the next one ends at (tick + 1.0) * dt, the same float
+        # as with an int count (exact below 2**53), without an int-float product.
+        tick = 0.0
+        settle_at = float(CHUNK)  # the substep count at which the waiting samples settle
         label: str | None = None
         # How far (mm) the axle centre may still move before an obstacle could be touched
         # (conservative advancement): a piece of motion that moves it less needs no geometry.
@@ -214,21 +213,35 @@ class Simulation:
         heading = cos_heading = sin_heading = math.nan
         # Bumped whenever the pose or the contact changes; keys the sensor caches.
         version = 0
+        # The distance travelled: hypot(x - x0, y - y0) from each sample to the next, added
+        # in order (what `Trajectory` sums, whatever it keeps), summed here as samples are
+        # taken. `walked` is that step since the last sample when it is known already: 0.0
+        # while the centre has not moved, the piece's `moved` after one free piece (the
+        # same hypot of the same differences), -1.0 when it must be worked out.
+        distance = walked = 0.0
+        last_sample: RawSample = (0.0, x, y, theta, None)  # (the trajectory's first)
 
         def advance(ms: float) -> None:
             """Move the world forward by `ms` milliseconds of simulated time."""
-            nonlocal x, y, theta, time, tick, free, heading, cos_heading, sin_heading, version
-            if not ms >= 0:
+            nonlocal x, y, theta, time, tick, settle_at, free, heading, cos_heading, sin_heading
+            nonlocal version, distance, walked, last_sample
+            if not ms >= 0.0:
                 raise ValueError(f"cannot advance time by {ms!r} ms")
             # Called after every interpretation step, usually for one whole substep with a
             # command a wheel that it finishes: one pass of each loop below, no call per
-            # substep or piece, no object made but the sample.
+            # substep or piece, no object made but the sample. (Float comparisons stand
+            # alone, against float constants, each before a jump: CPython 3.11 specialises
+            # only those; a chained, stored or int-mixed comparison takes the generic path.)
             target = time + ms
             while True:  # substeps: each ends on a multiple of `dt`, or at `target` within one
-                boundary = (tick + 1) * dt
-                inside = boundary > target + 1e-9  # the rest of `ms` ends inside this substep
-                duration = (target if inside else boundary) - time
-                while duration > 0 and (left or right):
+                boundary = (tick + 1.0) * dt
+                if boundary > target + 1e-9:  # the rest of `ms` ends inside this substep
+                    inside = True
+                    duration = target - time
+                else:
+                    inside = False
+                    duration = boundary - time
+                while duration > 0.0 and (left or right):
                     # Pieces: each ends where a wheel's command does, or after
                     # `longest_piece` (`MAX_PIECE_MM` of travel), so each has constant wheel
                     # speeds.
@@ -237,13 +250,13 @@ class Simulation:
                         piece = duration
                     if left:  # (magnitudes without abs(): the builtin call costs more)
                         head_left = left[0]
-                        size_left = head_left if head_left >= 0 else -head_left
+                        size_left = head_left if head_left >= 0.0 else -head_left
                         reach = size_left / speed
                         if reach < piece:
                             piece = reach
                     if right:
                         head_right = right[0]
-                        size_right = head_right if head_right >= 0 else -head_right
+                        size_right = head_right if head_right >= 0.0 else -head_right
                         reach = size_right / speed
                         if reach < piece:
                             piece = reach
@@ -255,14 +268,14 @@ class Simulation:
                             left.popleft()
                             dl = head_left
                         else:  # copysign(travel, head): heads are never zero (`Drive.queue`)
-                            dl = travel if head_left > 0 else -travel
+                            dl = travel if head_left > 0.0 else -travel
                             left[0] = head_left - dl
                     if right:
                         if size_right <= done:
                             right.popleft()
                             dr = head_right
                         else:
-                            dr = travel if head_right > 0 else -travel
+                            dr = travel if head_right > 0.0 else -travel
                             right[0] = head_right - dr
                     # the piece's arc (`robot.arc_xy`, written out)
                     if theta != heading:
@@ -274,7 +287,7 @@ class Simulation:
                     else:
                         turn = (dr - dl) / wheel_base
                         forward = (dl + dr) / 2
-                        if -1e-12 < turn < 1e-12:
+                        if turn > -1e-12 and turn < 1e-12:
                             moved_x = x + forward * cos_heading
                             moved_y = y + forward * sin_heading
                             moved_theta = theta
@@ -290,37 +303,50 @@ class Simulation:
                         free -= moved
                         x, y, theta = moved_x, moved_y, moved_theta
                         version += 1  # (a piece always moves: travel is never zero)
+                        # the step since the sample is this piece's if it is the first that
+                        # moved the centre (a `moved` of 0.0 left it exactly where it was)
+                        walked = moved if walked == 0.0 else -1.0
                     else:  # (the contact, looked at, bumps the version and sets `free`)
                         old = (x, y, theta)
                         x, y, theta = constrain(x, y, moved_x, moved_y, moved_theta)
                         if (x, y, theta) != old:
                             version += 1
+                        walked = -1.0
                     duration -= piece
                 if inside:
                     time = target
                     break
                 time = boundary
-                tick += 1
-                take_sample((boundary, x, y, theta, label))
-                if not tick & _SETTLE_MASK:
+                tick += 1.0
+                sample = (boundary, x, y, theta, label)
+                take_sample(sample)
+                if walked != 0.0:  # (the centre did not move: the step is 0.0, the sum stays)
+                    if walked < 0.0:
+                        walked = hypot(x - last_sample[1], y - last_sample[2])
+                    distance += walked
+                    walked = 0.0
+                last_sample = sample
+                if tick == settle_at:
                     settle()
+                    settle_at += CHUNK
                 if boundary == target:  # the usual case: whole substeps
                     break
             now[0] = time
-            if free > 0:  # not touching anything: the bumper is free (`_refresh_bumper`)
+            if free > 0.0:  # not touching anything: the bumper is free (`_refresh_bumper`)
                 if pressed[0]:
                     pressed[0] = False
             else:
                 refresh_bumper()
 
-        def state() -> tuple[float, float, float, float, int, float]:
-            """The shared state: x, y, theta, free travel, pose version, time."""
-            return (x, y, theta, free, version, time)
+        def state() -> tuple[float, float, float, float, int]:
+            """The shared state: x, y, theta, free travel, pose version."""
+            return (x, y, theta, free, version)
 
         def place(new_x: float, new_y: float, new_theta: float) -> None:
-            nonlocal x, y, theta, version
+            nonlocal x, y, theta, version, walked
             x, y, theta = new_x, new_y, new_theta
             version += 1
+            walked = -1.0  # (the step to the next sample includes the jump)
 
         def contacted(new_free: float) -> None:
             nonlocal free, version
@@ -330,6 +356,9 @@ class Simulation:
         def set_label(new_label: str | None) -> None:
             nonlocal label
             label = new_label
+
+        def travelled() -> float:
+            return distance
 
         # `read_light`: a closure over its cache and constants and the state it shares with
         # `advance`, since a program reads the light every step. It reads the floor under the
@@ -441,13 +470,14 @@ class Simulation:
         self._place = place
         self._contacted = contacted
         self._set_label = set_label
+        self._travelled = travelled
 
     # -- time ---------------------------------------------------------------------------
 
     @property
     def time_ms(self) -> float:
         """Simulated time since the start, ms."""
-        return self._state()[5]
+        return self._now[0]
 
     def _constrain(self, old_x: float, old_y: float, x: float, y: float,
                    theta: float) -> tuple[float, float, float]:
@@ -488,7 +518,7 @@ class Simulation:
     @property
     def pose(self) -> Pose:
         """The robot's current pose."""
-        x, y, theta, _, _, _ = self._state()
+        x, y, theta, _, _ = self._state()
         return Pose(x, y, theta)
 
     def place(self, pose: Pose) -> bool:
@@ -505,7 +535,7 @@ class Simulation:
 
     def clearance(self) -> float:
         """Distance (mm) from the body's rim to the nearest obstacle, at the current pose."""
-        x, y, _, _, _, _ = self._state()
+        x, y, _, _, _ = self._state()
         return self._obstacles.nearest(x, y)[2] - self.spec.body_radius
 
     def stop_wheel(self, wheel: Wheel | None = None) -> None:
@@ -515,7 +545,7 @@ class Simulation:
     def _refresh_bumper(self) -> None:
         """Set `read_bumper`'s cell for the current pose and contact: called by whatever
         changes them (`advance`, `place`), so a read is only a look at the cell."""
-        _, _, _, free, version, _ = self._state()
+        _, _, _, free, version = self._state()
         if free > 0:  # not touching anything (see `_bumper_value`): the usual case
             self._pressed[0] = False
             return
@@ -533,7 +563,7 @@ class Simulation:
         return distance
 
     def _bumper_value(self) -> bool:
-        x, y, theta, free, _, _ = self._state()
+        x, y, theta, free, _ = self._state()
         if free > 0:
             return False
         # With no free travel left, the last contact check was made at the current pose.
@@ -543,7 +573,7 @@ class Simulation:
         return abs(bearing) <= self.spec.bumper_half_angle
 
     def _range_value(self) -> float:
-        x, y, theta, _, _, _ = self._state()
+        x, y, theta, _, _ = self._state()
         radius = self.spec.body_radius
         front_x, front_y = x + radius * math.cos(theta), y + radius * math.sin(theta)
         return self._obstacles.ray(front_x, front_y, theta, self.spec.range_max)
@@ -563,8 +593,10 @@ class Simulation:
 
     @property
     def distance_mm(self) -> float:
-        """How far the robot's centre has travelled, whatever the trajectory keeps."""
-        return self._trajectory.distance_mm
+        """How far the robot's centre has travelled, whatever the trajectory keeps: the
+        straight lines between consecutive samples, added in order (as `Trajectory` adds
+        them), summed as they are taken."""
+        return self._travelled()
 
     def observe(self) -> Observation:
         """A snapshot of time, pose, queues and noise-free sensor readings.
@@ -572,9 +604,9 @@ class Simulation:
         Observing never changes the run: it draws no noise, so a UI polling it cannot make a
         seeded run diverge.
         """
-        x, y, theta, _, _, time = self._state()
+        x, y, theta, _, _ = self._state()
         return Observation(
-            time_ms=time,
+            time_ms=self._now[0],
             x=x,
             y=y,
             theta=theta,

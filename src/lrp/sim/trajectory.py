@@ -6,7 +6,9 @@ when that many have been recorded, every other one is dropped and from then on o
 second substep is sampled (then every fourth, ...), so the trajectory always covers the whole
 run, at the finest spacing that fits. `max_samples=None` keeps every sample (a bounded run that
 is plotted); `limit` keeps only the latest samples instead (a ring buffer). The distance
-travelled is summed over every sample taken, so it does not depend on what is kept.
+travelled is summed over every sample taken, so it does not depend on what is kept (a
+`Simulation` sums it itself as it takes the samples, the same sum: its trajectory does not
+measure).
 
 Taking a sample is cheap on purpose (the simulation calls `append` with a plain tuple every
 substep): the thinning and the distance are worked out later, on a chunk of samples at a time
@@ -46,13 +48,14 @@ class Sample(NamedTuple):
 
 
 class Trajectory:
-    """Samples of one run: the start, then one every `stride` substeps (see the module)."""
+    """Samples of one run: the start, then one every `stride` substeps (see the module);
+    with `measure` off, `settle` only thins and the caller sums the distance."""
 
     #: Take one sample (a `RawSample`); call `settle` at least every `CHUNK` samples.
     append: Callable[[RawSample], None]
 
     def __init__(self, start: Sample, *, limit: int | None = None,
-                 max_samples: int | None = DEFAULT_MAX_SAMPLES) -> None:
+                 max_samples: int | None = DEFAULT_MAX_SAMPLES, measure: bool = True) -> None:
         if limit is not None and limit < 1:
             raise ValueError(f"trajectory_limit must be at least 1, got {limit!r}")
         if max_samples is not None and max_samples < 2:
@@ -65,6 +68,7 @@ class Trajectory:
         self._skipped = 0  # samples taken since the last one kept
         self._last = first  # the latest sample settled
         self._distance = 0.0
+        self._measure = measure  # whether `settle` sums the distance (`distance_mm`)
         self._waiting: list[RawSample] = []
         self.append = self._waiting.append
 
@@ -80,13 +84,14 @@ class Trajectory:
         waiting = self._waiting
         if not waiting:
             return
-        # The distance: hypot(x - last_x, y - last_y) of each sample, added in order (the
-        # same sum as sample by sample), by C-level iterators rather than a Python loop.
-        xs = list(map(_X, waiting))
-        ys = list(map(_Y, waiting))
-        last = self._last
-        steps = map(hypot, map(sub, xs, [last[1], *xs]), map(sub, ys, [last[2], *ys]))
-        self._distance = deque(accumulate(steps, add, initial=self._distance), 1)[0]
+        if self._measure:
+            # The distance: hypot(x - last_x, y - last_y) of each sample, added in order
+            # (the same sum as sample by sample), by C-level iterators, not a Python loop.
+            xs = list(map(_X, waiting))
+            ys = list(map(_Y, waiting))
+            last = self._last
+            steps = map(hypot, map(sub, xs, [last[1], *xs]), map(sub, ys, [last[2], *ys]))
+            self._distance = deque(accumulate(steps, add, initial=self._distance), 1)[0]
         self._last = waiting[-1]
         self._keep(waiting)
         waiting.clear()
@@ -113,7 +118,9 @@ class Trajectory:
     @property
     def distance_mm(self) -> float:
         """How far the robot's centre has travelled: the sum of the straight lines between
-        consecutive samples taken, kept or not."""
+        consecutive samples taken, kept or not (ValueError if it does not `measure`)."""
+        if not self._measure:
+            raise ValueError("this trajectory does not measure the distance")
         self.settle()
         return self._distance
 
