@@ -170,9 +170,13 @@ def bare_loop() -> tuple[float, float]:
                                   subscribers=[until], block_timeout_ms=DEFAULT_BLOCK_TIMEOUT_MS)
     step, advance = interpreter.tick, simulation.advance  # as the run loop steps it
     start = timer()
-    while not ended:
+    # `while True` and a break, not `while not ended`: CPython 3.11 specialises a loop in a
+    # function entered once only through its unconditional backward jump.
+    while True:
         step()
         advance(DT_MS)
+        if ended:
+            break
     return timer() - start, simulation.time_ms / 1000.0
 
 
