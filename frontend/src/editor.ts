@@ -67,7 +67,16 @@ export class ProgramEditor {
   private noticeSeq = 0;
   private diagnosticsShown = false;
 
-  constructor(parent: HTMLElement, private readonly hooks: EditorHooks) {
+  constructor(pane: HTMLElement, private readonly hooks: EditorHooks) {
+    // The editor in a box that is not a flex item (absolutely positioned in its pane), of a
+    // fixed size and contained: what a keystroke changes in the editor is laid out from
+    // that box down. The pane is a flex item, never laid out on its own, so the layout that
+    // a keystroke forces (CodeMirror setting the page's selection) walked the whole page
+    // from the document down (4,400 layout objects with a 300-state diagram, ~2 ms).
+    const parent = document.createElement("div");
+    parent.className = "lrp-editor-box";
+    Object.assign(parent.style, { position: "absolute", left: "0", top: "0", right: "0", bottom: "0", contain: "strict" });
+    pane.appendChild(parent);
     this.view = new EditorView({
       parent,
       state: EditorState.create({
