@@ -50,7 +50,7 @@ const latency = { checkAt: 0, paintedAt: 0 };
 
 const conn = new Connection(receive, (open) => {
   if (!open) {
-    live.shown = null; // a state shown after this would hide that the page is offline
+    live.status = null; // a state shown after this (one held for a keystroke too) would hide that the page is offline
     controls.disconnected();
   }
 });
@@ -77,8 +77,10 @@ function clearOldNotices(): void {
  * frames of the keystroke then hold only the editor's and the diagram's work (at 30 state
  * and simulator messages a second, about half of those frames also redrew them: some 5 ms of
  * the page's main thread each). What arrived meanwhile is shown in the frame after.
+ * `status` is the newest state not shown yet, whether the views are held or not: one field,
+ * so losing the connection drops it wherever it waits.
  */
-const live = { held: false, timer: 0, status: null as StateMsg | null, shown: null as StateMsg | null };
+const live = { held: false, timer: 0, status: null as StateMsg | null };
 
 function holdLive(): void {
   if (live.held) return; // typing on: the views still catch up every HOLD_MS
@@ -90,8 +92,6 @@ function releaseLive(): void {
   if (!live.held) return;
   live.held = sim.hold = false;
   window.clearTimeout(live.timer);
-  if (live.status) live.shown = live.status;
-  live.status = null;
   schedule();
 }
 
@@ -212,8 +212,8 @@ function render(): void {
   if (live.held && !page.structureDirty) return; // releaseLive() schedules the frame
   if (page.structureDirty) drawStructure(true);
   if (live.held) return;
-  if (live.shown) showStatus(live.shown);
-  live.shown = null;
+  if (live.status) showStatus(live.status);
+  live.status = null;
   fixSelection();
   const instance = page.instances.find((i) => i.path === page.selected) ?? null;
   diagram.update(instance, page.fired, page.status?.time_ms ?? Infinity);
@@ -361,8 +361,7 @@ function applyState(s: StateMsg): void {
   }
   pausedAt = hits;
   page.status = s;
-  if (live.held) live.status = s;
-  else live.shown = s; // in the frame, with the other live views (one layout for all of them)
+  live.status = s; // in the frame, with the other live views (one layout for all of them)
   schedule();
 }
 
