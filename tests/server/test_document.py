@@ -5,13 +5,16 @@ from __future__ import annotations
 
 import asyncio
 import os
+from concurrent.futures import Future
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
 from lrp import parse
 from lrp.runtime.backend import HeadlessBackend
 from lrp.runtime.pacing import Pacing
+from lrp.runtime.records import UpdateResult
 from lrp.runtime.runner import Runner
 from lrp.ui import document as document_module
 from lrp.ui.document import Document, Stale
@@ -301,3 +304,45 @@ def test_every_edit_is_answered_in_order_when_edits_come_faster_than_the_run(tmp
     assert [c["in_reply_to"] for c in checks] == [1, 2, 3, 4]
     assert [c["ok"] for c in checks] == [True, True, False, True]
     assert newest["text_version"] == version and newest["ok"]
+
+
+class BusyRun:
+    """A run in a step that does not end while the test looks: it never takes an update."""
+
+    has_program = True
+
+    def __init__(self) -> None:
+        self.taken: list[Future] = []
+
+    def update(self, program) -> Future:
+        self.taken.append(Future())
+        return self.taken[-1]
+
+    def view(self) -> SimpleNamespace:
+        return SimpleNamespace(run=None)  # nothing runs yet
+
+
+def test_a_closed_document_answers_nothing_the_run_had_not_taken(tmp_path, monkeypatch):
+    """Closing cancels the timer that would answer a text the run had not taken yet
+    (CHECK_WAIT_S), and the run taking it afterwards sends no update either."""
+    monkeypatch.setattr(document_module, "CHECK_WAIT_S", 0.05)
+    monkeypatch.setattr(document_module, "SAVE_AFTER_S", 60.0)
+    path = tmp_path / "counter.lrp"
+    path.write_text(COUNTER)
+    run, sent = BusyRun(), Sent()
+
+    async def main():
+        document = Document(path, path.name, run, sent.send, sent.notify, raw_text=COUNTER)
+        await document.start()
+        document.edit("p1", 1, COUNTER.replace("[5]", "[6]"), document.text_version)
+        assert len(run.taken) == 1 and not replies(sent)
+        await document.close()
+        await asyncio.sleep(0.2)  # the cancelled timer was due after 0.05 s
+        run.taken[0].set_result(UpdateResult(applied=True))  # too late to tell anyone
+        await asyncio.sleep(0.1)
+        return document
+
+    document = asyncio.run(main())
+    assert replies(sent) == [] and sent.of("update") == []
+    assert path.read_text() == COUNTER.replace("[5]", "[6]")  # the close saved the text
+    assert document.text_version == 2

@@ -88,6 +88,10 @@ class Document:
         self._unsaved_since = 0.0
         self._parsed: Program | None = None  # the last text that parsed, before linking
         self._program_json = ProgramEncoder()  # each version's `program`, encoded once
+        #: The timers that answer a text the run has not taken yet (CHECK_WAIT_S), by text
+        #: version: cancelled when the run takes it, and all of them on `close`.
+        self._late: dict[int, asyncio.TimerHandle] = {}
+        self._closed = False
 
     # -- texts --------------------------------------------------------------------------
 
@@ -223,21 +227,33 @@ class Document:
         loop three more turns), and a timer sends the check first when the run is busy in
         a long step (CHECK_WAIT_S)."""
         loop = asyncio.get_running_loop()
-        late = loop.call_later(CHECK_WAIT_S, self._finish_checks, text_version)
+        earlier = self._late.pop(text_version, None)  # the same text again (a module changed)
+        if earlier is not None:
+            earlier.cancel()  # its check is this one's now (`_unchecked`)
+        self._late[text_version] = loop.call_later(CHECK_WAIT_S, self._answer_late,
+                                                   text_version)
 
         def taken(done: Future[UpdateResult]) -> None:  # on the runner's thread, mostly
             try:
-                loop.call_soon_threadsafe(self._updated, done, text_version, late)
+                loop.call_soon_threadsafe(self._updated, done, text_version)
             except RuntimeError:  # the loop has closed: no page to tell
                 pass
 
         future.add_done_callback(taken)
 
-    def _updated(self, done: Future[UpdateResult], text_version: int,
-                 late: asyncio.TimerHandle) -> None:
+    def _answer_late(self, text_version: int) -> None:
+        """The run is busy in a long step: the `check` of `text_version` goes out first."""
+        self._late.pop(text_version, None)
+        self._finish_checks(text_version)
+
+    def _updated(self, done: Future[UpdateResult], text_version: int) -> None:
         """The run took the text of `text_version`: its `update`, the `program`, then (once
-        the pages' senders have sent those) its `check`."""
-        late.cancel()
+        the pages' senders have sent those) its `check`. Nothing once the document closed."""
+        late = self._late.pop(text_version, None)
+        if late is not None:
+            late.cancel()
+        if self._closed:
+            return
         try:
             result = done.result()
         except RuntimeError:  # the run has ended
@@ -319,6 +335,10 @@ class Document:
         self._rewatch.set()
         if self._save_handle is not None:
             self._save_handle.cancel()
+        self._closed = True
+        for late in self._late.values():  # no answer goes out after the document closed
+            late.cancel()
+        self._late.clear()
         saved = await self.save()
         for task in list(self._tasks):
             task.cancel()
