@@ -36,3 +36,33 @@ def test_a_lone_surrogate_or_deep_nesting_is_refused(raw: str) -> None:
 def test_any_other_text_is_taken_as_it_is(text: str) -> None:
     assert decode(edit(text))["text"] == text
     assert decode(json.dumps({"type": "edit", "text": text}))["text"] == text  # ASCII
+
+
+class Counted(str):
+    """A frame that counts how often it is encoded."""
+
+    encodings = 0
+
+    def encode(self, *args, **kwargs):  # type: ignore[override]
+        Counted.encodings += 1
+        return super().encode(*args, **kwargs)
+
+
+@pytest.mark.parametrize("text", ["(state é)", "😀 " * 1000, "(state plain)"])
+def test_a_frame_is_encoded_at_most_once_to_measure_and_check_it(text: str) -> None:
+    Counted.encodings = 0
+    assert decode(Counted(edit(text)))["text"] == text
+    assert Counted.encodings == (0 if text.isascii() else 1)
+
+
+def test_a_frame_is_measured_in_utf8_bytes() -> None:
+    from lrp.ui.protocol import MAX_MESSAGE_BYTES
+
+    room = MAX_MESSAGE_BYTES - len(edit(""))
+    assert decode(edit("é" * (room // 2)))["text"] == "é" * (room // 2)  # 2 bytes each
+    with pytest.raises(ProtocolError) as refused:
+        decode(edit("é" * (room // 2 + 1)))
+    assert refused.value.code == "too-large"
+    with pytest.raises(ProtocolError) as refused:  # a lone surrogate counts its 3 bytes
+        decode(edit("\ud800" * (room // 3 + 1)))
+    assert refused.value.code == "too-large"

@@ -291,8 +291,14 @@ def decode(raw: str | bytes | None) -> dict[str, Any]:
     """A page's frame as a message object with a `type`; ProtocolError otherwise."""
     if raw is None or isinstance(raw, bytes):
         raise ProtocolError("binary", "messages are JSON text frames, not binary ones")
-    if len(raw) > MAX_MESSAGE_BYTES or len(raw.encode("utf-8", "surrogatepass")) > \
-            MAX_MESSAGE_BYTES:
+    surrogate = False  # a lone surrogate character in the frame itself
+    size = len(raw)
+    if size <= MAX_MESSAGE_BYTES and not raw.isascii():
+        try:
+            size = len(raw.encode("utf-8"))  # the only time the frame is encoded
+        except UnicodeEncodeError:
+            size, surrogate = len(raw.encode("utf-8", "surrogatepass")), True
+    if size > MAX_MESSAGE_BYTES:
         raise ProtocolError("too-large", f"message larger than {MAX_MESSAGE_BYTES} bytes")
     try:
         message = json.loads(raw)
@@ -300,7 +306,7 @@ def decode(raw: str | bytes | None) -> dict[str, Any]:
         raise ProtocolError("bad-json", f"not JSON: {str(error)[:120]}") from None
     if not isinstance(message, dict):
         raise ProtocolError("bad-message", "a message is a JSON object with a 'type'")
-    if _may_not_be_text(raw):
+    if surrogate or _may_not_be_text(raw):
         try:
             json.dumps(message, ensure_ascii=False).encode("utf-8")
         except (UnicodeEncodeError, RecursionError):
@@ -316,19 +322,12 @@ SHALLOW = 500
 
 
 def _may_not_be_text(raw: str) -> bool:
-    """Whether a frame that parsed may hold a lone surrogate or nest too deeply to be
-    written: only a `\\u` escape or a surrogate in the frame makes one, and only as
-    many brackets as it has nest. Writing the message back to find out cost as much as
-    parsing it (a 300-state program's edit: 12 kB), for what almost no frame holds."""
-    if "\\u" in raw or raw.count("{") + raw.count("[") >= SHALLOW:
-        return True
-    if raw.isascii():
-        return False
-    try:
-        raw.encode("utf-8")
-    except UnicodeEncodeError:
-        return True
-    return False
+    """Whether a frame that parsed and holds no lone surrogate character (`decode` found
+    those when it measured the frame) may still make one, or nest too deeply to be
+    written: only a `\\u` escape makes one, and only as many brackets as it has nest.
+    Writing the message back to find out cost as much as parsing it (a 300-state
+    program's edit: 12 kB), for what almost no frame holds."""
+    return "\\u" in raw or raw.count("{") + raw.count("[") >= SHALLOW
 
 
 def field(message: dict[str, Any], name: str, kind: type | tuple[type, ...]) -> Any:
