@@ -242,26 +242,12 @@ STAMP_MESSAGES = """(() => {
   window.WebSocket = Stamped;
 })();"""
 
-#: Resolves `window.__drawn` with the keystroke's wall-clock stamps once the diagram holds
-#: the state `name` and its frame was painted: [keydown, edit sent, `program` handled,
-#: painted] (ms).
-WAIT_FOR_NODE = """(name) => { window.__drawn = new Promise((resolve) => {
-    const host = document.getElementById("lrp-diagram");
-    const selector = `[data-lrp-state="${name}"]`;
-    const o = performance.timeOrigin, p = window.lrpPage, l = window.lrpLatency;
-    const painted = () => {
-      if (l.paintedAt >= p.lastDiagramRender) {
-        resolve([o + window.__keydown, o + p.editSent, o + p.programAt, o + l.paintedAt]);
-      } else setTimeout(painted, 1);
-    };
-    const seen = new MutationObserver(() => {
-      if (!host.querySelector(selector)) return;
-      seen.disconnect();
-      setTimeout(painted, 0);
-    });
-    seen.observe(host, {subtree: true, childList: true, attributes: true});
-    setTimeout(() => resolve(null), 30000);
-  }); }"""
+def stamps_of(figures: list[float], keydown: float) -> list[float]:
+    """A keystroke's page_bench figures (ms after its keydown, or between its stages: see
+    page_bench.WAIT_FOR_NODE) as stamps on the page's clock: [keydown, edit sent, `program`
+    handled, painted]."""
+    painted, sent, checked, program = figures[:4]
+    return [keydown, keydown + sent, keydown + sent + checked + program, keydown + painted]
 
 
 def page_clock(received: list[list[Any]]) -> Any:
@@ -286,7 +272,7 @@ def page_clock(received: list[list[Any]]) -> Any:
 def browser(text: str, machine: str, keys: int, extra: tuple[str, ...]) -> None:
     from playwright.sync_api import sync_playwright
 
-    from page_bench import CHROMIUM_ARGS, stop
+    from page_bench import CHROMIUM_ARGS, WAIT_FOR_NODE, ready_to_type, stop
 
     with tempfile.TemporaryDirectory() as folder, sync_playwright() as playwright:
         file, out = Path(folder) / "program.lrp", Path(folder) / "probe.jsonl"
@@ -299,18 +285,7 @@ def browser(text: str, machine: str, keys: int, extra: tuple[str, ...]) -> None:
             page.add_init_script(STAMP_MESSAGES)
             page.goto(url)
             page.wait_for_selector(f'[data-lrp-state^="{machine}/"]', timeout=120_000)
-            page.evaluate("document.addEventListener('keydown', () => {"
-                          " window.__keydown = performance.now(); }, true)")
-            lines = text.splitlines()
-            line = next(i for i, x in enumerate(lines) if "(state k0)" in x)
-            back = len(lines[line]) - (lines[line].index("(state k0)") + len("(state k0)") - 1)
-            page.locator(".cm-content").click()
-            page.keyboard.press("Control+Home")
-            for _ in range(line):
-                page.keyboard.press("ArrowDown")
-            page.keyboard.press("End")
-            for _ in range(back):  # to just after "k0"
-                page.keyboard.press("ArrowLeft")
+            ready_to_type(page, text)
             name, stamps, warm = "k0", [], 3
             for i in range(keys + warm):
                 digit = str(i % 9 + 1)
@@ -321,7 +296,8 @@ def browser(text: str, machine: str, keys: int, extra: tuple[str, ...]) -> None:
                 if figures is None:
                     raise SystemExit(f"the diagram never showed {machine}/{name} (30 s)")
                 if i >= warm:
-                    stamps.append(figures)
+                    keydown = page.evaluate("performance.timeOrigin + window.__keydown")
+                    stamps.append(stamps_of(figures, keydown))
                 page.wait_for_timeout(150)
             received = page.evaluate("window.__lrpMessages")
             page.close()

@@ -160,6 +160,26 @@ def main_thread_cpu(events: list[dict[str, Any]]) -> tuple[list[float], float]:
     return times, quiet_cpu / quiet_ms if quiet_ms else 0.0
 
 
+def ready_to_type(page: Any, text: str) -> None:
+    """Stamp every keydown in the page (`window.__keydown`, a `lrp-keydown` mark) and put
+    the editor's cursor just after the `k0` of `(state k0)` in `text`: the state whose
+    name the keystrokes change."""
+    page.evaluate("document.addEventListener('keydown', () => {"
+                  " window.__keydown = performance.now();"
+                  " performance.mark('lrp-keydown'); }, true)")
+    marker = "(state k0)"
+    line = next(i for i, x in enumerate(text.splitlines()) if marker in x)
+    row = text.splitlines()[line]
+    back = len(row) - (row.index(marker) + len(marker) - 1)
+    page.locator(".cm-content").click()
+    page.keyboard.press("Control+Home")
+    for _ in range(line):
+        page.keyboard.press("ArrowDown")
+    page.keyboard.press("End")
+    for _ in range(back):  # to just after "k0"
+        page.keyboard.press("ArrowLeft")
+
+
 def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str,
                cpu: bool = False, command: str | None = None, trace: str | None = None,
                ) -> tuple[list[list[float]], tuple[list[float], float]]:
@@ -172,20 +192,7 @@ def keystrokes(browser: Any, text: str, machine: str, keys: int, *extra: str,
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             page.goto(url)
             page.wait_for_selector(f'[data-lrp-state^="{machine}/"]', timeout=120_000)
-            page.evaluate("document.addEventListener('keydown', () => {"
-                          " window.__keydown = performance.now();"
-                          " performance.mark('lrp-keydown'); }, true)")
-            marker = "(state k0)"
-            line = next(i for i, x in enumerate(text.splitlines()) if marker in x)
-            row = text.splitlines()[line]
-            back = len(row) - (row.index(marker) + len(marker) - 1)
-            page.locator(".cm-content").click()
-            page.keyboard.press("Control+Home")
-            for _ in range(line):
-                page.keyboard.press("ArrowDown")
-            page.keyboard.press("End")
-            for _ in range(back):  # to just after "k0"
-                page.keyboard.press("ArrowLeft")
+            ready_to_type(page, text)
             name, times, warm = "k0", [], 3  # the first keystrokes warm the page up
             cdp, events, traced = None, [], []
             if cpu:
