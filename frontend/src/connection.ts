@@ -26,6 +26,7 @@ export class Connection {
       this.onStatus(true);
     };
     ws.onmessage = (event) => {
+      if (this.ws !== ws) return; // a connection dropped (`reconnect`) and still closing
       let msg: ServerMsg;
       try {
         msg = JSON.parse(event.data as string) as ServerMsg;
@@ -40,14 +41,25 @@ export class Connection {
       }
       this.onMessage(msg);
     };
-    ws.onclose = () => {
-      if (this.ws !== ws) return;
-      this.ws = null;
-      this.onStatus(false);
-      this.pending.clear();
-      setTimeout(() => this.connect(), this.retry);
-      this.retry = Math.min(this.retry * 2, 4000);
-    };
+    ws.onclose = () => this.dropped(ws);
+  }
+
+  /** `ws` is gone: say so, and connect again after a while (longer each time). */
+  private dropped(ws: WebSocket): void {
+    if (this.ws !== ws) return;
+    this.ws = null;
+    this.onStatus(false);
+    this.pending.clear();
+    setTimeout(() => this.connect(), this.retry);
+    this.retry = Math.min(this.retry * 2, 4000);
+  }
+
+  /** Drop this connection and make a new one (which starts with a new `hello`). */
+  reconnect(): void {
+    const ws = this.ws;
+    if (!ws) return;
+    this.dropped(ws); // nothing more is read from it while it closes
+    ws.close();
   }
 
   get open(): boolean {

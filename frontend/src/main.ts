@@ -10,7 +10,7 @@ import { LayoutStore, type Box } from "./layout";
 import { Notifier } from "./notify";
 import { enableSplitters } from "./panes";
 import type { BreakpointHit, CheckMsg, Fired, HelloMsg, InstanceView, MachineDef, ServerMsg, StateMsg, UpdateMsg } from "./protocol";
-import { PROTOCOL_VERSION } from "./protocol";
+import { PROTOCOL_VERSION, applyProgramDelta } from "./protocol";
 import { SimView } from "./sim";
 import { MachineTree } from "./tree";
 import { VariablesPane } from "./variables";
@@ -41,7 +41,11 @@ const page: Page = {
 };
 
 /** Measurements for tests and benchmarks (read through `window.lrpPage`). */
-const probe = { diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, fired: {} as Record<string, number> };
+const probe = {
+  diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, fired: {} as Record<string, number>,
+  /** How many `program_delta`s were applied, and the machines the page has now. */
+  programDeltas: 0, machines: () => [...page.machines.values()],
+};
 (window as unknown as { lrpPage: unknown }).lrpPage = probe;
 /** Where a keystroke's time goes (bench/page_bench.py): when this page's edit was answered
  * by its `check`, and when the browser had drawn the frame holding the new diagram. */
@@ -392,17 +396,17 @@ function receive(msg: ServerMsg): void {
       afterDraw.run("check", () => showCheck(msg));
       return;
     }
+    case "program_delta": {
+      const machines = msg.base_version === page.programVersion ? applyProgramDelta(page.machines, msg.machines) : null;
+      if (!machines) { // not the program this page has (never expected): start again from a hello
+        conn.reconnect();
+        return;
+      }
+      probe.programDeltas++;
+      return showProgram(msg.program_version, machines);
+    }
     case "program":
-      probe.programAt = performance.now();
-      page.programVersion = msg.program_version;
-      page.machines = new Map(msg.machines.map((m) => [m.path, m]));
-      // Drawn now, in this message's task, rather than in the next frame: the frame then
-      // has only the browser's style, layout and paint of it to do (the SVG work of a
-      // 300-state machine, some 5 ms, is done while waiting for that frame). The live
-      // parts follow in the frame, unless held for this diagram.
-      drawStructure(false);
-      if (!live.held) schedule();
-      return;
+      return showProgram(msg.program_version, msg.machines);
     case "state": return applyState(msg);
     case "notifications":
       notifier.add(msg.items, true);
@@ -462,8 +466,22 @@ function receive(msg: ServerMsg): void {
   }
 }
 
+function showProgram(version: number, machines: MachineDef[]): void {
+  probe.programAt = performance.now();
+  page.programVersion = version;
+  page.machines = new Map(machines.map((m) => [m.path, m]));
+  // Drawn now, in this message's task, rather than in the next frame: the frame then
+  // has only the browser's style, layout and paint of it to do (the SVG work of a
+  // 300-state machine, some 5 ms, is done while waiting for that frame). The live
+  // parts follow in the frame, unless held for this diagram.
+  drawStructure(false);
+  if (!live.held) schedule();
+}
+
 function hello(h: HelloMsg): void {
   page.clientId = h.client_id;
+  // a keystroke's `program` as what changed (a few hundred bytes, not 58 kB for 300 states)
+  if (h.program_deltas) conn.send({ type: "program_deltas" });
   if (h.protocol !== PROTOCOL_VERSION) {
     notifier.add([{ kind: "protocol", severity: "warning", message: `the server speaks protocol ${h.protocol}, this page ${PROTOCOL_VERSION}: reload the page`, file: null, line: null }], true);
   }

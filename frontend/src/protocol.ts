@@ -59,6 +59,55 @@ export interface ProgramMsg {
   machines: MachineDef[];
 }
 
+/** One splice of a list: `remove` items from `at`, `insert` put there. */
+export interface Splice<T> {
+  at: number;
+  remove: number;
+  insert: T[];
+}
+
+/** A machine of a `program_delta`: unchanged (its path), whole, or its states and
+ * transitions as splices of the lists of the page's machine of that path. */
+export type MachineDelta = string | MachineDef | (Omit<MachineDef, "states" | "transitions"> & {
+  states: Splice<StateDef>;
+  transitions: Splice<TransitionDef>;
+});
+
+/** The `program` of `program_version` as the difference from the one of `base_version`
+ * (the one this page has): sent instead of `program` once the page asked for deltas. */
+export interface ProgramDeltaMsg {
+  type: "program_delta";
+  program_version: number;
+  base_version: number;
+  machines: MachineDelta[];
+}
+
+function spliced<T>(list: T[], s: Splice<T>): T[] {
+  if (s.remove === 0 && s.insert.length === 0) return list;
+  return [...list.slice(0, s.at), ...s.insert, ...list.slice(s.at + s.remove)];
+}
+
+/** The machines of a `program_delta` applied to `base` (the machines of its base version,
+ * by path): an unchanged machine is the very object of `base`, and so are the states and
+ * transitions a splice keeps. Null when the delta names a machine `base` lacks. */
+export function applyProgramDelta(base: Map<string, MachineDef>, machines: MachineDelta[]): MachineDef[] | null {
+  const out: MachineDef[] = [];
+  for (const m of machines) {
+    if (typeof m === "string") {
+      const kept = base.get(m);
+      if (!kept) return null;
+      out.push(kept);
+    } else if (Array.isArray(m.states) && Array.isArray(m.transitions)) {
+      out.push(m as MachineDef);
+    } else {
+      const old = base.get(m.path);
+      if (!old || Array.isArray(m.states) || Array.isArray(m.transitions)) return null;
+      out.push({ ...m, states: spliced(old.states, m.states), transitions: spliced(old.transitions, m.transitions) });
+    }
+  }
+  return out;
+}
+
 export interface Timer {
   id: number;
   label: string;
@@ -207,6 +256,8 @@ export interface HelloMsg {
   last_update: UpdateMsg | null;
   save: SavedMsg | null;
   breakpoints?: BreakpointDef[];
+  /** The server sends `program_delta` to a page that asks for it (`program_deltas`). */
+  program_deltas?: boolean;
 }
 
 export interface TextMsg {
@@ -238,6 +289,7 @@ export type ServerMsg =
   | TextMsg
   | CheckMsg
   | ProgramMsg
+  | ProgramDeltaMsg
   | StateMsg
   | ({ type: "notifications"; items: Notification[]; dropped?: number })
   | UpdateMsg

@@ -198,6 +198,8 @@ class Pages:
             self.hub.breakpoints.handle(client.id, seq, kind, message, client.put)
         elif kind == "ping":
             client.put({"type": "pong", "in_reply_to": seq})
+        elif kind == "program_deltas":
+            client.program_deltas = True
         else:
             raise ProtocolError("bad-message", f"unknown message type {kind!r}")
 

@@ -38,7 +38,7 @@ from .files import (
     newline_of,
     to_editor,
 )
-from .protocol import ProgramEncoder, diagnostic_json, program_message, update_message
+from .protocol import Encoded, ProgramEncoder, diagnostic_json, update_message
 
 SAVE_AFTER_S = 0.3  # after the last change...
 SAVE_WITHIN_S = 1.0  # ...but never later than this after the first unsaved one
@@ -277,10 +277,12 @@ class Document:
             self._send(self._program_json.message(view.program, view.program_version), None,
                        None)
 
-    def program(self) -> dict[str, Any] | None:
+    def program(self) -> Encoded | None:
         """The `program` message of the running program (None before one runs)."""
         view = self.runner.view().run
-        return None if view is None else program_message(view.program, view.program_version)
+        if view is None:
+            return None
+        return self._program_json.message(view.program, view.program_version)
 
     # -- saving ---------------------------------------------------------------------------
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import itertools
+import json
 import math
 import secrets
 import time
@@ -22,7 +23,8 @@ from ..runtime.records import Notification, Record, UpdateResult
 from ..runtime.runner import Runner, RunnerView
 from .breakpoints import PageBreakpoints
 from .outbox import Outbox
-from .protocol import Frame, build_frame, notification_json, server_notification
+from .program_delta import program_delta
+from .protocol import Encoded, Frame, build_frame, notification_json, server_notification
 from .protocol import variable_changes as changes_of
 
 FRAME_S = 1 / 30
@@ -58,6 +60,11 @@ class Client:
         self.fired_seen = 0
         self.trail_seen = 0
         self.last_frame = 0.0
+        #: The page asked for `program_delta` messages (docs/protocol.md).
+        self.program_deltas = False
+        #: The `program` this page has (with the parts a delta is made from): its hello's,
+        #: then each one sent.
+        self.program_sent: Encoded | None = None
 
     def put(self, message: dict[str, Any]) -> None:
         self.outbox.put(message)
@@ -256,13 +263,25 @@ class Hub:
             if self.sim_frame is None:
                 self._sample_sim()
             sim = {"world": self.sim.world(), "frame": self.sim_message(client, full=True)}
+        program = client.program_sent = document.program()
         return hello_message(
             client_id=client.id, file=self.filename, text=document.text,
             text_version=document.text_version, check=document.check,
-            program=document.program(), state=state, sim=sim, notifications=recent,
-            last_update=document.last_update, save=document.last_save,
-            breakpoints=self.breakpoints.listed,
+            program=None if program is None else json.loads(program.text), state=state,
+            sim=sim, notifications=recent, last_update=document.last_update,
+            save=document.last_save, breakpoints=self.breakpoints.listed,
+            program_deltas=True,
         )
+
+    def program_text(self, client: Client, program: Encoded) -> str:
+        """The JSON `client` is sent for `program`: a `program_delta` from the program it
+        has when it asked for those and that is shorter, the `program` otherwise."""
+        base, client.program_sent = client.program_sent, program
+        if client.program_deltas and base is not None:
+            delta = program_delta(base, program)
+            if delta is not None:
+                return delta
+        return program.text
 
     async def serve(self, client: Client) -> None:
         """Send `client` its messages until cancelled (throttled to 30 frames a second)."""
@@ -272,7 +291,10 @@ class Hub:
             await client.wake.wait()
             client.wake.clear()
             for message in client.outbox.drain():
-                await client.send(encode(message))
+                if type(message) is Encoded and message["type"] == "program":
+                    await client.send(self.program_text(client, message))
+                else:
+                    await client.send(encode(message))
             now = time.monotonic()
             if now - client.last_frame < FRAME_S:
                 continue

@@ -43,13 +43,31 @@ def encode(message: dict[str, Any]) -> str:
 
 class Encoded(dict[str, Any]):
     """A message whose JSON text was made once (`encode` returns it): a `program` goes to
-    every page alike. Its dict holds only what routing reads (`type` and the version)."""
+    every page alike. Its dict holds only what routing reads (`type` and the version);
+    a `program` also keeps the JSON of each machine's parts (`machines`), which a
+    `program_delta` is made from (`lrp.ui.program_delta`)."""
 
-    __slots__ = ("text",)
+    __slots__ = ("machines", "text")
 
-    def __init__(self, text: str, **fields: Any) -> None:
+    def __init__(self, text: str, machines: tuple[MachineText, ...] = (),
+                 **fields: Any) -> None:
         super().__init__(fields)
         self.text = text
+        self.machines = machines
+
+
+@dataclass(frozen=True, slots=True)
+class MachineText:
+    """One machine of a `program` as JSON: `text` whole, and the parts it is made of (its
+    fields before `states` as an object, `variables` and `events` as an object, and the
+    JSON of each state and transition)."""
+
+    path: str
+    text: str
+    head: str
+    names: str
+    states: tuple[str, ...]
+    transitions: tuple[str, ...]
 
 
 # -- structure -----------------------------------------------------------------------------
@@ -121,7 +139,7 @@ class ProgramEncoder:
         self._limit = limit
         # id(node) -> (node, its JSON) of the last message's nodes (holding the node keeps
         # its id from being reused); a transition's JSON also depends on its position.
-        self._machines: dict[int, tuple[Machine, str]] = {}
+        self._machines: dict[int, tuple[Machine, MachineText]] = {}
         self._states: dict[int, tuple[State, str]] = {}
         self._transitions: dict[int, tuple[Transition, int, str]] = {}
         self._seen: tuple[dict[int, Any], dict[int, Any], dict[int, Any]] = ({}, {}, {})
@@ -132,26 +150,27 @@ class ProgramEncoder:
         self._seen = ({}, {}, {})
         head = encode({"type": "program", "program_version": version,
                        "filename": program.filename})
-        machines = ",".join(self._machine(m) for m in program.all_machines())
+        machines = tuple(self._machine(m) for m in program.all_machines())
         self._machines, self._states, self._transitions = self._seen
-        return Encoded(f'{head[:-1]},"machines":[{machines}]}}', type="program",
+        text = ",".join(m.text for m in machines)
+        return Encoded(f'{head[:-1]},"machines":[{text}]}}', machines, type="program",
                        program_version=version)
 
-    def _machine(self, machine: Machine) -> str:
+    def _machine(self, machine: Machine) -> MachineText:
         known = self._machines.get(id(machine))
         if known is not None and known[0] is machine:
             self._seen[0][id(machine)] = known
             self._keep_parts(machine)
             return known[1]
         head = encode(_machine_head(machine))
-        states = ",".join(self._state(s) for s in machine.states)
-        tail = encode(_machine_names(machine))
-        transitions = ",".join(self._transition(i, t)
-                               for i, t in enumerate(machine.transitions))
-        text = (f'{head[:-1]},"states":[{states}],{tail[1:-1]},'
-                f'"transitions":[{transitions}]}}')
-        self._seen[0][id(machine)] = (machine, text)
-        return text
+        states = tuple(self._state(s) for s in machine.states)
+        names = encode(_machine_names(machine))
+        transitions = tuple(self._transition(i, t) for i, t in enumerate(machine.transitions))
+        text = (f'{head[:-1]},"states":[{",".join(states)}],{names[1:-1]},'
+                f'"transitions":[{",".join(transitions)}]}}')
+        made = MachineText(machine.path, text, head, names, states, transitions)
+        self._seen[0][id(machine)] = (machine, made)
+        return made
 
     def _keep_parts(self, machine: Machine) -> None:
         """The states and transitions of a machine found whole, kept for the next version
