@@ -569,8 +569,7 @@ export class Diagram {
       }
     });
     window.addEventListener("pointerup", () => { start = null; });
-    this.host.addEventListener("wheel", (ev) => {
-      ev.preventDefault();
+    const zoom = (ev: WheelEvent) => {
       const r = this.svg.getBoundingClientRect();
       const px = ev.clientX - r.left, py = ev.clientY - r.top;
       const f = Math.exp(-ev.deltaY * 0.0015);
@@ -578,6 +577,35 @@ export class Diagram {
       const g = k / this.view.k;
       this.view = { k, x: px - (px - this.view.x) * g, y: py - (py - this.view.y) * g };
       this.applyView();
-    }, { passive: false });
+    };
+    // The wheel zooms, and its default (the page zooming on a pinch or ctrl+wheel) is
+    // prevented by a listener that is there only while the pointer is over the diagram. A
+    // wheel listener that may prevent the default makes the browser record a hit-test
+    // rectangle for every element painted inside its element, and sort them into the
+    // page's wheel region whenever it sorts the page into layers (Layerize), which every
+    // frame that repaints something does: with 300 states, some 0.3 ms a frame (Chromium
+    // traces), the editor's frames too, for nothing while the pointer is elsewhere.
+    let blocking = false;
+    const wheel = (ev: WheelEvent) => {
+      ev.preventDefault();
+      zoom(ev);
+    };
+    const block = () => {
+      if (blocking) return;
+      blocking = true;
+      this.host.addEventListener("wheel", wheel, { passive: false });
+    };
+    this.host.addEventListener("pointerenter", block);
+    this.host.addEventListener("pointerleave", () => {
+      blocking = false;
+      this.host.removeEventListener("wheel", wheel);
+    });
+    // a wheel before any pointer move (the page opened under the pointer): zoom, and
+    // prevent the default from then on
+    this.host.addEventListener("wheel", (ev) => {
+      if (blocking) return;
+      zoom(ev);
+      block();
+    }, { passive: true });
   }
 }
