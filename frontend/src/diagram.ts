@@ -8,6 +8,13 @@ import type { Fired, InstanceView, MachineDef, TransitionDef } from "./protocol"
 
 const NS = "http://www.w3.org/2000/svg";
 const FADE_MS = 1000;
+/** Below this zoom the drawing's small parts are not drawn (`lrp-far`, app.css): its texts
+ * (13 px then under 1.7 px), label boxes, arrowheads (under 1.5 px), the unset breakpoint
+ * dots and the edges' wide invisible click targets. Seen from that far they are specks at
+ * most, and each is one more item the browser lays out, paints and sorts into layers at
+ * every change: a 300-state machine fitted in the pane (zoom 0.009) has some 3,000 of them
+ * besides its 600 node boxes and edge lines. */
+export const FAR_SCALE = 0.13;
 
 function el<K extends keyof SVGElementTagNameMap>(tag: K, attrs: Record<string, string | number> = {}, parent?: Element): SVGElementTagNameMap[K] {
   const node = document.createElementNS(NS, tag);
@@ -538,7 +545,11 @@ export class Diagram {
     this.applyView();
   }
 
+  private far = false;
+
   private applyView(): void {
+    const far = this.view.k < FAR_SCALE;
+    if (far !== this.far) this.host.classList.toggle("lrp-far", this.far = far);
     const t = `translate(${this.view.x},${this.view.y}) scale(${this.view.k})`;
     // set only when it changed: every edit re-applies the view, and setting the root's
     // transform, even to the value it has, invalidates it for the browser
