@@ -8,6 +8,9 @@ import type { Fired, InstanceView, MachineDef, TransitionDef } from "./protocol"
 
 const NS = "http://www.w3.org/2000/svg";
 const FADE_MS = 1000;
+/** A transition fired while the last fade is younger than this (ms) keeps that fade: at
+ * 200 ms its ease-in has dimmed the edge to 94 % (a restarted one shows 100 %). */
+const RESTART_MS = 200;
 /** Below this zoom the drawing's small parts are not drawn (`lrp-far`, app.css): its texts
  * (13 px then under 1.7 px), label boxes, arrowheads (under 1.5 px), the unset breakpoint
  * dots and the edges' wide invisible click targets. Seen from that far they are specks at
@@ -461,12 +464,20 @@ export class Diagram {
       const edge = this.edges.find((e) => e.t.label === f.label && (e.t.kind === "wildcard" || e.t.source === f.from || f.from == null))
         ?? this.edges.find((e) => e.t.label === f.label);
       if (edge) {
-        this.firedAnimation?.cancel();
-        this.firedPath.setAttribute("d", edge.d);
+        if (this.firedPath.getAttribute("d") !== edge.d) this.firedPath.setAttribute("d", edge.d);
         this.firedPath.setAttribute("data-lrp-fired", edge.t.label);
         const elapsed = Number.isFinite(now) ? Math.max(0, Math.min(FADE_MS, now - f.time_ms)) : 0;
-        this.firedAnimation = this.firedLayer.animate([{ opacity: 1 }, { opacity: 0 }], { duration: FADE_MS, easing: "ease-in", fill: "forwards" });
-        this.firedAnimation.currentTime = elapsed;
+        // The fade starts again only when the one running has faded visibly: each start
+        // costs the page's main thread a frame of its own (the compositor reports when it
+        // started the animation) and a style and layer update in the frame that starts it,
+        // which with 20 transitions a second took 30 ms a second. The fired edge moves to
+        // the new transition at once, at 94 % or more of a restarted fade's brightness.
+        const age = this.firedAnimation?.currentTime;
+        if (typeof age !== "number" || age - elapsed > RESTART_MS) {
+          this.firedAnimation?.cancel();
+          this.firedAnimation = this.firedLayer.animate([{ opacity: 1 }, { opacity: 0 }], { duration: FADE_MS, easing: "ease-in", fill: "forwards" });
+          this.firedAnimation.currentTime = elapsed;
+        }
       }
     }
     const timers = instance?.timers ?? [];
