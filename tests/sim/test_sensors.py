@@ -12,8 +12,16 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lrp.sim import Box, Pose, SensorNoise, Simulation, World, load_world
-from lrp.sim.floor import light_at, reading_of, reading_steps
+from lrp.sim import Box, FloorLine, Pose, SensorNoise, Simulation, World, load_world
+from lrp.sim.floor import (
+    TILE,
+    FloorMap,
+    ReadingTable,
+    light_at,
+    reading_of,
+    reading_steps,
+    reading_table,
+)
 
 from .helpers import empty_world, straight_line_world, wall_world
 
@@ -212,3 +220,119 @@ def test_a_simulation_reads_the_light_as_the_rounded_floor_brightness() -> None:
         assert light.read() == expected
         darkened += expected < world.white
     assert darkened > 500
+
+
+def _tabled(table: ReadingTable, edge: float) -> int:
+    """A reading looked up in a width's table as the simulation's light sensor does."""
+    low, per_mm, direct, (firsts, breaks, readings), _ = table
+    number = math.floor((edge - low) * per_mm)
+    reading = direct[number]
+    if reading < 0:
+        reading = readings[bisect.bisect_right(breaks, edge, firsts[number], firsts[number + 1])]
+    return reading
+
+
+@pytest.mark.parametrize(("width", "white", "dark", "radius"), [
+    (20.0, 230.0, 20.0, 5.0), (1.0, 230.0, 20.0, 5.0), (3.0, 230.0, 20.0, 5.0),
+    (200.0, 0.0, 300.0, 5.0), (7.3, 240.0, -40.0, 11.0), (20.0, 230.0, 20.0, 100.0),
+])
+def test_the_light_table_reads_as_the_steps(width, white, dark, radius):
+    # The table finds the step of an edge without a search where no step falls in its
+    # bucket, and searches only that bucket's steps where one does: the same reading as
+    # the steps (`readings[bisect_right(breaks, edge)]`) for every edge they hold, at the
+    # steps, the bucket boundaries and the ends of the range above all.
+    steps = reading_steps(width, white, dark, radius)
+    table = reading_table(width, white, dark, radius)
+    assert steps is not None
+    breaks, readings, low = steps
+    assert table[0] == low and table[4] == width
+    _, per_mm, direct, _, _ = table
+    assert -1 in direct and any(reading >= 0 for reading in direct)  # both ways are taken
+    rng = random.Random(9)
+    edges = [low, math.nextafter(radius, -math.inf),
+             *(rng.uniform(low, radius) for _ in range(20_000))]
+    for at in breaks:
+        edges += [math.nextafter(at, -math.inf), at, math.nextafter(at, math.inf)]
+    for number in range(0, len(direct), 7):  # around where the buckets change
+        at = low + number / per_mm
+        edges += [math.nextafter(at, -math.inf), at, math.nextafter(at, math.inf)]
+    for edge in edges:
+        if low <= edge < radius:
+            assert _tabled(table, edge) == readings[bisect.bisect_right(breaks, edge)], edge
+
+
+def test_a_stroke_too_narrow_for_steps_has_a_table_that_holds_for_no_edge():
+    low, _, _, _, width = reading_table(1.0, 230.0, 20.0, 0.4)  # (-0.5 < 0.4: it has steps)
+    assert low == -0.5 and width == 1.0
+    assert reading_steps(2.0, 230.0, 20.0, -1.0) is None  # (an empty edge range)
+    low, _, _, _, _ = reading_table(2.0, 230.0, 20.0, -1.0)
+    assert low == math.inf  # every edge below it takes the formula
+
+
+def test_a_cell_of_two_widths_reads_as_the_rounded_floor_brightness() -> None:
+    # Two strokes narrower than the spot, of different widths, crossing: cells near the
+    # crossing hold both widths at their corners, where the reading takes the nearest
+    # node's width (no cell table), and the width matters (the spot reaches past both
+    # edges of a stroke).
+    world = empty_world(lines=(FloorLine(((100.0, 500.0), (2900.0, 500.0)), width=4.0),
+                               FloorLine(((1050.0, 100.0), (1050.0, 2900.0)), width=2.0)),
+                        start=Pose(1000.0, 400.0, 0.0))
+    simulation = Simulation(world)
+    light, floor = simulation.bindings()["light"], simulation._floor
+    find, scale = floor.cell_finder(), floor.scale
+    rng = random.Random(4)
+    mixed = 0
+    for _ in range(3000):
+        theta = rng.uniform(-math.pi, math.pi)
+        x, y = rng.uniform(1040.0, 1060.0), rng.uniform(490.0, 510.0)
+        offset = simulation.spec.light_offset
+        simulation.place(Pose(x - offset * math.cos(theta), y - offset * math.sin(theta), theta))
+        spot_x, spot_y = _spot(simulation)
+        expected = reading_of(floor.brightness(spot_x, spot_y))
+        assert light.read() == expected
+        cell = find(spot_x * scale, spot_y * scale)
+        assert cell is not None
+        widths, corner = cell[6], cell[7]
+        corners = {widths[corner], widths[corner + 1], widths[corner + TILE + 1],
+                   widths[corner + TILE + 2]}
+        mixed += len(corners) > 1 and expected < world.white
+    assert mixed > 100
+
+
+def test_a_noisy_light_reading_is_the_rounded_brightness_plus_a_draw() -> None:
+    # With noise on, a reading is the floor's brightness before rounding (the formula, not
+    # the steps) plus a draw from the simulation's generator, rounded: each read draws.
+    import numpy as np
+
+    world = load_world("line")
+    simulation = Simulation(world, noise=SensorNoise(light=4.0, range=0.0), seed=12)
+    light, floor = simulation.bindings()["light"], simulation._floor
+    draws = np.random.default_rng(12)
+    centreline = shapely.LineString(world.lines[0].path())
+    rng = random.Random(8)
+    differs = 0
+    for _ in range(1000):
+        point = centreline.interpolate(rng.random(), normalized=True)
+        theta = rng.uniform(-math.pi, math.pi)
+        offset = simulation.spec.light_offset
+        simulation.place(Pose(point.x + rng.uniform(-15, 15) - offset * math.cos(theta),
+                              point.y + rng.uniform(-15, 15) - offset * math.sin(theta), theta))
+        brightness = floor.brightness(*_spot(simulation))
+        for _ in range(2):  # the second at the same pose, whose reading is kept
+            reading = light.read()
+            assert reading == reading_of(brightness + draws.normal(0.0, 4.0))
+            differs += reading != reading_of(brightness)
+        assert simulation.observe().light == reading_of(brightness)  # (draws nothing)
+    assert differs > 500
+
+
+def test_a_map_of_another_resolution_reads_by_division_and_has_no_scale() -> None:
+    # (A simulation's map is at 2 mm; the light sensor multiplies by `scale`, the same float
+    # as dividing only for a power of two.)
+    world = straight_line_world()
+    floor = FloorMap(world, 5.0, resolution=3.0)
+    assert floor.brightness(1500.0, 500.0) == world.dark  # the spot wholly on the line
+    assert world.dark < floor.brightness(1500.0, 507.0) < world.white  # across the edge
+    assert floor.brightness(1500.0, 700.0) == world.white
+    with pytest.raises(ValueError, match="power-of-two"):
+        _ = floor.scale

@@ -10,8 +10,9 @@ import functools
 import math
 import struct
 from array import array
+from bisect import bisect_left
 from collections.abc import Callable
-from math import acos, floor, pi, sqrt
+from math import floor
 from typing import Any
 
 import numpy as np
@@ -61,7 +62,7 @@ def _disc_fraction(offset: float) -> float:
 def light_at(edge: float, width: float, white: float, contrast: float, radius: float) -> float:
     """The brightness (before rounding) a spot of `radius` sees at signed distance `edge` from
     the near edge of a straight stroke of `width` (negative inside it): the floor map's
-    formula, operation for operation (`FloorMap.reader`), for `edge` below `radius`."""
+    formula (`FloorMap.reader`), for `edge` below `radius`."""
     covered = _disc_fraction(-edge / radius)
     far_side = (-edge - width) / radius
     if far_side > -1.0:  # the spot also reaches past the stroke's other edge
@@ -144,6 +145,50 @@ def reading_steps(width: float, white: float, dark: float, radius: float) -> Rea
     return breaks, readings, low
 
 
+#: How many buckets of edge distance a `reading_table` splits a width's range into.
+_BUCKETS = 4096
+
+#: A stroke width's rounded readings as a table of the edge distance: ``(low, per_mm,
+#: direct, (firsts, breaks, readings), width)``. An edge in [low, radius) falls in bucket
+#: ``b = floor((edge - low) * per_mm)``; ``direct[b]`` is its reading when no step of
+#: `reading_steps` falls in that bucket, else -1, and then the reading is
+#: ``readings[bisect_right(breaks, edge, firsts[b], firsts[b + 1])]``.
+ReadingTable = tuple[float, float, list[int], tuple[list[int], list[float], list[int]], float]
+
+
+@functools.lru_cache(maxsize=64)
+def reading_table(width: float, white: float, dark: float, radius: float) -> ReadingTable:
+    """`reading_steps` as a table that needs no search but in the few buckets where the
+    reading changes: ``readings[bisect_right(breaks, edge)]``, the same for every edge.
+
+    The bucket of an edge only grows with it (a subtraction and a product by a positive
+    constant, each rounded, then floor), so the steps in buckets before an edge's are
+    below it and those in buckets after it above: the search is within its own bucket's
+    steps, and none when it holds none (`direct`). A width whose steps are None gets a
+    table that holds for no edge (`low` is infinite)."""
+    steps = reading_steps(width, white, dark, radius)
+    if steps is None:
+        return (math.inf, 1.0, [], ([], [], [0]), width)
+    breaks, readings, low = steps
+    per_mm = _BUCKETS / (radius - low)
+
+    def bucket(edge: float) -> int:
+        return floor((edge - low) * per_mm)
+
+    last = bucket(math.nextafter(radius, -math.inf))  # the bucket of the highest edge held
+    of_breaks = [bucket(edge) for edge in breaks]
+    firsts = [bisect_left(of_breaks, number) for number in range(last + 2)]
+    direct = [readings[firsts[number]] if firsts[number] == firsts[number + 1] else -1
+              for number in range(last + 1)]
+    return (low, per_mm, direct, (firsts, breaks, readings), width)
+
+
+#: A grid cell as `FloorMap.cell_finder` finds it: its corner (column, row, as floats), the
+#: edge distances at its four corners (e00, e01 along the row, e10, e11 above), its tile's
+#: widths and the index of its corner in them.
+Cell = tuple[float, float, float, float, float, float, "array[float]", int]
+
+
 class FloorMap:
     """Brightness (0..255, before rounding) of the floor as seen through the light sensor's spot.
 
@@ -178,7 +223,7 @@ class FloorMap:
         # Per tile key: its edge-distance and line-width nodes, row after row (`array` rather
         # than numpy: indexing one is several times cheaper than ndarray.item).
         self._tiles: dict[int, tuple[array[float], array[float]]] = {}
-        self._steps: dict[float, ReadingSteps] | None = None
+        self._tables: dict[float, ReadingTable] | None = None
         self._compute(world)
         self.brightness = self.reader()
 
@@ -241,98 +286,94 @@ class FloorMap:
                                        row * self._stride + high_column + 1))
         return found
 
-    @property
-    def last_column(self) -> int:
-        """The grid's last node column (a cell's corner column is below it)."""
-        return self._last_column
+    def cell_finder(self) -> Callable[[float, float], Cell | None]:
+        """The lookup of a grid cell, for a reader (`reader`, the simulation's light sensor):
+        ``find(u, v)`` for a grid position (a coordinate / `resolution`) is the cell it is
+        in, as a `Cell`, or None where the floor is plain white (outside the arena, or in
+        a tile no line reaches). A reader keeps the cell it found and reads it again while
+        the spot stays in it, which it does when ``0.0 <= u - cell_u < 1.0`` and the same
+        for v (the difference is exact inside the cell, and out of [0, 1) outside it)."""
+        tiles_get, stride = self._tiles.get, self._stride
+        last_column, last_row = float(self._last_column), float(self._last_row)
+
+        def find(u: float, v: float) -> Cell | None:
+            # floor(u) < n exactly when u < n for an integer n; NaN and infinities read white
+            if u >= 0.0 and u < last_column and v >= 0.0 and v < last_row:
+                column = floor(u)  # (`int` is the same for u >= 0, and a few times slower)
+                row = floor(v)
+                tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
+                if tile is not None:
+                    edges = tile[0]
+                    corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
+                    above = corner + _TILE_NODES
+                    return (float(column), float(row), edges[corner], edges[corner + 1],
+                            edges[above], edges[above + 1], tile[1], corner)
+            return None
+
+        return find
 
     @property
-    def last_row(self) -> int:
-        """The grid's last node row."""
-        return self._last_row
-
-    def tables(self) -> tuple[Callable[[int], tuple[array[float], array[float]] | None], int,
-                              float]:
-        """What a reading looks up, for a reader written out elsewhere (the simulation's light
-        sensor): the tiles' ``get`` (by key ``tile_row * stride + tile_column``), the stride,
-        and 1 / `resolution`, by which a coordinate is multiplied to give its grid position
-        (the same float as dividing: the resolution is a power of two, or ValueError)."""
+    def scale(self) -> float:
+        """1 / `resolution`, by which a written-out reader (the simulation's light sensor)
+        multiplies a coordinate to give its grid position: the same float as dividing, for
+        the resolution is a power of two (or ValueError)."""
         if math.frexp(self.resolution)[0] != 0.5:
             raise ValueError(f"a written-out reader needs a power-of-two resolution, "
                              f"not {self.resolution!r} mm")
-        return self._tiles.get, self._stride, 1.0 / self.resolution
+        return 1.0 / self.resolution
 
-    def steps(self) -> dict[float, ReadingSteps]:
-        """`reading_steps` for every stroke width a node of the map holds (the placeholder
+    def reading_tables(self) -> dict[float, ReadingTable]:
+        """`reading_table` for every stroke width a node of the map holds (the placeholder
         width of the nodes no line reaches included), for a reader that rounds the reading
-        (the simulation's light sensor); a width whose steps are None gets steps that hold
-        for no edge (`low` is infinite). Built on first use, then kept."""
-        if self._steps is None:
+        (the simulation's light sensor). Built on first use, then kept."""
+        if self._tables is None:
             widths: set[float] = set()
             for _, tile_widths in self._tiles.values():
                 widths.update(tile_widths)
-            none: ReadingSteps = ([], [0], math.inf)
-            self._steps = {width: reading_steps(width, self.white, self.dark, self.spot_radius)
-                           or none for width in widths}
-        return self._steps
+            self._tables = {width: reading_table(width, self.white, self.dark, self.spot_radius)
+                            for width in widths}
+        return self._tables
 
     def reader(self) -> Callable[[float, float], float]:
         """A `brightness` function of one's own: each simulation reads through its own, since
         a reader keeps the last cell it read (and the map is shared between simulations,
         which may run in other threads).
 
-        It is a closure over the map's tables and constants, since it is called for every
-        light reading after the robot moved (no attribute lookups, plain float arithmetic,
-        the interpolation written out). It keeps the four corner values of the last cell it
-        read: a robot moves its spot about 1 mm a step, so the next reading is often in the
-        same 2 mm cell, and then needs no tile lookup or indexing (the same node values, so
-        the same floats)."""
-        tiles_get = self._tiles.get
-        resolution, stride = self.resolution, self._stride
+        It keeps the four corner values of the last cell it read (`cell_finder`): a robot
+        moves its spot about 1 mm a step, so the next reading is often in the same 2 mm
+        cell, and then needs no tile lookup or indexing (the same node values, so the same
+        floats). The brightness is `light_at` of the interpolated edge distance."""
+        find = self.cell_finder()
+        resolution = self.resolution
         # x / resolution, as a product when that is the same float (a power of two)
         scale = 1.0 / resolution if math.frexp(resolution)[0] == 0.5 else None
-        last_column, last_row = float(self._last_column), float(self._last_row)
         white, dark, radius = self.white, self.dark, self.spot_radius
         contrast = dark - white
-        # The last cell read: its corner (as floats: `column`, `row`) and the one after it,
-        # its four edge distances, its tile's widths and the index of its corner in them.
-        cell_u = cell_v = math.inf  # (none yet: no u is in [inf, inf))
-        next_u = next_v = math.inf
+        # The last cell read (a `Cell`): its corner (as floats), its four edge distances,
+        # its tile's widths and the index of its corner in them.
+        cell_u = cell_v = math.inf  # (none yet: u - inf is never in [0, 1))
         e00 = e01 = e10 = e11 = 0.0
         widths = array("d")
         corner = 0
 
         def brightness(x: float, y: float) -> float:
             """The reading for a spot centred on floor point (`x`, `y`) mm, before rounding."""
-            nonlocal cell_u, cell_v, next_u, next_v, e00, e01, e10, e11, widths, corner
+            nonlocal cell_u, cell_v, e00, e01, e10, e11, widths, corner
             if scale is None:
                 u = x / resolution
                 v = y / resolution
             else:
                 u = x * scale
                 v = y * scale
-            if not (cell_u <= u < next_u and cell_v <= v < next_v):  # another cell
-                # floor(u) < n exactly when u < n for an integer n; NaN and infinities
-                # read white
-                if not (0.0 <= u < last_column and 0.0 <= v < last_row):
-                    return white
-                column = floor(u)  # (`int` is the same for u >= 0, and a few times slower)
-                row = floor(v)
-                tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
-                if tile is None:
-                    return white
-                edges = tile[0]
-                corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
-                above = corner + _TILE_NODES
-                e00, e01, e10, e11 = (edges[corner], edges[corner + 1], edges[above],
-                                      edges[above + 1])
-                widths = tile[1]
-                cell_u = float(column)
-                cell_v = float(row)
-                next_u = cell_u + 1.0
-                next_v = cell_v + 1.0
-            fu = u - cell_u  # (exact: u - column)
+            fu = u - cell_u  # (exact inside the cell: u - column)
             fv = v - cell_v
+            if not (fu >= 0.0 and fu < 1.0 and fv >= 0.0 and fv < 1.0):  # another cell
+                found = find(u, v)
+                if found is None:
+                    return white
+                cell_u, cell_v, e00, e01, e10, e11, widths, corner = found
+                fu = u - cell_u
+                fv = v - cell_v
             gu = 1.0 - fu
             bottom = e00 * gu + e01 * fu
             top = e10 * gu + e11 * fu
@@ -341,17 +382,7 @@ class FloorMap:
                 return white
             # the width at the nearest node: `round` of a fraction in [0, 1) is 1 above a half
             width = widths[corner + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
-            near_side = -edge / radius  # `_disc_fraction` of it, written out
-            if near_side <= -1.0:
-                covered = 0.0
-            elif near_side >= 1.0:
-                covered = 1.0
-            else:
-                covered = (acos(-near_side) + near_side * sqrt(1.0 - near_side * near_side)) / pi
-            far_side = (-edge - width) / radius
-            if far_side > -1.0:  # the spot also reaches past the stroke's other edge
-                covered -= _disc_fraction(far_side)
-            return white + contrast * covered
+            return light_at(edge, width, white, contrast, radius)
 
         return brightness
 

@@ -21,7 +21,7 @@ from typing import Any, Protocol, cast
 import numpy as np
 
 from .devices import sim_bindings
-from .floor import _TILE_BITS, _TILE_MASK, _TILE_NODES, floor_map, light_at, reading_of
+from .floor import _TILE_NODES, ReadingTable, floor_map, light_at, reading_of
 from .obstacles import Contact, obstacle_map
 from .robot import TRAVEL_EPSILON, Drive, Wheel
 from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, RawSample, Sample, Trajectory
@@ -367,21 +367,17 @@ class Simulation:
         # driving straight, and taken from `advance`'s cos and sin of the heading when it
         # turned; noise is added when it is on (`noisy`; `observe` reads without).
         #
-        # The floor lookup is the floor map's own (`FloorMap.reader`), written out here on
-        # the same tables, constants and operations, so the same floats: a reading after the
-        # robot moved is then one Python call, not two. Like a reader, it keeps the corner
-        # values of the last grid cell it read. The edge distance it interpolates is then
-        # turned into the reading by the stroke width's steps (`FloorMap.steps`: one bisect)
-        # rather than by the coverage formula and rounding: the same reading but within about
-        # 1e-13 mm of a step, where the formula's own rounding wobbles (see `reading_steps`).
-        # With noise on, the brightness before rounding is the floor map's (a reader of its
-        # own), so noisy readings are the formula's, as before.
+        # It is the floor map's reader (`FloorMap.reader`: the same cell lookup, kept cell
+        # and interpolation, so the same edge distance) but for the last step: rather than
+        # the coverage formula and rounding, the edge distance is turned into the reading by
+        # the stroke width's table (`reading_table`: a bucket, and a bisect only where a
+        # step falls in it), the same reading but within about 1e-13 mm of a step, where
+        # the formula's own rounding wobbles (see `reading_steps`). A cell whose four
+        # corners hold one width keeps that width's table; noisy readings are the formula's.
         offset = self._light_offset
         floor_map_ = self._floor
-        tiles_get, stride, scale = floor_map_.tables()
-        steps_of = floor_map_.steps()
-        brightness = floor_map_.reader()  # the brightness before rounding, for the noise
-        last_column, last_row = float(floor_map_.last_column), float(floor_map_.last_row)
+        find_cell, scale = floor_map_.cell_finder(), floor_map_.scale
+        tables = floor_map_.reading_tables()
         white, radius = floor_map_.white, floor_map_.spot_radius
         contrast = floor_map_.dark - white
         white_reading = reading_of(white)
@@ -389,17 +385,22 @@ class Simulation:
         reading = 0
         spot_theta = math.nan  # the heading `spot_dx`, `spot_dy` are for (none yet)
         spot_dx = spot_dy = 0.0
-        # The last cell read (see `FloorMap.reader`): its corner (as floats) and the one
-        # after it, its four edge distances, its tile's widths and its corner's index in them.
-        cell_u = cell_v = next_u = next_v = math.inf  # (none yet: no u is in [inf, inf))
+        # The spot's edge distance and width at `seen` (the width only below `radius`), for
+        # the noise.
+        spot_edge = spot_width = 0.0
+        # The last cell read (a `Cell`: its corner as floats, its four edge distances, its
+        # tile's widths and its corner's index in them), and its table when its four corners
+        # hold one width (else None: the nearest node's).
+        cell_u = cell_v = math.inf  # (none yet: u - inf is never in [0, 1))
         e00 = e01 = e10 = e11 = 0.0
         widths = array("d")
         corner = 0
+        cell_table: ReadingTable | None = None
 
         def read_light(noisy: bool = True) -> int:
             """The light sensor's reading, 0..255, with noise if it is on."""
-            nonlocal seen, reading, spot_theta, spot_dx, spot_dy
-            nonlocal cell_u, cell_v, next_u, next_v, e00, e01, e10, e11, widths, corner
+            nonlocal seen, reading, spot_theta, spot_dx, spot_dy, spot_edge, spot_width
+            nonlocal cell_u, cell_v, e00, e01, e10, e11, widths, corner, cell_table
             if version != seen:
                 seen = version
                 if theta != spot_theta:
@@ -409,57 +410,61 @@ class Simulation:
                         spot_dy = offset * sin_heading
                     else:
                         spot_dx, spot_dy = offset * cos(theta), offset * sin(theta)
-                # the floor map's `brightness` at the spot's centre, written out
+                # the floor map's `brightness` at the spot's centre, as far as the edge
                 u = (x + spot_dx) * scale  # (x / resolution: a power of two)
                 v = (y + spot_dy) * scale
-                if cell_u <= u < next_u and cell_v <= v < next_v:  # the last cell again
-                    fu = u - cell_u  # (exact: u - column)
-                    fv = v - cell_v
+                fu = u - cell_u  # (exact inside the cell: u - column)
+                fv = v - cell_v
+                if fu >= 0.0 and fu < 1.0 and fv >= 0.0 and fv < 1.0:  # the last cell again
                     gu = 1.0 - fu
                     edge = (e00 * gu + e01 * fu) * (1.0 - fv) + (e10 * gu + e11 * fu) * fv
                 else:
-                    edge = radius  # white, unless a tile of the arena holds the cell
-                    # floor(u) < n exactly when u < n for an integer n; NaN and infinities
-                    # read white
-                    if 0.0 <= u < last_column and 0.0 <= v < last_row:
-                        column = floor(u)
-                        row = floor(v)
-                        tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
-                        if tile is not None:
-                            edges = tile[0]
-                            corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
-                            above = corner + _TILE_NODES
-                            e00, e01, e10, e11 = (edges[corner], edges[corner + 1],
-                                                  edges[above], edges[above + 1])
-                            widths = tile[1]
-                            cell_u = float(column)
-                            cell_v = float(row)
-                            next_u = cell_u + 1.0
-                            next_v = cell_v + 1.0
-                            fu = u - cell_u
-                            fv = v - cell_v
-                            gu = 1.0 - fu
-                            edge = ((e00 * gu + e01 * fu) * (1.0 - fv)
-                                    + (e10 * gu + e11 * fu) * fv)
+                    found = find_cell(u, v)
+                    if found is None:
+                        edge = radius  # white
+                    else:
+                        cell_u, cell_v, e00, e01, e10, e11, widths, corner = found
+                        width = widths[corner]
+                        above = corner + _TILE_NODES
+                        if width == widths[corner + 1] and width == widths[above] and \
+                                width == widths[above + 1]:
+                            cell_table = tables[width]
+                        else:
+                            cell_table = None
+                        fu = u - cell_u
+                        fv = v - cell_v
+                        gu = 1.0 - fu
+                        edge = ((e00 * gu + e01 * fu) * (1.0 - fv)
+                                + (e10 * gu + e11 * fu) * fv)
+                spot_edge = edge
                 if edge >= radius:
                     reading = white_reading
                 else:
-                    # the width at the nearest node: `round` of a fraction in [0, 1) is 1
-                    # above a half
-                    width = widths[corner + (_TILE_NODES if fv > 0.5 else 0) + (fu > 0.5)]
-                    # the rounded reading of the floor map's formula, as steps of the edge
-                    # (`FloorMap.steps`; the formula itself where they do not hold)
-                    breaks, readings, low = steps_of[width]
+                    table = cell_table
+                    if table is None:  # the width at the nearest node (`FloorMap.reader`)
+                        node = corner
+                        if fv > 0.5:
+                            node += _TILE_NODES
+                        if fu > 0.5:
+                            node += 1
+                        table = tables[widths[node]]
+                    low, per_mm, direct, search, spot_width = table
                     if edge >= low:
-                        reading = readings[bisect_right(breaks, edge)]
+                        bucket = floor((edge - low) * per_mm)
+                        reading = direct[bucket]
+                        if reading < 0:  # a step of the reading falls in this bucket
+                            firsts, breaks, readings = search
+                            reading = readings[bisect_right(breaks, edge, firsts[bucket],
+                                                            firsts[bucket + 1])]
                     else:
-                        reading = reading_of(light_at(edge, width, white, contrast, radius))
+                        reading = reading_of(light_at(edge, spot_width, white, contrast,
+                                                      radius))
             if noisy:
                 noise = simulation.noise
-                if noise is not None and noise.light > 0:
-                    value = brightness(x + spot_dx, y + spot_dy)
-                    value += simulation._rng.normal(0.0, noise.light)
-                    return reading_of(value)
+                if noise is not None and noise.light > 0.0:
+                    value = white if spot_edge >= radius else light_at(
+                        spot_edge, spot_width, white, contrast, radius)
+                    return reading_of(value + simulation._rng.normal(0.0, noise.light))
             return reading
 
         self._read_light: _LightReader = read_light
