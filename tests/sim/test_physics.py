@@ -112,6 +112,22 @@ def test_driving_into_a_box_presses_the_bumper_and_does_not_pass_through() -> No
     assert _body_overlap(simulation) < 1e-6
 
 
+def test_the_bumper_follows_the_heading_while_touching() -> None:
+    # Touching the box all along (no free travel), only turning: the bumper's cell is set
+    # for each pose (its version), not kept from the last pose that touched.
+    simulation = Simulation(box_ahead_world(gap=200.0))
+    bumper = simulation.bindings()["bumper"]
+    face = 1000.0 + 50.0 + 200.0
+    pressed = []
+    for theta in (0.0, math.pi, 0.0, 0.0, -math.pi, 0.3):
+        assert simulation.place(Pose(face - 50.0, 1500.0, theta))
+        pressed.append((bumper.is_pressed(), simulation.observe().bumper))
+        simulation.advance(10.0)  # (standing still: the same pose, the same answer)
+        assert bumper.is_pressed() is pressed[-1][0]
+    assert pressed == [(True, True), (False, False), (True, True), (True, True),
+                       (False, False), (True, True)]
+
+
 def test_blocked_wheels_use_up_their_travel_so_the_robot_still_stops() -> None:
     simulation = Simulation(box_ahead_world(gap=10.0))
     simulation.bindings()["motors"].forward(500)

@@ -77,40 +77,17 @@ class Drive:
             (self.left if wheel is _LEFT else self.right).append(travel)
 
     def travel_queue(self, wheels: tuple[Wheel, ...]) -> Callable[[float], None]:
-        """A function that queues one signed travel (mm, a float) on each of `wheels`: what a
-        motor device calls every step (one call for both wheels, no wheel to pick)."""
-        queues = tuple(self._commands(wheel) for wheel in wheels)
-        if len(queues) == 2:
-            first, second = queues[0].append, queues[1].append
-
-            def queue_both(travel: float) -> None:
-                if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
-                    first(travel)
-                    second(travel)
-
-            return queue_both
-        if len(queues) == 1:
-            only = queues[0].append
-
-            def queue_one(travel: float) -> None:
-                if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
-                    only(travel)
-
-            return queue_one
-
-        def queue_each(travel: float) -> None:
-            if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
-                for commands in queues:
-                    commands.append(travel)
-
-        return queue_each
+        """A function that queues one signed travel (mm, a float already checked) on each
+        of `wheels`: the queueing of `commands` (its ``forward``, whose checks such a travel
+        passes), for a plain `Motor` on a port that offers this hook."""
+        return self.commands(wheels, "motor")[0]
 
     def commands(self, wheels: tuple[Wheel, ...],
                  name: str) -> tuple[Callable[[float], None], Callable[[float], None]]:
         """A motor's ``forward(d)`` and ``backward(d)`` for `wheels` (`name` is the device's,
-        for errors): `Motor.forward` and `Motor.backward` with the queueing of
-        `travel_queue` written in, the same checks, errors and queued floats in one Python
-        call instead of two, since a program drives a motor every step."""
+        for errors): `Motor.forward` and `Motor.backward` with the queueing written in, the
+        same checks, errors and queued floats in one Python call instead of two, since a
+        program drives a motor every step."""
         appends = [self._commands(wheel).append for wheel in wheels]
         second: Callable[[float], None] | None = None
         if len(appends) == 1:
@@ -118,7 +95,10 @@ class Drive:
         elif len(appends) == 2:
             first, second = appends
         else:  # (no motor of the simulation's has no wheel or more than two)
-            first = self.travel_queue(wheels)
+
+            def first(travel: float) -> None:
+                for append in appends:
+                    append(travel)
 
         def forward(distance: float) -> None:
             kind = type(distance)  # as `Motor.forward`

@@ -165,8 +165,7 @@ class Simulation:
         self._rng = np.random.default_rng(seed)
         self._trajectory = Trajectory(Sample(0.0, *self.world.start), limit=trajectory_limit,
                                       max_samples=trajectory_max_samples, measure=False)
-        self._bumper_version = self._range_version = -1
-        self._bumper = False
+        self._bumper_version = self._range_version = -1  # the pose version `_pressed` is for
         self._range = 0.0
         self._stalled: tuple[float, float, float, float] | None = None
         self._label: str | None = None
@@ -553,11 +552,9 @@ class Simulation:
         _, _, _, free, version = self._state()
         if free > 0:  # not touching anything (see `_bumper_value`): the usual case
             self._pressed[0] = False
-            return
-        if self._bumper_version != version:
-            self._bumper = self._bumper_value()
-            self._bumper_version = version
-        self._pressed[0] = self._bumper
+        elif self._bumper_version != version:  # (else the cell holds this pose's value:
+            self._pressed[0] = self._bumper_value()  # at one version the free travel is
+            self._bumper_version = version  # one value, so nothing set it False since)
 
     def read_range(self) -> float:
         """Distance (mm) from the front of the body to the nearest obstacle ahead, capped."""
