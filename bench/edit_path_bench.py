@@ -105,6 +105,11 @@ def serve(out: str, argv: list[str]) -> None:
     entry()
 
 
+#: The messages that carry a new program: the page asks for deltas (docs/protocol.md), the
+#: WebSocket client of --no-browser gets the `program` whole.
+PROGRAM = ("program", "program_delta")
+
+
 def message_type(text: str) -> str:
     """The `type` of a message's JSON text (the first key, as the server writes it)."""
     if text.startswith('{"type":"'):
@@ -128,8 +133,8 @@ def edits_of(events: list[list[Any]]) -> list[dict[str, float]]:
             edits[-1]["applied0"], edits[-1]["applied1"] = event[1], event[2]
         elif kind == "answered":
             edits[-1]["answered0"], edits[-1]["answered1"] = event[1], event[2]
-        elif kind == "written" and event[1] in ("update", "program"):
-            edits[-1].setdefault(event[1], event[2])
+        elif kind == "written" and event[1] in ("update", *PROGRAM):
+            edits[-1].setdefault("update" if event[1] == "update" else "program", event[2])
     return [e for e in edits if "program" in e and "applied0" in e and "answered0" in e]
 
 
@@ -325,7 +330,7 @@ def browser(text: str, machine: str, keys: int, extra: tuple[str, ...]) -> None:
         edit = next((e for e in edits if e["read"] >= sent - 1.0), None)
         if edit is None:
             continue
-        at = next(i for i in range(count) if written[i][1] == "program"
+        at = next(i for i in range(count) if written[i][1] in PROGRAM
                   and written[i][2] >= edit["program"])
         update_at = at - 1 if at and written[at - 1][1] == "update" else at
         legs["key"].append(sent - keydown)
