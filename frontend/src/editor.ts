@@ -9,7 +9,7 @@ import {
 } from "@codemirror/view";
 import { defaultKeymap, history, historyKeymap, indentWithTab } from "@codemirror/commands";
 import { bracketMatching, indentOnInput } from "@codemirror/language";
-import { setDiagnostics, type Diagnostic as CmDiagnostic } from "@codemirror/lint";
+import { forEachDiagnostic, setDiagnostics, type Diagnostic as CmDiagnostic } from "@codemirror/lint";
 import { searchKeymap, highlightSelectionMatches } from "@codemirror/search";
 import { lrp } from "./lrp-lang";
 import type { Diagnostic, Notification } from "./protocol";
@@ -51,6 +51,17 @@ const noticeField = StateField.define<RangeSet<GutterMarker>>({
   },
 });
 
+/** Whether `state` shows exactly `wanted` (ranges, severities and messages). */
+function sameDiagnostics(state: EditorState, wanted: CmDiagnostic[]): boolean {
+  const shown: string[] = [];
+  forEachDiagnostic(state, (d, from, to) => { shown.push(`${from} ${to} ${d.severity} ${d.message}`); });
+  if (shown.length !== wanted.length) return false;
+  const want = wanted.map((d) => `${d.from} ${d.to} ${d.severity} ${d.message}`);
+  shown.sort();
+  want.sort();
+  return shown.every((x, i) => x === want[i]);
+}
+
 export interface EditorHooks {
   /** Called with the whole text after the user changed it (debounced). */
   onEdit(text: string): void;
@@ -66,6 +77,8 @@ export class ProgramEditor {
   private notices = new Map<number, { severity: string; title: string; seq: number }>();
   private noticeSeq = 0;
   private diagnosticsShown = false;
+  /** How many times diagnostics were handed to CodeMirror (for tests). */
+  diagnosticsSet = 0;
 
   constructor(pane: HTMLElement, private readonly hooks: EditorHooks) {
     // The editor in a box that is not a flex item (absolutely positioned in its pane), of a
@@ -151,7 +164,6 @@ export class ProgramEditor {
   showDiagnostics(diagnostics: Diagnostic[]): void {
     // none shown and none to show: no transaction (CodeMirror would update the view for it)
     if (!diagnostics.length && !this.diagnosticsShown) return;
-    this.diagnosticsShown = diagnostics.length > 0;
     const doc = this.view.state.doc;
     const at = (line: number, column: number) => {
       const l = doc.line(Math.max(1, Math.min(line, doc.lines)));
@@ -165,6 +177,12 @@ export class ProgramEditor {
       if (start === to && start > 0) start = to - 1; // at the very end: mark the last character
       return { from: start, to, severity: d.severity, message: d.message, source: "lrp" };
     });
+    // The same as CodeMirror shows now (kept in place through the edits since): no
+    // transaction, whose view update re-draws the marked lines and sets the page's
+    // selection again (a layout) after each keystroke whose check changed nothing.
+    if (sameDiagnostics(this.view.state, cm)) return;
+    this.diagnosticsShown = cm.length > 0;
+    this.diagnosticsSet++;
     this.view.dispatch(setDiagnostics(this.view.state, cm));
   }
 

@@ -45,6 +45,8 @@ const probe = {
   diagramRenders: 0, lastDiagramRender: 0, renderMs: 0, programAt: 0, editSent: 0, fired: {} as Record<string, number>,
   /** How many `program_delta`s were applied, and the machines the page has now. */
   programDeltas: 0, machines: () => [...page.machines.values()],
+  /** How many times the editor handed diagnostics to CodeMirror. */
+  diagnosticsSet: () => editor.diagnosticsSet,
 };
 (window as unknown as { lrpPage: unknown }).lrpPage = probe;
 /** Where a keystroke's time goes (bench/page_bench.py): when this page's edit was answered
