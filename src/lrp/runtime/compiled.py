@@ -546,6 +546,8 @@ class _Writer:
 #: line, (start, end) in the block's text, and whether the text is the block's as it stands
 #: (else it is a variable read as `S<depth>[name]`, at the name's position).
 Segment = tuple[int, int, int, int, bool]
+#: A code unit's position: (line, end line, column, end column), columns None or both set.
+Position = tuple[int, int, int | None, int | None]
 #: The generated code's lines, names prefixed, and its blocks' placeholders (`INLINE<n>`,
 #: in order): the line's index, its indent, does it assign the block's value?
 Scaffold = tuple[list[str], list[tuple[int, str, bool]]]
@@ -638,32 +640,43 @@ def _moved(code: CodeType, moves: dict[int, tuple[int, list[Segment]]],
     line, the block's line and segments) moved to where it is in the block, every other
     position removed, and its names' prefix made `MANGLE`."""
     first = moves[code.co_firstlineno][0] if code.co_firstlineno in moves else 1
-    table = bytearray()
-    line = first
+    runs: list[tuple[Position | None, int]] = []  # each code unit's position, as runs
+    done = 0  # code units given a position so far
     positions: list[tuple[int | None, int | None, int | None, int | None]] | None = None
-    for start, end, number in code.co_lines():  # runs of code units on one line
-        move = moves.get(number) if number is not None else None
-        if move is None:  # the generated code's: no position
-            units = (end - start) // 2
-            table += _NOWHERE * (units // 8)
-            if units % 8:
-                table.append(0xF8 | (units % 8 - 1))
-            continue
+    # Only the runs of code units on a block's line are looked at: the generated code's
+    # between them (most of it) get no position, as one run.
+    for start, end, number in [run for run in code.co_lines() if run[2] in moves]:
+        start, end = start // 2, end // 2
+        if start > done:
+            runs.append((None, start - done))
+        done = end
         if positions is None:
             positions = list(code.co_positions())
-        moved, segments = move
-        run: list[tuple[int, int, int | None, int | None] | None] = []
-        for _, end_line, column, end_column in positions[start // 2:end // 2]:
-            if end_line != number:
-                run.append(None)
-            elif column is None or end_column is None:
-                run.append((moved, moved, None, None))
+        assert number is not None  # a line in `moves`
+        moved, segments = moves[number]
+        seen: tuple[int | None, int | None, int | None] | None = None
+        position: Position | None = None
+        for _, end_line, column, end_column in positions[start:end]:
+            if (end_line, column, end_column) != seen:  # an instruction's caches share it
+                seen = end_line, column, end_column
+                if end_line != number:
+                    position = None
+                elif column is None or end_column is None:
+                    position = (moved, moved, None, None)
+                else:
+                    begin = _column(segments, column, False)
+                    stop = _column(segments, end_column, True)
+                    position = (None if begin is None or stop is None else
+                                (moved, moved, begin, stop))
+            if runs and runs[-1][0] == position:
+                runs[-1] = (position, runs[-1][1] + 1)
             else:
-                begin = _column(segments, column, False)
-                stop = _column(segments, end_column, True)
-                run.append(None if begin is None or stop is None else
-                           (moved, moved, begin, stop))
-        line = _encode(table, run, line)
+                runs.append((position, 1))
+    units = len(code.co_code) // 2
+    if units > done:
+        runs.append((None, units - done))
+    table = bytearray()
+    _encode(table, runs, first)
     size = len(prefix)
 
     def names(found: tuple[str, ...]) -> tuple[str, ...]:
@@ -682,33 +695,31 @@ def _moved(code: CodeType, moves: dict[int, tuple[int, list[Segment]]],
 _NOWHERE = bytes([0xFF])  # a location table entry: 8 code units without a position
 
 
-def _encode(table: bytearray, positions: list[tuple[int, int, int | None, int | None] | None],
-            line: int) -> int:
+def _encode(table: bytearray, runs: list[tuple[Position | None, int]], line: int) -> int:
     """Append to `table` (CPython 3.11's `co_linetable`, Objects/locations.md) the entries
-    giving each code unit its position (no location, a line without columns, or the long
-    form), from `line`, the line of the entry before; returns the last line given."""
-    index, count = 0, len(positions)
-    while index < count:
-        position = positions[index]
-        after = index + 1
-        while after < count and after - index < 8 and positions[after] == position:
-            after += 1
-        size = after - index - 1
-        index = after
-        if position is None:
-            table.append(0xF8 | size)  # 15: no location
+    giving each code unit its position (`runs`: a position, or None for no location, and
+    how many consecutive code units have it), from `line`, the line of the entry before;
+    returns the last line given."""
+    for position, count in runs:
+        if position is None:  # 15: no location, 8 code units at most an entry
+            table += _NOWHERE * (count // 8)
+            if count % 8:
+                table.append(0xF8 | (count % 8 - 1))
             continue
         start, end, column, end_column = position
-        if column is None or end_column is None:
-            table.append(0xE8 | size)  # 13: a line, no columns
-            _signed(table, start - line)
-        else:
-            table.append(0xF0 | size)  # 14: the long form
-            _signed(table, start - line)
-            _varint(table, end - start)
-            _varint(table, column + 1)
-            _varint(table, end_column + 1)
-        line = start
+        while count > 0:
+            size = min(count, 8) - 1
+            count -= size + 1
+            if column is None or end_column is None:
+                table.append(0xE8 | size)  # 13: a line, no columns
+                _signed(table, start - line)
+            else:
+                table.append(0xF0 | size)  # 14: the long form
+                _signed(table, start - line)
+                _varint(table, end - start)
+                _varint(table, column + 1)
+                _varint(table, end_column + 1)
+            line = start
     return line
 
 
