@@ -20,7 +20,7 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 from types import CodeType, FunctionType
-from typing import Any
+from typing import Any, TypeVar
 
 from ..language.positions import shift_code_lines
 from ..language.syntax import Block, Code, State, Transition
@@ -42,6 +42,21 @@ _GENERATED = "<lrp compiled state>"  # the file of a step that runs no block cod
 #: What `_Writer` writes before each name of the generated code (not a character of a name,
 #: a key or Python code: its `source` is without it).
 SIGIL = "$"
+
+
+Key = TypeVar("Key")
+Value = TypeVar("Value")
+
+
+class _Kept(dict[Key, Value]):
+    """What a compiler keeps for reuse, by key: at most `MAX_SOURCES` entries (one more
+    makes it start afresh)."""
+
+    def keep(self, key: Key, value: Value) -> Value:
+        if len(self) >= MAX_SOURCES:
+            self.clear()
+        self[key] = value
+        return value
 
 
 class StepCompiler:
@@ -79,11 +94,11 @@ class StepCompiler:
             "Exception": Exception, "BaseException": BaseException,
         }
         self._mangled = {MANGLE + name: value for name, value in self._shared.items()}
-        self._codes: dict[object, CodeType] = {}  # by source: a state's generated code
-        self._functions: dict[int, tuple[Code, CodeType | None]] = {}  # by id(block.code)
-        self._inlines: dict[str, Inline | None] = {}  # by block text
+        self._codes: _Kept[object, CodeType] = _Kept()  # by source: a state's generated code
+        self._functions: _Kept[int, tuple[Code, CodeType | None]] = _Kept()  # by id(block.code)
+        self._inlines: _Kept[str, Inline | None] = _Kept()  # by block text
         #: By source and prefix: the generated code's lines, its names prefixed (`_scaffold`)
-        self._scaffolds: dict[tuple[str, str], Scaffold] = {}
+        self._scaffolds: _Kept[tuple[str, str], Scaffold] = _Kept()
 
     def prepare(self, instance: Instance) -> StatePlan:
         """The plan of `instance`'s active state in the running version, with its compiled
@@ -146,10 +161,7 @@ class StepCompiler:
         text = block.source
         if text in self._inlines:
             return self._inlines[text]
-        if len(self._inlines) >= MAX_SOURCES:
-            self._inlines = {}
-        known = self._inlines[text] = inline_text(block)
-        return known
+        return self._inlines.keep(text, inline_text(block))
 
     def _tree(self, writer: _Writer, base: int) -> CodeType:
         """The code of `writer`'s step with its blocks written out (`writer.inlined`): the
@@ -165,14 +177,12 @@ class StepCompiler:
         key = (writer.source, prefix)
         scaffold = self._scaffolds.get(key)
         if scaffold is None:
-            if len(self._scaffolds) >= MAX_SOURCES:
-                self._scaffolds = {}
-            scaffold = self._scaffolds[key] = _scaffold(writer.code, prefix)
+            scaffold = self._scaffolds.keep(key, _scaffold(writer.code, prefix))
         lines, holes = scaffold
         lines = list(lines)
         moves: dict[int, tuple[int, list[Segment]]] = {}
-        for (index, indent, assign), (_, line, inline, scopes) in zip(holes, writer.inlined,
-                                                                      strict=True):
+        for (index, indent, assign), (line, inline, scopes) in zip(holes, writer.inlined,
+                                                                   strict=True):
             lines[index], segments = _hole(inline, scopes, indent, assign, prefix)
             moves[index + 1] = (line - base + 1, segments)
         code = compile("\n".join(lines), writer.filename, "exec", dont_inherit=True)
@@ -182,9 +192,7 @@ class StepCompiler:
         """`block_functions.function_code(block)`, worked out once per block code."""
         known = self._functions.get(id(block.code))
         if known is None or known[0] is not block.code:
-            if len(self._functions) >= MAX_SOURCES:
-                self._functions = {}
-            known = self._functions[id(block.code)] = (block.code, function_code(block))
+            known = self._functions.keep(id(block.code), (block.code, function_code(block)))
         return known[1]
 
     def _compile(self, plan: StatePlan, instance: Instance) -> Callable[[Instance], None]:
@@ -194,16 +202,14 @@ class StepCompiler:
         source = writer.source
         # With blocks written out, the code is kept for their lines relative to the first
         # one's, and moved to where they are: an edit that moves them costs no compile.
-        base = writer.inlined[0][1] if writer.inlined else 1
+        base = writer.inlined[0][0] if writer.inlined else 1
         key: object = source if not writer.inlined else (source, writer.filename, *(
-            (text, line - base, tuple(scopes.items()))
-            for text, line, _, scopes in writer.inlined))
+            (inline.text, line - base, tuple(scopes.items()))
+            for line, inline, scopes in writer.inlined))
         code = self._codes.get(key)
         if code is None:
-            if len(self._codes) >= MAX_SOURCES:
-                self._codes = {}
-            code = self._codes[key] = (self._tree(writer, base) if writer.inlined else
-                                       compile(source, _GENERATED, "exec"))
+            code = self._codes.keep(key, self._tree(writer, base) if writer.inlined else
+                                    compile(source, _GENERATED, "exec"))
         code = shift_code_lines(code, base - 1)
         if writer.inlined:  # its names mangled, beside the names blocks read
             namespace = {**self._evaluator.initial, **self._mangled,
@@ -245,9 +251,10 @@ class _Writer:
         self._plan = plan
         self._functions = functions  # a block's code as one function, when it can be
         self._inlines = inlines  # a block's text, to write out, when it can be
-        #: The blocks written out (placeholder `INLINE<n>` is the n-th): their text, line,
-        #: what `inline_text` made of them and the scope (`S<depth>`) of each variable read
-        self.inlined: list[tuple[str, int, Inline, dict[str, int]]] = []
+        #: The blocks written out (placeholder `INLINE<n>` is the n-th): their line, what
+        #: `inline_text` made of them (their text) and the scope (`S<depth>`) of each
+        #: variable read
+        self.inlined: list[tuple[int, Inline, dict[str, int]]] = []
         self.filename = _GENERATED  # of the blocks written out: their file
         self._states = states  # of the plan's machine, by name: the targets
         self._chain = chain
@@ -502,7 +509,7 @@ class _Writer:
                     scopes[name] = depth
                     break
         self._line(2, f"{result}$INLINE{len(self.inlined)}")
-        self.inlined.append((block.source.lstrip(), part.co_firstlineno, inline, scopes))
+        self.inlined.append((part.co_firstlineno, inline, scopes))
         return True
 
     def _call(self, block: Block, result: str) -> None:
@@ -554,11 +561,11 @@ Scaffold = tuple[list[str], list[tuple[int, str, bool]]]
 _HOLE_LINE = re.compile(r"( *)(\$value = )?\$INLINE(\d+)")
 
 
-def _prefix(inlined: list[tuple[str, int, Inline, dict[str, int]]]) -> str:
+def _prefix(inlined: list[tuple[int, Inline, dict[str, int]]]) -> str:
     """A prefix for the generated code's names that no text of the blocks written out
     holds: a name of theirs never meets one of the generated code."""
     prefix, number = "_lrp_", 0
-    while any(prefix.encode() in inline.text for _, _, inline, _ in inlined):
+    while any(prefix.encode() in inline.text for _, inline, _ in inlined):
         number += 1
         prefix = f"_lrp{number}_"
     return prefix

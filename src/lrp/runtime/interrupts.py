@@ -219,18 +219,16 @@ class BlockGuard:
                 raised = self._raised
                 if running is None or raised is None or raised() is not None:
                     return None  # not raised yet, on its way out, or the window closes
-                self._raised, self.lost = None, False  # swallowed: deliver it again
-                self.reason = reason
-                _deliver(running.thread, BlockInterrupted)
-                return running
-            self.pending = True  # before looking: a closer that misses it was closed first
-            running = self.running
-            if running is None:
-                self.pending = False
-                return None
+                # swallowed: delivered again below (its guard is noted in `_delivered`)
+            else:
+                self.pending = True  # before looking: a closer that misses it was closed first
+                running = self.running
+                if running is None:
+                    self.pending = False
+                    return None
+                _filter_unraisable()
+                _delivered[running.thread] = self
             self.reason = reason
-            _filter_unraisable()
             self._raised, self.lost = None, False
-            _delivered[running.thread] = self
             _deliver(running.thread, BlockInterrupted)
             return running
