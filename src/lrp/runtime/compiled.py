@@ -132,14 +132,16 @@ class StepCompiler:
         spent = (evaluator.timer() - run[2]) * 1000.0 - evaluator.slept_in(run)
         self._blocks.report(block, path, where, None, error, spent)
 
-    def slow(self, path: str, since: float,
-             blocks: tuple[tuple[Block, str, Run, float, float], ...]) -> float:
-        """Some of `blocks` (reading blocks that succeeded: each with its name, window,
-        start and end, in the order they ran) may have taken more timer time than the
-        budget: warn of each that started at `since` or later and did so outside lrp.sleep
-        (E5). Returns a fresh timer read (observers may have run)."""
+    def slow(self, path: str, since: float, blocks: tuple[tuple[Block, str], ...],
+             runs: tuple[Run, ...], times: tuple[float, ...]) -> float:
+        """Some of `blocks` (reading blocks that succeeded, each with its name, in the
+        order they ran, one after the other: their windows `runs`, their starts and the
+        last one's end, `times`) may have taken more timer time than the budget: warn of
+        each that started at `since` or later and did so outside lrp.sleep (E5). Returns a
+        fresh timer read (observers may have run)."""
         evaluator, budget_s = self._evaluator, self._budget_s
-        for block, where, run, started, ended in blocks:
+        for (block, where), run, started, ended in zip(blocks, runs, times[:-1], times[1:],
+                                                          strict=True):
             if started >= since and ended - started > budget_s:
                 spent = (ended - started) * 1000.0 - evaluator.slept_in(run)
                 if spent > evaluator.slow_block_ms:
@@ -347,12 +349,19 @@ class _Writer:
         if not self._unchecked:
             return
         assert self._fresh  # anything else ran after a flush that emptied the list
-        blocks = ", ".join(f"($B{key}, $W{key}, $w{key}, {start}, {end})"
-                           for key, start, end in self._unchecked)
+        unchecked = self._unchecked
+        # one after the other: each ends at the read the next starts at (`_block`)
+        assert all(end == after[1] for (_, _, end), after in zip(unchecked[:-1], unchecked[1:],
+                                                                   strict=True))
+        keys = [key for key, _, _ in unchecked]
+        blocks = self._constant("U" + "_".join(keys), tuple(
+            (self.constants[f"B{key}"], self.constants[f"W{key}"]) for key in keys))
+        runs = "".join(f"$w{key}," for key in keys)
+        times = ", ".join([start for _, start, _ in unchecked] + [unchecked[-1][2]])
         read = f"$t{self._clock}" if now is None else now
         self._line(indent, f"if {read} - $p > $BUDGET_S:  # one of them may have been slow")
         self._line(indent + 1, ("" if now is not None else f"{read} = ") +
-                   f"$p = $slow($path, $p, ({blocks},))")
+                   f"$p = $slow($path, $p, {blocks}, ({runs}), ({times}))")
 
     def _fire(self, indent: int, fire: str) -> None:
         self._flush(indent)
