@@ -35,6 +35,10 @@ SHOWN = {
 #: How often (s) a batched output is written out at the latest.
 FLUSH_EVERY_S = 0.2
 
+#: At most this many texts of lines (`Log`, a line per transition, spawn or stop of a
+#: program) are remembered.
+MAX_SAID = 4096
+
 #: ``json.dumps(data, default=repr)``, without making an encoder for every line.
 _encode = json.JSONEncoder(default=repr).encode
 
@@ -81,7 +85,12 @@ class _Lines:
             pending.append(line)
             if self._pending is pending:
                 return  # the next flush writes it
-            # the batch ended meanwhile, maybe after its lines were written: write the rest
+        self._emit_now(pending, line)
+
+    def _emit_now(self, pending: deque[str] | None, line: str) -> None:
+        """`_emit`'s end: write `line` now (`pending` None: not batched), or, when the batch
+        it was gathered in (`pending`) ended meanwhile, maybe after its lines were written,
+        the rest of that batch."""
         with self._lock:
             if pending is not None:
                 self._write(pending)
@@ -130,6 +139,13 @@ class Log(_Lines):
         self.filename = filename
         self.verbosity = verbosity
         self.failed: OSError | None = None  # the stream could not be written: log no more
+        # What a record's line says after its time stamp (" follower: a -> b\n"), by the
+        # fields it is made of: a run prints the same few transitions, spawns and stops over
+        # and over, and making the text costs more than a step. Bounded (`_said_again`).
+        self._said: dict[tuple[Any, ...], str] = {}
+        # The last time stamped and its stamp: a spawn or stop shares its transition's time.
+        self._stamped_at: float | None = None
+        self._stamp = ""
         super().__init__()
 
     @property
@@ -141,14 +157,39 @@ class Log(_Lines):
     def __call__(self, record: Any) -> None:
         if type(record) is Record:  # most records; most of those are not printed
             kind = record.kind
-            if kind == "transition" and self.verbosity != QUIET:
-                # the line most runs print most: `write`'s work, without its checks
-                if self.failed is None:
-                    self._emit(f"{stamp(record.time)} {_transition_line(record)}\n")
-            elif kind in SHOWN[self.verbosity]:
-                line = self.describe(record)
-                if line is not None:
-                    self.write(f"{stamp(record.time)} {line}")
+            if kind == "transition":
+                if self.verbosity == QUIET or self.failed is not None:
+                    return
+                # the line most runs print most: `write`'s work, without its checks, and
+                # its text after the stamp made once
+                key: tuple[Any, ...] = (record.path, record.name, record.source,
+                                        record.target)
+            elif kind == "spawn" or kind == "stop":
+                if self.verbosity == QUIET or self.failed is not None:
+                    return
+                key = (kind, record.path, record.state)
+            else:
+                if kind in SHOWN[self.verbosity]:
+                    line = self.describe(record)
+                    if line is not None:
+                        self.write(f"{stamp(record.time)} {line}")
+                return
+            time = record.time
+            if time != self._stamped_at or not time:  # (-0.0 and 0.0 stamp differently)
+                self._stamp = stamp(time)
+                self._stamped_at = time
+            try:
+                line = self._stamp + self._said[key]
+            except KeyError:
+                line = self._stamp + self._said_again(key, record)
+            except TypeError:  # a field that is not hashable: a record made by hand
+                line = f"{self._stamp} {self.describe(record)}\n"
+            pending = self._pending  # `_emit(line)`, written out
+            if pending is not None:
+                pending.append(line)
+                if self._pending is pending:
+                    return
+            self._emit_now(pending, line)
         elif isinstance(record, Notification):
             self.write(record.render(self.filename))
         elif isinstance(record, UpdateResult):
@@ -157,6 +198,15 @@ class Log(_Lines):
             line = self.describe(record)
             if line is not None:
                 self.write(f"{stamp(record.time)} {line}")
+
+    def _said_again(self, key: tuple[Any, ...], record: Record) -> str:
+        """What `record` (a transition, spawn or stop) says after its stamp, remembered under
+        `key` (forgetting all once there are `MAX_SAID`: a run's program has far fewer)."""
+        said = self._said
+        if len(said) >= MAX_SAID:
+            said.clear()
+        text = said[key] = f" {self.describe(record)}\n"
+        return text
 
     def describe(self, record: Record) -> str | None:
         kind = record.kind
@@ -376,10 +426,17 @@ class InOrder:
 
 
 class Tally:
-    """Counts transitions and notices when a given state path becomes active (``--until``)."""
+    """Counts transitions and notices when a given state path becomes active (``--until``).
 
-    def __init__(self, until: str | None = None) -> None:
+    A state becomes active by a transition to it or as the start state of a spawn (the
+    record of either comes just before the state's entry), or, with live updates
+    (`updates`: ``--watch``), also by an update that restarts or re-enters an instance:
+    only then does the tally hear every entry (a run without one makes no entry records
+    when nothing else hears them)."""
+
+    def __init__(self, until: str | None = None, *, updates: bool = False) -> None:
         self.until = until
+        self.updates = updates
         self.transitions = 0
         self.notifications = 0
         self.reached = False
@@ -391,20 +448,30 @@ class Tally:
 
     @property
     def record_kinds(self) -> frozenset[str]:
-        """What it counts: transitions and notifications (and entries, for ``--until``)."""
-        return frozenset({"transition", "notification"} |
-                         ({"enter"} if self._until is not None else set()))
+        """What it counts: transitions and notifications (and, for ``--until``, spawns, and
+        entries when there are live updates)."""
+        if self._until is None:
+            return frozenset({"transition", "notification"})
+        return frozenset({"transition", "notification", "spawn"} |
+                         ({"enter"} if self.updates else set()))
 
     def __call__(self, record: Any) -> None:
         if isinstance(record, Record):
             kind = record.kind
+            until = self._until
             if kind == "transition":
                 self.transitions += 1
-            elif kind == "enter" and self._until is not None and \
-                    record.state == self._until[1] and record.path == self._until[0]:
-                if not self.reached:
-                    self.reached = True
-                    if self.on_reached is not None:
-                        self.on_reached()
+                if until is not None and record.target == until[1] and \
+                        record.path == until[0]:
+                    self._reach()
+            elif until is not None and (kind == "spawn" or kind == "enter") and \
+                    record.state == until[1] and record.path == until[0]:
+                self._reach()
         elif isinstance(record, Notification):
             self.notifications += 1
+
+    def _reach(self) -> None:
+        if not self.reached:
+            self.reached = True
+            if self.on_reached is not None:
+                self.on_reached()

@@ -259,7 +259,7 @@ class Session:
         self.backend = backend
         self.trace = trace
         self.log = Log(sys.stderr, program.filename, options.verbosity)
-        self.tally = Tally(options.until)
+        self.tally = Tally(options.until, updates=options.watch)
         self.interpreter: Interpreter | None = None
         self.runner: Runner | None = None
         self.watcher: FileWatcher | None = None
