@@ -227,42 +227,32 @@ class _Checker:
     # -- transitions -----------------------------------------------------------------------
 
     def _transitions(self, machine: Machine, used: set[tuple[str, str]]) -> None:
-        """Every transition of `machine` (`_transition`), the usual case in one tight loop:
-        both ends declared and a trigger that names nothing."""
+        """Every transition of `machine`: both ends must be declared states, and a named
+        trigger an event (``on``, wildcards) or a variable (``ontime``) in scope. One loop,
+        the usual case (declared ends, a trigger that names nothing) without a call."""
         declared = self.states[machine.path].declared
         for transition in machine.transitions:
-            source = transition.source
-            if ((source is None or source in declared) and transition.target in declared
-                    and not isinstance(transition.trigger, str)):
-                continue
-            self._transition(machine, transition, used)
+            source, trigger = transition.source, transition.trigger
+            if source is not None and source not in declared:
+                assert transition.source_span is not None
+                self._unknown_state(machine, transition, "source state", source,
+                                    transition.source_span)
+            if transition.target not in declared:
+                self._unknown_state(machine, transition, "state", transition.target,
+                                    transition.target_span)
+            if isinstance(trigger, str):
+                span = transition.trigger_span or transition.span
+                if transition.kind == "ontime":
+                    self._timeout(machine, trigger, transition, span)
+                elif transition.kind in ("on", "wildcard"):
+                    self._event(machine, trigger, transition, span, used)
 
-    def _transition(
-        self, machine: Machine, transition: Transition, used: set[tuple[str, str]]
-    ) -> None:
-        states = self.states[machine.path]
-        label = transition.label()
-        if transition.source is not None and transition.source not in states:
-            assert transition.source_span is not None
-            self.report(
-                "error", f"unknown source state '{transition.source}' in transition '{label}'",
-                transition.source_span, self.states_hint(machine, transition.source),
-                code=Codes.MISSING_STATE,
-            )
-        if transition.target not in states:
-            self.report(
-                "error", f"unknown state '{transition.target}' in transition '{label}'",
-                transition.target_span, self.states_hint(machine, transition.target),
-                code=Codes.MISSING_STATE,
-            )
-        trigger = transition.trigger
-        span = transition.trigger_span or transition.span
-        if transition.kind in ("on", "wildcard") and isinstance(trigger, str):
-            self._event(machine, trigger, label, span, used)
-        elif transition.kind == "ontime" and isinstance(trigger, str):
-            self._timeout(machine, trigger, label, span)
+    def _unknown_state(self, machine: Machine, transition: Transition, what: str, name: str,
+                       span: Span) -> None:
+        self.report("error", f"unknown {what} '{name}' in transition '{transition.label()}'",
+                    span, self.states_hint(machine, name), code=Codes.MISSING_STATE)
 
-    def _event(self, machine: Machine, name: str, label: str, span: Span,
+    def _event(self, machine: Machine, name: str, transition: Transition, span: Span,
                used: set[tuple[str, str]]) -> None:
         """A named trigger: mark the event it resolves to (or most likely means) as used."""
         resolved = self.resolve_event(machine, name)
@@ -282,10 +272,11 @@ class _Checker:
         if owner is not None:
             hint = (f"event '{name}' is declared in machine '{owner.path}', out of scope "
                     "here: a machine sees its own events and those of the machines around it")
-        self.report("error", f"unknown event '{name}' in transition '{label}'", span, hint,
-                    code=Codes.MISSING_EVENT)
+        self.report("error", f"unknown event '{name}' in transition '{transition.label()}'",
+                    span, hint, code=Codes.MISSING_EVENT)
 
-    def _timeout(self, machine: Machine, name: str, label: str, span: Span) -> None:
+    def _timeout(self, machine: Machine, name: str, transition: Transition,
+                 span: Span) -> None:
         """``ontime NAME``: NAME must be a variable in scope."""
         names = self.variables_in_scope(machine)
         if name in names:
@@ -300,7 +291,8 @@ class _Checker:
                     "here: a machine sees its own variables, those of the machines around it "
                     "and the globals")
         self.report(
-            "error", f"unknown variable '{name}' in the timeout of transition '{label}'",
+            "error", f"unknown variable '{name}' in the timeout of transition "
+            f"'{transition.label()}'",
             span, hint, code=Codes.MISSING_VARIABLE,
         )
 
@@ -369,13 +361,7 @@ class _Checker:
     # -- reachability ----------------------------------------------------------------------
 
     def _reachability(self, sites: list[_SpawnSite]) -> None:
-        reached: dict[str, set[str]] = {}  # the reached states, by machine path
-        for path, name in self._reached(sites):
-            found = reached.get(path)
-            if found is None:
-                reached[path] = {name}
-            else:
-                found.add(name)
+        reached = self._reached(sites)
         spawned = {site.intended.path for site in sites if site.intended is not None}
         for machine in self.machines:
             if not machine.states:
@@ -398,8 +384,8 @@ class _Checker:
                         "a reachable state leads to it", code=Codes.UNREACHABLE_STATE,
                     )
 
-    def _reached(self, sites: list[_SpawnSite]) -> set[tuple[str, str]]:
-        """(machine path, state) pairs reachable from the top-level spawns: spawns start
+    def _reached(self, sites: list[_SpawnSite]) -> dict[str, set[str]]:
+        """The states reachable from the top-level spawns, by machine path: spawns start
         machines, transitions from reached states reach their targets, wildcards reach
         theirs from any reached state, and a reached state's onentry spawns run. Each
         transition is followed once: they are indexed by source state up front."""
@@ -408,8 +394,7 @@ class _Checker:
             if site.owner is not None:
                 inner.setdefault((site.owner[0].path, site.owner[1].name), []).append(site)
         edges, wildcards = self._edges()
-        reached: set[tuple[str, str]] = set()
-        entered: set[str] = set()
+        reached: dict[str, set[str]] = {}
         pending = [site for site in sites if site.owner is None]
         work: list[tuple[str, str]] = []
         while pending or work:
@@ -419,19 +404,20 @@ class _Checker:
             pending = []
             while work:
                 key = work.pop()
-                if key in reached:
+                path = key[0]
+                names = reached.get(path)
+                if names is None:  # the machine's first reached state: its wildcards too
+                    names = reached[path] = set()
+                    work.extend((path, target) for target in wildcards.get(path, ()))
+                elif key[1] in names:
                     continue
-                reached.add(key)
+                names.add(key[1])
                 if key in inner:
                     pending.extend(inner[key])
-                path = key[0]
                 targets = edges.get(key)
                 if targets is not None:
                     for target in targets:
                         work.append((path, target))
-                if path not in entered:
-                    entered.add(path)
-                    work.extend((path, target) for target in wildcards.get(path, ()))
         return reached
 
     def _edges(self) -> tuple[dict[tuple[str, str], list[str]], dict[str, list[str]]]:
