@@ -155,7 +155,8 @@ def test_the_interpreters_own_breakpoints_still_hit_on_every_kind_that_can(make)
     assert isinstance(it, lrp.Interpreter)
 
 
-def test_an_exit_nobody_hears_is_not_made_but_a_step_record_still_has_it(make, monkeypatch):
+def test_an_exit_or_entry_nobody_hears_is_not_made_but_a_step_record_still_has_it(
+        make, monkeypatch):
     from lrp.runtime import lifecycle, records
 
     made: list[str] = []
@@ -174,9 +175,42 @@ def test_an_exit_nobody_hears_is_not_made_but_a_step_record_still_has_it(make, m
     monkeypatch.setattr(lifecycle, "state_record", counted_state)
     monkeypatch.setattr(lifecycle, "transition_record", counted_transition)
     it.tick()
-    assert made == ["transition", "enter"]  # no exit: nobody hears one
+    assert made == ["transition"]  # no exit, no entry: nobody hears them
     assert [r.kind for r in it.step().records] == ["exit", "transition", "enter"]
     heard: list[str] = []
-    it.subscribe(wants("exit")(lambda record: heard.append(record.kind)))
+    it.subscribe(wants("exit", "enter")(lambda record: heard.append(record.kind)))
     it.tick()
-    assert heard == ["exit"]
+    assert heard == ["exit", "enter"]
+
+
+def test_a_spawn_or_stop_nobody_hears_is_not_made_but_a_step_record_still_has_it(
+        make, monkeypatch):
+    from lrp.runtime import lifecycle, records
+
+    made: list[str] = []
+
+    def counted_state(kind: str, *args: Any) -> Record:
+        made.append(kind)
+        return records.state_record(kind, *args)
+
+    def counted_record(kind: str, *args: Any, **options: Any) -> Record:
+        made.append(kind)
+        return records.Record(kind, *args, **options)
+
+    it = make("(machine m (state a (machine n (state x)) (onentry (spawn n x))) (state b)"
+              " (eps a -> b go) (eps b -> a back)) (spawn m a)")
+    it.subscribe(wants("transition")(lambda record: None))
+    monkeypatch.setattr(lifecycle, "state_record", counted_state)
+    monkeypatch.setattr(lifecycle, "Record", counted_record)
+    it.tick()  # a -> b: n stops
+    it.tick()  # b -> a: n is spawned again
+    assert made == []
+    assert [r.kind for r in it.step().records] == ["exit", "stop", "exit", "transition",
+                                                   "enter"]
+    assert [r.kind for r in it.step().records] == ["exit", "transition", "enter", "spawn",
+                                                   "enter"]
+    heard: list[str] = []
+    it.subscribe(wants("spawn", "stop")(lambda record: heard.append(record.kind)))
+    it.tick()
+    it.tick()
+    assert heard == ["stop", "spawn"]

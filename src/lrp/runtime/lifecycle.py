@@ -148,7 +148,9 @@ class Lifecycle:
         instance = Instance(f"{prefix}{machine.name}", machine, owner,
                             lexical_owners(owner, enclosing))
         (owner.children if owner is not None else self.roots).append(instance)
-        self._notices.emit(state_record("spawn", self._times.now(), instance.path, start.name))
+        notices = self._notices
+        if notices.step_records is not None or "spawn" not in notices.unheard:  # `heard`
+            notices.emit(state_record("spawn", self._times.now(), instance.path, start.name))
         self._init_variables(machine.variables, instance, instance.variables,
                              f" of machine '{machine.name}'")
         self._enter(instance, start)
@@ -161,7 +163,9 @@ class Lifecycle:
         frozen = times.frozen_at  # `times.now()`, written out: a transition's three times
         entered = instance.entered_at = (times.clock.now() if frozen is None else frozen) - \
             times.offset
-        self._notices.emit(state_record("enter", entered, instance.path, state.name))
+        notices = self._notices
+        if notices.step_records is not None or "enter" not in notices.unheard:  # `heard`
+            notices.emit(state_record("enter", entered, instance.path, state.name))
         if not state.onentry:
             return
         self._entering.append((instance.machine.path, state.name))
@@ -195,15 +199,16 @@ class Lifecycle:
 
     def _exit(self, instance: Instance) -> None:
         """R7: stop child instances (reverse spawn order, deepest first), then onexit."""
+        notices = self._notices
         if instance.children:
             for child in reversed(instance.children):
                 self._exit(child)
-                self._notices.emit(Record("stop", self._times.now(), child.path))
+                if notices.step_records is not None or "stop" not in notices.unheard:
+                    notices.emit(Record("stop", self._times.now(), child.path))
             instance.children = []
         state = instance.state
         if state.onexit is not None:
             self._blocks.act(state.onexit, instance, f"onexit of state '{state.name}'")
-        notices = self._notices
         if notices.step_records is None and "exit" in notices.unheard:
             return  # nobody hears exits (`lrp run` logs none): the record is not made
         times = self._times
