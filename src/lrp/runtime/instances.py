@@ -19,12 +19,14 @@ class Instance:
     """A running instance of a machine: its active state, variables and child instances.
 
     `lexical` is the instance itself followed by the instances of its lexically enclosing
-    machines, innermost first: where its blocks look up variables and events.
+    machines, innermost first (`enclosing`): where its blocks look up variables and events.
+    An instance holds no reference to itself, so one that stops is freed at once, not by
+    the cyclic garbage collector.
     """
 
     __slots__ = (
         "path", "machine", "state", "entered_at", "variables", "children", "owner",
-        "lexical", "scopes", "last_transition", "namespace", "plan",
+        "enclosing", "scopes", "last_transition", "namespace", "plan",
     )
 
     def __init__(self, path: str, machine: Machine, owner: Instance | None,
@@ -36,12 +38,17 @@ class Instance:
         self.variables: dict[str, Any] = {}
         self.children: list[Instance] = []
         self.owner = owner
-        self.lexical: list[Instance] = [self, *lexical_owners]
-        self.scopes: list[dict[str, Any]] = [i.variables for i in self.lexical]
+        self.enclosing = lexical_owners
+        self.scopes: list[dict[str, Any]] = [self.variables,
+                                             *(i.variables for i in lexical_owners)]
         self.last_transition: str | None = None
         self.namespace: InstanceNamespace | None = None  # for its simple blocks (namespaces.py)
         # of its active state (triggers.py, compiled.py); None again when it enters one
         self.plan: StatePlan | None = None
+
+    @property
+    def lexical(self) -> list[Instance]:
+        return [self, *self.enclosing]
 
     @property
     def state_path(self) -> str:

@@ -236,11 +236,12 @@ class Triggers:
 
     def _event(self, instance: Instance, check: Check) -> bool:
         transition, _, (declarer, event), where, simple, _ = check
-        owner = None
-        for candidate in instance.lexical:  # the instance itself first: the usual case
-            if candidate.machine.path == declarer:
-                owner = candidate
-                break
+        owner = instance if instance.machine.path == declarer else None  # the usual case
+        if owner is None:
+            for candidate in instance.enclosing:
+                if candidate.machine.path == declarer:
+                    owner = candidate
+                    break
         if owner is None:
             self._missing_event(instance, transition, event.name)
             return False
