@@ -35,52 +35,54 @@ function curve(a: Box, b: Box, bend: number): Geometry & { c: number[] } {
   return { d: `M${sx.toFixed(1)},${sy.toFixed(1)} Q${cx.toFixed(1)},${cy.toFixed(1)} ${ex.toFixed(1)},${ey.toFixed(1)}`, lx, ly, c: [sx, sy, cx, cy, ex, ey] };
 }
 
-/** Boxes (other than the ends) that the quadratic curve passes through, sampled. */
-function hits(g: Geometry & { c: number[] }, others: Box[]): number {
-  const [sx, sy, cx, cy, ex, ey] = g.c;
-  let n = 0;
-  for (const o of others) {
-    for (let k = 1; k < 12; k++) {
-      const t = k / 12, u = 1 - t;
-      const x = u * u * sx + 2 * u * t * cx + t * t * ex, y = u * u * sy + 2 * u * t * cy + t * t * ey;
-      if (x > o.x - 4 && x < o.x + o.w + 4 && y > o.y - 4 && y < o.y + o.h + 4) { n++; break; }
-    }
-  }
-  return n;
-}
+/** How close (px) to a box a curve's sample counts as passing through it. */
+const MARGIN = 4;
 
-/** The node boxes bucketed by 200-pixel cells: what lies near an edge is found by looking at
- * a few cells, not at every node (a 300-state machine has 300 edges). */
+/** The node boxes bucketed by 200-pixel cells of their extent widened by MARGIN: the boxes a
+ * point of a curve may lie in are those of its one cell. */
 class BoxGrid {
   static readonly CELL = 200;
-  private cells = new Map<string, [string, Box][]>();
+  private cells = new Map<number, [string, Box][]>();
   constructor(readonly boxes: Map<string, Box>) {
+    const c = BoxGrid.CELL;
     for (const entry of boxes) {
       const b = entry[1];
-      this.span(b.x, b.y, b.x + b.w, b.y + b.h, (key) => {
-        const cell = this.cells.get(key);
-        if (cell) cell.push(entry);
-        else this.cells.set(key, [entry]);
-      });
+      for (let i = Math.floor((b.x - MARGIN) / c); i <= Math.floor((b.x + b.w + MARGIN) / c); i++) {
+        for (let j = Math.floor((b.y - MARGIN) / c); j <= Math.floor((b.y + b.h + MARGIN) / c); j++) {
+          const key = BoxGrid.key(i, j);
+          const cell = this.cells.get(key);
+          if (cell) cell.push(entry);
+          else this.cells.set(key, [entry]);
+        }
+      }
     }
   }
-  private span(x0: number, y0: number, x1: number, y1: number, visit: (key: string) => void): void {
-    const c = BoxGrid.CELL;
-    for (let i = Math.floor(x0 / c); i <= Math.floor(x1 / c); i++)
-      for (let j = Math.floor(y0 / c); j <= Math.floor(y1 / c); j++) visit(`${i},${j}`);
+  private static key(i: number, j: number): number { return (i + 0x8000) * 0x10000 + (j + 0x8000); }
+  /** The boxes near (x, y): all those that may hold it. */
+  at(x: number, y: number): [string, Box][] | undefined {
+    return this.cells.get(BoxGrid.key(Math.floor(x / BoxGrid.CELL), Math.floor(y / BoxGrid.CELL)));
   }
-  /** The boxes, but `from` and `to`, that overlap the rectangle (each once). */
-  near(x0: number, y0: number, x1: number, y1: number, from: string, to: string): Box[] {
-    const found = new Set<Box>();
-    this.span(x0, y0, x1, y1, (key) => {
-      for (const [name, o] of this.cells.get(key) ?? []) {
-        if (name === from || name === to || found.has(o)) continue;
-        if (o.x + o.w < x0 || o.x > x1 || o.y + o.h < y0 || o.y > y1) continue;
-        found.add(o);
-      }
-    });
-    return [...found];
+}
+
+/** How many boxes other than `from`'s and `to`'s, of those overlapping `area`, the quadratic
+ * curve passes through (within MARGIN), sampled at 11 points: each point looks in its one
+ * cell of the grid, so a curve across a 300-state machine tests a few boxes, not 300. */
+function hits(g: Geometry & { c: number[] }, grid: BoxGrid, area: Area, from: string, to: string): number {
+  const [sx, sy, cx, cy, ex, ey] = g.c;
+  const found: Box[] = [];
+  for (let k = 1; k < 12; k++) {
+    const t = k / 12, u = 1 - t;
+    const x = u * u * sx + 2 * u * t * cx + t * t * ex, y = u * u * sy + 2 * u * t * cy + t * t * ey;
+    const cell = grid.at(x, y);
+    if (!cell) continue;
+    for (let i = 0; i < cell.length; i++) {
+      const o = cell[i][1];
+      if (!(x > o.x - MARGIN && x < o.x + o.w + MARGIN && y > o.y - MARGIN && y < o.y + o.h + MARGIN)) continue;
+      const name = cell[i][0];
+      if (name !== from && name !== to && !found.includes(o) && within(o, area)) found.push(o);
+    }
   }
+  return found.length;
 }
 
 /** Where the curve between a and b looks for nodes in its way. */
@@ -94,14 +96,14 @@ function reach(a: Box, b: Box): Area {
 export function avoiding(a: Box, b: Box, bend: number, from: string, to: string, grid: BoxGrid): Geometry {
   const first = curve(a, b, bend);
   if (grid.boxes.size > AVOID_UP_TO) return first;
-  const [x0, y0, x1, y1] = reach(a, b);
-  const others = grid.near(x0, y0, x1, y1, from, to);
-  if (!others.length || hits(first, others) === 0) return first;
-  let best = first, bestHits = hits(first, others);
+  const area = reach(a, b);
+  const firstHits = hits(first, grid, area, from, to);
+  if (firstHits === 0) return first;
+  let best = first, bestHits = firstHits;
   for (const extra of [30, 60, 90, 130, 180]) {
     for (const sign of [1, -1]) {
       const g = curve(a, b, bend + sign * extra);
-      const h = hits(g, others);
+      const h = hits(g, grid, area, from, to);
       if (h === 0) return g;
       if (h < bestHits) { best = g; bestHits = h; }
     }
@@ -116,6 +118,7 @@ export function selfLoop(b: Box, i: number): Geometry {
 }
 
 const boxKey = (b: Box) => `${b.x},${b.y},${b.w},${b.h}`;
+const sameBox = (a: Box, b: Box) => a.x === b.x && a.y === b.y && a.w === b.w && a.h === b.h;
 
 type Area = [number, number, number, number];
 /** A curve as cached: `stale` once a drawing forgot it (a box within its reach changed). */
@@ -139,7 +142,7 @@ export class EdgeCurves {
     const changed: Box[] = [];
     for (const [name, b] of boxes) {
       const old = this.boxes.get(name);
-      if (!old || boxKey(old) !== boxKey(b)) {
+      if (!old || old !== b && !sameBox(old, b)) {
         changed.push(b);
         if (old) changed.push(old);
       }
