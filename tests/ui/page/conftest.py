@@ -130,10 +130,11 @@ new MutationObserver((changes) => {
 """
 
 
-@pytest.fixture
-def page(browser, server: Server) -> Iterator[object]:  # type: ignore[no-untyped-def]
+def open_page(browser, server: Server, init_script: str) -> Iterator[object]:  # type: ignore[no-untyped-def]
+    """A fixture's body: the page of `server` in a fresh context that runs `init_script`
+    first, once its follower is drawn; afterwards, no error may have been thrown in it."""
     context = browser.new_context(viewport=VIEWPORT)
-    context.add_init_script(RECORD_TOASTS)
+    context.add_init_script(init_script)
     page = context.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda error: errors.append(str(error)))
@@ -142,3 +143,8 @@ def page(browser, server: Server) -> Iterator[object]:  # type: ignore[no-untype
     yield page
     context.close()
     assert not errors, f"errors in the page: {errors}"
+
+
+@pytest.fixture
+def page(browser, server: Server) -> Iterator[object]:  # type: ignore[no-untyped-def]
+    yield from open_page(browser, server, RECORD_TOASTS)

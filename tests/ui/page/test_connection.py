@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from .conftest import VIEWPORT, Server
+from .conftest import Server, open_page
 from .helpers import go_to_line_end, status, wait_until
 
 #: Keeps every WebSocket the page opens in `window.lrpSockets`, so a test can make one of
@@ -52,16 +52,7 @@ TYPE_GET_STATE_AND_DROP = """async (state) => {
 
 @pytest.fixture
 def kept_page(browser: Any, server: Server) -> Iterator[Any]:
-    context = browser.new_context(viewport=VIEWPORT)
-    context.add_init_script(KEEP_SOCKETS)
-    page = context.new_page()
-    errors: list[str] = []
-    page.on("pageerror", lambda error: errors.append(str(error)))
-    page.goto(server.url)
-    page.wait_for_selector('[data-lrp-instance="follower"]')
-    yield page
-    context.close()
-    assert not errors, f"errors in the page: {errors}"
+    yield from open_page(browser, server, KEEP_SOCKETS)
 
 
 def test_a_state_held_for_a_keystroke_does_not_hide_that_the_page_is_offline(
