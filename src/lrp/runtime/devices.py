@@ -224,12 +224,13 @@ class RobotProbe:
         return f"<robot x={x:.1f} y={y:.1f} theta={theta:.3f}>"
 
 
-def make_bindings(port: RobotPort) -> dict[str, Any]:
-    """Fresh device objects bound to `port`, keyed by the names LRP programs use."""
+def make_bindings(port: RobotPort, motor: Callable[..., Motor] = Motor) -> dict[str, Any]:
+    """Fresh device objects bound to `port`, keyed by the names LRP programs use; the motors
+    are made by `motor` (called as `Motor` is: port, wheels, name)."""
     return {
-        "motors": Motor(port, (Wheel.LEFT, Wheel.RIGHT), "motors"),
-        "leftmotor": Motor(port, (Wheel.LEFT,), "leftmotor"),
-        "rightmotor": Motor(port, (Wheel.RIGHT,), "rightmotor"),
+        "motors": motor(port, (Wheel.LEFT, Wheel.RIGHT), "motors"),
+        "leftmotor": motor(port, (Wheel.LEFT,), "leftmotor"),
+        "rightmotor": motor(port, (Wheel.RIGHT,), "rightmotor"),
         "light": LightSensor(port),
         "bumper": Bumper(port),
         "range": RangeSensor(port),

@@ -52,12 +52,4 @@ class SimMotor(Motor):
 def sim_bindings(port: CommandPort) -> dict[str, Any]:
     """`make_bindings` for a simulation: the same names and devices, in the same order, its
     motors `SimMotor`s (made as such, not made as `Motor`s and replaced)."""
-    return {
-        "motors": SimMotor(port, (Wheel.LEFT, Wheel.RIGHT), "motors"),
-        "leftmotor": SimMotor(port, (Wheel.LEFT,), "leftmotor"),
-        "rightmotor": SimMotor(port, (Wheel.RIGHT,), "rightmotor"),
-        "light": LightSensor(port),
-        "bumper": Bumper(port),
-        "range": RangeSensor(port),
-        "robot": RobotProbe(port),
-    }
+    return make_bindings(port, SimMotor)
