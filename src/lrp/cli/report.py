@@ -158,15 +158,11 @@ class Log(_Lines):
         if type(record) is Record:  # most records; most of those are not printed
             kind = record.kind
             if kind == "transition":
-                if self.verbosity == QUIET or self.failed is not None:
-                    return
                 # the line most runs print most: `write`'s work, without its checks, and
                 # its text after the stamp made once
                 key: tuple[Any, ...] = (record.path, record.name, record.source,
                                         record.target)
             elif kind == "spawn" or kind == "stop":
-                if self.verbosity == QUIET or self.failed is not None:
-                    return
                 key = (kind, record.path, record.state)
             else:
                 if kind in SHOWN[self.verbosity]:
@@ -174,6 +170,8 @@ class Log(_Lines):
                     if line is not None:
                         self.write(f"{stamp(record.time)} {line}")
                 return
+            if self.verbosity == QUIET or self.failed is not None:
+                return  # (transitions, spawns and stops are shown but when quiet)
             time = record.time
             if time != self._stamped_at or not time:  # (-0.0 and 0.0 stamp differently)
                 self._stamp = stamp(time)
