@@ -2,8 +2,8 @@
  * state, the last fired transition fading over a second, ontime progress, pan and zoom.
  * Structure changes re-draw; live changes (active state, fired, timers) touch only what changed. */
 import { EdgeCurves, type Curve } from "./edge-geometry";
-import type { Box } from "./layout";
-import { WILDCARD, diagramNodes } from "./layout";
+import type { Box, Pane } from "./layout";
+import { WILDCARD, diagramNodes, fitView } from "./layout";
 import type { Fired, InstanceView, MachineDef, TransitionDef } from "./protocol";
 
 const NS = "http://www.w3.org/2000/svg";
@@ -545,14 +545,15 @@ export class Diagram {
     this.applyView();
   }
 
+  /** The pane's size (px): a machine laid out anew is wrapped to its aspect (layout.ts). */
+  pane(): Pane {
+    return { w: this.host.clientWidth || 600, h: this.host.clientHeight || 400 };
+  }
+
   fit(): void {
-    const boxes = [...this.boxes.values()];
-    if (!boxes.length) return;
-    const x0 = Math.min(...boxes.map((b) => b.x)) - 30, y0 = Math.min(...boxes.map((b) => b.y)) - 40;
-    const x1 = Math.max(...boxes.map((b) => b.x + b.w)) + 30, y1 = Math.max(...boxes.map((b) => b.y + b.h)) + 40;
-    const W = this.host.clientWidth || 600, H = this.host.clientHeight || 400;
-    const k = Math.min(1.4, W / (x1 - x0), H / (y1 - y0));
-    this.view = { k, x: (W - (x1 - x0) * k) / 2 - x0 * k, y: (H - (y1 - y0) * k) / 2 - y0 * k };
+    const view = fitView(this.boxes.values(), this.pane());
+    if (!view) return;
+    this.view = view;
     this.applyView();
   }
 

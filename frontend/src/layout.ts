@@ -1,10 +1,53 @@
 /** Node positions for machine diagrams: elkjs (in its Web Worker) lays a machine out the first
  * time; afterwards known nodes keep their positions and new ones are placed next to a
- * neighbour in free space, so an edit never moves what was there. */
-import ELK from "elkjs/lib/elk-api.js";
+ * neighbour in free space, so an edit never moves what was there. A machine whose layout
+ * is one long row (a chain of a few hundred states) is laid out again wrapped into rows. */
+import ELK, { type ElkNode } from "elkjs/lib/elk-api.js";
 import type { MachineDef } from "./protocol";
 
 export interface Box { x: number; y: number; w: number; h: number }
+
+/** The diagram pane's size (px). */
+export interface Pane { w: number; h: number }
+
+/** The margins (px) the fitted view leaves around the drawing, left and right / top and bottom. */
+const FIT_MARGIN_X = 30;
+const FIT_MARGIN_Y = 40;
+/** The fitted view never zooms in further than this. */
+export const FIT_MAX = 1.4;
+
+/** The view that shows every box in the pane, centred: `k` the zoom, (x, y) the translation. */
+export function fitView(boxes: Iterable<Box>, pane: Pane): { k: number; x: number; y: number } | null {
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (const b of boxes) {
+    x0 = Math.min(x0, b.x); y0 = Math.min(y0, b.y);
+    x1 = Math.max(x1, b.x + b.w); y1 = Math.max(y1, b.y + b.h);
+  }
+  if (x0 === Infinity) return null;
+  x0 -= FIT_MARGIN_X; x1 += FIT_MARGIN_X; y0 -= FIT_MARGIN_Y; y1 += FIT_MARGIN_Y;
+  const k = Math.min(FIT_MAX, pane.w / (x1 - x0), pane.h / (y1 - y0));
+  return { k, x: (pane.w - (x1 - x0) * k) / 2 - x0 * k, y: (pane.h - (y1 - y0) * k) / 2 - y0 * k };
+}
+
+/** A layout fitted at a zoom below this is "long" when it is also far wider than the pane
+ * (WRAP_ASPECT): its names would be under 5 px high. The line follower's machines fit at
+ * 0.63-0.68 in the page's default pane (462 x 395 px) and stay as they are; a chain of
+ * 8 states in that pane (1,400 px wide) fits at 0.32 and is wrapped. */
+export const WRAP_BELOW = 0.4;
+/** ... and far wider means: its width / height (with the fit's margins) over this many
+ * times the pane's. */
+export const WRAP_ASPECT = 2;
+
+/** Would the layout of `boxes`, fitted in `pane`, be a long row that wrapping shows larger? */
+export function tooLong(boxes: Iterable<Box>, pane: Pane): boolean {
+  const list = [...boxes];
+  const view = fitView(list, pane);
+  if (!view || view.k >= WRAP_BELOW || pane.w <= 0 || pane.h <= 0) return false;
+  const x0 = Math.min(...list.map((b) => b.x)), x1 = Math.max(...list.map((b) => b.x + b.w));
+  const y0 = Math.min(...list.map((b) => b.y)), y1 = Math.max(...list.map((b) => b.y + b.h));
+  const aspect = (x1 - x0 + 2 * FIT_MARGIN_X) / (y1 - y0 + 2 * FIT_MARGIN_Y);
+  return aspect > WRAP_ASPECT * (pane.w / pane.h);
+}
 
 /** The pseudo-node that wildcard transitions (`*->`) start from. */
 export const WILDCARD = "*";
@@ -57,16 +100,19 @@ export class LayoutStore {
     return this.positions.get(path);
   }
 
-  /** Positions for every node of `def`. Synchronous when only a few nodes are new. */
-  layout(def: MachineDef): Map<string, Box> | Promise<Map<string, Box>> {
+  /** Positions for every node of `def`. Synchronous when only a few nodes are new. `pane`:
+   * the size of the pane it is shown in, for a machine laid out anew (a long one is
+   * wrapped into rows of about the pane's aspect); the positions of a machine laid out
+   * before never change with it. */
+  layout(def: MachineDef, pane?: Pane): Map<string, Box> | Promise<Map<string, Box>> {
     const nodes = diagramNodes(def);
     const spawning = new Set(def.states.filter((s) => s.machines.length || (s.spawns ?? []).length).map((s) => s.name));
     const old = this.positions.get(def.path);
     const keep = old ? nodes.filter((n) => old.has(n)) : [];
     if (!old || keep.length === 0) {
       const busy = this.running.get(def.path);
-      if (busy) return busy.then(() => this.layout(def));
-      const p = this.elkLayout(def, nodes, spawning).then((boxes) => {
+      if (busy) return busy.then(() => this.layout(def, pane));
+      const p = this.elkLayout(def, nodes, spawning, pane).then((boxes) => {
         this.positions.set(def.path, boxes);
         this.running.delete(def.path);
         return boxes;
@@ -120,7 +166,12 @@ export class LayoutStore {
     }
   }
 
-  private async elkLayout(def: MachineDef, nodes: string[], spawning: Set<string>): Promise<Map<string, Box>> {
+  /** ELK's layered layout, left to right. When that is a long row (`tooLong` in `pane`), ELK
+   * lays it out again with its graph wrapping (MULTI_EDGE: a cut may cross several edges,
+   * as the edge back to the first state of a ring does), into rows of about the pane's
+   * aspect, each read left to right, the next row below. Every other machine keeps the
+   * first layout exactly (the first layout is the decision's only input). */
+  private async elkLayout(def: MachineDef, nodes: string[], spawning: Set<string>, pane?: Pane): Promise<Map<string, Box>> {
     const names = new Set(nodes);
     const edges = def.transitions
       .map((t, i) => ({ id: `e${i}`, sources: [t.kind === "wildcard" ? WILDCARD : (t.source ?? "")], targets: [t.target] }))
@@ -138,11 +189,30 @@ export class LayoutStore {
       children: nodes.map((n) => ({ id: n, width: nodeSize(n, spawning.has(n)).w, height: nodeSize(n, spawning.has(n)).h })),
       edges,
     };
-    const out = await elk.layout(graph);
-    const boxes = new Map<string, Box>();
-    for (const c of out.children ?? []) {
-      boxes.set(c.id, { x: c.x ?? 0, y: c.y ?? 0, w: c.width ?? 80, h: c.height ?? NODE_H });
-    }
-    return boxes;
+    const read = (out: ElkNode) => {
+      const boxes = new Map<string, Box>();
+      for (const c of out.children ?? []) {
+        boxes.set(c.id, { x: c.x ?? 0, y: c.y ?? 0, w: c.width ?? 80, h: c.height ?? NODE_H });
+      }
+      return boxes;
+    };
+    const boxes = read(await elk.layout(graph));
+    if (!pane || !tooLong(boxes.values(), pane)) return boxes;
+    const aspect = (pane.w / pane.h).toFixed(3);
+    const wrapped = read(await elk.layout({
+      ...graph,
+      layoutOptions: {
+        ...graph.layoutOptions,
+        "elk.aspectRatio": aspect, // the rows' and the components' arrangement
+        "elk.layered.wrapping.strategy": "MULTI_EDGE",
+        // the edges that go back in the program's order of states are the ones reversed to
+        // break cycles: the rows then read in that order, a ring from its first state
+        "elk.layered.cycleBreaking.strategy": "MODEL_ORDER",
+      },
+    }));
+    // kept only when it shows the states larger (wrapping cuts between layers only: a
+    // machine long for other reasons may not gain)
+    const before = fitView(boxes.values(), pane), after = fitView(wrapped.values(), pane);
+    return after && before && after.k > before.k && wrapped.size === boxes.size ? wrapped : boxes;
   }
 }

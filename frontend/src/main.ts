@@ -253,7 +253,7 @@ function drawStructure(inFrame: boolean): void {
     diagram.clear(page.machines.size ? "no machine instance is running" : "nothing runs yet: the program has not parsed");
     afterDraw.flush();
   } else {
-    const laid = layouts.layout(def);
+    const laid = layouts.layout(def, diagram.pane());
     const draw = (boxes: Map<string, Box>, painted: (job: () => void) => void) => {
       const t0 = performance.now();
       diagram.render(def, page.selected!, boxes, values, page.fit);

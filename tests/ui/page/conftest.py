@@ -18,8 +18,11 @@ import threading
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pytest
+
+from .helpers import ring
 
 ROOT = Path(__file__).resolve().parents[3]
 CHROMIUM = "/usr/bin/chromium"
@@ -148,3 +151,25 @@ def open_page(browser, server: Server, init_script: str) -> Iterator[object]:  #
 @pytest.fixture
 def page(browser, server: Server) -> Iterator[object]:  # type: ignore[no-untyped-def]
     yield from open_page(browser, server, RECORD_TOASTS)
+
+
+@pytest.fixture
+def big_page(browser: Any, tmp_path: Path) -> Iterator[tuple[Any, Server]]:
+    """The page of a server on bench/page_bench.py's 300-state machine (`helpers.ring`),
+    once its last state is drawn."""
+    file = tmp_path / "big.lrp"
+    file.write_text(ring(300))
+    server = start_server(file)
+    context = browser.new_context(viewport=VIEWPORT)
+    page = context.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    try:
+        page.goto(server.url)
+        # ELK lays 300 states out twice (one row, then wrapped): allow a loaded machine time
+        page.wait_for_selector('[data-lrp-state="big/s299"]', timeout=180_000)
+        yield page, server
+    finally:
+        context.close()
+        stop_server(server)
+    assert not errors, f"errors in the page: {errors}"

@@ -86,3 +86,46 @@ def without_state(text: str, state: str) -> str:
         rf"\((?:on|eps|ontime)\b[^()\[\]]*(?:\[[^\]]*\])?[^()]*(?<![\w-]){state}(?![\w-])[^()]*\)"
     )
     return pattern.sub("", text)
+
+
+#: The drawn boxes of the states under a prefix, in the diagram's own coordinates (the
+#: layout's, before the view's pan and zoom), and the wildcard node's box if there is one.
+LAYOUT_BOXES = """(prefix) => {
+  const found = {};
+  for (const g of document.querySelectorAll('#lrp-diagram [data-lrp-state]')) {
+    const name = g.getAttribute('data-lrp-state');
+    if (!name.startsWith(prefix)) continue;
+    const r = g.querySelector('rect');
+    found[name] = ['x', 'y', 'width', 'height'].map((a) => Number(r.getAttribute(a)));
+  }
+  const w = document.querySelector('#lrp-diagram .lrp-wildcard-node circle');
+  if (w) {
+    const [cx, cy, r] = ['cx', 'cy', 'r'].map((a) => Number(w.getAttribute(a)));
+    found['*'] = [cx - r, cy - r, 2 * r, 2 * r];
+  }
+  return found;
+}"""
+
+
+def layout_boxes(page: Any, prefix: str) -> dict[str, tuple[float, float, float, float]]:
+    """The layout's boxes (x, y, width, height) of the states drawn under `prefix`, by state
+    name without the prefix; the wildcard node as `*`."""
+    found = page.evaluate(LAYOUT_BOXES, prefix)
+    return {name.removeprefix(prefix): tuple(box) for name, box in found.items()}
+
+
+def diagram_zoom(page: Any) -> float:
+    """The diagram view's zoom (the scale of its transform)."""
+    transform = page.locator("#lrp-diagram .lrp-diagram-tile > g").first.get_attribute("transform")
+    match = re.search(r"scale\(([\d.e-]+)\)", transform or "")
+    assert match, transform
+    return float(match.group(1))
+
+
+def ring(n: int) -> str:
+    """bench/page_bench.py's 300-state machine: a ring of ontime transitions, and an
+    isolated state k0 (on line 3) whose name the test edits."""
+    states = "\n".join(f"  (state s{i})" for i in range(n))
+    moves = "\n".join(f"  (ontime 50 s{i} -> s{(i + 1) % n})" for i in range(n))
+    text = f"(machine big\n{states}\n{moves})\n(spawn big s0)\n"
+    return text.replace("  (state s0)", "  (state s0)\n  (state k0)", 1)
