@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .helpers import TIMEOUT_MS, active_state, status, step_count, wait_until
+from .helpers import TIMEOUT_MS, active_state, diagram_zoom, status, step_count, wait_until
 
 
 def _target(tmp_path: Path, name: str) -> Path:
@@ -72,4 +72,14 @@ def test_screenshots_of_the_page_in_use(page: Any, tmp_path: Path) -> None:
     time.sleep(0.5)  # the toasts' slide-in is over
     shot = _target(tmp_path, "screenshot-notification.png")
     page.screenshot(path=str(shot))
+    _png(shot)
+
+
+def test_screenshot_of_a_long_machine_wrapped_into_rows(big_page: Any, tmp_path: Path) -> None:
+    # 4. the diagram of a 300-state ring, fitted in its pane: wrapped into rows, a grid of boxes
+    page, _ = big_page
+    assert diagram_zoom(page) > 0.1
+    page.wait_for_timeout(300)
+    shot = _target(tmp_path, "screenshot-long-machine.png")
+    page.locator("#lrp-diagram").screenshot(path=str(shot))
     _png(shot)
