@@ -18,13 +18,9 @@ export const FIT_MAX = 1.4;
 
 /** The view that shows every box in the pane, centred: `k` the zoom, (x, y) the translation. */
 export function fitView(boxes: Iterable<Box>, pane: Pane): { k: number; x: number; y: number } | null {
-  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
-  for (const b of boxes) {
-    x0 = Math.min(x0, b.x); y0 = Math.min(y0, b.y);
-    x1 = Math.max(x1, b.x + b.w); y1 = Math.max(y1, b.y + b.h);
-  }
-  if (x0 === Infinity) return null;
-  x0 -= FIT_MARGIN_X; x1 += FIT_MARGIN_X; y0 -= FIT_MARGIN_Y; y1 += FIT_MARGIN_Y;
+  const e = extent(boxes);
+  if (!e) return null;
+  const x0 = e[0] - FIT_MARGIN_X, y0 = e[1] - FIT_MARGIN_Y, x1 = e[2] + FIT_MARGIN_X, y1 = e[3] + FIT_MARGIN_Y;
   const k = Math.min(FIT_MAX, pane.w / (x1 - x0), pane.h / (y1 - y0));
   return { k, x: (pane.w - (x1 - x0) * k) / 2 - x0 * k, y: (pane.h - (y1 - y0) * k) / 2 - y0 * k };
 }
@@ -38,15 +34,30 @@ export const WRAP_BELOW = 0.4;
  * times the pane's. */
 export const WRAP_ASPECT = 2;
 
+/** Left, top, right and bottom of the smallest rectangle holding all of `boxes`. */
+export type Extent = [number, number, number, number];
+
+export function extent(boxes: Iterable<Box>): Extent | null {
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (const b of boxes) {
+    x0 = Math.min(x0, b.x); y0 = Math.min(y0, b.y);
+    x1 = Math.max(x1, b.x + b.w); y1 = Math.max(y1, b.y + b.h);
+  }
+  return x0 === Infinity ? null : [x0, y0, x1, y1];
+}
+
+/** Would a drawing of extent `e`, fitted in `pane`, be a long row that wrapping shows larger? */
+function longExtent([x0, y0, x1, y1]: Extent, pane: Pane): boolean {
+  if (pane.w <= 0 || pane.h <= 0) return false;
+  const w = x1 - x0 + 2 * FIT_MARGIN_X, h = y1 - y0 + 2 * FIT_MARGIN_Y;
+  const k = Math.min(FIT_MAX, pane.w / w, pane.h / h);
+  return k < WRAP_BELOW && w / h > WRAP_ASPECT * (pane.w / pane.h);
+}
+
 /** Would the layout of `boxes`, fitted in `pane`, be a long row that wrapping shows larger? */
 export function tooLong(boxes: Iterable<Box>, pane: Pane): boolean {
-  const list = [...boxes];
-  const view = fitView(list, pane);
-  if (!view || view.k >= WRAP_BELOW || pane.w <= 0 || pane.h <= 0) return false;
-  const x0 = Math.min(...list.map((b) => b.x)), x1 = Math.max(...list.map((b) => b.x + b.w));
-  const y0 = Math.min(...list.map((b) => b.y)), y1 = Math.max(...list.map((b) => b.y + b.h));
-  const aspect = (x1 - x0 + 2 * FIT_MARGIN_X) / (y1 - y0 + 2 * FIT_MARGIN_Y);
-  return aspect > WRAP_ASPECT * (pane.w / pane.h);
+  const e = extent(boxes);
+  return e !== null && longExtent(e, pane);
 }
 
 /** The pseudo-node that wildcard transitions (`*->`) start from. */
@@ -129,7 +140,7 @@ export class LayoutStore {
       boxes.set(n, b.w === size.w && b.h === size.h ? b : { x: b.x, y: b.y, w: size.w, h: size.h });
     }
     for (const n of nodes) {
-      if (!boxes.has(n)) boxes.set(n, this.place(def, n, boxes, spawning.has(n)));
+      if (!boxes.has(n)) boxes.set(n, this.place(def, n, boxes, spawning.has(n), pane));
     }
     // forgotten nodes stay remembered: undoing a deletion brings a state back where it was
     const merged = new Map(old);
@@ -139,8 +150,11 @@ export class LayoutStore {
   }
 
   /** A free spot for a new node: right of (then below) a connected known node, else right of
-   * everything. Never overlaps a placed node. */
-  private place(def: MachineDef, name: string, placed: Map<string, Box>, spawns: boolean): Box {
+   * everything. Never overlaps a placed node. A spot that would make the drawing a long row
+   * in `pane` (`tooLong`) by widening it is not taken: the node starts a row below
+   * everything instead, at the left, so a machine typed one state after the other wraps as
+   * ELK's wrapped layouts do. */
+  private place(def: MachineDef, name: string, placed: Map<string, Box>, spawns: boolean, pane?: Pane): Box {
     const size = nodeSize(name, spawns);
     const neighbours: Box[] = [];
     for (const t of def.transitions) {
@@ -150,16 +164,37 @@ export class LayoutStore {
     }
     const all = [...placed.values()];
     const free = (b: Box) => !all.some((o) => overlaps(b, o, 16));
+    const e = extent(all);
+    // widens the drawing into a long row?
+    const lengthens = (c: Box) => !!pane && !!e && c.x + c.w > e[2]
+      && longExtent([e[0], Math.min(e[1], c.y), c.x + c.w, Math.max(e[3], c.y + c.h)], pane);
     const candidates: Box[] = [];
+    const rightOf = new Set<Box>(); // the spots just right of a neighbour
     for (const n of neighbours) {
       for (let k = 0; k < 12; k++) {
-        candidates.push({ x: n.x + n.w + GAP, y: n.y + k * (NODE_H + 20), ...size });
+        const right = { x: n.x + n.w + GAP, y: n.y + k * (NODE_H + 20), ...size };
+        if (k === 0) rightOf.add(right);
+        candidates.push(right);
         candidates.push({ x: n.x, y: n.y + (k + 1) * (NODE_H + GAP), ...size });
       }
     }
-    for (const c of candidates) if (free(c)) return c;
-    const right = all.length ? Math.max(...all.map((b) => b.x + b.w)) + GAP : 0;
-    const top = all.length ? Math.min(...all.map((b) => b.y)) : 0;
+    let wrap = false;
+    for (const c of candidates) {
+      if (!free(c)) continue;
+      if (!lengthens(c)) return c;
+      wrap = true;
+      // just right of a neighbour, free but too far right: the row ends there (the spots
+      // below the neighbour would turn it into a column)
+      if (rightOf.has(c)) break;
+    }
+    const right = e ? e[2] + GAP : 0;
+    const top = e ? e[1] : 0;
+    if (e && (wrap || lengthens({ x: right, y: top, ...size }))) {
+      for (let k = 0; ; k++) { // a new row, below everything, from the left
+        const c = { x: e[0], y: e[3] + GAP + k * (NODE_H + 20), ...size };
+        if (free(c)) return c;
+      }
+    }
     for (let k = 0; ; k++) {
       const c = { x: right, y: top + k * (NODE_H + 20), ...size };
       if (free(c)) return c;

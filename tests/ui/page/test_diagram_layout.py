@@ -4,11 +4,12 @@ state of either."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import pytest
 
-from .conftest import Server
+from .conftest import VIEWPORT, Server, start_server, stop_server
 from .helpers import TIMEOUT_MS, diagram_zoom, go_to_line_end, layout_boxes, wait_until
 
 #: ELK's layered layout of the line follower's machines: the states of each layer (left to
@@ -134,3 +135,40 @@ def test_an_edit_in_a_wrapped_machine_moves_no_state(big_page: tuple[Any, Server
                         or box[1] >= other[1] + other[3] or other[1] >= box[1] + box[3]), name
     assert diagram_zoom(page) == zoom  # an edit does not re-fit the view
     wait_until(lambda: "(state extra)" in server.file.read_text(), "the edit saved to the file")
+
+
+def test_a_machine_typed_state_after_state_wraps_into_rows(browser: Any, tmp_path: Path) -> None:
+    file = tmp_path / "grow.lrp"
+    file.write_text("(machine grow\n  (state g0))\n(spawn grow g0)\n")
+    server = start_server(file)
+    context = browser.new_context(viewport=VIEWPORT)
+    try:
+        page = context.new_page()
+        page.goto(server.url)
+        page.locator('[data-lrp-state="grow/g0"]').wait_for(timeout=TIMEOUT_MS)
+        seen: dict[str, tuple[float, ...]] = {}
+        for i in range(1, 16):
+            # the new state and its transition from the one before, at the end of the machine
+            # (the end of line 2i), in one change
+            go_to_line_end(page, 2 * i)
+            page.keyboard.press("ArrowLeft")  # inside the machine's closing parenthesis
+            page.keyboard.insert_text(f"\n  (state g{i})\n  (ontime 100000 g{i - 1} -> g{i})")
+            page.locator(f'[data-lrp-state="grow/g{i}"]').wait_for(timeout=TIMEOUT_MS)
+            found = layout_boxes(page, "grow/")
+            for name, box in seen.items():
+                assert found[name] == box, f"{name} moved: {box} -> {found[name]}"
+            seen = found
+        assert len(seen) == 16
+        rows = {box[1] for box in seen.values()}
+        assert len(rows) >= 2, seen
+        ordered = sorted(seen.values())
+        for i, a in enumerate(ordered):
+            for b in ordered[i + 1:]:
+                assert (b[0] >= a[0] + a[2] or a[0] >= b[0] + b[2]
+                        or b[1] >= a[1] + a[3] or a[1] >= b[1] + b[3]), (a, b)
+        # fitted, the rows show the states at least as large as the wrapping's threshold
+        page.locator("#lrp-fit").click()
+        assert diagram_zoom(page) >= 0.35, seen
+    finally:
+        context.close()
+        stop_server(server)
