@@ -69,3 +69,18 @@ def test_the_drive_queues_a_checked_travel_on_any_wheels():
             count = wheels.count(wheel)
             assert list(queued) == [travel for travel in (2.0, 1.0, -0.5) for _ in range(count)]
         drive.clear()
+
+
+@pytest.mark.parametrize("name", ["motors", "rightmotor"])
+def test_sim_motors_given_the_same_objects_again_queue_as_plain_motors(name):
+    # A `SimMotor` remembers the int it was last given (the same object is the same int):
+    # whatever came before, each call queues or fails as a plain `Motor`'s does.
+    simulation = Simulation(empty_world())
+    ours, plain = simulation.bindings()[name], make_bindings(simulation)[name]
+    big = 10**6
+    sequence: list[object] = [None, 1, 1, True, 1, True, 1.0, 1, big, big, -3, -3, 0, 0, "1",
+                              1, 2, 2.0, 2, math.nan, 2, False, 0]
+    for method in ("forward", "backward", "forward"):
+        for distance in sequence:
+            outcome = _outcome(ours, method, distance, simulation)
+            assert outcome == _outcome(plain, method, distance, simulation), (method, distance)

@@ -21,6 +21,9 @@ _LEFT = Wheel.LEFT
 #: Travel (mm) below which a queued command counts as done; absorbs float round-off.
 TRAVEL_EPSILON = 1e-9
 
+#: What a motor command's int cache holds before its first int (`Drive.commands`).
+_NO_INT = object()
+
 #: Longest wheel travel (mm) between two obstacle checks, whatever the substep: a body can
 #: then sink at most this far into an obstacle before it is pushed back out of the near side.
 MAX_PIECE_MM = 2.0
@@ -100,27 +103,47 @@ class Drive:
                 for append in appends:
                     append(travel)
 
+        # The int each command was last given and its travel: a program usually passes the
+        # same int object every step (``motors.forward(step)``), and the same object is the
+        # same int, so its check and conversion are an identity test (`is` never mistakes
+        # True for 1: they are different objects). Until a first int, they hold an object
+        # no program can pass.
+        forward_int: object = _NO_INT
+        forward_travel = 0.0
+        backward_int: object = _NO_INT
+        backward_travel = 0.0
+
         def forward(distance: float) -> None:
-            kind = type(distance)  # as `Motor.forward`
-            if kind is int:
-                travel = float(distance)
-            elif kind is float and distance - distance == 0.0:
-                travel = distance
+            nonlocal forward_int, forward_travel
+            if distance is forward_int:
+                travel = forward_travel
             else:
-                travel = _distance(distance, name, "forward")
+                kind = type(distance)  # as `Motor.forward`
+                if kind is int:
+                    travel = float(distance)
+                    forward_int, forward_travel = distance, travel
+                elif kind is float and distance - distance == 0.0:
+                    travel = distance
+                else:
+                    travel = _distance(distance, name, "forward")
             if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
                 first(travel)
                 if second is not None:
                     second(travel)
 
         def backward(distance: float) -> None:
-            kind = type(distance)  # as `Motor.backward`
-            if kind is int:
-                travel = -float(distance)
-            elif kind is float and distance - distance == 0.0:
-                travel = -distance
+            nonlocal backward_int, backward_travel
+            if distance is backward_int:
+                travel = backward_travel
             else:
-                travel = -_distance(distance, name, "backward")
+                kind = type(distance)  # as `Motor.backward`
+                if kind is int:
+                    travel = -float(distance)
+                    backward_int, backward_travel = distance, travel
+                elif kind is float and distance - distance == 0.0:
+                    travel = -distance
+                else:
+                    travel = -_distance(distance, name, "backward")
             if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
                 first(travel)
                 if second is not None:
