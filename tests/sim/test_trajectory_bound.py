@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lrp.sim import Pose, Simulation
-from lrp.sim.trajectory import DEFAULT_MAX_SAMPLES, Sample, Trajectory
+from lrp.sim.trajectory import CHUNK, DEFAULT_MAX_SAMPLES, Sample, Trajectory
 
 from .helpers import box_ahead_world, empty_world
 
@@ -166,6 +166,22 @@ def test_the_simulation_sums_the_distance_its_samples_make():
     assert simulation.bindings()["bumper"].is_pressed()
     assert simulation.distance_mm == _measured(samples)
     assert simulation.distance_mm > 30.0 + 5.0
+
+
+def test_the_distance_after_a_jump_right_after_the_samples_settle():
+    # A substep whose step must be worked out from the sample before (a jump) right after
+    # the waiting samples were settled (every `CHUNK` substeps): that sample is the settled
+    # one, not one still waiting.
+    simulation = Simulation(empty_world(), trajectory_max_samples=None)
+    simulation.bindings()["motors"].forward(50.0)
+    simulation.advance(CHUNK * 10.0)  # (exactly `CHUNK` substeps: they settle)
+    assert not simulation._trajectory._waiting
+    simulation.place(Pose(simulation.pose.x + 7.0, simulation.pose.y - 3.0, 0.5))
+    simulation.advance(10.0)
+    samples = simulation.trajectory()
+    assert len(samples) == CHUNK + 2
+    assert simulation.distance_mm == _measured(samples)
+    assert simulation.distance_mm > 50.0 + 7.0
 
 
 def test_the_trajectory_does_not_measure_for_a_simulation():

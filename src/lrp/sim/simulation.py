@@ -14,9 +14,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 from math import cos, floor, hypot, sin
-from operator import getitem
 from pathlib import Path
-from typing import Any, Protocol, cast
+from typing import Any, cast
 
 import numpy as np
 
@@ -24,7 +23,7 @@ from .devices import sim_bindings
 from .floor import _TILE_NODES, ReadingTable, floor_map, light_at, reading_of
 from .obstacles import Contact, obstacle_map
 from .robot import TRAVEL_EPSILON, Drive, Wheel
-from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, RawSample, Sample, Trajectory
+from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, Sample, Trajectory
 from .world import Pose, World
 from .worldfile import load_world
 
@@ -75,10 +74,6 @@ class Observation:
         }
 
 
-class _LightReader(Protocol):
-    def __call__(self, noisy: bool = True) -> int: ...
-
-
 class SimClock:
     """The simulation's clock, in milliseconds of simulated time; give it to the interpreter.
 
@@ -95,12 +90,13 @@ class SimClock:
     sleep: Callable[[float], None]
     #: Simulated time since the start, ms. The interpreter asks several times a step, so it
     #: is no Python method: it reads the simulation's time cell (`Simulation._now`, which
-    #: `advance` keeps) through C calls only (``partial(getitem, cell, 0)``).
+    #: `advance` keeps) through C calls only (``partial(cell.__getitem__, 0)``: the list's
+    #: own subscript, one C layer fewer than ``partial(getitem, cell, 0)``).
     now: Callable[[], float]
 
     def __init__(self, simulation: Simulation):
         self.advance = self.sleep = simulation.advance
-        self.now = cast("Callable[[], float]", partial(getitem, simulation._now, 0))
+        self.now = cast("Callable[[], float]", partial(simulation._now.__getitem__, 0))
 
 
 class Simulation:
@@ -132,10 +128,13 @@ class Simulation:
                                                              Callable[[float], None]]]
     #: The light sensor's reading, 0..255, with noise if it is on (see `_core`).
     read_light: Callable[[], int]
+    #: The light sensor's reading without noise (what `observe` shows; `read_light` when the
+    #: light has no noise).
+    _light_noise_free: Callable[[], int]
     #: Whether the front bumper touches an obstacle. A program asks twice a step, so it is no
     #: Python method: it reads the bumper's cell (`_pressed`) through C calls only
-    #: (``partial(getitem, cell, 0)``); whatever moves the robot or its contact refreshes
-    #: the cell (`_refresh_bumper`).
+    #: (``partial(cell.__getitem__, 0)``, as `SimClock.now`); whatever moves the robot or
+    #: its contact refreshes the cell (`_refresh_bumper`).
     read_bumper: Callable[[], bool]
 
     def __init__(
@@ -153,7 +152,7 @@ class Simulation:
         self.world = world if isinstance(world, World) else load_world(world)
         self.spec = self.world.robot
         self.dt_ms = float(dt_ms)
-        self.noise = noise
+        self._noise = noise
         self._now = [0.0]  # the simulated time, ms, for `SimClock.now` (`advance` keeps it)
         self._light_offset = self.spec.light_offset
         self._floor = floor_map(self.world, self.spec.light_radius)
@@ -165,12 +164,12 @@ class Simulation:
         self._rng = np.random.default_rng(seed)
         self._trajectory = Trajectory(Sample(0.0, *self.world.start), limit=trajectory_limit,
                                       max_samples=trajectory_max_samples, measure=False)
-        self._bumper_version = self._range_version = -1  # the pose version `_pressed` is for
+        self._bumper_version = self._range_version = -1.0  # the pose version `_pressed` is for
         self._range = 0.0
         self._stalled: tuple[float, float, float, float] | None = None
         self._label: str | None = None
         self._pressed = [False]  # what `read_bumper` returns (`_refresh_bumper` keeps it)
-        self.read_bumper = cast("Callable[[], bool]", partial(getitem, self._pressed, 0))
+        self.read_bumper = cast("Callable[[], bool]", partial(self._pressed.__getitem__, 0))
         self._core()  # `advance`, `read_light` and the state they share
         self.clock = SimClock(self)
         x, y, _ = self.world.start
@@ -184,7 +183,6 @@ class Simulation:
         and the distance travelled (cells they share, read and written without an attribute
         lookup; the rest of the simulation reaches them through the accessors made here
         too)."""
-        simulation = self
         drive = self._drive
         # The wheel queues and the drive's constants, which `advance` runs.
         left, right = drive.left, drive.right
@@ -194,6 +192,7 @@ class Simulation:
         pressed = self._pressed
         # What every substep calls, bound once.
         take_sample, settle = self._trajectory.append, self._trajectory.settle
+        latest_sample = self._trajectory.latest
         constrain, refresh_bumper = self._constrain, self._refresh_bumper
         # The pose, as plain floats (`pose` makes the `Pose`): it changes every substep.
         x, y, theta = self.world.start
@@ -210,20 +209,22 @@ class Simulation:
         # A heading and its cos and sin, kept from the piece before while the heading stays
         # (driving straight) or is where the last arc ended: the same values, computed once.
         heading = cos_heading = sin_heading = math.nan
-        # Bumped whenever the pose or the contact changes; keys the sensor caches.
-        version = 0
+        # Bumped whenever the pose or the contact changes; keys the sensor caches. A float
+        # (exact up to 2**53), as `tick`: adding 1.0 to it is CPython's inline float add,
+        # where an int past 256 is a new int object from the general add every substep.
+        version = 0.0
         # The distance travelled: hypot(x - x0, y - y0) from each sample to the next, added
         # in order (what `Trajectory` sums, whatever it keeps), summed here as samples are
         # taken. `walked` is that step since the last sample when it is known already: 0.0
         # while the centre has not moved, the piece's `moved` after one free piece (the
-        # same hypot of the same differences), -1.0 when it must be worked out.
+        # same hypot of the same differences), -1.0 when it must be worked out (from the
+        # trajectory's latest sample, which is asked for only then).
         distance = walked = 0.0
-        last_sample: RawSample = (0.0, x, y, theta, None)  # (the trajectory's first)
 
         def advance(ms: float) -> None:
             """Move the world forward by `ms` milliseconds of simulated time."""
             nonlocal x, y, theta, time, tick, settle_at, free, heading, cos_heading, sin_heading
-            nonlocal version, distance, walked, last_sample
+            nonlocal version, distance, walked
             if not ms >= 0.0:
                 raise ValueError(f"cannot advance time by {ms!r} ms")
             # Called after every interpretation step, usually for one whole substep with a
@@ -301,7 +302,7 @@ class Simulation:
                     if moved < free:  # cannot have reached an obstacle: no geometry
                         free -= moved
                         x, y, theta = moved_x, moved_y, moved_theta
-                        version += 1  # (a piece always moves: travel is never zero)
+                        version += 1.0  # (a piece always moves: travel is never zero)
                         # the step since the sample is this piece's if it is the first that
                         # moved the centre (a `moved` of 0.0 left it exactly where it was)
                         walked = moved if walked == 0.0 else -1.0
@@ -309,7 +310,7 @@ class Simulation:
                         old = (x, y, theta)
                         x, y, theta = constrain(x, y, moved_x, moved_y, moved_theta)
                         if (x, y, theta) != old:
-                            version += 1
+                            version += 1.0
                         walked = -1.0
                     duration -= piece
                 if inside:
@@ -317,14 +318,13 @@ class Simulation:
                     break
                 time = boundary
                 tick += 1.0
-                sample = (boundary, x, y, theta, label)
-                take_sample(sample)
                 if walked != 0.0:  # (the centre did not move: the step is 0.0, the sum stays)
                     if walked < 0.0:
-                        walked = hypot(x - last_sample[1], y - last_sample[2])
+                        _, sample_x, sample_y, _, _ = latest_sample()
+                        walked = hypot(x - sample_x, y - sample_y)
                     distance += walked
                     walked = 0.0
-                last_sample = sample
+                take_sample((boundary, x, y, theta, label))
                 if tick == settle_at:
                     settle()
                     settle_at += CHUNK
@@ -337,20 +337,20 @@ class Simulation:
             else:
                 refresh_bumper()
 
-        def state() -> tuple[float, float, float, float, int]:
+        def state() -> tuple[float, float, float, float, float]:
             """The shared state: x, y, theta, free travel, pose version."""
             return (x, y, theta, free, version)
 
         def place(new_x: float, new_y: float, new_theta: float) -> None:
             nonlocal x, y, theta, version, walked
             x, y, theta = new_x, new_y, new_theta
-            version += 1
+            version += 1.0
             walked = -1.0  # (the step to the next sample includes the jump)
 
         def contacted(new_free: float) -> None:
             nonlocal free, version
             free = new_free
-            version += 1
+            version += 1.0
 
         def set_label(new_label: str | None) -> None:
             nonlocal label
@@ -364,7 +364,9 @@ class Simulation:
         # light spot at the current pose, noise-free, once per pose (the pose's version keys
         # it), with the spot's offset from the axle kept while the heading stays, as it does
         # driving straight, and taken from `advance`'s cos and sin of the heading when it
-        # turned; noise is added when it is on (`noisy`; `observe` reads without).
+        # turned; noise, when the light has any, is added by a wrapper
+        # (`read_noisy`), made only then: a noise-free run reads with no test for it, and
+        # `observe` reads the noise-free closure itself.
         #
         # It is the floor map's reader (`FloorMap.reader`: the same cell lookup, kept cell
         # and interpolation, so the same edge distance) but for the last step: rather than
@@ -380,7 +382,7 @@ class Simulation:
         white, radius = floor_map_.white, floor_map_.spot_radius
         contrast = floor_map_.dark - white
         white_reading = reading_of(white)
-        seen = -1  # the pose version `reading` is for (none yet)
+        seen = -1.0  # the pose version `reading` is for (none yet)
         reading = 0
         spot_theta = math.nan  # the heading `spot_dx`, `spot_dy` are for (none yet)
         spot_dx = spot_dy = 0.0
@@ -396,8 +398,8 @@ class Simulation:
         corner = 0
         cell_table: ReadingTable | None = None
 
-        def read_light(noisy: bool = True) -> int:
-            """The light sensor's reading, 0..255, with noise if it is on."""
+        def read_clean() -> int:
+            """The light sensor's reading, 0..255, noise-free."""
             nonlocal seen, reading, spot_theta, spot_dx, spot_dy, spot_edge, spot_width
             nonlocal cell_u, cell_v, e00, e01, e10, e11, widths, corner, cell_table
             if version != seen:
@@ -458,16 +460,23 @@ class Simulation:
                     else:
                         reading = reading_of(light_at(edge, spot_width, white, contrast,
                                                       radius))
-            if noisy:
-                noise = simulation.noise
-                if noise is not None and noise.light > 0.0:
-                    value = white if spot_edge >= radius else light_at(
-                        spot_edge, spot_width, white, contrast, radius)
-                    return reading_of(value + simulation._rng.normal(0.0, noise.light))
             return reading
 
-        self._read_light: _LightReader = read_light
-        self.read_light = read_light
+        self._light_noise_free = read_clean
+        noise = self._noise
+        if noise is None or not noise.light > 0.0:
+            self.read_light = read_clean
+        else:
+            deviation, normal = noise.light, self._rng.normal
+
+            def read_noisy() -> int:
+                """The light sensor's reading, 0..255, with noise."""
+                read_clean()  # (sets the spot's edge distance and width)
+                value = white if spot_edge >= radius else light_at(
+                    spot_edge, spot_width, white, contrast, radius)
+                return reading_of(value + normal(0.0, deviation))
+
+            self.read_light = read_noisy
 
         self.advance = advance
         self._state = state
@@ -475,6 +484,12 @@ class Simulation:
         self._contacted = contacted
         self._set_label = set_label
         self._travelled = travelled
+
+    @property
+    def noise(self) -> SensorNoise | None:
+        """The sensor noise, or None: fixed when the simulation is made (its sensors' reads
+        are made for it then)."""
+        return self._noise
 
     # -- time ---------------------------------------------------------------------------
 
@@ -620,9 +635,6 @@ class Simulation:
             moving=self._drive.busy,
             label=self._label,
         )
-
-    def _light_noise_free(self) -> int:
-        return self._read_light(False)
 
     def _range_value_cached(self) -> float:
         version = self._state()[4]

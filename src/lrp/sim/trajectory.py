@@ -79,6 +79,11 @@ class Trajectory:
         if len(self._waiting) >= CHUNK:
             self.settle()
 
+    def latest(self) -> RawSample:
+        """The latest sample taken (the start before any)."""
+        waiting = self._waiting
+        return waiting[-1] if waiting else self._last
+
     def settle(self) -> None:
         """Thin the samples taken since the last call and add up their distance."""
         waiting = self._waiting
