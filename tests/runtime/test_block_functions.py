@@ -5,10 +5,15 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
+
 import lrp
 from lrp import NotificationKind as Kind
 from lrp.language.blocks import program_blocks
 from lrp.runtime.block_functions import function_code
+
+# each test twice: with the steps compiled, and interpreted (conftest.py)
+pytestmark = pytest.mark.usefixtures("tier")
 
 
 def blocks_of(source: str) -> dict[str, Any]:

@@ -7,10 +7,16 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
+
 import lrp
 from lrp import NotificationKind as Kind
+from lrp.runtime import compiled
 
 from .helpers import kinds, only, steps
+
+# each test twice: with the steps compiled, and interpreted (conftest.py)
+pytestmark = pytest.mark.usefixtures("tier")
 
 FOLLOWER = """
 (var limit := [10])
@@ -215,6 +221,7 @@ def test_a_fast_block_after_a_slow_one_is_not_warned_of(make):
     assert kinds(it) == []  # 900 ms in the step, no block over the budget
 
 
+@pytest.mark.parametrize("tier", ["compiled"], indirect=True)  # about compiled code
 def test_an_update_that_only_moves_lines_compiles_no_step_again(make):
     it = make(FOLLOWER, log=[], sensor=lambda: 5)
     steps(it, 2)
@@ -224,3 +231,90 @@ def test_an_update_that_only_moves_lines_compiles_no_step_again(make):
         assert it.update("\n" * lines + FOLLOWER).applied
         it.step()
     assert it._steps._codes == compiled  # type: ignore[attr-defined]
+
+
+# -- the tier: a state's first `COLD_STEPS` runs are interpreted, then it is compiled --------
+
+@pytest.mark.parametrize("tier", ["default"])  # not the fixture's: the tier as it ships
+def test_a_state_run_once_is_not_compiled_and_a_hot_one_is(make, tier):
+    source = """
+(machine m
+  (state once)
+  (state hot (running [log.append('hot')]))
+  (eps once -> hot))
+(spawn m once)
+"""
+    assert compiled.COLD_STEPS > 0
+    log: list[Any] = []
+    it = make(source, log=log)
+    made: list[str] = []
+    compile_step = it._steps._compile  # type: ignore[attr-defined]
+
+    def spy(plan: Any, instance: Any) -> Any:
+        made.append(plan.state.name)
+        return compile_step(plan, instance)
+
+    it._steps._compile = spy  # type: ignore[attr-defined]
+    steps(it, compiled.COLD_STEPS + 1)
+    assert made == []  # `once`'s step ran once, `hot`'s COLD_STEPS times: interpreted
+    it.step()
+    assert made == ["hot"]
+    steps(it, 5)
+    assert made == ["hot"] and log == ["hot"] * (compiled.COLD_STEPS + 6)
+    assert it.notifications == []
+
+
+TIERED = """
+(machine m
+  (var n := [0])
+  (state a
+    (running [log.append(n)])
+    (onexit [n = n + 1]))
+  (event bad [1 / (values.pop(0) - 1) < 0])
+  (event odd [values.pop(0) == 1 and 'yes'])
+  (event slow [work(values.pop(0)) or False])
+  (event go [values.pop(0) == 1])
+  (on bad a -> a)
+  (on odd a -> a)
+  (on slow a -> a)
+  (on go a -> a t-go))
+(spawn m a)
+"""
+
+
+@pytest.mark.parametrize("tier", ["default"])  # not the fixture's: the tier as it ships
+def test_a_state_behaves_the_same_before_and_after_it_is_compiled(tier):
+    """The same run, its state compiled at its first step, at its `COLD_STEPS + 1`-th (the
+    tier as it ships), never: the same records, failures at the same line and column,
+    slow-block warnings in the same order, the same transitions."""
+    from .test_errors import slow
+
+    def run(cold: int) -> list[tuple[Any, ...]]:
+        saved = compiled.COLD_STEPS
+        compiled.COLD_STEPS = cold
+        try:
+            it = slow(TIERED)
+            values: list[int] = []
+            log: list[int] = []
+            it._evaluator.base.update(values=values, log=log)  # type: ignore[attr-defined]
+            it.restart()
+            seen: list[tuple[Any, ...]] = []
+            it.subscribe(lambda record: seen.append(
+                (record.kind, getattr(record, "name", None), getattr(record, "message", None),
+                 getattr(record, "line", None), getattr(record, "column", None))))
+            for number in range(2 * saved + 4):
+                # by turns: `bad` fails, `odd` is not a boolean, `slow` overruns, `go`
+                # fires; else each is false
+                turn = number % 4
+                values[:] = [1 if turn == 0 else 2, 1 if turn == 1 else 0,
+                             700 if turn == 2 else 0, 1 if turn == 3 else 0]
+                it.step()
+                assert values == []  # each event ran once
+            return [*seen, ("log", tuple(log))]
+        finally:
+            compiled.COLD_STEPS = saved
+
+    tiered = run(compiled.COLD_STEPS)
+    assert tiered == run(0) == run(10**9)
+    kinds_seen = {entry[0] for entry in tiered}
+    assert {Kind.EXCEPTION, Kind.NOT_BOOLEAN, Kind.SLOW_BLOCK, "transition"} <= kinds_seen

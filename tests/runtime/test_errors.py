@@ -9,6 +9,9 @@ from lrp import NotificationKind as Kind
 
 from .helpers import kinds, only, steps
 
+# each test twice: with the steps compiled, and interpreted (conftest.py)
+pytestmark = pytest.mark.usefixtures("tier")
+
 # -- E1: missing states, events and machines -----------------------------------------------
 
 

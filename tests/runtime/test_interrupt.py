@@ -12,6 +12,9 @@ import pytest
 import lrp
 from lrp.runtime.interrupts import BlockInterrupted
 
+# each test twice: with the steps compiled, and interpreted (conftest.py)
+pytestmark = pytest.mark.usefixtures("tier")
+
 SPIN = """
 (var count := [0])
 (machine spinner

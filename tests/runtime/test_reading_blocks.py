@@ -6,7 +6,12 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
+
 import lrp
+
+# each test twice: with the steps compiled, and interpreted (conftest.py)
+pytestmark = pytest.mark.usefixtures("tier")
 
 SETTER = """
 (var x := [1])

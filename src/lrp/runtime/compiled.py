@@ -5,14 +5,15 @@ candidate transitions in order, then running the state's `running` block and pro
 children. `triggers.py` works out what a state needs once per program version (its
 `StatePlan`); here that plan is written out as the source of one Python function, compiled
 once per plan (and once per distinct source: most edits leave a state's source unchanged)
-and shared by the instances of the machine. A reading block (`namespaces.is_reader`) runs
-inline: the variables it reads are copied into its machine's exact-dict namespace
-(`Evaluator.reader_namespace`), the interrupt window is opened and closed as
-`Evaluator.run_kept` does it, and its code is called as a function of that namespace (a
-call costs a third of an `eval`). An `ontime` whose limit is a literal or a variable holding
-a number is compared inline. Every other check and block goes through the general code
-(`Triggers.first`, `BlockRunner.run`), so the rules and reports are those stated there;
-`interpret` is the same work without generated code, for a step run from inside a block.
+and shared by the instances of the machine. A plan is compiled only once it proved hot:
+its first `COLD_STEPS` steps are interpreted (`interpret`), which does the same work.
+A reading block (`namespaces.is_reader`) runs inline: the variables it reads are copied
+into its machine's exact-dict namespace (`Evaluator.reader_namespace`), the interrupt
+window is opened and closed as `Evaluator.run_kept` does it, and its code is called as a
+function of that namespace (a call costs a third of an `eval`). An `ontime` whose limit
+is a literal or a variable holding a number is compared inline. Every other check and block
+goes through the general code (`Triggers.first`, `BlockRunner.run`), so the rules and
+reports are those stated there; `interpret` is the same work without generated code.
 """
 
 from __future__ import annotations
@@ -34,6 +35,15 @@ from .time_control import TimeControl
 from .triggers import EPS, INLINE, ONTIME, ONTIME_VARIABLE, OWN_EVENT, Check, StatePlan, Triggers
 
 _MISSING = object()
+#: How many times a state plan's step is interpreted (`StepCompiler.interpret`) before it
+#: is compiled (`_tiered`). A compile costs as much as a few hundred interpreted steps (the
+#: line follower, callgrind: about 9 million instructions a state; an interpreted step about
+#: 25,000 more than a compiled one), so a state that runs only a few times in a program
+#: version (a state left at once by an `eps`, one that waits a step or two) is not worth
+#: it, while a state that runs for seconds at 100 steps a second pays for it at once. 8
+#: keeps what a hot state pays for waiting at about 2 % of its compile, and spares the
+#: whole compile of any state run 8 times or fewer.
+COLD_STEPS = 8
 MAX_SOURCES = 512  # compiled sources kept for reuse; beyond that the cache starts afresh
 #: What a name of the generated code becomes in a step that runs block code inline: no name
 #: a block can spell (the block's own names are left as they are).
@@ -106,8 +116,26 @@ class StepCompiler:
         plan = instance.plan = self._triggers.plan(instance.machine.path, instance.state,
                                                    instance)
         if plan.step is None:
-            plan.step = self._compile(plan, instance)
+            plan.step = self._tiered(plan) if COLD_STEPS else self._compile(plan, instance)
         return plan
+
+    def _tiered(self, plan: StatePlan) -> Callable[[Instance], None]:
+        """`plan`'s step while it is cold: its first `COLD_STEPS` runs (by any instance of
+        its machine) `interpret` it; the next compiles it (`_compile`), and from then on
+        the compiled step is the plan's step."""
+        interpret, compile_step = self.interpret, self._compile
+        left = COLD_STEPS
+
+        def cold(instance: Instance) -> None:
+            nonlocal left
+            if left:
+                left -= 1
+                interpret(instance)
+                return
+            hot = plan.step = compile_step(plan, instance)
+            hot(instance)
+
+        return cold
 
     def interpret(self, instance: Instance) -> None:
         """Process `instance` as its compiled step does, through the general code only."""
