@@ -275,8 +275,8 @@ TIERED = """
   (event slow [work(values.pop(0)) or False])
   (event go [values.pop(0) == 1])
   (on bad a -> a)
-  (on odd a -> a)
   (on slow a -> a)
+  (on odd a -> a)
   (on go a -> a t-go))
 (spawn m a)
 """
@@ -303,11 +303,11 @@ def test_a_state_behaves_the_same_before_and_after_it_is_compiled(tier):
                 (record.kind, getattr(record, "name", None), getattr(record, "message", None),
                  getattr(record, "line", None), getattr(record, "column", None))))
             for number in range(2 * saved + 4):
-                # by turns: `bad` fails, `odd` is not a boolean, `slow` overruns, `go`
-                # fires; else each is false
+                # by turns: `bad` fails; all are false; `slow` overruns and `odd` is not
+                # a boolean; `go` fires; else each is false
                 turn = number % 4
-                values[:] = [1 if turn == 0 else 2, 1 if turn == 1 else 0,
-                             700 if turn == 2 else 0, 1 if turn == 3 else 0]
+                values[:] = [1 if turn == 0 else 2, 700 if turn == 2 else 0,
+                             1 if turn == 2 else 0, 1 if turn == 3 else 0]
                 it.step()
                 assert values == []  # each event ran once
             return [*seen, ("log", tuple(log))]

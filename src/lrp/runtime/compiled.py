@@ -84,6 +84,7 @@ class StepCompiler:
         self._triggers = triggers
         self._notices = notices
         self._fire = fire
+        self._transit = transit
         self._process = process
         #: A reading block that took less timer time than this was not slow (the margin
         #: leaves the rounding at the budget's edge to `slow`'s exact sum).
@@ -93,9 +94,10 @@ class StepCompiler:
             "notices": notices, "BlockInterrupted": BlockInterrupted, "MISSING": _MISSING,
             "fire": fire, "transit": transit, "process": process, "interpret": self.interpret,
             "times": times, "clock_now": times.clock.now,  # `times.now()`, written out
-            "first": triggers.first, "judge": triggers.judge, "report": blocks.report,
+            "first": triggers.first, "report": blocks.report,
             "run_kept": blocks.run_kept, "run": blocks.run, "triggers": triggers,
-            "prepare": self.prepare, "failed": self.failed, "slow": self.slow,
+            "prepare": self.prepare, "failed": self.failed, "judged": self.judged,
+            "slow": self.slow,
             # the dict itself (never replaced): are there problems a success could clear?
             "reported": notices.reported,
             "BUDGET_S": self._budget_s,
@@ -152,24 +154,57 @@ class StepCompiler:
         for child in tuple(instance.children):
             self._process(child)
 
-    def failed(self, block: Block, path: str, where: str, error: BaseException,
-               run: Run) -> None:
+    def failed(self, block: Block, error: BaseException, run: Run, since: float = 0.0,
+               blocks: tuple[tuple[Block, str], ...] = (), runs: tuple[Run, ...] = ()
+               ) -> float:
         """A reading block run by a compiled step raised, or was interrupted (`run` is its
-        window, closed and settled by the step): report the failure."""
+        window, closed and settled by the step): first, as `slow` does, warn of the blocks
+        before it not checked yet (`blocks`, run in `runs`, one after the other up to its
+        start) that were slow; then report the failure. Returns a fresh timer read."""
         evaluator = self._evaluator  # the step closed and settled the window
-        spent = (evaluator.timer() - run[2]) * 1000.0 - evaluator.slept_in(run)
+        (where, _, _), path, started = run
+        if blocks and started - since > self._budget_s:
+            self.slow(path, since, blocks, runs, started)
+        spent = (evaluator.timer() - started) * 1000.0 - evaluator.slept_in(run)
         self._blocks.report(block, path, where, None, error, spent)
+        return evaluator.timer()
+
+    def judged(self, block: Block, instance: Instance, value: object, target: State,
+               label: str, since: float, ended: float, blocks: tuple[tuple[Block, str], ...],
+               runs: tuple[Run, ...]) -> float | None:
+        """An event run by a compiled step, the last of `blocks` (not checked yet, run in
+        `runs` one after the other up to `ended`), gave `value`, not False: True is a
+        success, then the blocks are checked (`slow`) and the transition to `target`
+        (`label`) fires; anything else is checked first, then judged (`Triggers.judge`),
+        and it fires if that says the event occurs. None when it fired, else a fresh
+        timer read (a value that is not a boolean was reported)."""
+        path = instance.path
+        if value is True:
+            if self._notices.reported:
+                self._notices.succeeded(block.span, path)
+            if ended - since > self._budget_s:
+                self.slow(path, since, blocks, runs, ended)
+            self._transit(instance, target, label)
+            return None
+        if ended - since > self._budget_s:
+            self.slow(path, since, blocks, runs, ended)
+        if self._triggers.judge(block, instance, runs[-1][0][0], value):
+            self._transit(instance, target, label)
+            return None
+        return self._evaluator.timer()
 
     def slow(self, path: str, since: float, blocks: tuple[tuple[Block, str], ...],
-             runs: tuple[Run, ...], times: tuple[float, ...]) -> float:
+             runs: tuple[Run, ...], ended: float) -> float:
         """Some of `blocks` (reading blocks that succeeded, each with its name, in the
-        order they ran, one after the other: their windows `runs`, their starts and the
-        last one's end, `times`) may have taken more timer time than the budget: warn of
-        each that started at `since` or later and did so outside lrp.sleep (E5). Returns a
-        fresh timer read (observers may have run)."""
+        order they ran, one after the other: their windows `runs`, each starting where the
+        one before ended, the last ending at `ended`) may have taken more timer time than
+        the budget: warn of each that started at `since` or later and did so outside
+        lrp.sleep (E5). Returns a fresh timer read (observers may have run)."""
         evaluator, budget_s = self._evaluator, self._budget_s
-        for (block, where), run, started, ended in zip(blocks, runs, times[:-1], times[1:],
-                                                          strict=True):
+        ends = [run[2] for run in runs[1:]]
+        ends.append(ended)
+        for (block, where), run, ended in zip(blocks, runs, ends, strict=True):
+            started = run[2]
             if started >= since and ended - started > budget_s:
                 spent = (ended - started) * 1000.0 - evaluator.slept_in(run)
                 if spent > evaluator.slow_block_ms:
@@ -371,11 +406,20 @@ class _Writer:
         if self._fresh:
             self._line(indent, f"$t{self._clock} = $p = $timer()")
 
-    def _flush(self, indent: int, now: str | None = None) -> None:
+    def _flush(self, indent: int) -> None:
         """Before other code can run: warn of the blocks not checked yet that were slow
-        (`now`, the last timer read, is the start of the next block unless given)."""
-        if not self._unchecked:
+        (the last timer read, `t<n>`, is the start of the next block)."""
+        unchecked = self._unchecked_blocks()
+        if unchecked is None:
             return
+        read = f"$t{self._clock}"
+        self._line(indent, f"if {read} - $p > $BUDGET_S:  # one of them may have been slow")
+        self._line(indent + 1, f"{read} = $p = $slow($path, $p, {unchecked}, {read})")
+
+    def _unchecked_blocks(self) -> str | None:
+        """The blocks not checked yet, as `slow`'s `blocks` and `runs`; None for none."""
+        if not self._unchecked:
+            return None
         assert self._fresh  # anything else ran after a flush that emptied the list
         unchecked = self._unchecked
         # one after the other: each ends at the read the next starts at (`_block`)
@@ -385,11 +429,7 @@ class _Writer:
         blocks = self._constant("U" + "_".join(keys), tuple(
             (self.constants[f"B{key}"], self.constants[f"W{key}"]) for key in keys))
         runs = "".join(f"$w{key}," for key in keys)
-        times = ", ".join([start for _, start, _ in unchecked] + [unchecked[-1][2]])
-        read = f"$t{self._clock}" if now is None else now
-        self._line(indent, f"if {read} - $p > $BUDGET_S:  # one of them may have been slow")
-        self._line(indent + 1, ("" if now is not None else f"{read} = ") +
-                   f"$p = $slow($path, $p, {blocks}, ({runs}), ({times}))")
+        return f"{blocks}, ({runs})"
 
     def _fire(self, indent: int, fire: str) -> None:
         self._flush(indent)
@@ -440,15 +480,14 @@ class _Writer:
         self._line(2, "if $value is False:")
         self._line(3, "if $reported:")
         self._line(4, f"$notices.succeeded({name}.span, $path)")
-        self._line(2, "elif $value is True:")
-        self._line(3, "if $reported:")
-        self._line(4, f"$notices.succeeded({name}.span, $path)")
-        self._fire(3, fire)
+        # True (a success, `_flush`, the transition) or anything else (`_flush`,
+        # `Triggers.judge`, the transition if it says so, else a fresh read): one call
+        end = f"$t{self._clock}"
         self._line(2, "else:")
-        self._flush(3)
-        self._line(3, f"if $judge({name}, $instance, $W{number}, $value):")
-        self._line(4, fire)
-        self._reread(3)  # a value that is not a boolean was reported
+        self._line(3, f"{end} = $p = $judged({name}, $instance, $value, {target}, {label}, "
+                      f"$p, {end}, {self._unchecked_blocks()})")
+        self._line(3, f"if {end} is None:")
+        self._line(4, "return")
         return True
 
     def _ontime(self, number: int, check: Check, fire: str) -> None:
@@ -515,9 +554,10 @@ class _Writer:
         self._line(4, "$guard.settle()")
         self._line(3, "except $BlockInterrupted:  # it struck just now: settle it again")
         self._line(4, "pass")
-        self._flush(2, start)  # the blocks before it
-        self._line(2, f"$failed({name}, $path, $W{key}, $error, $w{key})")
-        self._line(2, f"{end} = $p = $timer()")
+        # the blocks before it (`_flush`), the failure, a fresh read: one call, cold
+        unchecked = self._unchecked_blocks()
+        self._line(2, f"{end} = $p = $failed({name}, $error, $w{key}" +
+                   ("" if unchecked is None else f", $p, {unchecked}") + ")")
         self._line(1, "except $BaseException:  # KeyboardInterrupt, SystemExit: they stop the run")
         self._line(2, "$guard.close()")
         self._line(2, "raise")
