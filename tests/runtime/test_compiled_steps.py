@@ -318,3 +318,29 @@ def test_a_state_behaves_the_same_before_and_after_it_is_compiled(tier):
     assert tiered == run(0) == run(10**9)
     kinds_seen = {entry[0] for entry in tiered}
     assert {Kind.EXCEPTION, Kind.NOT_BOOLEAN, Kind.SLOW_BLOCK, "transition"} <= kinds_seen
+
+
+@pytest.mark.parametrize("error", [KeyboardInterrupt, SystemExit])
+def test_keyboard_interrupt_in_a_reading_block_stops_the_step_with_its_window_closed(
+        make, error):
+    armed = [False]
+
+    def poke() -> bool:
+        if armed[0]:
+            raise error()
+        return False
+
+    it = make("(machine m (state a (running [log.append(poke())])) (state b) (event e [poke()])"
+              " (on e a -> b)) (spawn m a)", log=[], poke=poke)
+    it.step()
+    for event in (True, False):  # in the event, then in the running block
+        armed[0] = True
+        if not event:
+            it.update("(machine m (state a (running [log.append(poke())])) (state b)) (spawn m a)")
+        with pytest.raises(error) as caught:
+            it.step()
+        assert caught.traceback[-1].name == "poke"
+        assert it._evaluator.guard.window is None  # type: ignore[attr-defined]
+        armed[0] = False
+        it.step()  # the interpreter is still usable
+        assert it.notifications == [] and it.active_states() == ["m/a"]

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from itertools import islice
 from types import CodeType, FunctionType
 from typing import Any, TypeVar
 
@@ -327,6 +328,7 @@ class _Writer:
         self.depths: list[int] = []  # as S<depth>
         self.parts: list[CodeType] = []
         self._lines: list[str] = []
+        self._marked = False  # does a comment hold `SIGIL` (a name in it)?
         self._clock = 0  # the number of the timer read `t<n>` the next block starts at
         self._fresh = False  # has it been read since anything but generated code ran?
         self._blocks = 0  # reading blocks written
@@ -335,8 +337,9 @@ class _Writer:
         self._write()
         #: The source, each name of the generated code marked with `SIGIL` (`_scaffold`)
         self.code = self._text()
-        self.source = "\n".join(line if line.lstrip().startswith("#") else
-                                 line.replace(SIGIL, "") for line in self.code.split("\n"))
+        self.source = (self.code.replace(SIGIL, "") if not self._marked else "\n".join(
+            line if line.lstrip().startswith("#") else line.replace(SIGIL, "")
+            for line in self.code.split("\n")))
 
     def _write(self) -> None:
         pending: list[Check] = []  # consecutive checks left to the general code
@@ -375,10 +378,17 @@ class _Writer:
                                               f"$instance.scopes[{depth}]"))
         if globals_depth in self.depths:
             head.append(f"    $S{globals_depth} = $S")
+        # (Each block has its own handler for KeyboardInterrupt and SystemExit: one around
+        # them all would cost every step a NOP and a jump, its `try` and its end.)
         return "\n".join([*head, *self._lines, ""])
 
     def _line(self, indent: int, text: str) -> None:
         self._lines.append("    " * indent + text)
+
+    def _comment(self, text: str) -> None:
+        """A comment line (at indent 1) naming a block or a transition: its text as it is."""
+        self._marked = self._marked or SIGIL in text
+        self._line(1, "# " + text)
 
     def _constant(self, name: str, value: object) -> str:
         self.constants[name] = value
@@ -474,7 +484,7 @@ class _Writer:
             self._ontime(number, check, fire)
             return True
         block = data.block if what == OWN_EVENT else data
-        self._line(1, f"# {where}, for {transition.label()!r}")
+        self._comment(f"{where}, for {transition.label()!r}")
         name = self._block(f"{number}", block, where, reads, "$value = ")
         # `Triggers.judge`, written out for a boolean; False, the usual value, tested first
         self._line(2, "if $value is False:")
@@ -492,7 +502,7 @@ class _Writer:
 
     def _ontime(self, number: int, check: Check, fire: str) -> None:
         transition, what, data, _, _, _ = check
-        self._line(1, f"# ontime of {transition.label()!r}")
+        self._comment(f"ontime of {transition.label()!r}")
         indent = 1
         if what == ONTIME:
             limit = self._constant(f"M{number}", data)
@@ -610,7 +620,7 @@ class _Writer:
         if running is None:
             return
         where = plan.running_where
-        self._line(1, f"# {where}")
+        self._comment(where)
         if plan.running_reads is not None:
             name = self._block("R", running, where, plan.running_reads, "")
             self._line(2, "if $reported:")
@@ -729,33 +739,41 @@ def _moved(code: CodeType, moves: dict[int, tuple[int, list[Segment]]],
     positions: list[tuple[int | None, int | None, int | None, int | None]] | None = None
     # Only the runs of code units on a block's line are looked at: the generated code's
     # between them (most of it) get no position, as one run.
-    for start, end, number in [run for run in code.co_lines() if run[2] in moves]:
+    lines = [line for line in code.co_lines() if line[2] in moves]
+    for start, end, number in lines:
         start, end = start // 2, end // 2
         if start > done:
             runs.append((None, start - done))
         done = end
-        if positions is None:
-            positions = list(code.co_positions())
+        if positions is None:  # up to the last block's (each costs a tuple made)
+            positions = list(islice(code.co_positions(), lines[-1][1] // 2))
         assert number is not None  # a line in `moves`
         moved, segments = moves[number]
-        seen: tuple[int | None, int | None, int | None] | None = None
+        seen: tuple[int | None, int | None, int | None, int | None] | None = None
         position: Position | None = None
-        for _, end_line, column, end_column in positions[start:end]:
-            if (end_line, column, end_column) != seen:  # an instruction's caches share it
-                seen = end_line, column, end_column
-                if end_line != number:
-                    position = None
-                elif column is None or end_column is None:
-                    position = (moved, moved, None, None)
+        count = 0  # code units at `position` since `seen` changed
+        for unit in positions[start:end] + [None]:  # None: the end
+            if unit == seen:  # an instruction's caches share its position
+                count += 1
+                continue
+            if count:
+                if runs and runs[-1][0] == position:
+                    runs[-1] = (position, runs[-1][1] + count)
                 else:
-                    begin = _column(segments, column, False)
-                    stop = _column(segments, end_column, True)
-                    position = (None if begin is None or stop is None else
-                                (moved, moved, begin, stop))
-            if runs and runs[-1][0] == position:
-                runs[-1] = (position, runs[-1][1] + 1)
+                    runs.append((position, count))
+            if unit is None:
+                break
+            seen, count = unit, 1
+            _, end_line, column, end_column = unit
+            if end_line != number:
+                position = None
+            elif column is None or end_column is None:
+                position = (moved, moved, None, None)
             else:
-                runs.append((position, 1))
+                begin = _column(segments, column, False)
+                stop = _column(segments, end_column, True)
+                position = (None if begin is None or stop is None else
+                            (moved, moved, begin, stop))
     units = len(code.co_code) // 2
     if units > done:
         runs.append((None, units - done))
