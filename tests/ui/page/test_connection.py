@@ -50,6 +50,10 @@ TYPE_GET_STATE_AND_DROP = """async (state) => {
 }"""
 
 
+#: How often the keystroke and the drop are tried before a page that is always too late fails.
+ATTEMPTS = 5
+
+
 @pytest.fixture
 def kept_page(browser: Any, server: Server) -> Iterator[Any]:
     yield from open_page(browser, server, KEEP_SOCKETS)
@@ -62,9 +66,17 @@ def test_a_state_held_for_a_keystroke_does_not_hide_that_the_page_is_offline(
     wait_until(lambda: status(page).startswith("running"), "the run's status")
     go_to_line_end(page, 1)  # a comment: the edit changes nothing that runs
     # The server stops answering (as a dead one): nothing it sends can change the status.
-    os.kill(server.process.pid, signal.SIGSTOP)
-    try:
+    # On a loaded machine the page may take longer than HOLD_MS from the keystroke to the
+    # drop, so the state would not be held any more: then the page reconnects and it is
+    # tried again (the outcome is only judged once the drop came within the hold).
+    for attempt in range(ATTEMPTS):
+        os.kill(server.process.pid, signal.SIGSTOP)
         outcome = page.evaluate(TYPE_GET_STATE_AND_DROP, HELD_STATE)
+        if outcome != "too late" or attempt == ATTEMPTS - 1:
+            break
+        os.kill(server.process.pid, signal.SIGCONT)
+        wait_until(lambda: status(page).startswith("running"), "the page to reconnect")
+    try:
         assert outcome == "dropped", outcome
         assert status(page).startswith("disconnected")
         time.sleep(0.5)  # past HOLD_MS: the held views are released
