@@ -5,16 +5,18 @@ calls per 10 ms step as the paper's line follower (two light reads, two bumper r
 command); it drives into the far box and keeps pushing, so it also measures contact geometry;
 (b) ``lrp run examples/line_follower.lrp --sim line --speed max --until follower/end``: the run
 loop of the real command (its session, runner, log to a null stream, the simulator backend),
-from the first step to ``follower/end``; then the split of that figure between the simulator
-(the same device calls and clock moves replayed on a fresh simulation, nothing else) and the
-interpreter with the run glue (the rest), and of that rest between the interpreter (the
-interpreter and the simulation stepped alone, as `lrp run` configures the interpreter, less
-the simulator's share) and the run glue (runner, the records' observers, log, backend: what
-the command's loop costs beyond that); (c) the whole command as a process, for reference
-(start-up, imports and building the world included). Each figure is the best of a few
-repeats. ``--cpu`` times with the thread's CPU time instead of the wall clock: on a machine
-shared with other work it is the steadier figure (the wall clock also counts the time other
-processes hold the cores). Run: ``python bench/sim_bench.py [--cpu] [--plot out.png]``.
+from the first step to ``follower/end``, the best of a few repeats; then its split between the
+simulator (the same device calls and clock moves replayed on a fresh simulation, nothing
+else), the interpreter (the interpreter and the simulation stepped alone, as `lrp run`
+configures the interpreter, less the simulator's share) and the run glue (runner, the records'
+observers, log, backend: what the command's loop costs beyond that). Each repeat times the
+three loops one after the other and the split gives each part's median and range over the
+repeats (a difference of two timings can come out below zero when the load moved between
+them); (c) the whole command as a process, for reference (start-up, imports and building the
+world included), the best of a few repeats. ``--cpu`` times with the thread's CPU time
+instead of the wall clock: on a machine shared with other work it is the steadier figure (the
+wall clock also counts the time other processes hold the cores).
+Run: ``python bench/sim_bench.py [--cpu] [--repeats N] [--plot out.png]``.
 """
 
 from __future__ import annotations
@@ -151,33 +153,44 @@ def command_loop(log: list[Call] | None = None) -> tuple[float, float, int]:
 
 def bare_loop() -> tuple[float, float]:
     """The interpreter and the simulation alone, stepped as the run loop steps them until
-    ``follower/end`` (its only subscriber sees that state entered): (wall s, simulated s).
+    ``follower/end`` (its only subscriber sees the transition to it): (wall s, simulated s).
     What the command's loop costs beyond this is the run glue (runner, records' observers,
     log, backend)."""
+    import gc
+
     import lrp
     from lrp.cli.option_types import DEFAULT_BLOCK_TIMEOUT_MS
+    from lrp.runtime.notices import wants
 
     simulation = Simulation("line", dt_ms=DT_MS)
     ended: list[bool] = []
 
-    def until(record: object) -> None:
-        if isinstance(record, lrp.Record) and record.kind == "enter" and \
-                record.path == "follower" and record.state == "end":
+    # Only transitions, as the command's tally hears them for --until: a subscriber that
+    # hears every kind would have the interpreter make the entry and exit records the
+    # command's loop never makes, and the glue would come out below zero.
+    @wants("transition")
+    def until(record: lrp.Record) -> None:
+        if record.target == "end" and record.path == "follower":
             ended.append(True)
 
     interpreter = lrp.Interpreter(PROGRAM.read_text("utf-8"), bindings=simulation.bindings(),
                                   clock=simulation.clock, filename=str(PROGRAM),
                                   subscribers=[until], block_timeout_ms=DEFAULT_BLOCK_TIMEOUT_MS)
     step, advance = interpreter.tick, simulation.advance  # as the run loop steps it
-    start = timer()
-    # `while True` and a break, not `while not ended`: CPython 3.11 specialises a loop in a
-    # function entered once only through its unconditional backward jump.
-    while True:
-        step()
-        advance(DT_MS)
-        if ended:
-            break
-    return timer() - start, simulation.time_ms / 1000.0
+    gc.freeze()  # as `lrp run` does once the program is loaded
+    try:
+        start = timer()
+        # `while True` and a break, not `while not ended`: CPython 3.11 specialises a loop
+        # in a function entered once only through its unconditional backward jump.
+        while True:
+            step()
+            advance(DT_MS)
+            if ended:
+                break
+        wall = timer() - start
+    finally:
+        gc.unfreeze()
+    return wall, simulation.time_ms / 1000.0
 
 
 def replay_simulator_calls(log: list[Call]) -> float:
@@ -230,6 +243,41 @@ def plot_run(plot: Path) -> None:
                           f"({simulation.time_ms / 1000:.1f} s simulated)", marks=marks)
 
 
+def split_lines(rounds: list[tuple[float, float, float]], sim_steps: float,
+                calls: int) -> list[str]:
+    """(b)'s split, in µs per simulated step, from `rounds` of (the command's loop, the
+    simulator's calls replayed alone, the bare interpreter and simulation), each round timed
+    one after the other: for each part its median over the rounds and its range. The
+    interpreter is the bare loop less the simulator, the run glue the command's loop less
+    the bare loop, so a part's range can reach below zero when the load moved between the
+    timings of a round; the medians need not add up to the total's exactly."""
+
+    def us(seconds: float) -> float:
+        return seconds / sim_steps * 1e6
+
+    parts = [
+        ("the command's loop (total)", [total for total, _, _ in rounds],
+         "lrp run's loop: session, runner, log, simulator backend"),
+        ("simulator", [sim for _, sim, _ in rounds],
+         f"its {calls} device and clock calls replayed alone"),
+        ("interpreter", [bare - sim for _, sim, bare in rounds],
+         "the interpreter and simulation stepped alone, less the simulator"),
+        ("run glue", [total - bare for total, _, bare in rounds],
+         "the command's loop less the interpreter and simulation stepped alone"),
+    ]
+    lines = [f"    split, per simulated step: median (range) over {len(rounds)} rounds, "
+             "each timing the three loops one after the other"]
+    width = max(len(name) for name, _, _ in parts)
+    for name, values, what in parts:
+        values = sorted(us(value) for value in values)
+        middle = len(values) // 2
+        median = values[middle] if len(values) % 2 else (values[middle - 1] +
+                                                         values[middle]) / 2
+        lines.append(f"      {name:<{width}}  {median:5.1f} µs ({values[0]:.1f} to "
+                     f"{values[-1]:.1f}): {what}")
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -252,30 +300,32 @@ def main() -> None:
           f"({wall / steps * 1e6:.1f} µs per {DT_MS:g} ms step)")
 
     command_loop()  # warm: the world's maps are memoised, the code paths are loaded
-    wall, simulated, interpreter_steps = min(command_loop() for _ in range(options.repeats))
-    sim_steps = simulated * 1000 / DT_MS
-    print(f"(b) line follower end to end (lrp run --sim line --speed max, the run loop): "
-          f"{simulated / wall:6.0f} sim-s per {per}")
-    print(f"    follower/end after {simulated:.1f} s simulated in {wall * 1000:.0f} ms {per[:-2]}: "
-          f"{wall / sim_steps * 1e6:.1f} µs per simulated {DT_MS:g} ms "
-          f"({interpreter_steps} interpreter steps)")
     log: list[Call] = []
     command_loop(log)
-    in_sim = min(replay_simulator_calls(log) for _ in range(options.repeats))
-    rest = max(wall - in_sim, 0.0)
-    print(f"    split: simulator {in_sim / sim_steps * 1e6:.1f} µs, interpreter + run glue "
-          f"{rest / sim_steps * 1e6:.1f} µs per simulated step "
-          f"({100 * in_sim / wall:.0f}% / {100 * rest / wall:.0f}%; the simulator's share is "
-          f"its {len(log)} device and clock calls replayed alone)")
     bare_loop()
-    bare, bare_simulated = min(bare_loop() for _ in range(options.repeats))
-    if abs(bare_simulated - simulated) > 1e-6:
-        raise SystemExit(f"the bare loop ended at {bare_simulated} s, the command at {simulated} s")
-    glue = max(wall - bare, 0.0)
-    interpreter = max(bare - in_sim, 0.0)
-    print(f"    of which: interpreter {interpreter / sim_steps * 1e6:.1f} µs, run glue "
-          f"{glue / sim_steps * 1e6:.1f} µs (glue: the command's loop less the bare "
-          f"interpreter and simulation stepped alone, {bare / sim_steps * 1e6:.1f} µs)")
+    # Each repeat times the three loops one after the other, so that a split is made of
+    # figures taken moments apart: on a shared machine, best-of figures taken minutes apart
+    # can make a part larger than the whole.
+    rounds: list[tuple[float, float, float]] = []  # (command's loop, simulator, bare loop)
+    simulated = 0.0
+    interpreter_steps = 0
+    for _ in range(options.repeats):
+        wall, simulated, interpreter_steps = command_loop()
+        in_sim = replay_simulator_calls(log)
+        bare, bare_simulated = bare_loop()
+        if abs(bare_simulated - simulated) > 1e-6:
+            raise SystemExit(f"the bare loop ended at {bare_simulated} s, the command at "
+                             f"{simulated} s")
+        rounds.append((wall, in_sim, bare))
+    sim_steps = simulated * 1000 / DT_MS
+    wall = min(total for total, _, _ in rounds)
+    print(f"(b) line follower end to end (lrp run --sim line --speed max, the run loop): "
+          f"{simulated / wall:6.0f} sim-s per {per}")
+    print(f"    follower/end after {simulated:.1f} s simulated in {wall * 1000:.0f} ms {per[:-2]} "
+          f"(best of {options.repeats}): {wall / sim_steps * 1e6:.1f} µs per simulated "
+          f"{DT_MS:g} ms ({interpreter_steps} interpreter steps)")
+    for line in split_lines(rounds, sim_steps, len(log)):
+        print(line)
     process = min(whole_command() for _ in range(max(1, options.repeats // 2)))
     print(f"(c) the whole command as a process (start-up and world building included): "
           f"{process:.2f} s wall, {simulated / process:.0f} sim-s per wall-s")
