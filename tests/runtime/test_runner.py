@@ -278,3 +278,29 @@ def test_without_a_live_feed_the_observers_hear_everything_and_a_breakpoint_stil
     finally:
         runner.stop()
         assert runner.join(WAIT_S)
+
+
+def test_a_free_run_counts_the_steps_it_took_and_not_one_cut_short():
+    # `--speed max`: the loop is the interpreter's (`tick_until`), which counts the steps;
+    # a step that raises (Ctrl-C in a block) ends the run and is not one the runner took.
+    from lrp import parse
+
+    class Stop(BaseException):
+        pass
+
+    backend = Backend()
+    taken: list[int] = []
+
+    def hold() -> None:
+        taken.append(1)
+        if len(taken) == 30:
+            raise Stop
+
+    backend.hold = hold  # type: ignore[method-assign]
+    runner = Runner(backend, parse(PROGRAM), step_ms=10.0, pacing=Pacing())
+    with pytest.raises(Stop):
+        runner.run()
+    assert runner.interpreter is not None
+    assert runner.interpreter.step_count == 30  # the interpreter counts the step cut short
+    assert runner.steps == 29 == runner.view().steps
+    assert backend.clock.now() == 290.0  # the backend moved on after each step taken

@@ -9,13 +9,13 @@ running step (except `instances`, which hands out the live objects).
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
 from .evaluator import Evaluator
 from .instances import Instance
+from .steplock import StepLock
 from .view import RunView
 
 
@@ -23,7 +23,7 @@ class Inspection:
     """Queries by instance path (``follower/looking/lookalgo``) over the live instances."""
 
     roots: list[Instance]
-    _lock: threading.RLock
+    _lock: StepLock
     _globals: dict[str, Any]
     _busy: bool
     _evaluator: Evaluator

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import threading
 import time as _time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sized
 from threading import get_ident
 from typing import Any
 
@@ -42,6 +42,7 @@ from .live import LiveUpdates
 from .notices import Notices, Observer
 from .planner import POLICIES
 from .records import Notification, Record, StepRecord, UpdateResult
+from .steplock import StepLock
 from .time_control import TimeControl, milliseconds
 from .triggers import Triggers
 from .values import expected_program
@@ -95,7 +96,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         elif not isinstance(program, Program):
             raise TypeError(expected_program("Interpreter()", program))
         self.clock: Clock = clock if clock is not None else MonotonicClock()
-        self._lock = threading.RLock()
+        self._lock = StepLock()  # reentrant; a step takes it in two C calls (steplock.py)
         self._times = TimeControl(self.clock)
         self._notices = Notices(self.time)
         self._entering: list[tuple[str, str]] = []  # (machine path, state) whose onentry runs
@@ -103,6 +104,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         self._stopping = threading.Event()
         self._looping = False
         self.step_count = 0
+        #: Set when the last `tick_until` ended in a step that raised (KeyboardInterrupt).
+        self.cut_short = False
         self.program_version = 1  # grows with every update that changes the program
         self._evaluator = Evaluator({}, timer, slow_block_ms, program.filename)
         self._globals = self._evaluator.globals
@@ -118,8 +121,10 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         self.roots: list[Instance] = []
         self._holdings = Holdings()
         self.breakpoints = Breakpoints(lambda: self.program)
-        # what `step()` does, and `tick()` itself (an attribute: no method call on the way)
-        self._take_step, self.tick = self._stepper()  # type: ignore[method-assign]
+        # what `step()` does, `tick()` itself (an attribute: no method call on the way), and
+        # the runner's loop of ticks (`tick_until`)
+        self._take_step, self.tick, self.tick_until = (  # type: ignore[method-assign]
+            self._stepper())  # type: ignore[assignment]
         self.breakpoints.attach(self._notices.subscribe)  # heard while there are some
         for spec in breakpoints:  # before the start too: a start state can be hit
             self.breakpoints.add(spec)
@@ -260,19 +265,47 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         ever). Each interpreter replaces this method by its own `_stepper` closure."""
         self._take_step(None)
 
+    def tick_until(self, commands: Sized, after_step: Callable[[float], object],
+                   step_ms: float) -> None:
+        """`tick()` then `after_step(step_ms)`, over and over until `commands` (a queue)
+        is not empty, which is looked at before each step: the loop of a run that nothing
+        paces (`Runner`, ``lrp run --speed max``). A step that raises ends it with
+        `cut_short` set (`step_count` counts that step, the loop did not complete it). Each
+        interpreter replaces this method by its own `_stepper` closure, `tick()` written
+        out in the loop."""
+        self.cut_short = False
+        while not commands:
+            try:
+                self.tick()
+            except BaseException:
+                self.cut_short = True
+                raise
+            after_step(step_ms)
+
     def _stepper(self) -> tuple[
             Callable[[list[Record | Notification] | None], StepRecord | None],
-            Callable[[], None]]:
+            Callable[[], None], Callable[[Sized, Callable[[float], object], float], None]]:
         """`_take_step(records)`: `step()`, collecting the step's records into `records` (a
-        StepRecord of them is returned), or none of that when it is None; and `tick()`,
-        the same step written out for None. Closures over the parts of the run that never
-        change, made once: a step reads each of them without an attribute lookup."""
+        StepRecord of them is returned), or none of that when it is None; `tick()`, the
+        same step written out for None; and `tick_until`, ticks in a loop. Closures over
+        the parts of the run that never change, made once: a step reads each of them
+        without an attribute lookup."""
         lock, notices, triggers = self._lock, self._notices, self._triggers
         guard, times, prepare = self._evaluator.guard, self._times, self._steps.prepare
         holdings, breakpoints, wall = self._holdings, self.breakpoints, _time.perf_counter
+        # The lock's token (`StepLock`): taking it is one pop, giving it back one append; a
+        # step inside a step (a block calling `step()`) or another thread holding it finds
+        # none and goes the long way (`acquire_as`), and `_busy` refuses the former.
+        free = lock.free
 
         def take_step(records: list[Record | Notification] | None) -> StepRecord | None:
-            lock.acquire()  # not `with`: an RLock's __enter__ and __exit__ cost twice as much
+            me = get_ident()  # the lock's holder, and the blocks' thread (for an interrupt)
+            try:
+                free.pop()
+            except IndexError:
+                lock.acquire_as(me)
+            else:
+                lock.owner = me
             try:
                 if self._busy:
                     self._claim("tick()" if records is None else "step()")  # raises
@@ -280,7 +313,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                 notices.step_records = records
                 if triggers.cache:
                     triggers.new_step()
-                guard.thread = get_ident()  # the blocks' (for an interrupt)
+                guard.thread = me
                 try:
                     if times.frozen_at is None:
                         generation = triggers.generation
@@ -313,18 +346,30 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                 return StepRecord(self.step_count, (times.clock.now() if frozen is None else
                                                     frozen) - times.offset, tuple(records))
             finally:
-                lock.release()
+                if lock.depth:  # `lock.release()`, written out
+                    lock.depth -= 1
+                else:
+                    lock.owner = 0
+                    free.append(True)
+                    if lock.waiting:
+                        lock.hand_over()
 
         def tick() -> None:
             """`take_step(None)`, written out (the step of `lrp run`'s loop)."""
-            lock.acquire()
+            me = get_ident()
+            try:
+                free.pop()
+            except IndexError:
+                lock.acquire_as(me)
+            else:
+                lock.owner = me
             try:
                 if self._busy:
                     self._claim("tick()")  # raises
                 self._busy = True
                 if triggers.cache:
                     triggers.new_step()
-                guard.thread = get_ident()  # the blocks' (for an interrupt)
+                guard.thread = me  # the blocks' (for an interrupt)
                 try:
                     if times.frozen_at is None:
                         generation = triggers.generation
@@ -348,9 +393,77 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                 if holdings.active:
                     self._released()
             finally:
-                lock.release()
+                if lock.depth:
+                    lock.depth -= 1
+                else:
+                    lock.owner = 0
+                    free.append(True)
+                    if lock.waiting:
+                        lock.hand_over()
 
-        return take_step, tick
+        def tick_until(commands: Sized, after_step: Callable[[float], object],
+                       step_ms: float) -> None:
+            """`tick()` then `after_step(step_ms)`, over and over until `commands` is not
+            empty (checked before each step): `tick()` written out in a loop, the thread
+            read once (the runner's free loop, ``lrp run --speed max``, so each line
+            counts). A `while True` with a test inside: CPython 3.11 specialises a
+            function entered once only through its unconditional backward jump. A step
+            that raises ends the loop, `cut_short` set (the loop took one step less)."""
+            me = get_ident()
+            self.cut_short = False
+            while True:
+                if commands:
+                    return
+                try:  # `tick()`, written out
+                    try:
+                        free.pop()
+                    except IndexError:
+                        lock.acquire_as(me)
+                    else:
+                        lock.owner = me
+                    try:
+                        if self._busy:
+                            self._claim("tick()")  # raises
+                        self._busy = True
+                        if triggers.cache:
+                            triggers.new_step()
+                        guard.thread = me
+                        try:
+                            if times.frozen_at is None:
+                                generation = triggers.generation
+                                for root in self.roots:
+                                    plan = root.plan
+                                    if plan is None or plan.generation != generation:
+                                        plan = prepare(root)
+                                    plan.step(root)  # type: ignore[misc]  # prepared
+                            else:  # paused: one step period passes
+                                with times.stepping():
+                                    for root in tuple(self.roots):
+                                        self._process(root)
+                        finally:
+                            self.step_count += 1
+                            if breakpoints.hits:
+                                self._break()
+                            self._busy = False
+                            now = wall()
+                            if now >= self._view_due:
+                                self._build_view(now)
+                        if holdings.active:
+                            self._released()
+                    finally:
+                        if lock.depth:
+                            lock.depth -= 1
+                        else:
+                            lock.owner = 0
+                            free.append(True)
+                            if lock.waiting:
+                                lock.hand_over()
+                except BaseException:  # the step did not complete: not one the loop took
+                    self.cut_short = True
+                    raise
+                after_step(step_ms)
+
+        return take_step, tick, tick_until
 
     def _process(self, instance: Instance) -> None:
         plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid

@@ -27,9 +27,8 @@ from .values import expected_program
 from .version import ProgramVersion
 
 if TYPE_CHECKING:
-    import threading
-
     from .breakpoints import Breakpoints
+    from .steplock import StepLock
 
 
 class LiveUpdates:
@@ -40,7 +39,7 @@ class LiveUpdates:
     roots: list[Instance]
     _version: ProgramVersion
     _globals: dict[str, Any]
-    _lock: threading.RLock
+    _lock: StepLock
     _busy: bool
 
     if TYPE_CHECKING:  # provided by Interpreter

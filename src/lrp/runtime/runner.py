@@ -133,7 +133,11 @@ class Runner:
         self.between_steps = between_steps
         self._around_update = around_update
         self.interpreter: Interpreter | None = None
-        self.steps = 0
+        # The steps taken (`steps`): those counted one by one, and, while `_run_free` runs,
+        # the interpreter's step count when it began (-1 otherwise), so that its loop need
+        # not count them too. One tuple, replaced whole: a reader on another thread never
+        # sees half of a change.
+        self._counted: tuple[int, int] = (0, -1)
         self._program = program
         self._make: Make = make if make is not None else self._default_make
         self._wall = wall
@@ -163,6 +167,16 @@ class Runner:
         self._view = RunnerView(STOPPED, None, 0, 0.0, self._delay(), self._speed())
 
     # -- reading, from any thread ---------------------------------------------------------
+
+    @property
+    def steps(self) -> int:
+        """The steps this runner has taken (while its free loop runs, the interpreter's
+        count of them)."""
+        steps, since = self._counted
+        interpreter = self.interpreter
+        if since < 0 or interpreter is None:
+            return steps
+        return steps + interpreter.step_count - since
 
     def view(self) -> RunnerView:
         """The last published view; never waits. While the loop runs it is at most a few ms
@@ -375,28 +389,27 @@ class Runner:
         """Steps of a run that nothing paces, asks before each step or runs between steps
         (``lrp run --speed max`` without ``--ticks``, ``--duration`` or ``--watch``), as
         `_take_step` takes them, until a command is queued (`stop()` among them) or a
-        breakpoint pauses the run: the same loop with what never changes in it read once,
-        since each line counts here.
+        breakpoint pauses the run: the interpreter's `tick_until`, `tick()` written out in
+        a loop with what never changes in it read once (the thread among them), since each
+        line counts here.
 
-        The loop is ``while True`` with a test inside, not ``while empty():``: CPython 3.11
-        specialises a function's bytecode (attribute reads and stores, calls) only once it
-        has warmed up, counted on entry and on an unconditional jump back; the conditional
-        jump back of ``while empty():`` does not count, so a loop entered once per run ran
-        its every step unspecialised (about twice the instructions)."""
-        commands, tick = self._commands, interpreter.tick
-        after_step, step_ms = self.backend.after_step, self.step_ms
+        Its loop is ``while True`` with a test inside, not ``while not commands:``: CPython
+        3.11 specialises a function's bytecode (attribute reads and stores, calls) only once
+        it has warmed up, counted on entry and on an unconditional jump back; the
+        conditional jump back of ``while not commands:`` does not count, so a loop entered
+        once per run ran its every step unspecialised (about twice the instructions)."""
         # Nothing published and no clock read per step: `view()` and `busy_for_s()` work it
         # out on the reader's thread. A breakpoint that pauses the run queues a command.
+        # The steps are the interpreter's to count meanwhile (`steps`).
         self._read_view = self._busy_seen = None
+        self._counted = (self._counted[0], interpreter.step_count)
         self._running_free = True
         try:
-            while True:  # not `while not commands:` (see above)
-                if commands:
-                    return
-                tick()  # `step()` without its StepRecord, which nobody reads here
-                self.steps += 1
-                after_step(step_ms)
-        finally:
+            # `tick()` and the backend's `after_step` until a command comes, in a loop of
+            # the interpreter's (`Interpreter.tick_until`: `tick` written out in it)
+            interpreter.tick_until(self._commands, self.backend.after_step, self.step_ms)
+        finally:  # a step cut short (Ctrl-C in a block) is not one the runner took
+            self._counted = (self.steps - interpreter.cut_short, -1)
             self._publish(fresh=False)  # readers go back to the published view: a new one
             self._running_free = False
             self._read_view = self._busy_seen = None
@@ -440,7 +453,7 @@ class Runner:
             record = step()
         finally:
             self._step_started = None
-        self.steps += 1
+        self._counted = (self._counted[0] + 1, -1)
         self.backend.after_step(self.step_ms)
         if self.between_steps is not None:
             self.between_steps(self)

@@ -1,0 +1,151 @@
+"""The interpreter's lock (`lrp.runtime.steplock.StepLock`): reentrant, exclusive, and a
+thread that waits for it is let in by the next release, even against a loop that steps as
+fast as it can."""
+
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+import lrp
+from lrp.runtime.clock import ManualClock
+from lrp.runtime.steplock import StepLock
+
+
+def _in_thread(function):  # type: ignore[no-untyped-def]
+    result: list[object] = []
+    thread = threading.Thread(target=lambda: result.append(function()))
+    thread.start()
+    thread.join(10)
+    assert not thread.is_alive()
+    return result[0]
+
+
+def test_reentrant_for_its_holder_and_exclusive_for_others() -> None:
+    lock = StepLock()
+    assert lock.acquire()
+    assert lock.acquire()  # again, by its holder
+    assert _in_thread(lambda: lock.acquire(blocking=False)) is False
+    lock.release()
+    assert _in_thread(lambda: lock.acquire(blocking=False)) is False  # still held once
+    lock.release()
+    assert lock.free == [True] and lock.owner == 0 and lock.depth == 0
+
+    def take_and_give() -> bool:
+        taken = lock.acquire(blocking=False)
+        lock.release()
+        return taken
+
+    assert _in_thread(take_and_give) is True
+
+
+def test_only_its_holder_releases_it() -> None:
+    lock = StepLock()
+    with pytest.raises(RuntimeError, match="un-acquired"):
+        lock.release()
+    with lock:
+        def release() -> str:
+            try:
+                lock.release()
+            except RuntimeError as error:
+                return str(error)
+            return "released"
+
+        assert "un-acquired" in str(_in_thread(release))
+    assert lock.free == [True]
+
+
+def test_threads_that_wait_are_let_in_one_at_a_time() -> None:
+    lock = StepLock()
+    inside = 0
+    most = 0
+    total = 0
+
+    def work() -> None:
+        nonlocal inside, most, total
+        for _ in range(300):
+            with lock:
+                inside += 1
+                most = max(most, inside)
+                seen = total
+                threading.Event().wait(0)  # let another thread run, inside the lock
+                total = seen + 1
+                inside -= 1
+
+    threads = [threading.Thread(target=work) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(60)
+    assert not any(thread.is_alive() for thread in threads)
+    assert (most, total) == (1, 1200)
+    assert lock.free == [True] and lock.waiting == 0
+
+
+def test_a_change_from_another_thread_gets_in_while_the_loop_steps_flat_out() -> None:
+    # The loop steps until the other thread's change is applied (at most a bound far beyond
+    # what a hand-over needs): the change must get the lock while the loop still runs.
+    it = lrp.Interpreter("(var n := [0]) (machine m (state a (running [n = n + 0]))) (spawn m a)",
+                         clock=ManualClock())
+    stepping, done = threading.Event(), threading.Event()
+
+    def change() -> None:
+        stepping.wait(10)  # so that the changes come while the loop steps
+        for value in range(1, 21):
+            it.set_variable("n", value)
+        done.set()
+
+    other = threading.Thread(target=change)
+    tick = it.tick
+    other.start()
+    steps = 0
+    while steps < 2_000_000:
+        tick()
+        steps += 1
+        stepping.set()
+        if done.is_set():
+            break
+    else:
+        pytest.fail("the changes never got the lock while the loop stepped")
+    other.join(10)
+    assert it.variables()["n"] == 20
+    assert it._lock.free == [True] and it._lock.waiting == 0
+
+
+def test_a_query_from_inside_a_step_reads_the_live_run() -> None:
+    seen: list[list[str]] = []
+    box: list[lrp.Interpreter] = []
+    it = lrp.Interpreter("(machine m (state a (running [seen.append(box[0].active_states())]))) "
+                         "(spawn m a)", bindings={"seen": seen, "box": box},
+                         clock=ManualClock())
+    box.append(it)
+    it.tick()
+    it.step()
+    assert seen == [["m/a"], ["m/a"]]
+    assert it._lock.free == [True] and it._lock.depth == 0
+
+
+def test_a_step_inside_a_step_is_refused_and_the_lock_is_given_back() -> None:
+    errors: list[str] = []
+    box: list[lrp.Interpreter] = []
+
+    def attempt() -> None:
+        try:
+            box[0].tick()
+        except RuntimeError as error:
+            errors.append(str(error))
+
+    it = lrp.Interpreter("(machine m (state a (running [attempt()]))) (spawn m a)",
+                         bindings={"attempt": attempt}, clock=ManualClock())
+    box.append(it)
+    it.step()
+    assert errors and "cannot be called from inside a step" in errors[0]
+    assert it._lock.free == [True] and it._lock.depth == 0 and it._lock.owner == 0
+
+    def take_and_give() -> bool:
+        taken = it._lock.acquire(blocking=False)
+        it._lock.release()
+        return taken
+
+    assert _in_thread(take_and_give) is True
