@@ -302,7 +302,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             me = get_ident()  # the lock's holder, and the blocks' thread (for an interrupt)
             try:
                 free.pop()
-            except IndexError:
+            except IndexError:  # (only a wait in it can raise, KeyboardInterrupt)
                 lock.acquire_as(me)
             else:
                 lock.owner = me
@@ -359,7 +359,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             me = get_ident()
             try:
                 free.pop()
-            except IndexError:
+            except IndexError:  # (only a wait in it can raise, KeyboardInterrupt)
                 lock.acquire_as(me)
             else:
                 lock.owner = me
@@ -414,51 +414,55 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             while True:
                 if commands:
                     return
-                try:  # `tick()`, written out
+                try:
+                    free.pop()
+                except IndexError:  # held: by another thread, or by this one: `tick()`, below
+                    pass
+                else:
+                    # `tick()` with the token in hand, written out: the lock was free, so
+                    # no step, update or restart runs (each holds it while `_busy`)
                     try:
-                        free.pop()
-                    except IndexError:
-                        lock.acquire_as(me)
-                    else:
                         lock.owner = me
-                    try:
-                        if self._busy:
-                            self._claim("tick()")  # raises
-                        self._busy = True
-                        if triggers.cache:
-                            triggers.new_step()
-                        guard.thread = me
                         try:
-                            if times.frozen_at is None:
-                                generation = triggers.generation
-                                for root in self.roots:
-                                    plan = root.plan
-                                    if plan is None or plan.generation != generation:
-                                        plan = prepare(root)
-                                    plan.step(root)  # type: ignore[misc]  # prepared
-                            else:  # paused: one step period passes
-                                with times.stepping():
-                                    for root in tuple(self.roots):
-                                        self._process(root)
-                        finally:
-                            self.step_count += 1
-                            if breakpoints.hits:
-                                self._break()
-                            self._busy = False
-                            now = wall()
-                            if now >= self._view_due:
-                                self._build_view(now)
-                        if holdings.active:
-                            self._released()
-                    finally:
-                        if lock.depth:
-                            lock.depth -= 1
-                        else:
+                            self._busy = True
+                            if triggers.cache:
+                                triggers.new_step()
+                            guard.thread = me
+                            try:
+                                if times.frozen_at is None:
+                                    generation = triggers.generation
+                                    for root in self.roots:
+                                        plan = root.plan
+                                        if plan is None or plan.generation != generation:
+                                            plan = prepare(root)
+                                        plan.step(root)  # type: ignore[misc]  # prepared
+                                else:  # paused: one step period passes
+                                    with times.stepping():
+                                        for root in tuple(self.roots):
+                                            self._process(root)
+                            finally:
+                                self.step_count += 1
+                                if breakpoints.hits:
+                                    self._break()
+                                self._busy = False
+                                now = wall()
+                                if now >= self._view_due:
+                                    self._build_view(now)
+                            if holdings.active:
+                                self._released()
+                        finally:  # no `depth` to look at: the token was popped
                             lock.owner = 0
                             free.append(True)
                             if lock.waiting:
                                 lock.hand_over()
-                except BaseException:  # the step did not complete: not one the loop took
+                    except BaseException:  # the step did not complete: not one taken
+                        self.cut_short = True
+                        raise
+                    after_step(step_ms)
+                    continue
+                try:  # the long way: wait for the lock, or refuse a step inside a step
+                    tick()
+                except BaseException:
                     self.cut_short = True
                     raise
                 after_step(step_ms)

@@ -47,6 +47,16 @@ class StepLock:
         self._line: deque[int] = deque()  # the waiting threads, first come first
         self._handed = 0  # the waiting thread a release handed the token to
 
+    def take(self) -> bool:
+        """Pop the token if it is there (True): the lock is then held, `owner` to be set.
+        (Outside the ``except`` clause, what follows a failed pop raises no exception
+        "during the handling" of its IndexError.)"""
+        try:
+            self.free.pop()
+        except IndexError:
+            return False
+        return True
+
     def acquire(self, blocking: bool = True) -> bool:
         """Take the lock (again, by its holder); without `blocking`, False if another
         thread holds it."""
@@ -54,9 +64,7 @@ class StepLock:
         if self.owner == me:
             self.depth += 1
             return True
-        try:
-            self.free.pop()
-        except IndexError:
+        if not self.take():
             if not blocking:
                 return False
             self.wait_for(me)
@@ -69,9 +77,7 @@ class StepLock:
         if self.owner == me:
             self.depth += 1
             return
-        try:
-            self.free.pop()
-        except IndexError:
+        if not self.take():
             self.wait_for(me)
         self.owner = me
 
@@ -87,12 +93,8 @@ class StepLock:
                     if self._handed == me:
                         self._handed = 0
                         return
-                    if self._line[0] == me and self._handed == 0:
-                        try:
-                            self.free.pop()
-                            return
-                        except IndexError:
-                            pass
+                    if self._line[0] == me and self._handed == 0 and self.take():
+                        return
                     changed.wait(RECHECK_S)
             finally:
                 self._line.remove(me)
@@ -116,9 +118,7 @@ class StepLock:
         changed = self._changed
         with changed:
             if self._line and self._handed == 0:
-                try:
-                    self.free.pop()
-                except IndexError:
+                if not self.take():
                     return  # taken meanwhile: its holder's release hands it on
                 self._handed = self._line[0]
             changed.notify_all()
