@@ -149,3 +149,99 @@ def test_a_step_inside_a_step_is_refused_and_the_lock_is_given_back() -> None:
         return taken
 
     assert _in_thread(take_and_give) is True
+
+
+class _StruckList(list[bool]):
+    """The lock's token list, with a signal's exception armed to strike just after the next
+    pop that finds the token (as CPython delivers one at the end of the pop's call)."""
+
+    armed = False
+
+    def pop(self, *args: int) -> bool:  # type: ignore[override]
+        token = super().pop(*args)
+        if self.armed:
+            self.armed = False
+            raise KeyboardInterrupt("struck just after the pop")
+        return token
+
+
+@pytest.fixture
+def struck(monkeypatch: pytest.MonkeyPatch) -> type[StepLock]:
+    """Interpreters made now get a lock whose token list is a `_StruckList`."""
+    import lrp.runtime.interpreter as interpreter_module
+
+    class StruckLock(StepLock):
+        __slots__ = ()
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.free = _StruckList([True])
+
+    monkeypatch.setattr(interpreter_module, "StepLock", StruckLock)
+    return StruckLock
+
+
+def _is_free(lock: StepLock) -> bool:
+    return list(lock.free) == [True] and lock.owner == 0 and lock.depth == 0
+
+
+@pytest.mark.parametrize("way", ["tick", "step", "tick_until", "acquire", "with"])
+def test_a_signal_just_after_the_pop_leaves_the_lock_free(struck: type[StepLock],
+                                                         way: str) -> None:
+    # Without giving the token back, the next acquire by any thread waits for ever: a
+    # `lrp run --speed max` stopped by Ctrl-C or SIGTERM at that moment hung in its
+    # shutdown.
+    it = lrp.Interpreter("(var n := [0]) (machine m (state a (running [n = n + 1]))) "
+                         "(spawn m a)", clock=ManualClock())
+    it.tick()
+    lock = it._lock
+    assert isinstance(lock.free, _StruckList)
+    lock.free.armed = True
+    with pytest.raises(KeyboardInterrupt, match="just after the pop"):
+        if way == "tick":
+            it.tick()
+        elif way == "step":
+            it.step()
+        elif way == "tick_until":
+            it.tick_until([], lambda _ms: None, 10.0)
+        elif way == "acquire":
+            lock.acquire()
+        else:
+            with lock:
+                pytest.fail("the lock was entered")
+    assert _is_free(lock)
+    assert it.variables()["n"] == 1  # no step was taken
+
+    def take_and_give() -> bool:
+        taken = lock.acquire(blocking=False)
+        lock.release()
+        return taken
+
+    assert _in_thread(take_and_give) is True
+    it.tick()
+    assert it.variables()["n"] == 2
+
+
+def test_a_signal_in_a_hand_over_still_lets_the_waiting_thread_in(
+        struck: type[StepLock]) -> None:
+    lock = struck()
+    assert isinstance(lock.free, _StruckList)
+    lock.acquire()
+    entered = threading.Event()
+
+    def wait_then_enter() -> None:
+        with lock:
+            entered.set()
+
+    other = threading.Thread(target=wait_then_enter)
+    other.start()
+    while not lock.waiting:
+        threading.Event().wait(0.001)
+    # The release hands the token to the waiting thread: the pop that takes it for that
+    # thread is struck, in the releasing one.
+    lock.free.armed = True
+    with pytest.raises(KeyboardInterrupt):
+        lock.release()
+    other.join(10)
+    assert not other.is_alive() and entered.is_set()
+    assert _is_free(lock) and lock.waiting == 0

@@ -304,6 +304,9 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                 free.pop()
             except IndexError:  # (only a wait in it can raise, KeyboardInterrupt)
                 lock.acquire_as(me)
+            except BaseException:  # a signal struck just after the pop: not taken
+                lock.give_back()
+                raise
             else:
                 lock.owner = me
             try:
@@ -361,6 +364,9 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                 free.pop()
             except IndexError:  # (only a wait in it can raise, KeyboardInterrupt)
                 lock.acquire_as(me)
+            except BaseException:  # a signal struck just after the pop: not taken
+                lock.give_back()
+                raise
             else:
                 lock.owner = me
             try:
@@ -418,6 +424,9 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                     free.pop()
                 except IndexError:  # held: by another thread, or by this one: `tick()`, below
                     pass
+                except BaseException:  # a signal struck just after the pop: not taken
+                    lock.give_back()
+                    raise
                 else:
                     # `tick()` with the token in hand, written out: the lock was free, so
                     # no step, update or restart runs (each holds it while `_busy`)

@@ -11,10 +11,18 @@ per step. `tick()` and `step()` take it through those two calls written out (`fr
 The lock is free while its one token is in `free`. Whoever pops it holds the lock and writes
 its thread's id into `owner` (cleared before the token goes back); a holder that acquires it
 again counts in `depth`. A thread that finds no token waits in line (`acquire`); a release
-that sees someone waiting hands the token to the first in line rather than leaving it for
-whoever pops next, so a loop that steps as fast as it can (``lrp run --speed max``) cannot
-keep a change from another thread waiting for ever: the change gets the lock at the end of
-the step that runs, as it would with an RLock.
+that sees someone waiting takes the token again for the first in line and makes it the
+owner (`hand_over`), rather than leaving it for whoever pops next, so a loop that steps as
+fast as it can (``lrp run --speed max``) cannot keep a change from another thread waiting
+for ever: the change gets the lock at the end of the step that runs, as it would with an
+RLock.
+
+A signal (Ctrl-C, SIGTERM) or an asynchronous exception strikes where CPython checks for
+one, and the call that pops the token is such a place: its exception comes with the token
+already popped and no owner written. Every pop is therefore followed by `give_back` on any
+exception but the IndexError of an empty list, and the owner is written before the next
+such place. Once the owner is written, an exception leaves the lock held by that thread,
+which may take it again, as an RLock acquired just before an exception is.
 """
 
 from __future__ import annotations
@@ -32,12 +40,12 @@ RECHECK_S = 0.05
 class StepLock:
     """A reentrant lock; see the module. `acquire(blocking=False)` never waits."""
 
-    __slots__ = ("free", "owner", "depth", "waiting", "_changed", "_line", "_handed")
+    __slots__ = ("free", "owner", "depth", "waiting", "_changed", "_line")
 
     def __init__(self) -> None:
         #: The token, while no one holds the lock.
         self.free: list[bool] = [True]
-        #: The id of the thread that holds the lock (0: none, or the token is being handed).
+        #: The id of the thread that holds the lock (0: none).
         self.owner = 0
         #: How many more times the holder acquired it (each needs its release).
         self.depth = 0
@@ -45,17 +53,28 @@ class StepLock:
         self.waiting = 0
         self._changed = threading.Condition(threading.Lock())
         self._line: deque[int] = deque()  # the waiting threads, first come first
-        self._handed = 0  # the waiting thread a release handed the token to
 
-    def take(self) -> bool:
-        """Pop the token if it is there (True): the lock is then held, `owner` to be set.
-        (Outside the ``except`` clause, what follows a failed pop raises no exception
+    def take(self, me: int) -> bool:
+        """Pop the token if it is there and make `me` its owner (True); False if it is not
+        there. (Outside the ``except`` clause, what follows a failed pop raises no exception
         "during the handling" of its IndexError.)"""
         try:
             self.free.pop()
         except IndexError:
             return False
+        except BaseException:  # struck just after the pop (see the module): not taken
+            self.free.append(True)
+            raise
+        self.owner = me
         return True
+
+    def give_back(self) -> None:
+        """The token was popped but the lock not held (an exception struck at the pop, see
+        the module): put it back, and let in a thread that waits meanwhile."""
+        self.owner = 0
+        self.free.append(True)
+        if self.waiting:
+            self.hand_over()
 
     def acquire(self, blocking: bool = True) -> bool:
         """Take the lock (again, by its holder); without `blocking`, False if another
@@ -64,11 +83,10 @@ class StepLock:
         if self.owner == me:
             self.depth += 1
             return True
-        if not self.take():
+        if not self.take(me):
             if not blocking:
                 return False
             self.wait_for(me)
-        self.owner = me
         return True
 
     def acquire_as(self, me: int) -> None:
@@ -77,25 +95,29 @@ class StepLock:
         if self.owner == me:
             self.depth += 1
             return
-        if not self.take():
+        if not self.take(me):
             self.wait_for(me)
-        self.owner = me
 
     def wait_for(self, me: int) -> None:
-        """Wait in line until the token is handed to `me` or, first in line, `me` finds it
-        free. The caller then sets `owner`."""
+        """Wait in line until a release makes `me` the owner or, first in line, `me` finds
+        the token free and takes it."""
         changed = self._changed
         with changed:
             self.waiting += 1
             self._line.append(me)
             try:
                 while True:
-                    if self._handed == me:
-                        self._handed = 0
+                    if self.owner == me:  # handed over by a release
                         return
-                    if self._line[0] == me and self._handed == 0 and self.take():
+                    if self._line[0] == me and self.take(me):
                         return
                     changed.wait(RECHECK_S)
+            except BaseException:  # a signal while it waited: it does not get the lock
+                if self.owner == me:  # handed over as the exception struck: the next one's
+                    self.owner = 0
+                    self.free.append(True)
+                    changed.notify_all()
+                raise
             finally:
                 self._line.remove(me)
                 self.waiting -= 1
@@ -113,14 +135,13 @@ class StepLock:
             self.hand_over()
 
     def hand_over(self) -> None:
-        """After the token went back with threads waiting: hand it to the first in line
-        (unless someone took it meanwhile), and wake the line."""
+        """After the token went back with threads waiting: take it for the first in line,
+        as its owner (unless someone took it meanwhile), and wake the line."""
         changed = self._changed
         with changed:
-            if self._line and self._handed == 0:
-                if not self.take():
+            if self._line:
+                if not self.take(self._line[0]):
                     return  # taken meanwhile: its holder's release hands it on
-                self._handed = self._line[0]
             changed.notify_all()
 
     def __enter__(self) -> bool:
