@@ -286,8 +286,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             Callable[[list[Record | Notification] | None], StepRecord | None],
             Callable[[], None], Callable[[Sized, Callable[[float], object], float], None]]:
         """`_take_step(records)`: `step()`, collecting the step's records into `records` (a
-        StepRecord of them is returned), or none of that when it is None; `tick()`, the
-        same step written out for None; and `tick_until`, ticks in a loop. Closures over
+        StepRecord of them is returned), or none of that when it is None; `tick()`, that
+        step for None; and `tick_until`, ticks in a loop, the step written out in it. Closures over
         the parts of the run that never change, made once: a step reads each of them
         without an attribute lookup."""
         lock, notices, triggers = self._lock, self._notices, self._triggers
@@ -358,54 +358,9 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                         lock.hand_over()
 
         def tick() -> None:
-            """`take_step(None)`, written out (the step of `lrp run`'s loop)."""
-            me = get_ident()
-            try:
-                free.pop()
-            except IndexError:  # (only a wait in it can raise, KeyboardInterrupt)
-                lock.acquire_as(me)
-            except BaseException:  # a signal struck just after the pop: not taken
-                lock.give_back()
-                raise
-            else:
-                lock.owner = me
-            try:
-                if self._busy:
-                    self._claim("tick()")  # raises
-                self._busy = True
-                if triggers.cache:
-                    triggers.new_step()
-                guard.thread = me  # the blocks' (for an interrupt)
-                try:
-                    if times.frozen_at is None:
-                        generation = triggers.generation
-                        for root in self.roots:
-                            plan = root.plan
-                            if plan is None or plan.generation != generation:
-                                plan = prepare(root)
-                            plan.step(root)  # type: ignore[misc]  # prepared
-                    else:  # paused: one step period passes
-                        with times.stepping():
-                            for root in tuple(self.roots):
-                                self._process(root)
-                finally:
-                    self.step_count += 1
-                    if breakpoints.hits:
-                        self._break()
-                    self._busy = False
-                    now = wall()  # `_publish(every_s=VIEW_EVERY_S)`: a step is a change
-                    if now >= self._view_due:
-                        self._build_view(now)
-                if holdings.active:
-                    self._released()
-            finally:
-                if lock.depth:
-                    lock.depth -= 1
-                else:
-                    lock.owner = 0
-                    free.append(True)
-                    if lock.waiting:
-                        lock.hand_over()
+            """`take_step(None)`: the step of a paced loop (`lrp run`'s runner, `run()`),
+            which waits between steps; the free loop's is written out in `tick_until`."""
+            take_step(None)
 
         def tick_until(commands: Sized, after_step: Callable[[float], object],
                        step_ms: float) -> None:
