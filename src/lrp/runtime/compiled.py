@@ -797,11 +797,10 @@ def _moved(code: CodeType, moves: dict[int, tuple[int, list[Segment]]],
 _NOWHERE = bytes([0xFF])  # a location table entry: 8 code units without a position
 
 
-def _encode(table: bytearray, runs: list[tuple[Position | None, int]], line: int) -> int:
+def _encode(table: bytearray, runs: list[tuple[Position | None, int]], line: int) -> None:
     """Append to `table` (CPython 3.11's `co_linetable`, Objects/locations.md) the entries
     giving each code unit its position (`runs`: a position, or None for no location, and
-    how many consecutive code units have it), from `line`, the line of the entry before;
-    returns the last line given."""
+    how many consecutive code units have it), from `line`, the line of the entry before."""
     for position, count in runs:
         if position is None:  # 15: no location, 8 code units at most an entry
             table += _NOWHERE * (count // 8)
@@ -822,7 +821,6 @@ def _encode(table: bytearray, runs: list[tuple[Position | None, int]], line: int
                 _varint(table, column + 1)
                 _varint(table, end_column + 1)
             line = start
-    return line
 
 
 def _varint(table: bytearray, value: int) -> None:
