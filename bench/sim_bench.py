@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -270,9 +271,7 @@ def split_lines(rounds: list[tuple[float, float, float]], sim_steps: float,
     width = max(len(name) for name, _, _ in parts)
     for name, values, what in parts:
         values = sorted(us(value) for value in values)
-        middle = len(values) // 2
-        median = values[middle] if len(values) % 2 else (values[middle - 1] +
-                                                         values[middle]) / 2
+        median = statistics.median(values)
         lines.append(f"      {name:<{width}}  {median:5.1f} µs ({values[0]:.1f} to "
                      f"{values[-1]:.1f}): {what}")
     return lines
