@@ -52,6 +52,11 @@ from .view import RunView, build_view
 #: After a step the view is rebuilt only when the last one is this old (s): at 1 kHz,
 #: 200 views a second, not 1000; `view()` between steps is always exact.
 VIEW_EVERY_S = 0.005
+#: The loop of ticks (`tick_until`) reads the wall clock not after every step but every so
+#: many steps: as many as took about VIEW_EVERY_S / LOOK_PARTS the last time (`_look`), and
+#: never more than `LOOK_EVERY_MAX` steps apart.
+LOOK_PARTS = 4
+LOOK_EVERY_MAX = 512
 
 
 class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
@@ -120,12 +125,21 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                                    self._process)
         self.roots: list[Instance] = []
         self._holdings = Holdings()
+        # What `tick_until` looks at only now and then, not after every step: at the end of
+        # step `_attend_at` (`_attend`). Anything that needs a look sooner lowers it (to 0:
+        # after the step that runs), having first changed what the look will find.
+        self._attend_at = 0
+        self._breaking = False  # breakpoints are set: their hits are looked at every step
+        self._wall = _time.perf_counter  # the clock of the views' cadence
+        self._look_at = 0  # the step after which `tick_until` next reads the clock
+        self._look_every = 1  # how many steps apart it reads it (`_look`)
+        self._looked = (0, -math.inf)  # the step count and the clock at the last read
         self.breakpoints = Breakpoints(lambda: self.program)
         # what `step()` does, `tick()` itself (an attribute: no method call on the way), and
         # the runner's loop of ticks (`tick_until`)
         self._take_step, self.tick, self.tick_until = (  # type: ignore[method-assign]
             self._stepper())  # type: ignore[assignment]
-        self.breakpoints.attach(self._notices.subscribe)  # heard while there are some
+        self.breakpoints.attach(self._watch_breakpoints)  # heard while there are some
         for spec in breakpoints:  # before the start too: a start state can be hit
             self.breakpoints.add(spec)
         for subscriber in subscribers:  # before the start, so they see its records too
@@ -214,7 +228,22 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         `lrp.runtime.holdings` says how deep it looks, not into `opaque` types). Returns a
         function that stops it."""
         with self._lock:
-            return self._holdings.listen(types, listener, self._scopes(), opaque)
+            stop = self._holdings.listen(types, listener, self._scopes(), opaque)
+            self._attend_at = 0  # `tick_until` looks at the holdings after every step now
+            return stop
+
+    def _watch_breakpoints(self, observe: Observer) -> Callable[[], None]:
+        """`Breakpoints.attach`'s subscribe (called, from any thread, while breakpoints are
+        set): subscribe `observe`, and have `tick_until` look for hits after every step."""
+        unsubscribe = self._notices.subscribe(observe)
+        self._breaking = True
+        self._attend_at = 0  # after `_breaking`: a look that reads it first looks again
+
+        def stop() -> None:
+            unsubscribe()
+            self._breaking = False
+
+        return stop
 
     def _scopes(self) -> list[dict[str, Any]]:
         return [self._globals, *(i.variables for i in self.instances())]
@@ -369,9 +398,15 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             read once (the runner's free loop, ``lrp run --speed max``, so each line
             counts). A `while True` with a test inside: CPython 3.11 specialises a
             function entered once only through its unconditional backward jump. A step
-            that raises ends the loop, `cut_short` set (the loop took one step less)."""
+            that raises ends the loop, `cut_short` set (the loop took one step less).
+
+            What `tick()` looks at after every step (breakpoint hits, the holdings, the
+            wall clock of the views' cadence) is looked at here only at the end of step
+            `_attend_at` (`_attend`): every step while breakpoints are set or the holdings
+            watched, else every so many steps for the clock (`_look`)."""
             me = get_ident()
             self.cut_short = False
+            self._attend_at = 0  # a look after the first step (a loop cut short left any)
             while True:
                 if commands:
                     return
@@ -387,6 +422,7 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                     # no step, update or restart runs (each holds it while `_busy`)
                     try:
                         lock.owner = me
+                        released = False
                         try:
                             self._busy = True
                             if triggers.cache:
@@ -405,14 +441,12 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                                         for root in tuple(self.roots):
                                             self._process(root)
                             finally:
-                                self.step_count += 1
-                                if breakpoints.hits:
-                                    self._break()
+                                count = self.step_count + 1
+                                self.step_count = count
+                                if count >= self._attend_at:
+                                    released = self._attend(count)  # hits, the view
                                 self._busy = False
-                                now = wall()
-                                if now >= self._view_due:
-                                    self._build_view(now)
-                            if holdings.active:
+                            if released:  # the holdings are watched
                                 self._released()
                         finally:  # no `depth` to look at: the token was popped
                             lock.owner = 0
@@ -432,6 +466,57 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                 after_step(step_ms)
 
         return take_step, tick, tick_until
+
+    def _attend(self, count: int) -> bool:
+        """`tick_until`'s look, at the end of step `count` (the lock held, `_busy`, which it
+        ends): pause on breakpoint hits, read the clock when due (`_look`), say when to look next:
+        after the next step while breakpoints are set or the holdings watched (then True:
+        look at them once the step has completed). The next look is written before what
+        brings it nearer is read: a change on another thread (`_watch_breakpoints`) writes
+        in the other order, so neither misses the other."""
+        try:
+            if self.breakpoints.hits:
+                self._break()
+        finally:
+            self._busy = False  # (the view, below, may take a while: a signal in it too)
+        if count >= self._look_at:
+            self._look(count)
+        self._attend_at = self._look_at
+        watched = self._holdings.active
+        if watched or self._breaking:
+            self._attend_at = count + 1
+        return watched
+
+    def _look(self, count: int) -> None:
+        """Read the wall clock after step `count`: build the view when it is due (every
+        `VIEW_EVERY_S`), and read the clock again after as many steps as took about a
+        `LOOK_PARTS`th of that since the last read (at most twice as many as this time,
+        and no more than it takes to the view's next due time; a step slower than that:
+        after the next one). A reader that finds the view older than
+        `VIEW_EVERY_S` while steps run (`_stale`) has the next step's end read it."""
+        now = self._wall()
+        if now >= self._view_due:
+            self._build_view(now)
+        looked_step, looked_at = self._looked
+        every = self._look_every
+        took = now - looked_at
+        if took > 0.0:
+            step_s = took / (count - looked_step)
+            every = min(int(VIEW_EVERY_S / (LOOK_PARTS * step_s)), 2 * every,
+                        int((self._view_due - now) / step_s) + 1)  # none long past due
+        else:  # the same reading (a coarse clock), or the first
+            every *= 2
+        every = self._look_every = max(1, min(every, LOOK_EVERY_MAX))
+        self._looked = (count, now)
+        self._look_at = count + every
+
+    def _stale(self) -> None:
+        """A reader on another thread got the published view, not one made for it: if that
+        is older than `VIEW_EVERY_S` (the steps got slower since `tick_until` last read the
+        clock), the end of the step that runs reads the clock and publishes a new one."""
+        if self._wall() - self._built_at >= VIEW_EVERY_S:
+            self._look_at = 0
+            self._attend_at = 0
 
     def _process(self, instance: Instance) -> None:
         plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid
@@ -521,19 +606,23 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         an immutable value, returned at once from any thread. While a step runs on another
         thread it is the view published before it (at most a few ms older than the last
         step's end); between steps it is exact."""
-        if self._view_changes != self._changes + self.step_count and \
-                self._lock.acquire(blocking=False):
-            try:
-                self._build_view(_time.perf_counter())
-            finally:
-                self._lock.release()
+        if self._view_changes != self._changes + self.step_count:
+            if self._lock.acquire(blocking=False):
+                try:
+                    self._build_view(_time.perf_counter())
+                finally:
+                    self._lock.release()
+            else:
+                self._stale()
         view = self._view
         assert view is not None
         return view
 
     def last_view(self) -> RunView:
         """The view last published, without building a newer one (for a loop that reads
-        it after every step)."""
+        it after every step); one older than `VIEW_EVERY_S` while steps run has the end of
+        the step that runs publish a new one."""
+        self._stale()
         view = self._view
         assert view is not None
         return view
