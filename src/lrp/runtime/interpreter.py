@@ -355,7 +355,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                             plan = root.plan
                             if plan is None or plan.generation != generation:
                                 plan = prepare(root)
-                            plan.step(root)  # type: ignore[misc]  # prepared
+                            run = plan.step  # (a slot: read, then called; see `_process`)
+                            run(root)  # type: ignore[misc]  # prepared
                     else:  # paused: one step period passes
                         with times.stepping():
                             for root in tuple(self.roots):
@@ -435,7 +436,8 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                                         plan = root.plan
                                         if plan is None or plan.generation != generation:
                                             plan = prepare(root)
-                                        plan.step(root)  # type: ignore[misc]  # prepared
+                                        run = plan.step  # (see `_process`)
+                                        run(root)  # type: ignore[misc]  # prepared
                                 else:  # paused: one step period passes
                                     with times.stepping():
                                         for root in tuple(self.roots):
@@ -522,7 +524,11 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
         plan = instance.plan  # its state's, with its compiled step (compiled.py), if valid
         if plan is None or plan.generation != self._triggers.generation:
             plan = self._steps.prepare(instance)
-        plan.step(instance)  # type: ignore[misc]  # prepared
+        # `step` is a slot holding a function, not a method: `plan.step(...)` would be a
+        # method load, which CPython 3.11 cannot specialise for a slot (its generic path,
+        # a type lookup and the slot's descriptor, each time); an attribute read can be
+        run = plan.step
+        run(instance)  # type: ignore[misc]  # prepared
 
     # -- running continuously ------------------------------------------------------------
 
