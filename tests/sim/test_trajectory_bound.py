@@ -130,6 +130,37 @@ def test_settling_in_chunks_keeps_what_keeping_one_by_one_keeps(count, limit, ma
     assert trajectory.distance_mm == reference.distance  # the same sum, in the same order
 
 
+@settings(max_examples=150, deadline=None)
+@given(count=st.integers(0, 3000), limit=st.none() | st.integers(1, 40),
+       max_samples=st.none() | st.integers(2, 50),
+       relabels=st.lists(st.integers(0, 3000), max_size=8),
+       reads=st.lists(st.integers(0, 3000), max_size=4))
+def test_samples_taken_as_floats_carry_the_label_set_last(count, limit, max_samples, relabels,
+                                                          reads):
+    # What the simulation does: `take` four floats a substep, `relabel` now and then (a label
+    # holds from then on, also across a settle), `settle` every `CHUNK`: the same samples, with
+    # the same labels, as keeping `Sample`s one by one.
+    trajectory = Trajectory(Sample(0.0, 0.0, 0.0, 0.0), limit=limit, max_samples=max_samples,
+                            measure=False)
+    reference = _OneByOne(Sample(0.0, 0.0, 0.0, 0.0), limit, max_samples)
+    label = None
+    for step in range(1, count + 1):
+        if step in relabels:
+            label = f"state {step}"
+            trajectory.relabel(label)
+            trajectory.relabel(label)  # (again: nothing changes)
+        sample = Sample(step * 10.0, float(step % 7), float(step % 3) * 0.5, step * 0.25, label)
+        trajectory.take(sample[:4])
+        if step % CHUNK == 0:
+            trajectory.settle()
+        reference.record(sample)
+        assert trajectory.latest() == reference.last
+        if step in reads:
+            assert trajectory.samples() == reference.kept()
+    assert trajectory.samples() == reference.kept()
+    assert trajectory.latest() == reference.last
+
+
 def _measured(samples: tuple[Sample, ...]) -> float:
     """The distance a measuring `Trajectory` sums over `samples` (the reference)."""
     trajectory = Trajectory(samples[0], max_samples=None)

@@ -104,7 +104,7 @@ class Simulation:
 
     `world` is a `World`, a built-in world name or a TOML path. `dt_ms` is the physics
     substep (substeps are aligned to multiples of it, so how the caller splits time does not
-    matter); a trajectory sample is recorded at the end of each (about 190 bytes: 68 MB an
+    matter); a trajectory sample is recorded at the end of each (about 125 bytes: 44 MB an
     hour at 10 ms), and at most `trajectory_max_samples` are kept, by thinning the whole
     run evenly (None keeps every one; see `lrp.sim.trajectory`); `trajectory_limit` keeps
     only that many of the latest instead. `noise` turns on sensor noise, drawn from a
@@ -191,7 +191,7 @@ class Simulation:
         now = self._now
         pressed = self._pressed
         # What every substep calls, bound once.
-        take_sample, settle = self._trajectory.append, self._trajectory.settle
+        take_sample, settle = self._trajectory.take, self._trajectory.settle
         latest_sample = self._trajectory.latest
         constrain, refresh_bumper = self._constrain, self._refresh_bumper
         # The pose, as plain floats (`pose` makes the `Pose`): it changes every substep.
@@ -201,7 +201,6 @@ class Simulation:
         # as with an int count (exact below 2**53), without an int-float product.
         tick = 0.0
         settle_at = float(CHUNK)  # the substep count at which the waiting samples settle
-        label: str | None = None
         # How far (mm) the axle centre may still move before an obstacle could be touched
         # (conservative advancement): a piece of motion that moves it less needs no geometry.
         # Set whenever the obstacles are looked at (`_note_contact`); 0 means "look at once".
@@ -324,7 +323,7 @@ class Simulation:
                         walked = hypot(x - sample_x, y - sample_y)
                     distance += walked
                     walked = 0.0
-                take_sample((boundary, x, y, theta, label))
+                take_sample((boundary, x, y, theta))  # (labelled by `Trajectory.relabel`)
                 if tick == settle_at:
                     settle()
                     settle_at += CHUNK
@@ -351,10 +350,6 @@ class Simulation:
             nonlocal free, version
             free = new_free
             version += 1.0
-
-        def set_label(new_label: str | None) -> None:
-            nonlocal label
-            label = new_label
 
         def travelled() -> float:
             return distance
@@ -482,7 +477,6 @@ class Simulation:
         self._state = state
         self._place = place
         self._contacted = contacted
-        self._set_label = set_label
         self._travelled = travelled
 
     @property
@@ -600,7 +594,7 @@ class Simulation:
     def set_label(self, label: str | None) -> None:
         """Label the trajectory samples recorded from now on (e.g. the active state's name)."""
         self._label = label
-        self._set_label(label)
+        self._trajectory.relabel(label)
 
     def trajectory(self) -> tuple[Sample, ...]:
         """The samples so far: the start, then one at the end of every physics substep, or

@@ -1,37 +1,37 @@
 """The robot's trajectory as a simulation records it: bounded by default, whole-run when asked.
 
-A sample is taken at the end of every physics substep (about 190 bytes each as a `Sample`:
-100 substeps a second make 68 MB an hour). By default at most `DEFAULT_MAX_SAMPLES` are kept:
-when that many have been recorded, every other one is dropped and from then on only every
-second substep is sampled (then every fourth, ...), so the trajectory always covers the whole
-run, at the finest spacing that fits. `max_samples=None` keeps every sample (a bounded run that
-is plotted); `limit` keeps only the latest samples instead (a ring buffer). The distance
-travelled is summed over every sample taken, so it does not depend on what is kept (a
-`Simulation` sums it itself as it takes the samples, the same sum: its trajectory does not
-measure).
+A sample is taken at the end of every physics substep. By default at most
+`DEFAULT_MAX_SAMPLES` are kept: when that many have been recorded, every other one is dropped
+and from then on only every second substep is sampled (then every fourth, ...), so the
+trajectory always covers the whole run, at the finest spacing that fits.
+`max_samples=None` keeps every sample (a bounded run that is plotted); `limit` keeps only the
+latest samples instead (a ring buffer). The distance travelled is summed over every sample
+taken, so it does not depend on what is kept (a `Simulation` sums it itself as it takes the
+samples, the same sum: its trajectory does not measure).
 
-Taking a sample is cheap on purpose (the simulation calls `append` with a plain tuple every
-substep): the thinning and the distance are worked out later, on a chunk of samples at a time
-(at most `CHUNK` waiting), with the same result as sample by sample.
+Taking a sample is cheap on purpose, since the simulation takes one every substep: `take`
+adds its four floats ``(t_ms, x, y, theta)`` to a flat list of floats (the list's own
+``extend``), and its label is the one set last (`relabel`, which notes where the label
+changed). No object is kept per sample, only the floats (about 130 bytes a kept sample, in
+flat lists of floats and a list of labels): the garbage collector has nothing new to track.
+The thinning and the distance are worked out later, on a chunk of samples at a time (at most
+`CHUNK` waiting), with the same result as sample by sample.
 """
 
 from __future__ import annotations
 
-import itertools
 from collections import deque
 from collections.abc import Callable
-from itertools import accumulate
+from itertools import accumulate, repeat
 from math import hypot
-from operator import add, itemgetter, sub
+from operator import add, sub
 from typing import NamedTuple
 
-DEFAULT_MAX_SAMPLES = 100_000  # about 19 MB
+DEFAULT_MAX_SAMPLES = 100_000  # about 12 MB
 
 #: Samples taken but not yet thinned, at most (a power of two: the simulation tests the
-#: substep count against `CHUNK - 1`).
+#: substep count against it).
 CHUNK = 1024
-
-_X, _Y = itemgetter(1), itemgetter(2)
 
 #: A sample as it is taken: ``(t_ms, x, y, theta, label)``, a `Sample` without its class.
 RawSample = tuple[float, float, float, float, "str | None"]
@@ -51,8 +51,9 @@ class Trajectory:
     """Samples of one run: the start, then one every `stride` substeps (see the module);
     with `measure` off, `settle` only thins and the caller sums the distance."""
 
-    #: Take one sample (a `RawSample`); call `settle` at least every `CHUNK` samples.
-    append: Callable[[RawSample], None]
+    #: Take one sample, ``(t_ms, x, y, theta)`` (its label is the one `relabel` set last):
+    #: the waiting floats' own ``extend``. Call `settle` at least every `CHUNK` samples.
+    take: Callable[[tuple[float, float, float, float]], None]
 
     def __init__(self, start: Sample, *, limit: int | None = None,
                  max_samples: int | None = DEFAULT_MAX_SAMPLES, measure: bool = True) -> None:
@@ -60,65 +61,138 @@ class Trajectory:
             raise ValueError(f"trajectory_limit must be at least 1, got {limit!r}")
         if max_samples is not None and max_samples < 2:
             raise ValueError(f"trajectory_max_samples must be at least 2, got {max_samples!r}")
-        first: RawSample = (start.t_ms, start.x, start.y, start.theta, start.label)
-        self._samples: deque[RawSample] = deque([first], limit)
+        # The kept samples: their floats, four a sample (t_ms, x, y, theta) in one flat list,
+        # and their labels. With a `limit`, up to twice as many are held (the oldest are
+        # dropped in bulk, not a few every chunk); only the latest `limit` count.
+        self._kept: list[float] = [start.t_ms, start.x, start.y, start.theta]
+        self._kept_labels: list[str | None] = [start.label]
         self._limit = limit
         self.max_samples = max_samples
         self.stride = 1  # substeps per kept sample
         self._skipped = 0  # samples taken since the last one kept
-        self._last = first  # the latest sample settled
+        self._last: RawSample = (start.t_ms, start.x, start.y, start.theta, start.label)
+        self._last_kept = True  # whether the latest sample settled ends the kept ones
         self._distance = 0.0
         self._measure = measure  # whether `settle` sums the distance (`distance_mm`)
-        self._waiting: list[RawSample] = []
-        self.append = self._waiting.append
+        # The samples taken since the last `settle`: their floats, four a sample, the label
+        # of the first of them and where the label changed since: (sample index, label).
+        self._waiting: list[float] = []
+        self._first_label: str | None = None
+        self._relabelled: list[tuple[int, str | None]] = []
+        self._label: str | None = None  # the label of the samples taken from now on
+        self.take = self._waiting.extend
+
+    def relabel(self, label: str | None) -> None:
+        """Label the samples taken from now on."""
+        if label is not self._label:
+            self._relabelled.append((len(self._waiting) >> 2, label))
+            self._label = label
 
     def record(self, t_ms: float, x: float, y: float, theta: float,
                label: str | None = None) -> None:
-        """Take the sample at the end of a substep (`append`, on separate values)."""
-        self._waiting.append((t_ms, x, y, theta, label))
-        if len(self._waiting) >= CHUNK:
+        """Take the sample at the end of a substep, with its label; settles every `CHUNK`."""
+        if label is not self._label:
+            self.relabel(label)
+        self._waiting.extend((t_ms, x, y, theta))
+        if len(self._waiting) >= 4 * CHUNK:
             self.settle()
+
+    def append(self, sample: RawSample) -> None:
+        """Take one sample given as a `RawSample` (`record`)."""
+        self.record(*sample)
 
     def latest(self) -> RawSample:
         """The latest sample taken (the start before any)."""
         waiting = self._waiting
-        return waiting[-1] if waiting else self._last
+        if not waiting:
+            return self._last
+        count, label = len(waiting) >> 2, self._first_label
+        for at, new_label in self._relabelled:
+            if at >= count:
+                break
+            label = new_label
+        return (*waiting[-4:], label)  # type: ignore[return-value]
+
+    def _labels(self, count: int) -> list[str | None]:
+        """The labels of the first `count` samples waiting."""
+        labels: list[str | None] = []
+        label, start = self._first_label, 0
+        for at, new_label in self._relabelled:
+            if at >= count:
+                break
+            labels.extend(repeat(label, at - start))
+            label, start = new_label, at
+        labels.extend(repeat(label, count - start))
+        return labels
 
     def settle(self) -> None:
         """Thin the samples taken since the last call and add up their distance."""
         waiting = self._waiting
         if not waiting:
+            if self._relabelled:
+                self._first_label = self._label
+                self._relabelled.clear()
             return
+        count = len(waiting) >> 2
+        labels = self._labels(count)
         if self._measure:
             # The distance: hypot(x - last_x, y - last_y) of each sample, added in order
             # (the same sum as sample by sample), by C-level iterators, not a Python loop.
-            xs = list(map(_X, waiting))
-            ys = list(map(_Y, waiting))
+            xs = waiting[1::4]
+            ys = waiting[2::4]
             last = self._last
             steps = map(hypot, map(sub, xs, [last[1], *xs]), map(sub, ys, [last[2], *ys]))
             self._distance = deque(accumulate(steps, add, initial=self._distance), 1)[0]
-        self._last = waiting[-1]
-        self._keep(waiting)
+        self._last = (*waiting[-4:], labels[-1])  # type: ignore[assignment]
+        self._keep(waiting, labels)
         waiting.clear()
+        self._first_label = self._label
+        self._relabelled.clear()
 
-    def _keep(self, taken: list[RawSample]) -> None:
-        """Keep every `stride`-th of `taken` (counting on from the last one kept), halving
-        the kept ones and doubling the stride whenever `max_samples` are kept: what keeping
-        them one by one does, a slice at a time."""
-        kept, maximum = self._samples, self.max_samples
+    def _keep(self, taken: list[float], labels: list[str | None]) -> None:
+        """Keep every `stride`-th of the samples `taken` (their floats, four a sample, and
+        their `labels`), counting on from the last one kept, halving the kept ones and
+        doubling the stride whenever `max_samples` are kept: what keeping them one by one
+        does, a slice at a time."""
+        kept, kept_labels, maximum, limit = self._kept, self._kept_labels, self.max_samples, \
+            self._limit
+        count = len(labels)
         position = self.stride - 1 - self._skipped  # index in `taken` of the next to keep
         last_kept = -1 - self._skipped  # index of the last one kept (before `taken`: < 0)
-        while position < len(taken):
+        while position < count:
             stride = self.stride
-            room = len(taken) if maximum is None else maximum - len(kept)  # >= 1
-            chosen = taken[position:position + room * stride:stride]
-            kept.extend(chosen)
+            size = len(kept_labels) if limit is None else min(len(kept_labels), limit)
+            room = count if maximum is None else maximum - size  # >= 1
+            end = min(position + room * stride, count)
+            chosen = labels[position:end:stride]
+            if stride == 1:
+                kept += taken[4 * position:4 * end]
+            else:
+                floats = [0.0] * (4 * len(chosen))
+                for column in range(4):
+                    floats[column::4] = taken[4 * position + column:4 * end:4 * stride]
+                kept += floats
+            kept_labels += chosen
+            self._last_kept = True
             last_kept = position + (len(chosen) - 1) * stride
-            if maximum is not None and len(kept) >= maximum:
-                kept = self._samples = deque(itertools.islice(kept, 0, None, 2), self._limit)
+            if limit is not None and len(kept_labels) >= 2 * limit:  # drop the oldest
+                del kept[:4 * (len(kept_labels) - limit)]
+                del kept_labels[:len(kept_labels) - limit]
+            size += len(chosen)
+            if limit is not None and size > limit:
+                size = limit
+            if maximum is not None and size >= maximum:  # (so no more are held than count)
+                self._last_kept = len(kept_labels) % 2 == 1  # (is its index even?)
+                halved = [0.0] * (4 * ((len(kept_labels) + 1) // 2))
+                for column in range(4):
+                    halved[column::4] = kept[column::8]
+                kept = self._kept = halved
+                kept_labels = self._kept_labels = kept_labels[::2]
                 self.stride *= 2
             position = last_kept + self.stride
-        self._skipped = len(taken) - 1 - last_kept
+        self._skipped = count - 1 - last_kept
+        if self._skipped:
+            self._last_kept = False
 
     @property
     def distance_mm(self) -> float:
@@ -132,8 +206,10 @@ class Trajectory:
     def samples(self) -> tuple[Sample, ...]:
         """The kept samples, ending with the latest one taken (even if it was not kept)."""
         self.settle()
-        make = Sample._make
-        samples = [make(sample) for sample in self._samples]
-        if self._samples[-1] is not self._last:
-            samples.append(make(self._last))
+        kept, labels = self._kept, self._kept_labels
+        if self._limit is not None and len(labels) > self._limit:
+            kept, labels = kept[-4 * self._limit:], labels[-self._limit:]
+        samples = list(map(Sample, kept[0::4], kept[1::4], kept[2::4], kept[3::4], labels))
+        if not self._last_kept:
+            samples.append(Sample._make(self._last))
         return tuple(samples)
