@@ -188,6 +188,9 @@ def reading_table(width: float, white: float, dark: float, radius: float) -> Rea
 #: widths and the index of its corner in them.
 Cell = tuple[float, float, float, float, float, float, "array[float]", int]
 
+#: A tile of the map: its nodes' edge distances and stroke widths, row by row.
+Tile = tuple["array[float]", "array[float]"]
+
 
 class FloorMap:
     """Brightness (0..255, before rounding) of the floor as seen through the light sensor's spot.
@@ -222,7 +225,7 @@ class FloorMap:
         self._last_column, self._last_row = self._columns - 1, self._rows - 1
         # Per tile key: its edge-distance and line-width nodes, row after row (`array` rather
         # than numpy: indexing one is several times cheaper than ndarray.item).
-        self._tiles: dict[int, tuple[array[float], array[float]]] = {}
+        self._tiles: dict[int, Tile] = {}
         self._tables: dict[float, ReadingTable] | None = None
         self._compute(world)
         self.brightness = self.reader()
@@ -311,6 +314,13 @@ class FloorMap:
             return None
 
         return find
+
+    def cell_lookup(self) -> tuple[Callable[[int], Tile | None], int, float, float]:
+        """What `cell_finder`'s ``find`` looks cells up with, for a reader that writes the
+        lookup out (the simulation's light sensor): the tiles' ``get`` (by ``(row >>
+        _TILE_BITS) * stride + (column >> _TILE_BITS)``), the stride, and the last column and
+        row (as floats) below which a grid position is inside the arena."""
+        return (self._tiles.get, self._stride, float(self._last_column), float(self._last_row))
 
     @property
     def scale(self) -> float:

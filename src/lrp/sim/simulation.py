@@ -20,7 +20,15 @@ from typing import Any, cast
 import numpy as np
 
 from .devices import sim_bindings
-from .floor import _TILE_NODES, ReadingTable, floor_map, light_at, reading_of
+from .floor import (
+    _TILE_BITS,
+    _TILE_MASK,
+    _TILE_NODES,
+    ReadingTable,
+    floor_map,
+    light_at,
+    reading_of,
+)
 from .obstacles import Contact, obstacle_map
 from .robot import TRAVEL_EPSILON, Drive, Wheel
 from .trajectory import CHUNK, DEFAULT_MAX_SAMPLES, Sample, Trajectory
@@ -372,7 +380,8 @@ class Simulation:
         # corners hold one width keeps that width's table; noisy readings are the formula's.
         offset = self._light_offset
         floor_map_ = self._floor
-        find_cell, scale = floor_map_.cell_finder(), floor_map_.scale
+        scale = floor_map_.scale
+        tiles_get, stride, last_column, last_row = floor_map_.cell_lookup()
         tables = floor_map_.reading_tables()
         white, radius = floor_map_.white, floor_map_.spot_radius
         contrast = floor_map_.dark - white
@@ -414,14 +423,25 @@ class Simulation:
                 if fu >= 0.0 and fu < 1.0 and fv >= 0.0 and fv < 1.0:  # the last cell again
                     gu = 1.0 - fu
                     edge = (e00 * gu + e01 * fu) * (1.0 - fv) + (e10 * gu + e11 * fu) * fv
-                else:
-                    found = find_cell(u, v)
-                    if found is None:
+                else:  # the floor map's cell lookup (`FloorMap.cell_finder`, written out)
+                    tile = None
+                    if u >= 0.0 and u < last_column and v >= 0.0 and v < last_row:
+                        column = floor(u)
+                        row = floor(v)
+                        tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
+                    if tile is None:
                         edge = radius  # white
                     else:
-                        cell_u, cell_v, e00, e01, e10, e11, widths, corner = found
-                        width = widths[corner]
+                        edges, widths = tile
+                        corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
                         above = corner + _TILE_NODES
+                        cell_u = float(column)  # (cheaper than column + 0.0: an int's
+                        cell_v = float(row)  # add of a float is the generic add's last try)
+                        e00 = edges[corner]
+                        e01 = edges[corner + 1]
+                        e10 = edges[above]
+                        e11 = edges[above + 1]
+                        width = widths[corner]
                         if width == widths[corner + 1] and width == widths[above] and \
                                 width == widths[above + 1]:
                             cell_table = tables[width]
