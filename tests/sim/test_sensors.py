@@ -336,3 +336,33 @@ def test_a_map_of_another_resolution_reads_by_division_and_has_no_scale() -> Non
     assert floor.brightness(1500.0, 700.0) == world.white
     with pytest.raises(ValueError, match="power-of-two"):
         _ = floor.scale
+
+
+def test_each_cell_codes_its_width_exactly_when_its_four_corners_hold_one() -> None:
+    # The light sensor picks a cell's reading table by the tile's width code for the cell
+    # (`FloorMap.cell_lookup`, `cell_tables`): a cell whose four corners hold one width has
+    # that width's table, any other has none (the width nearest the spot is read per read).
+    world = empty_world(lines=(FloorLine(((100.0, 500.0), (2900.0, 520.0)), width=4.0),
+                               FloorLine(((1050.0, 100.0), (1060.0, 2900.0)), width=2.0),
+                               FloorLine(((200.0, 200.0), (2000.0, 2100.0)), width=18.0)))
+    floor = Simulation(world)._floor
+    tables, by_code = floor.reading_tables(), floor.cell_tables()
+    get = floor.cell_lookup()[0]
+    uniform = mixed = 0
+    for key, (edges, widths) in floor._tiles.items():
+        cell_tile = get(key)
+        assert cell_tile is not None and cell_tile[:2] == (edges, widths)
+        codes = cell_tile[2]
+        for row in range(TILE):
+            for column in range(TILE):
+                corner = row * (TILE + 1) + column
+                corners = {widths[corner], widths[corner + 1], widths[corner + TILE + 1],
+                           widths[corner + TILE + 2]}
+                table = by_code[codes[corner]]
+                if len(corners) == 1:
+                    assert table is tables[widths[corner]]
+                    uniform += 1
+                else:
+                    assert table is None
+                    mixed += 1
+    assert uniform > 1000 and mixed > 100

@@ -191,6 +191,13 @@ Cell = tuple[float, float, float, float, float, float, "array[float]", int]
 #: A tile of the map: its nodes' edge distances and stroke widths, row by row.
 Tile = tuple["array[float]", "array[float]"]
 
+#: A tile for a reader that picks a cell's reading table once per cell (`FloorMap.cell_lookup`):
+#: the tile's two node arrays and, per node, the code of the stroke width of the cell whose
+#: lower left corner it is when that cell's four corners hold one width (0 when they do not:
+#: then the width is the nearest node's, read by read); `FloorMap.cell_tables` turns a code
+#: into that width's reading table.
+CellTile = tuple["array[float]", "array[float]", bytes]
+
 
 class FloorMap:
     """Brightness (0..255, before rounding) of the floor as seen through the light sensor's spot.
@@ -227,6 +234,10 @@ class FloorMap:
         # than numpy: indexing one is several times cheaper than ndarray.item).
         self._tiles: dict[int, Tile] = {}
         self._tables: dict[float, ReadingTable] | None = None
+        # The same tiles with their cells' width codes (`CellTile`), and the codes: 1, 2, ...
+        # in the order the widths were met (at most 255; a width met later gets code 0).
+        self._cell_tiles: dict[int, CellTile] = {}
+        self._width_codes: dict[float, int] = {}
         self._compute(world)
         self.brightness = self.reader()
 
@@ -268,7 +279,23 @@ class FloorMap:
                 edge[chosen] = np.minimum(distance[wins] - line.width / 2, far)
                 line_width[chosen] = line.width
             if touched:
-                self._tiles[key] = (array("d", edge.tobytes()), array("d", line_width.tobytes()))
+                tile = (array("d", edge.tobytes()), array("d", line_width.tobytes()))
+                self._tiles[key] = tile
+                self._cell_tiles[key] = (*tile, self._cell_codes(line_width))
+
+    def _cell_codes(self, line_width: np.ndarray) -> bytes:
+        """`CellTile`'s width codes of a tile's nodes (their widths, row after row)."""
+        nodes = line_width.reshape(TILE + 1, TILE + 1)
+        corner = nodes[:-1, :-1]
+        uniform = ((corner == nodes[:-1, 1:]) & (corner == nodes[1:, :-1])
+                   & (corner == nodes[1:, 1:]))
+        codes = np.zeros((TILE + 1, TILE + 1), dtype=np.uint8)
+        cells = codes[:-1, :-1]  # (a view: the top row and right column are no cell's corner)
+        for width in np.unique(corner[uniform]).tolist():
+            code = self._width_codes.setdefault(width, len(self._width_codes) + 1)
+            if code <= 255:
+                cells[uniform & (corner == width)] = code
+        return codes.tobytes()
 
     def _touched(self, bands: list[tuple[FloorLine, Any, Any, float]]) -> set[int]:
         """Keys of the tiles (inside the arena) that a line's band may reach: the tiles
@@ -315,12 +342,22 @@ class FloorMap:
 
         return find
 
-    def cell_lookup(self) -> tuple[Callable[[int], Tile | None], int, float, float]:
+    def cell_lookup(self) -> tuple[Callable[[int], CellTile | None], int, float, float]:
         """What `cell_finder`'s ``find`` looks cells up with, for a reader that writes the
-        lookup out (the simulation's light sensor): the tiles' ``get`` (by ``(row >>
-        _TILE_BITS) * stride + (column >> _TILE_BITS)``), the stride, and the last column and
-        row (as floats) below which a grid position is inside the arena."""
-        return (self._tiles.get, self._stride, float(self._last_column), float(self._last_row))
+        lookup out (the simulation's light sensor): the ``get`` of the tiles as `CellTile`s
+        (by ``(row >> _TILE_BITS) * stride + (column >> _TILE_BITS)``), the stride, and the
+        last column and row (as floats) below which a grid position is inside the arena."""
+        return (self._cell_tiles.get, self._stride, float(self._last_column),
+                float(self._last_row))
+
+    def cell_tables(self) -> list[ReadingTable | None]:
+        """The reading table of each width code of `cell_lookup`'s tiles, by code (None for
+        code 0: the cell's corners hold more than one width)."""
+        tables = self.reading_tables()
+        by_code: list[ReadingTable | None] = [None] * (len(self._width_codes) + 1)
+        for width, code in self._width_codes.items():
+            by_code[code] = tables[width]
+        return by_code[:256]
 
     @property
     def scale(self) -> float:

@@ -382,6 +382,7 @@ class Simulation:
         floor_map_ = self._floor
         scale = floor_map_.scale
         tiles_get, stride, last_column, last_row = floor_map_.cell_lookup()
+        cell_tables = floor_map_.cell_tables()
         tables = floor_map_.reading_tables()
         white, radius = floor_map_.white, floor_map_.spot_radius
         contrast = floor_map_.dark - white
@@ -432,7 +433,7 @@ class Simulation:
                     if tile is None:
                         edge = radius  # white
                     else:
-                        edges, widths = tile
+                        edges, widths, codes = tile
                         corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
                         above = corner + _TILE_NODES
                         cell_u = float(column)  # (cheaper than column + 0.0: an int's
@@ -441,12 +442,8 @@ class Simulation:
                         e01 = edges[corner + 1]
                         e10 = edges[above]
                         e11 = edges[above + 1]
-                        width = widths[corner]
-                        if width == widths[corner + 1] and width == widths[above] and \
-                                width == widths[above + 1]:
-                            cell_table = tables[width]
-                        else:
-                            cell_table = None
+                        # the width's table if the four corners hold one width, else None
+                        cell_table = cell_tables[codes[corner]]
                         fu = u - cell_u
                         fv = v - cell_v
                         gu = 1.0 - fu
