@@ -241,49 +241,74 @@ class Simulation:
             # only those; a chained, stored or int-mixed comparison takes the generic path.)
             target = time + ms
             while True:  # substeps: each ends on a multiple of `dt`, or at `target` within one
-                boundary = (tick + 1.0) * dt
+                ticked = tick + 1.0  # (the count once this substep is done)
+                boundary = ticked * dt
                 if boundary > target + 1e-9:  # the rest of `ms` ends inside this substep
                     inside = True
                     duration = target - time
                 else:
                     inside = False
                     duration = boundary - time
-                while duration > 0.0 and (left or right):
+                while True:
                     # Pieces: each ends where a wheel's command does, or after
                     # `longest_piece` (`MAX_PIECE_MM` of travel), so each has constant wheel
-                    # speeds.
+                    # speeds. (The tests jump a short way, to a `break`: CPython 3.11
+                    # specialises a float comparison only before a jump of one byte's reach.)
+                    if not duration > 0.0:
+                        break
                     piece = longest_piece
                     if duration < piece:
                         piece = duration
-                    if left:  # (magnitudes without abs(): the builtin call costs more)
+                    # Each wheel with a command takes `travel` off its head command: the
+                    # branches are the wheels that drive, each queue tested once a piece.
+                    # (Magnitudes without abs(): the builtin call costs more.)
+                    if left:
                         head_left = left[0]
                         size_left = head_left if head_left >= 0.0 else -head_left
                         reach = size_left / speed
                         if reach < piece:
                             piece = reach
-                    if right:
+                        if right:  # both wheels
+                            head_right = right[0]
+                            size_right = head_right if head_right >= 0.0 else -head_right
+                            reach = size_right / speed
+                            if reach < piece:
+                                piece = reach
+                            travel = speed * piece
+                            done = travel + TRAVEL_EPSILON
+                            if size_right <= done:
+                                right.popleft()
+                                dr = head_right
+                            else:  # copysign(travel, head): heads are never zero
+                                dr = travel if head_right > 0.0 else -travel
+                                right[0] = head_right - dr
+                        else:
+                            travel = speed * piece
+                            done = travel + TRAVEL_EPSILON
+                            dr = 0.0
+                        if size_left <= done:
+                            left.popleft()
+                            dl = head_left
+                        else:
+                            dl = travel if head_left > 0.0 else -travel
+                            left[0] = head_left - dl
+                    elif right:
                         head_right = right[0]
                         size_right = head_right if head_right >= 0.0 else -head_right
                         reach = size_right / speed
                         if reach < piece:
                             piece = reach
-                    travel = speed * piece
-                    done = travel + TRAVEL_EPSILON
-                    dl = dr = 0.0
-                    if left:  # each wheel takes `travel` off its head command
-                        if size_left <= done:
-                            left.popleft()
-                            dl = head_left
-                        else:  # copysign(travel, head): heads are never zero (`Drive.queue`)
-                            dl = travel if head_left > 0.0 else -travel
-                            left[0] = head_left - dl
-                    if right:
+                        travel = speed * piece
+                        done = travel + TRAVEL_EPSILON
+                        dl = 0.0
                         if size_right <= done:
                             right.popleft()
                             dr = head_right
                         else:
                             dr = travel if head_right > 0.0 else -travel
                             right[0] = head_right - dr
+                    else:  # no command left: the rest of the substep stands still
+                        break
                     # the piece's arc (`robot.arc_xy`, written out)
                     if theta != heading:
                         heading, cos_heading, sin_heading = theta, cos(theta), sin(theta)
@@ -324,7 +349,7 @@ class Simulation:
                     time = target
                     break
                 time = boundary
-                tick += 1.0
+                tick = ticked
                 if walked != 0.0:  # (the centre did not move: the step is 0.0, the sum stays)
                     if walked < 0.0:
                         _, sample_x, sample_y, _, _ = latest_sample()
@@ -407,71 +432,72 @@ class Simulation:
             """The light sensor's reading, 0..255, noise-free."""
             nonlocal seen, reading, spot_theta, spot_dx, spot_dy, spot_edge, spot_width
             nonlocal cell_u, cell_v, e00, e01, e10, e11, widths, corner, cell_table
-            if version != seen:
-                seen = version
-                if theta != spot_theta:
-                    spot_theta = theta
-                    if theta == heading:  # the same values as cos(), sin()
-                        spot_dx = offset * cos_heading
-                        spot_dy = offset * sin_heading
-                    else:
-                        spot_dx, spot_dy = offset * cos(theta), offset * sin(theta)
-                # the floor map's `brightness` at the spot's centre, as far as the edge
-                u = (x + spot_dx) * scale  # (x / resolution: a power of two)
-                v = (y + spot_dy) * scale
-                fu = u - cell_u  # (exact inside the cell: u - column)
-                fv = v - cell_v
-                if fu >= 0.0 and fu < 1.0 and fv >= 0.0 and fv < 1.0:  # the last cell again
-                    gu = 1.0 - fu
-                    edge = (e00 * gu + e01 * fu) * (1.0 - fv) + (e10 * gu + e11 * fu) * fv
-                else:  # the floor map's cell lookup (`FloorMap.cell_finder`, written out)
-                    tile = None
-                    if u >= 0.0 and u < last_column and v >= 0.0 and v < last_row:
-                        column = floor(u)
-                        row = floor(v)
-                        tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
-                    if tile is None:
-                        edge = radius  # white
-                    else:
-                        edges, widths, codes = tile
-                        corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
-                        above = corner + _TILE_NODES
-                        cell_u = float(column)  # (cheaper than column + 0.0: an int's
-                        cell_v = float(row)  # add of a float is the generic add's last try)
-                        e00 = edges[corner]
-                        e01 = edges[corner + 1]
-                        e10 = edges[above]
-                        e11 = edges[above + 1]
-                        # the width's table if the four corners hold one width, else None
-                        cell_table = cell_tables[codes[corner]]
-                        fu = u - cell_u
-                        fv = v - cell_v
-                        gu = 1.0 - fu
-                        edge = ((e00 * gu + e01 * fu) * (1.0 - fv)
-                                + (e10 * gu + e11 * fu) * fv)
-                spot_edge = edge
-                if edge >= radius:
-                    reading = white_reading
+            if version == seen:  # (this pose's reading: a short jump, see `advance`)
+                return reading
+            seen = version
+            if theta != spot_theta:
+                spot_theta = theta
+                if theta == heading:  # the same values as cos(), sin()
+                    spot_dx = offset * cos_heading
+                    spot_dy = offset * sin_heading
                 else:
-                    table = cell_table
-                    if table is None:  # the width at the nearest node (`FloorMap.reader`)
-                        node = corner
-                        if fv > 0.5:
-                            node += _TILE_NODES
-                        if fu > 0.5:
-                            node += 1
-                        table = tables[widths[node]]
-                    low, per_mm, direct, search, spot_width = table
-                    if edge >= low:
-                        bucket = floor((edge - low) * per_mm)
-                        reading = direct[bucket]
-                        if reading < 0:  # a step of the reading falls in this bucket
-                            firsts, breaks, readings = search
-                            reading = readings[bisect_right(breaks, edge, firsts[bucket],
-                                                            firsts[bucket + 1])]
-                    else:
-                        reading = reading_of(light_at(edge, spot_width, white, contrast,
-                                                      radius))
+                    spot_dx, spot_dy = offset * cos(theta), offset * sin(theta)
+            # the floor map's `brightness` at the spot's centre, as far as the edge
+            u = (x + spot_dx) * scale  # (x / resolution: a power of two)
+            v = (y + spot_dy) * scale
+            fu = u - cell_u  # (exact inside the cell: u - column)
+            fv = v - cell_v
+            if fu >= 0.0 and fu < 1.0 and fv >= 0.0 and fv < 1.0:  # the last cell again
+                gu = 1.0 - fu
+                edge = (e00 * gu + e01 * fu) * (1.0 - fv) + (e10 * gu + e11 * fu) * fv
+            else:  # the floor map's cell lookup (`FloorMap.cell_finder`, written out)
+                tile = None
+                if u >= 0.0 and u < last_column and v >= 0.0 and v < last_row:
+                    column = floor(u)
+                    row = floor(v)
+                    tile = tiles_get((row >> _TILE_BITS) * stride + (column >> _TILE_BITS))
+                if tile is None:
+                    edge = radius  # white
+                else:
+                    edges, widths, codes = tile
+                    corner = (row & _TILE_MASK) * _TILE_NODES + (column & _TILE_MASK)
+                    above = corner + _TILE_NODES
+                    cell_u = float(column)  # (cheaper than column + 0.0: an int's
+                    cell_v = float(row)  # add of a float is the generic add's last try)
+                    e00 = edges[corner]
+                    e01 = edges[corner + 1]
+                    e10 = edges[above]
+                    e11 = edges[above + 1]
+                    # the width's table if the four corners hold one width, else None
+                    cell_table = cell_tables[codes[corner]]
+                    fu = u - cell_u
+                    fv = v - cell_v
+                    gu = 1.0 - fu
+                    edge = ((e00 * gu + e01 * fu) * (1.0 - fv)
+                            + (e10 * gu + e11 * fu) * fv)
+            spot_edge = edge
+            if edge >= radius:
+                reading = white_reading
+            else:
+                table = cell_table
+                if table is None:  # the width at the nearest node (`FloorMap.reader`)
+                    node = corner
+                    if fv > 0.5:
+                        node += _TILE_NODES
+                    if fu > 0.5:
+                        node += 1
+                    table = tables[widths[node]]
+                low, per_mm, direct, search, spot_width = table
+                if edge >= low:
+                    bucket = floor((edge - low) * per_mm)
+                    reading = direct[bucket]
+                    if reading < 0:  # a step of the reading falls in this bucket
+                        firsts, breaks, readings = search
+                        reading = readings[bisect_right(breaks, edge, firsts[bucket],
+                                                        firsts[bucket + 1])]
+                else:
+                    reading = reading_of(light_at(edge, spot_width, white, contrast,
+                                                  radius))
             return reading
 
         self._light_noise_free = read_clean
