@@ -245,3 +245,95 @@ def test_a_signal_in_a_hand_over_still_lets_the_waiting_thread_in(
     other.join(10)
     assert not other.is_alive() and entered.is_set()
     assert _is_free(lock) and lock.waiting == 0
+
+
+# The free loop (`tick_until`) keeps the lock from one step to the next, `after_step`
+# included, while no other thread waits for it.
+
+COUNTER = "(var n := [0]) (machine m (state a (running [n = n + 1]))) (spawn m a)"
+
+
+def test_changes_from_other_threads_get_in_while_the_free_loop_steps_flat_out() -> None:
+    it = lrp.Interpreter(COUNTER, clock=ManualClock())
+    stepping, done = threading.Event(), threading.Event()
+
+    def change() -> None:
+        stepping.wait(10)  # so that the changes come while the loop steps
+        for value in range(1, 21):
+            it.set_variable("n", -value)
+        done.set()
+
+    other = threading.Thread(target=change)
+    other.start()
+    commands: list[str] = []
+
+    def after_step(_ms: float) -> None:
+        stepping.set()
+        if done.is_set() or it.step_count >= 2_000_000:
+            commands.append("stop")
+
+    it.tick_until(commands, after_step, 10.0)
+    other.join(10)
+    assert done.is_set(), "the changes never got the lock while the loop stepped"
+    assert -20 < it.variables()["n"] <= 0 and it._lock.waiting == 0
+    assert _is_free(it._lock)
+
+
+def test_a_thread_waiting_for_the_lock_gets_it_at_the_end_of_the_free_loops_step() -> None:
+    it = lrp.Interpreter(COUNTER, clock=ManualClock())
+    lock = it._lock
+    seen: dict[int, int] = {}
+    commands: list[str] = []
+    other = threading.Thread(target=lambda: it.set_variable("n", 100))
+
+    def after_step(_ms: float) -> None:
+        step = it.step_count
+        seen[step] = it.variables()["n"]
+        if step == 5:  # held by the loop now: the other thread waits in line
+            other.start()
+            while not lock.waiting:
+                threading.Event().wait(0.001)
+        if step == 7:
+            commands.append("stop")
+
+    it.tick_until(commands, after_step, 10.0)
+    other.join(10)
+    # the change came in between steps 5 and 6, not later
+    assert seen == {1: 1, 2: 2, 3: 3, 4: 4, 5: 5, 6: 101, 7: 102}
+    assert _is_free(lock) and lock.waiting == 0
+
+
+def test_queries_from_other_threads_answer_at_once_while_the_free_loop_holds_the_lock() -> None:
+    it = lrp.Interpreter(COUNTER, clock=ManualClock())
+    answers: list[object] = []
+    commands: list[str] = []
+
+    def after_step(_ms: float) -> None:
+        if it.step_count == 3:  # the loop holds the lock until the next step's end
+            asking = threading.Thread(target=lambda: answers.extend(
+                (it.variables(), it.active_states(), it.view().step)))
+            asking.start()
+            asking.join(60)
+            assert not asking.is_alive(), "a query waited for the loop"
+            commands.append("stop")
+
+    it.tick_until(commands, after_step, 10.0)
+    n, active, step = answers
+    assert active == ["m/a"] and step <= 3 and n == {"n": step}  # the published view
+    assert it.view().step == 3  # between steps, with the lock free: exact
+
+
+def test_a_signal_in_after_step_ends_the_free_loop_with_the_lock_free() -> None:
+    it = lrp.Interpreter(COUNTER, clock=ManualClock())
+
+    def after_step(_ms: float) -> None:
+        if it.step_count == 3:
+            raise KeyboardInterrupt("in after_step")
+
+    with pytest.raises(KeyboardInterrupt, match="in after_step"):
+        it.tick_until([], after_step, 10.0)
+    assert _is_free(it._lock) and it.step_count == 3
+    assert not it.cut_short  # the step itself completed
+    assert _in_thread(lambda: it.set_variable("n", 0)) is None
+    it.tick()
+    assert it.variables()["n"] == 1

@@ -27,7 +27,9 @@ class RobotBackend(Protocol):
     3. `bindings()` and `clock`, read once when the interpreter is built (after `setup`);
     4. while running: `on_record(event)` with every `RunEvent` as it happens (from the start
        of the program on), and `after_step(dt_ms)` after every interpretation step, to move
-       the world on by `dt_ms` of its time;
+       the world on by `dt_ms` of its time (in a run nothing paces, with the interpreter's
+       lock held, as `on_record` is: neither may wait for another thread that calls the
+       interpreter);
     5. `summary()`: the lines it adds to the final summary, as (key, value) pairs;
     6. `close()` exactly once at the end, also after Ctrl-C or a failed `setup()`: write
        outputs, release devices. It must work whatever `setup()` got done.

@@ -404,7 +404,10 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
             What `tick()` looks at after every step (breakpoint hits, the holdings, the
             wall clock of the views' cadence) is looked at here only at the end of step
             `_attend_at` (`_attend`): every step while breakpoints are set or the holdings
-            watched, else every so many steps for the clock (`_look`)."""
+            watched, else every so many steps for the clock (`_look`). The lock is taken
+            once and kept from step to step, `after_step` included, while no other thread
+            waits for it (`lock.waiting`): so `after_step` must not wait for another thread
+            that calls the interpreter (as a subscriber must not)."""
             me = get_ident()
             self.cut_short = False
             self._attend_at = 0  # a look after the first step (a loop cut short left any)
@@ -419,46 +422,54 @@ class Interpreter(Lifecycle, Inspection, LiveUpdates, Debugging):
                     lock.give_back()
                     raise
                 else:
-                    # `tick()` with the token in hand, written out: the lock was free, so
-                    # no step, update or restart runs (each holds it while `_busy`)
+                    # `tick()` with the token in hand, written out, again and again: the
+                    # lock was free, so no step, update or restart runs (each holds it while
+                    # `_busy`), and none can begin while the loop keeps it, from one step to
+                    # the next (`after_step` included), until a command comes or another
+                    # thread waits for it (it gets the lock then, as at the end of a step)
                     try:
                         lock.owner = me
-                        released = False
-                        try:
-                            self._busy = True
-                            if triggers.cache:
-                                triggers.new_step()
-                            guard.thread = me
+                        guard.thread = me  # (a step of another thread's may have changed it)
+                        while True:
+                            released = False
                             try:
-                                if times.frozen_at is None:
-                                    generation = triggers.generation
-                                    for root in self.roots:
-                                        plan = root.plan
-                                        if plan is None or plan.generation != generation:
-                                            plan = prepare(root)
-                                        run = plan.step  # (see `_process`)
-                                        run(root)  # type: ignore[misc]  # prepared
-                                else:  # paused: one step period passes
-                                    with times.stepping():
-                                        for root in tuple(self.roots):
-                                            self._process(root)
-                            finally:
-                                count = self.step_count + 1
-                                self.step_count = count
-                                if count >= self._attend_at:
-                                    released = self._attend(count)  # hits, the view
-                                self._busy = False
-                            if released:  # the holdings are watched
-                                self._released()
-                        finally:  # no `depth` to look at: the token was popped
-                            lock.owner = 0
-                            free.append(True)
+                                self._busy = True
+                                if triggers.cache:
+                                    triggers.new_step()
+                                try:
+                                    if times.frozen_at is None:
+                                        generation = triggers.generation
+                                        for root in self.roots:
+                                            plan = root.plan
+                                            if plan is None or plan.generation != generation:
+                                                plan = prepare(root)
+                                            run = plan.step  # (see `_process`)
+                                            run(root)  # type: ignore[misc]  # prepared
+                                    else:  # paused: one step period passes
+                                        with times.stepping():
+                                            for root in tuple(self.roots):
+                                                self._process(root)
+                                finally:
+                                    count = self.step_count + 1
+                                    self.step_count = count
+                                    if count >= self._attend_at:
+                                        released = self._attend(count)  # hits, the view
+                                    self._busy = False
+                                if released:  # the holdings are watched
+                                    self._released()
+                            except BaseException:  # the step did not complete: not one taken
+                                self.cut_short = True
+                                raise
+                            after_step(step_ms)
+                            if commands:
+                                break
                             if lock.waiting:
-                                lock.hand_over()
-                    except BaseException:  # the step did not complete: not one taken
-                        self.cut_short = True
-                        raise
-                    after_step(step_ms)
+                                break
+                    finally:  # no `depth` to look at: the token was popped
+                        lock.owner = 0
+                        free.append(True)
+                        if lock.waiting:
+                            lock.hand_over()
                     continue
                 try:  # the long way: wait for the lock, or refuse a step inside a step
                     tick()

@@ -6,7 +6,8 @@ list's `pop` and `append` (one C call each, atomic under the GIL) instead of an 
 semaphore, several hundred instructions, and the interpreter's `tick()` takes the lock once
 per step. `tick()` and `step()` take it through those two calls written out (`free`,
 `owner`, `depth`, `waiting`, `hand_over`); everything else through `acquire`, `release` and
-``with``.
+``with``. The free loop (`Interpreter.tick_until`) takes it once and keeps it from one step
+to the next while `waiting` is 0, so a thread that waits is let in at the end of a step.
 
 The lock is free while its one token is in `free`. Whoever pops it holds the lock and writes
 its thread's id into `owner` (cleared before the token goes back); a holder that acquires it
