@@ -106,8 +106,9 @@ class Drive:
         # The int each command was last given and its travel: a program usually passes the
         # same int object every step (``motors.forward(step)``), and the same object is the
         # same int, so its check and conversion are an identity test (`is` never mistakes
-        # True for 1: they are different objects). Until a first int, they hold an object
-        # no program can pass.
+        # True for 1: they are different objects). Only an int that queues is kept (not 0,
+        # whose travel is none), so the kept one's travel is queued with no test. Until a
+        # first int, they hold an object no program can pass.
         forward_int: object = _NO_INT
         forward_travel = 0.0
         backward_int: object = _NO_INT
@@ -116,16 +117,19 @@ class Drive:
         def forward(distance: float) -> None:
             nonlocal forward_int, forward_travel
             if distance is forward_int:
-                travel = forward_travel
-            else:
-                kind = type(distance)  # as `Motor.forward`
-                if kind is int:
-                    travel = float(distance)
+                first(forward_travel)
+                if second is not None:
+                    second(forward_travel)
+                return
+            kind = type(distance)  # as `Motor.forward`
+            if kind is int:
+                travel = float(distance)
+                if distance:
                     forward_int, forward_travel = distance, travel
-                elif kind is float and distance - distance == 0.0:
-                    travel = distance
-                else:
-                    travel = _distance(distance, name, "forward")
+            elif kind is float and distance - distance == 0.0:
+                travel = distance
+            else:
+                travel = _distance(distance, name, "forward")
             if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
                 first(travel)
                 if second is not None:
@@ -134,16 +138,19 @@ class Drive:
         def backward(distance: float) -> None:
             nonlocal backward_int, backward_travel
             if distance is backward_int:
-                travel = backward_travel
-            else:
-                kind = type(distance)  # as `Motor.backward`
-                if kind is int:
-                    travel = -float(distance)
+                first(backward_travel)
+                if second is not None:
+                    second(backward_travel)
+                return
+            kind = type(distance)  # as `Motor.backward`
+            if kind is int:
+                travel = -float(distance)
+                if distance:
                     backward_int, backward_travel = distance, travel
-                elif kind is float and distance - distance == 0.0:
-                    travel = -distance
-                else:
-                    travel = -_distance(distance, name, "backward")
+            elif kind is float and distance - distance == 0.0:
+                travel = -distance
+            else:
+                travel = -_distance(distance, name, "backward")
             if travel > TRAVEL_EPSILON or travel < -TRAVEL_EPSILON:
                 first(travel)
                 if second is not None:
