@@ -181,6 +181,45 @@ def test_a_failing_compiled_block_is_reported_at_its_column_and_cleared_by_a_suc
     assert kinds(it) == [Kind.EXCEPTION, Kind.EXCEPTION]
 
 
+AFTER_A_FAILURE = """
+(machine m
+  (state a
+    (running [log.append(1 / fail[0])])
+    (machine c (state x (running [log.append('x')])))
+    (onentry (spawn c x)))
+  (state b)
+  (event bad [1 / fail[0] < 0])
+  (event no [log.append('no') or False])
+  (event go [go[0]])
+  (on bad a -> b) (on no a -> b) (on go a -> b t-go))
+(spawn m a)
+"""
+
+
+def test_after_a_failing_block_the_rest_of_the_step_runs_and_reports_as_before(make):
+    """A compiled step hands what follows a failing block to the general code
+    (`StepCompiler.resume`): the checks after it, the running block, the children run
+    as they did, their failures reported at the same lines and columns."""
+    log: list[Any] = []
+    fail, go = [0], [False]
+    it = make(AFTER_A_FAILURE, log=log, fail=fail, go=go)
+    records: list[Any] = []
+    it.subscribe(records.append)
+    steps(it, 3)  # `bad` fails, `no` and `go` are false, the running block fails, `x` runs
+    assert log == ["no", "x"] * 3
+    failures = [(Kind.EXCEPTION, 8, 15), (Kind.EXCEPTION, 4, 26)]  # each reported once
+    assert [(n.kind, n.line, n.column) for n in it.notifications] == failures
+    fail[0] = 1  # both succeed, which clears their failures
+    it.step()
+    assert log[-3:] == ["no", 1.0, "x"] and len(it.notifications) == 2
+    fail[0], go[0] = 0, True  # `bad` fails again (reported again), then `go` fires
+    it.step()
+    assert log[-1] == "no" and it.active_states() == ["m/b"]
+    assert [(n.kind, n.line, n.column) for n in it.notifications] == [
+        *failures, (Kind.EXCEPTION, 8, 15)]
+    assert [r.name for r in records if r.kind == "transition"] == ["t-go"]
+
+
 def test_slow_compiled_blocks_are_warned_of_in_order_before_what_follows(make):
     """A compiled step asks whether its blocks were slow once, before anything else can
     run: each slow block is still warned of, in order, ahead of a later block's failure

@@ -13,7 +13,9 @@ window is opened and closed as `Evaluator.run_kept` does it, and its code is cal
 function of that namespace (a call costs a third of an `eval`). An `ontime` whose limit
 is a literal or a variable holding a number is compared inline. Every other check and block
 goes through the general code (`Triggers.first`, `BlockRunner.run`), so the rules and
-reports are those stated there; `interpret` is the same work without generated code.
+reports are those stated there; `interpret` is the same work without generated code. So is
+what follows a reading block that failed or was interrupted (`resume`): that path is cold,
+and not written out it leaves less code to compile.
 """
 
 from __future__ import annotations
@@ -97,7 +99,7 @@ class StepCompiler:
             "times": times, "clock_now": times.clock.now,  # `times.now()`, written out
             "first": triggers.first, "report": blocks.report,
             "run_kept": blocks.run_kept, "run": blocks.run, "triggers": triggers,
-            "prepare": self.prepare, "failed": self.failed, "judged": self.judged,
+            "prepare": self.prepare, "resume": self.resume, "judged": self.judged,
             "slow": self.slow,
             # the dict itself (never replaced): are there problems a success could clear?
             "reported": notices.reported,
@@ -157,18 +159,43 @@ class StepCompiler:
 
     def failed(self, block: Block, error: BaseException, run: Run, since: float = 0.0,
                blocks: tuple[tuple[Block, str], ...] = (), runs: tuple[Run, ...] = ()
-               ) -> float:
+               ) -> None:
         """A reading block run by a compiled step raised, or was interrupted (`run` is its
         window, closed and settled by the step): first, as `slow` does, warn of the blocks
         before it not checked yet (`blocks`, run in `runs`, one after the other up to its
-        start) that were slow; then report the failure. Returns a fresh timer read."""
+        start) that were slow; then report the failure."""
         evaluator = self._evaluator  # the step closed and settled the window
         (where, _, _), path, started = run
         if blocks and started - since > self._budget_s:
             self.slow(path, since, blocks, runs, started)
         spent = (evaluator.timer() - started) * 1000.0 - evaluator.slept_in(run)
         self._blocks.report(block, path, where, None, error, spent)
-        return evaluator.timer()
+
+    def resume(self, instance: Instance, error: BaseException,
+               rest: tuple[Block, tuple[Check, ...] | None, StatePlan], run: Run,
+               since: float = 0.0, blocks: tuple[tuple[Block, str], ...] = (),
+               runs: tuple[Run, ...] = ()) -> None:
+        """A reading block run by `instance`'s compiled step raised `error` (its window
+        `run` closed and settled by the step). KeyboardInterrupt and SystemExit stop the
+        run: raised again. Any other failure or an interrupt is reported (`failed`, with
+        `since`, `blocks` and `runs` as it takes them), then the rest of the step is done
+        as `interpret` does it: `rest` is the block, the checks after it in its plan (None
+        when it is the state's running block: only the children are left) and the plan."""
+        if not isinstance(error, (Exception, BlockInterrupted)):
+            raise error
+        block, checks, plan = rest
+        self.failed(block, error, run, since, blocks, runs)
+        if checks is not None:
+            if checks:
+                transition = self._triggers.first(instance, checks)
+                if transition is not None:
+                    self._fire(instance, transition)
+                    return
+            running = plan.running
+            if running is not None:
+                self._blocks.act(running, instance, plan.running_where)
+        for child in tuple(instance.children):
+            self._process(child)
 
     def judged(self, block: Block, instance: Instance, value: object, target: State,
                label: str, since: float, ended: float, blocks: tuple[tuple[Block, str], ...],
@@ -378,8 +405,6 @@ class _Writer:
                                               f"$instance.scopes[{depth}]"))
         if globals_depth in self.depths:
             head.append(f"    $S{globals_depth} = $S")
-        # (Each block has its own handler for KeyboardInterrupt and SystemExit: one around
-        # them all would cost every step a NOP and a jump, its `try` and its end.)
         return "\n".join([*head, *self._lines, ""])
 
     def _line(self, indent: int, text: str) -> None:
@@ -485,7 +510,8 @@ class _Writer:
             return True
         block = data.block if what == OWN_EVENT else data
         self._comment(f"{where}, for {transition.label()!r}")
-        name = self._block(f"{number}", block, where, reads, "$value = ")
+        name = self._block(f"{number}", block, where, reads, "$value = ",
+                           self._plan.checks[number + 1:])
         # `Triggers.judge`, written out for a boolean; False, the usual value, tested first
         self._line(2, "if $value is False:")
         self._line(3, "if $reported:")
@@ -530,11 +556,15 @@ class _Writer:
     # -- blocks ----------------------------------------------------------------------------
 
     def _block(self, key: str, block: Block, where: str,
-               reads: tuple[tuple[str, int], ...], result: str) -> str:
+               reads: tuple[tuple[str, int], ...], result: str,
+               after: tuple[Check, ...] | None) -> str:
         """Write out running a reading block as `Evaluator.run_kept` does, the window opened
-        and closed as `BlockGuard` says; a failure is reported by `failed`, an overrun by
-        `slow` at the next `_flush`. What follows at indent 2 runs after a success, with the
-        block's value in `value` (when `result` names it). Returns the block's name."""
+        and closed as `BlockGuard` says; a failure is reported by `failed` and the rest of
+        the step interpreted (`resume`: the checks `after` it, then the state's running
+        block and children; None after the running block: its children), an overrun is
+        reported by `slow` at the next `_flush`. What follows at indent 2 runs after a
+        success, with the block's value in `value` (when `result` names it). Returns the
+        block's name."""
         name = self._constant(f"B{key}", block)
         self._constant(f"W{key}", where)
         self._constant(f"I{key}", (where, block.span.line, block.span.column))
@@ -555,7 +585,9 @@ class _Writer:
         self._line(2, "$guard.window = None")
         self._line(2, "if $guard.pending and $guard.settle():")
         self._line(3, "raise $BlockInterrupted  # it struck as the window closed")
-        self._line(1, "except ($Exception, $BlockInterrupted) as $error:")
+        # Any exception: KeyboardInterrupt and SystemExit too (`resume` raises them again,
+        # the window closed as `BlockGuard.close` closes it: nothing is nested in it here).
+        self._line(1, "except $BaseException as $error:")
         # Closed before any call: an interrupt delivered in the window (the block failed
         # before it struck) may strike at the first call, which must be inside a `try`.
         self._line(2, "$guard.window = None")
@@ -564,13 +596,12 @@ class _Writer:
         self._line(4, "$guard.settle()")
         self._line(3, "except $BlockInterrupted:  # it struck just now: settle it again")
         self._line(4, "pass")
-        # the blocks before it (`_flush`), the failure, a fresh read: one call, cold
+        # the blocks before it (`_flush`), the failure, then the rest of the step
+        # interpreted: one call, cold (and less code to compile than the rest written out)
         unchecked = self._unchecked_blocks()
-        self._line(2, f"{end} = $p = $failed({name}, $error, $w{key}" +
+        rest = self._constant(f"X{key}", (block, after, self._plan))
+        self._line(2, f"return $resume($instance, $error, {rest}, $w{key}" +
                    ("" if unchecked is None else f", $p, {unchecked}") + ")")
-        self._line(1, "except $BaseException:  # KeyboardInterrupt, SystemExit: they stop the run")
-        self._line(2, "$guard.close()")
-        self._line(2, "raise")
         self._line(1, "else:")
         self._line(2, f"{end} = $timer()")
         self._unchecked.append((key, start, end))
@@ -622,7 +653,7 @@ class _Writer:
         where = plan.running_where
         self._comment(where)
         if plan.running_reads is not None:
-            name = self._block("R", running, where, plan.running_reads, "")
+            name = self._block("R", running, where, plan.running_reads, "", None)
             self._line(2, "if $reported:")
             self._line(3, f"$notices.succeeded({name}.span, $path)")
             return
