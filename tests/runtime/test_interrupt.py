@@ -332,3 +332,41 @@ def test_an_interrupt_that_strikes_after_a_compiled_block_failed_never_escapes_t
     assert it.interrupt() is None and it.active_states() == ["m/s"]
     for _ in range(1000):  # nothing is left to strike later
         len(())
+
+
+def test_an_interrupt_that_strikes_as_a_window_closes_is_that_block_s_and_the_step_goes_on():
+    """An interrupt delivered as a reading block ends strikes at the first call after its
+    window closed (`BlockGuard.settle`, called because an interrupter is looking): it is
+    that block's, reported once at its line, and the rest of the step runs as before."""
+    program = """
+(machine m
+  (state s (running [log.append('running')]))
+  (event first [look() or False])
+  (event second [log.append('second') or False])
+  (on first s -> t) (on second s -> t)
+  (state t))
+(spawn m s)
+"""
+    log: list[str] = []
+    armed = [True]
+
+    def look() -> bool:  # an interrupter looks now, and its interrupt strikes at `settle`
+        if armed[0]:
+            armed[0] = False
+            guard.pending = True
+
+            def strike() -> bool:
+                del guard.settle  # the real one from now on
+                raise BlockInterrupted()
+
+            guard.settle = strike  # type: ignore[method-assign]
+        return False
+
+    it = lrp.Interpreter(program, {"log": log, "look": look}, clock=lrp.ManualClock())
+    guard = it._evaluator.guard  # type: ignore[attr-defined]
+    it.step()
+    assert [(n.kind, n.line) for n in it.notifications] == [("interrupted", 4)]
+    assert log == ["second", "running"] and not guard.pending and guard.window is None
+    it.step()
+    assert log[2:] == ["second", "running"] and len(it.notifications) == 1
+    assert it.active_states() == ["m/s"]

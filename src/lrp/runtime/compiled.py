@@ -55,6 +55,9 @@ _GENERATED = "<lrp compiled state>"  # the file of a step that runs no block cod
 #: What `_Writer` writes before each name of the generated code (not a character of a name,
 #: a key or Python code: its `source` is without it).
 SIGIL = "$"
+#: The shared names a step reads on its usual path, several times a run: bound as
+#: parameters' defaults (`_Writer._text`).
+_HOT = ("guard", "timer", "reported")
 
 
 Key = TypeVar("Key")
@@ -106,7 +109,7 @@ class StepCompiler:
             "BUDGET_S": self._budget_s,
             # the builtins the generated code names (its names may be mangled, see `_tree`)
             "type": type, "int": int, "float": float, "KeyError": KeyError,
-            "Exception": Exception, "BaseException": BaseException,
+            "Exception": Exception, "BaseException": BaseException, "locals": locals,
         }
         self._mangled = {MANGLE + name: value for name, value in self._shared.items()}
         self._codes: _Kept[object, CodeType] = _Kept()  # by source: a state's generated code
@@ -171,20 +174,34 @@ class StepCompiler:
         spent = (evaluator.timer() - started) * 1000.0 - evaluator.slept_in(run)
         self._blocks.report(block, path, where, None, error, spent)
 
-    def resume(self, instance: Instance, error: BaseException,
-               rest: tuple[Block, tuple[Check, ...] | None, StatePlan], run: Run,
-               since: float = 0.0, blocks: tuple[tuple[Block, str], ...] = (),
-               runs: tuple[Run, ...] = ()) -> None:
-        """A reading block run by `instance`'s compiled step raised `error` (its window
-        `run` closed and settled by the step). KeyboardInterrupt and SystemExit stop the
-        run: raised again. Any other failure or an interrupt is reported (`failed`, with
-        `since`, `blocks` and `runs` as it takes them), then the rest of the step is done
-        as `interpret` does it: `rest` is the block, the checks after it in its plan (None
-        when it is the state's running block: only the children are left) and the plan."""
+    def resume(self, instance: Instance, error: BaseException, run: Run | None,
+               resumes: tuple[str, tuple[tuple[object, str, Resume], ...]],
+               names: dict[str, Any]) -> None:
+        """`error` was raised in `instance`'s compiled step (`_Writer._handler`) while the
+        window `run` was open, or an interrupt struck as a window closed (`run` None), or
+        a reading block's window closed on an interrupt (`run` is its window); the step
+        closed and settled the window. Anything not raised in a reading block, and
+        KeyboardInterrupt and SystemExit, go on: raised again. A block's failure or
+        interrupt is reported (`failed`; the blocks before it not checked yet first, as
+        `slow` does) and the rest of the step is done as `interpret` does it. `resumes`
+        are the step's names' prefix and, per reading block in order, its run's first
+        item, its run's name and what to do (`Resume`); `names` are the step's locals."""
+        prefix, blocks = resumes
+        if run is None:  # an interrupt strikes only at a window's edge: the last one's
+            opened = [name for _, name, _ in blocks if prefix + name in names]
+            if not isinstance(error, BlockInterrupted) or not opened:
+                raise error
+            run = names[prefix + opened[-1]]
         if not isinstance(error, (Exception, BlockInterrupted)):
             raise error
-        block, checks, plan = rest
-        self.failed(block, error, run, since, blocks, runs)
+        marker = run[0]
+        block, checks, plan, unchecked, windows = next(
+            rest for first, _, rest in blocks if first is marker)
+        if unchecked:
+            self.failed(block, error, run, names[prefix + "p"], unchecked,
+                        tuple(names[prefix + window] for window in windows))
+        else:
+            self.failed(block, error, run)
         if checks is not None:
             if checks:
                 transition = self._triggers.first(instance, checks)
@@ -361,6 +378,9 @@ class _Writer:
         self._blocks = 0  # reading blocks written
         #: The blocks written since the last fresh read (key, start, end): not checked yet.
         self._unchecked: list[tuple[str, str, str]] = []
+        #: Per reading block: its run's first item, what `resume` needs after it failed
+        self._resumes: list[tuple[object, str, Resume]] = []
+        self._tried = 0  # the lines of `_lines` in the `try` of the blocks (`_text`)
         self._write()
         #: The source, each name of the generated code marked with `SIGIL` (`_scaffold`)
         self.code = self._text()
@@ -369,18 +389,10 @@ class _Writer:
             for line in self.code.split("\n")))
 
     def _write(self) -> None:
-        pending: list[Check] = []  # consecutive checks left to the general code
-        for number, check in enumerate(self._plan.checks):
-            if not self._inline(check):
-                pending.append(check)
-                continue
-            self._general(pending, number - len(pending))
-            pending = []
-            if not self._check(number, check):
-                return  # an eps: nothing after it runs
-        self._general(pending, len(self._plan.checks) - len(pending))
-        self._running()
-        self._flush(1)
+        ended = not self._checks_and_running()
+        self._tried = len(self._lines)  # the lines so far: in the `try` (`_text`)
+        if ended:
+            return  # an eps: nothing after it runs
         self._line(1, "$children = $instance.children")
         self._line(1, "if $children:")
         self._line(2, "$generation = $triggers.generation")
@@ -391,11 +403,34 @@ class _Writer:
         self._line(4, "$plan = $prepare($child)")
         self._line(3, "$plan.step($child)")
 
+    def _checks_and_running(self) -> bool:
+        """Write the checks and the running block out; False after an eps."""
+        pending: list[Check] = []  # consecutive checks left to the general code
+        for number, check in enumerate(self._plan.checks):
+            if not self._inline(check):
+                pending.append(check)
+                continue
+            self._general(pending, number - len(pending))
+            pending = []
+            if not self._check(number, check):
+                return False
+        self._general(pending, len(self._plan.checks) - len(pending))
+        self._running()
+        self._flush(1)
+        return True
+
     def _text(self) -> str:
         globals_depth = len(self._chain) - 1
+        body = "\n".join(self._lines)  # (what `_handler` adds names no name of `_HOT`)
+        # What the step reads more than once a run, and the globals' scope, as parameters
+        # with their values as defaults: bound once, read as locals (a global read costs
+        # more), never passed (a step is called with its instance alone).
+        bound = [f"${name}=${name}" for name in _HOT if f"${name}" in body]
+        if globals_depth in self.depths:
+            bound.append(f"$S{globals_depth}=$S")
         # No block runs when a step starts: a root's is called by `Interpreter.step`, which
         # no block can call, a child's after its owner's blocks closed their windows.
-        head = ["def $step($instance):",
+        head = [f"def $step({', '.join(['$instance', *bound])}):",
                 "    $path = $instance.path"]
         inner = sorted(depth for depth in self.depths if depth < globals_depth)
         if len(inner) > 1:
@@ -403,9 +438,29 @@ class _Writer:
         for depth in inner:
             head.append(f"    $S{depth} = " + (f"$scopes[{depth}]" if len(inner) > 1 else
                                               f"$instance.scopes[{depth}]"))
-        if globals_depth in self.depths:
-            head.append(f"    $S{globals_depth} = $S")
-        return "\n".join([*head, *self._lines, ""])
+        lines = self._lines
+        if self._blocks:
+            lines = ["    try:", *("    " + line for line in lines[:self._tried]),
+                     *self._handler(), *lines[self._tried:]]
+        return "\n".join([*head, *lines, ""])
+
+    def _handler(self) -> list[str]:
+        """The one handler of a step's reading blocks (`_block`), around its checks and
+        running block (`resume` tells a block's failure from anything else)."""
+        self._constant("RESUME", (MANGLE if self.inlined else "", tuple(self._resumes)))
+        return [
+            "    except $BaseException as $error:  # KeyboardInterrupt, SystemExit too",
+            "        $run = $guard.window  # the run of the block that raised, if one did",
+            # Closed before any call: an interrupt delivered in the window (the block
+            # failed before it struck) may strike at the first call, which must be in a `try`.
+            "        $guard.window = None",
+            "        while $guard.pending:  # settled here (as `BlockGuard.close` does)",
+            "            try:",
+            "                $guard.settle()",
+            "            except $BlockInterrupted:  # it struck just now: settle it again",
+            "                pass",
+            "        return $resume($instance, $error, $run, $RESUME, $locals())",
+        ]
 
     def _line(self, indent: int, text: str) -> None:
         self._lines.append("    " * indent + text)
@@ -513,17 +568,17 @@ class _Writer:
         name = self._block(f"{number}", block, where, reads, "$value = ",
                            self._plan.checks[number + 1:])
         # `Triggers.judge`, written out for a boolean; False, the usual value, tested first
-        self._line(2, "if $value is False:")
-        self._line(3, "if $reported:")
-        self._line(4, f"$notices.succeeded({name}.span, $path)")
+        self._line(1, "if $value is False:")
+        self._line(2, "if $reported:")
+        self._line(3, f"$notices.succeeded({name}.span, $path)")
         # True (a success, `_flush`, the transition) or anything else (`_flush`,
         # `Triggers.judge`, the transition if it says so, else a fresh read): one call
         end = f"$t{self._clock}"
-        self._line(2, "else:")
-        self._line(3, f"{end} = $p = $judged({name}, $instance, $value, {target}, {label}, "
+        self._line(1, "else:")
+        self._line(2, f"{end} = $p = $judged({name}, $instance, $value, {target}, {label}, "
                       f"$p, {end}, {self._unchecked_blocks()})")
-        self._line(3, f"if {end} is None:")
-        self._line(4, "return")
+        self._line(2, f"if {end} is None:")
+        self._line(3, "return")
         return True
 
     def _ontime(self, number: int, check: Check, fire: str) -> None:
@@ -559,15 +614,17 @@ class _Writer:
                reads: tuple[tuple[str, int], ...], result: str,
                after: tuple[Check, ...] | None) -> str:
         """Write out running a reading block as `Evaluator.run_kept` does, the window opened
-        and closed as `BlockGuard` says; a failure is reported by `failed` and the rest of
-        the step interpreted (`resume`: the checks `after` it, then the state's running
-        block and children; None after the running block: its children), an overrun is
-        reported by `slow` at the next `_flush`. What follows at indent 2 runs after a
-        success, with the block's value in `value` (when `result` names it). Returns the
-        block's name."""
+        and closed as `BlockGuard` says. A failure or an interrupt (one that struck as the
+        window closed too) is left to the step's one handler (`_handler`): `resume` reports
+        it and does the rest of the step as `interpret` does (the checks `after` it, then
+        the state's running block and children; None after the running block: its
+        children). An overrun is reported by `slow` at the next `_flush`. What follows at
+        indent 1 runs after a success, with the block's value in `value` (when `result`
+        names it). Returns the block's name."""
         name = self._constant(f"B{key}", block)
         self._constant(f"W{key}", where)
-        self._constant(f"I{key}", (where, block.span.line, block.span.column))
+        marker = (where, block.span.line, block.span.column)
+        self._constant(f"I{key}", marker)
         if not self._fresh:
             self._line(1, f"$t{self._clock} = $p = $timer()")
             self._unchecked = []
@@ -575,35 +632,21 @@ class _Writer:
         self._clock += 1
         end = f"$t{self._clock}"
         self._blocks += 1
-        self._line(1, "try:")
-        self._line(2, f"$w{key} = $guard.window = ($I{key}, $path, {start})")
+        # what `resume` needs, found by the run's first item (this block's `I`, by identity)
+        keys = [key for key, _, _ in self._unchecked]
+        self._resumes.append((marker, f"w{key}", (block, after, self._plan, tuple(
+            (self.constants[f"B{key}"], self.constants[f"W{key}"]) for key in keys),
+            tuple(f"w{key}" for key in keys))))
+        self._line(1, f"$w{key} = $guard.window = ($I{key}, $path, {start})")
         if not self._inline_block(block, result):
             for variable, depth in reads:
                 self._scope_at(depth)
-                self._line(2, f"$N[{variable!r}] = $S{depth}[{variable!r}]")
+                self._line(1, f"$N[{variable!r}] = $S{depth}[{variable!r}]")
             self._call(block, result)
-        self._line(2, "$guard.window = None")
-        self._line(2, "if $guard.pending and $guard.settle():")
-        self._line(3, "raise $BlockInterrupted  # it struck as the window closed")
-        # Any exception: KeyboardInterrupt and SystemExit too (`resume` raises them again,
-        # the window closed as `BlockGuard.close` closes it: nothing is nested in it here).
-        self._line(1, "except $BaseException as $error:")
-        # Closed before any call: an interrupt delivered in the window (the block failed
-        # before it struck) may strike at the first call, which must be inside a `try`.
-        self._line(2, "$guard.window = None")
-        self._line(2, "while $guard.pending:  # settled here (as `BlockGuard.close` does)")
-        self._line(3, "try:")
-        self._line(4, "$guard.settle()")
-        self._line(3, "except $BlockInterrupted:  # it struck just now: settle it again")
-        self._line(4, "pass")
-        # the blocks before it (`_flush`), the failure, then the rest of the step
-        # interpreted: one call, cold (and less code to compile than the rest written out)
-        unchecked = self._unchecked_blocks()
-        rest = self._constant(f"X{key}", (block, after, self._plan))
-        self._line(2, f"return $resume($instance, $error, {rest}, $w{key}" +
-                   ("" if unchecked is None else f", $p, {unchecked}") + ")")
-        self._line(1, "else:")
-        self._line(2, f"{end} = $timer()")
+        self._line(1, "$guard.window = None")
+        self._line(1, "if $guard.pending and $guard.settle():")
+        self._line(2, "raise $BlockInterrupted  # it struck as the window closed")
+        self._line(1, f"{end} = $timer()")
         self._unchecked.append((key, start, end))
         self._fresh = True
         return name
@@ -626,7 +669,7 @@ class _Writer:
                     self._scope_at(depth)
                     scopes[name] = depth
                     break
-        self._line(2, f"{result}$INLINE{len(self.inlined)}")
+        self._line(1, f"{result}$INLINE{len(self.inlined)}")
         self.inlined.append((part.co_firstlineno, inline, scopes))
         return True
 
@@ -635,15 +678,15 @@ class _Writer:
         when that names a variable."""
         whole = self._functions(block)
         if whole is not None:  # one call that returns the value (block_functions.py)
-            self._line(2, f"{result}{self._function(whole)}()")
+            self._line(1, f"{result}{self._function(whole)}()")
             return
         code = block.code
         if code.body is not None:
-            self._line(2, f"{self._function(code.body)}()")
+            self._line(1, f"{self._function(code.body)}()")
         if code.tail is not None:
-            self._line(2, f"{result}{self._function(code.tail)}()")
+            self._line(1, f"{result}{self._function(code.tail)}()")
         elif result:
-            self._line(2, f"{result}None")
+            self._line(1, f"{result}None")
 
     def _running(self) -> None:
         plan = self._plan
@@ -654,8 +697,8 @@ class _Writer:
         self._comment(where)
         if plan.running_reads is not None:
             name = self._block("R", running, where, plan.running_reads, "", None)
-            self._line(2, "if $reported:")
-            self._line(3, f"$notices.succeeded({name}.span, $path)")
+            self._line(1, "if $reported:")
+            self._line(2, f"$notices.succeeded({name}.span, $path)")
             return
         name = self._constant("BR", running)
         self._constant("WR", where)
@@ -676,6 +719,11 @@ Position = tuple[int, int, int | None, int | None]
 #: The generated code's lines, names prefixed, and its blocks' placeholders (`INLINE<n>`,
 #: in order): the line's index, its indent, does it assign the block's value?
 Scaffold = tuple[list[str], list[tuple[int, str, bool]]]
+#: What `StepCompiler.resume` does after a reading block failed: the block, the checks
+#: after it (None after the running block: only the children are left), the plan, and the
+#: blocks before it not checked yet (each with its name) with the names of their runs.
+Resume = tuple[Block, "tuple[Check, ...] | None", StatePlan, tuple[tuple[Block, str], ...],
+               tuple[str, ...]]
 _HOLE_LINE = re.compile(r"( *)(\$value = )?\$INLINE(\d+)")
 
 
