@@ -738,19 +738,22 @@ def _prefix(inlined: list[tuple[int, Inline, dict[str, int]]]) -> str:
 
 
 def _scaffold(code: str, prefix: str) -> Scaffold:
-    """The generated code of a step (`_Writer.code`) without its comments, every name it
-    binds or reads prefixed, and where each block's placeholder is (its line left empty)."""
-    lines: list[str] = []
+    """The generated code of a step (`_Writer.code`) as lines, every name it binds or reads
+    prefixed (and the names its comments hold: they stay comments, which the compiler
+    skips), and where each block's placeholder is (its line left empty)."""
+    lines = code.replace(SIGIL, prefix).split("\n")
     holes: dict[int, tuple[int, str, bool]] = {}
-    for line in code.split("\n"):
-        if line.lstrip().startswith("#"):
-            continue
-        line = line.split("  # ", 1)[0]
-        hole = _HOLE_LINE.fullmatch(line)
+    at = code.find("$INLINE")
+    while at >= 0:  # found as text (a regular expression tries every position)
+        start = code.rfind("\n", 0, at) + 1
+        end = code.find("\n", at)
+        end = len(code) if end < 0 else end
+        hole = _HOLE_LINE.fullmatch(code, start, end)  # no comment is one (it has a `#`)
         if hole is not None:
-            holes[int(hole[3])] = (len(lines), hole[1], hole[2] is not None)
-            line = ""
-        lines.append(line.replace(SIGIL, prefix))
+            index = code.count("\n", 0, start)
+            holes[int(hole[3])] = (index, hole[1], hole[2] is not None)
+            lines[index] = ""
+        at = code.find("$INLINE", end)
     return lines, [holes[number] for number in range(len(holes))]
 
 
