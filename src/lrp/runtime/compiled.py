@@ -57,7 +57,7 @@ _GENERATED = "<lrp compiled state>"  # the file of a step that runs no block cod
 SIGIL = "$"
 #: The shared names a step reads on its usual path, several times a run: bound as
 #: parameters' defaults (`_Writer._text`).
-_HOT = ("guard", "timer", "reported")
+_HOT = ("guard", "timer", "reported", "times")
 
 
 Key = TypeVar("Key")
@@ -103,6 +103,7 @@ class StepCompiler:
             "first": triggers.first, "report": blocks.report,
             "run_kept": blocks.run_kept, "run": blocks.run, "triggers": triggers,
             "prepare": self.prepare, "resume": self.resume, "judged": self.judged,
+            "succeeded": notices.succeeded,
             "slow": self.slow,
             # the dict itself (never replaced): are there problems a success could clear?
             "reported": notices.reported,
@@ -214,15 +215,16 @@ class StepCompiler:
         for child in tuple(instance.children):
             self._process(child)
 
-    def judged(self, block: Block, instance: Instance, value: object, target: State,
-               label: str, since: float, ended: float, blocks: tuple[tuple[Block, str], ...],
-               runs: tuple[Run, ...]) -> float | None:
-        """An event run by a compiled step, the last of `blocks` (not checked yet, run in
-        `runs` one after the other up to `ended`), gave `value`, not False: True is a
-        success, then the blocks are checked (`slow`) and the transition to `target`
-        (`label`) fires; anything else is checked first, then judged (`Triggers.judge`),
-        and it fires if that says the event occurs. None when it fired, else a fresh
-        timer read (a value that is not a boolean was reported)."""
+    def judged(self, event: Judged, instance: Instance, value: object, since: float,
+               ended: float, runs: tuple[Run, ...]) -> float | None:
+        """An event run by a compiled step (`event`: its block, the transition's target
+        and label, and the blocks not checked yet, itself the last, run in `runs` one after
+        the other up to `ended`) gave `value`, not False: True is a success, then the
+        blocks are checked (`slow`) and the transition to `target` (`label`) fires;
+        anything else is checked first, then judged (`Triggers.judge`), and it fires if
+        that says the event occurs. None when it fired, else a fresh timer read (a value
+        that is not a boolean was reported)."""
+        block, target, label, blocks = event
         path = instance.path
         if value is True:
             if self._notices.reported:
@@ -474,6 +476,10 @@ class _Writer:
         self.constants[name] = value
         return SIGIL + name
 
+    def _span(self, key: object, item: Block | Transition) -> str:
+        """The name of `item`'s span (what a success clears the problems of)."""
+        return self._constant(f"C{key}", item.span)
+
     def _scope(self, name: str) -> str | None:
         """`S<depth>`, the scope that holds variable `name` in this layout, or None."""
         for depth, scope in enumerate(self._chain):
@@ -508,6 +514,14 @@ class _Writer:
 
     def _unchecked_blocks(self) -> str | None:
         """The blocks not checked yet, as `slow`'s `blocks` and `runs`; None for none."""
+        parts = self._unchecked_parts()
+        if parts is None:
+            return None
+        blocks = self._constant("U" + "_".join(key for key, _, _ in self._unchecked), parts[0])
+        return f"{blocks}, {parts[1]}"
+
+    def _unchecked_parts(self) -> tuple[tuple[tuple[Block, str], ...], str] | None:
+        """The blocks not checked yet (each with its name) and the code of their runs."""
         if not self._unchecked:
             return None
         assert self._fresh  # anything else ran after a flush that emptied the list
@@ -516,10 +530,8 @@ class _Writer:
         assert all(end == after[1] for (_, _, end), after in zip(unchecked[:-1], unchecked[1:],
                                                                    strict=True))
         keys = [key for key, _, _ in unchecked]
-        blocks = self._constant("U" + "_".join(keys), tuple(
-            (self.constants[f"B{key}"], self.constants[f"W{key}"]) for key in keys))
-        runs = "".join(f"$w{key}," for key in keys)
-        return f"{blocks}, ({runs})"
+        blocks = tuple((self.constants[f"B{key}"], self.constants[f"W{key}"]) for key in keys)
+        return blocks, "(" + "".join(f"$w{key}," for key in keys) + ")"
 
     def _fire(self, indent: int, fire: str) -> None:
         self._flush(indent)
@@ -565,18 +577,22 @@ class _Writer:
             return True
         block = data.block if what == OWN_EVENT else data
         self._comment(f"{where}, for {transition.label()!r}")
-        name = self._block(f"{number}", block, where, reads, "$value = ",
-                           self._plan.checks[number + 1:])
+        self._block(f"{number}", block, where, reads, "$value = ",
+                    self._plan.checks[number + 1:])
         # `Triggers.judge`, written out for a boolean; False, the usual value, tested first
         self._line(1, "if $value is False:")
         self._line(2, "if $reported:")
-        self._line(3, f"$notices.succeeded({name}.span, $path)")
+        self._line(3, f"$succeeded({self._span(number, block)}, $path)")
         # True (a success, `_flush`, the transition) or anything else (`_flush`,
         # `Triggers.judge`, the transition if it says so, else a fresh read): one call
         end = f"$t{self._clock}"
+        unchecked = self._unchecked_parts()
+        assert unchecked is not None  # this block's, at least
+        blocks, runs = unchecked
+        event = self._constant(f"J{number}", (block, self.constants[f"D{number}"],
+                                              self.constants[f"A{number}"], blocks))
         self._line(1, "else:")
-        self._line(2, f"{end} = $p = $judged({name}, $instance, $value, {target}, {label}, "
-                      f"$p, {end}, {self._unchecked_blocks()})")
+        self._line(2, f"{end} = $p = $judged({event}, $instance, $value, $p, {end}, {runs})")
         self._line(2, f"if {end} is None:")
         self._line(3, "return")
         return True
@@ -602,7 +618,7 @@ class _Writer:
             self._line(1, "else:")
             indent = 2
         self._line(indent, "if $reported:")
-        self._line(indent + 1, f"$notices.succeeded($T{number}.span, $path)")
+        self._line(indent + 1, f"$succeeded({self._span(number, transition)}, $path)")
         self._line(indent, "$frozen = $times.frozen_at  # `now()`, written out")
         self._line(indent, "if ($clock_now() if $frozen is None else $frozen) - $times.offset - "
                            f"$instance.entered_at >= {limit}:")
@@ -696,9 +712,9 @@ class _Writer:
         where = plan.running_where
         self._comment(where)
         if plan.running_reads is not None:
-            name = self._block("R", running, where, plan.running_reads, "", None)
+            self._block("R", running, where, plan.running_reads, "", None)
             self._line(1, "if $reported:")
-            self._line(2, f"$notices.succeeded({name}.span, $path)")
+            self._line(2, f"$succeeded({self._span('R', running)}, $path)")
             return
         name = self._constant("BR", running)
         self._constant("WR", where)
@@ -707,7 +723,7 @@ class _Writer:
         run = "$run_kept" if plan.running_simple else "$run"
         self._line(1, f"$ok, $value = {run}({name}, $instance, $WR)")
         self._line(1, "if $ok and $reported:")
-        self._line(2, f"$notices.succeeded({name}.span, $path)")
+        self._line(2, f"$succeeded({self._span('R', running)}, $path)")
 
 
 #: Where a block's text stands in a line of a compiled step: (start, end) in the step's
@@ -719,6 +735,9 @@ Position = tuple[int, int, int | None, int | None]
 #: The generated code's lines, names prefixed, and its blocks' placeholders (`INLINE<n>`,
 #: in order): the line's index, its indent, does it assign the block's value?
 Scaffold = tuple[list[str], list[tuple[int, str, bool]]]
+#: An event a compiled step runs: its block, its transition's target and label, the
+#: blocks not checked yet when it ends (itself the last), each with its name.
+Judged = tuple[Block, State, str, tuple[tuple[Block, str], ...]]
 #: What `StepCompiler.resume` does after a reading block failed: the block, the checks
 #: after it (None after the running block: only the children are left), the plan, and the
 #: blocks before it not checked yet (each with its name) with the names of their runs.
