@@ -220,6 +220,48 @@ def test_after_a_failing_block_the_rest_of_the_step_runs_and_reports_as_before(m
     assert [r.name for r in records if r.kind == "transition"] == ["t-go"]
 
 
+RENAMED = """
+(machine m
+  (var n := [1])
+  (state a (running [log.append(n)]))
+  (state b (running [seen.add(n)]))
+  (state c (running [log.apend(n)]))
+  (event go [go[0]])
+  (on go a -> b) (on go b -> c) (on go c -> a))
+(spawn m a)
+"""
+
+
+def test_states_whose_blocks_differ_only_in_names_run_and_report_with_their_own(make):
+    """States whose blocks differ only in the names they use share one compiled text
+    (`StepCompiler._tree`): each still calls its own names, and a failure names what it
+    named, at its line and column."""
+    log: list[int] = []
+    seen: set[int] = set()
+    go = [False]
+    it = make(RENAMED, log=log, seen=seen, go=go)
+    for state in ("a", "b", "c"):
+        assert it.active_states() == [f"m/{state}"]
+        it.step()  # runs the state's block
+        go[0] = True
+        it.step()  # leaves it
+        go[0] = False
+    assert log == [1] and seen == {1}
+    failure = only(it, Kind.EXCEPTION)
+    assert (failure.line, failure.column) == (6, 22)
+    assert "'list' object has no attribute 'apend'" in failure.message
+    assert it.active_states() == ["m/a"]
+
+
+@pytest.mark.parametrize("tier", ["compiled"], indirect=True)  # about compiled code
+def test_states_whose_blocks_differ_only_in_names_compile_one_text(make):
+    it = make(RENAMED.replace("log.apend(n)", "log.extend([n])"), log=[], seen=set(),
+              go=[True])
+    steps(it, 4)  # a, b, c, a: each compiled at its first step
+    assert len(it._steps._codes) == 3  # type: ignore[attr-defined]
+    assert len(it._steps._templates) == 2  # type: ignore[attr-defined]  # c's differs
+
+
 def test_slow_compiled_blocks_are_warned_of_in_order_before_what_follows(make):
     """A compiled step asks whether its blocks were slow once, before anything else can
     run: each slow block is still warned of, in order, ahead of a later block's failure

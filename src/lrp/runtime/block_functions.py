@@ -96,6 +96,12 @@ class Inline(NamedTuple):
     names: frozenset[str]  # the names it reads
     reads: tuple[tuple[int, int, str], ...]  # every name read: its start, end, name
     last: int  # where its last statement starts
+    #: Every attribute's name: its start, end, name (as `reads`)
+    attributes: tuple[tuple[int, int, str], ...] = ()
+    #: Does renaming its names and attributes (any spelling of the same length or not)
+    #: change nothing but the names its code uses? True when it holds only expressions
+    #: that bind no name and read none specially, and each name is spelt as Python reads it.
+    renamable: bool = False
 
 
 def inline_text(block: Block) -> Inline | None:
@@ -106,8 +112,24 @@ def inline_text(block: Block) -> Inline | None:
     if made is None:
         return None
     statements = made[1]
+    text = block.source.lstrip().encode("utf-8")
+    nodes = [node for statement in statements for node in ast.walk(statement)]
     reads = sorted((node.col_offset, node.end_col_offset or node.col_offset, node.id)
-                   for statement in statements for node in ast.walk(statement)
-                   if isinstance(node, ast.Name))
-    return Inline(block.source.lstrip().encode("utf-8"), frozenset(name for *_, name in reads),
-                  tuple(reads), statements[-1].col_offset)
+                   for node in nodes if isinstance(node, ast.Name))
+    attributes = sorted((end - len(node.attr.encode("utf-8")), end, node.attr)
+                        for node in nodes if isinstance(node, ast.Attribute)
+                        for end in (node.end_col_offset or 0,))
+    renamable = (all(isinstance(node, _RENAMABLE) for node in nodes) and all(
+        not name.startswith("__") and text[start:end] == name.encode("utf-8")
+        for start, end, name in (*reads, *attributes)))
+    return Inline(text, frozenset(name for *_, name in reads), tuple(reads),
+                  statements[-1].col_offset, tuple(attributes), renamable)
+
+
+#: The nodes of a text whose names can be renamed (`Inline.renamable`): expressions that
+#: bind no name (no lambda, comprehension, `:=`), nor reads one specially (f-strings,
+#: whose inner positions Python 3.11 works out apart).
+_RENAMABLE = (ast.Expr, ast.Call, ast.Attribute, ast.Name, ast.Constant, ast.BinOp,
+              ast.UnaryOp, ast.BoolOp, ast.Compare, ast.Subscript, ast.Slice, ast.Tuple,
+              ast.List, ast.Dict, ast.Set, ast.IfExp, ast.Starred, ast.keyword,
+              ast.expr_context, ast.operator, ast.boolop, ast.cmpop, ast.unaryop)

@@ -21,7 +21,7 @@ and not written out it leaves less code to compile.
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from itertools import islice
 from types import CodeType, FunctionType
 from typing import Any, TypeVar
@@ -118,6 +118,9 @@ class StepCompiler:
         self._inlines: _Kept[str, Inline | None] = _Kept()  # by block text
         #: By source and prefix: the generated code's lines, its names prefixed (`_scaffold`)
         self._scaffolds: _Kept[tuple[str, str], Scaffold] = _Kept()
+        #: By shape, prefix, file and blocks' lines as compiled (`_tree`): the code compiled,
+        #: with what `_moved` read of each of its code objects (by id: it keeps them)
+        self._templates: _Kept[tuple[object, ...], tuple[CodeType, Known]] = _Kept()
 
     def prepare(self, instance: Instance) -> StatePlan:
         """The plan of `instance`'s active state in the running version, with its compiled
@@ -284,21 +287,37 @@ class StepCompiler:
         It is compiled from text, as it stands: the generated code's names carry a prefix
         that no block's text holds (`_prefix`), each block's text stands on its own line,
         its variables read as `S<depth>[name]`; then every position is moved to where it
-        is in the block (`_moved`), or to none, and the prefix becomes `MANGLE`."""
+        is in the block (`_moved`), or to none, and the prefix becomes `MANGLE`.
+
+        The text compiled is that of the step's shape (`_Writer.shape`, without comments),
+        with the blocks' other names and attributes spelt `<prefix>_<n>` when they can be
+        (`Inline.renamable`): states whose blocks differ only in the names they use (the
+        line follower's `lookleft`, `returnleft`, `lookright`) compile one text, kept
+        (`_templates`, with its positions) and given each one's names and positions."""
         prefix = _prefix(writer.inlined)
-        key = (writer.source, prefix)
+        key = (writer.shape, prefix)
         scaffold = self._scaffolds.get(key)
         if scaffold is None:
-            scaffold = self._scaffolds.keep(key, _scaffold(writer.code, prefix))
+            scaffold = self._scaffolds.keep(key, _scaffold(writer.shape, prefix))
         lines, holes = scaffold
-        lines = list(lines)
         moves: dict[int, tuple[int, list[Segment]]] = {}
+        spelt: dict[str, str] = {}  # a name or attribute of the blocks: its spelling here
+        filled = []
         for (index, indent, assign), (line, inline, scopes) in zip(holes, writer.inlined,
                                                                    strict=True):
-            lines[index], segments = _hole(inline, scopes, indent, assign, prefix)
+            text, segments = _hole(inline, scopes, indent, assign, prefix, spelt)
+            filled.append(text)
             moves[index + 1] = (line - base + 1, segments)
-        code = compile("\n".join(lines), writer.filename, "exec", dont_inherit=True)
-        return _moved(code, moves, prefix)
+        template_key = (key, writer.filename, *filled)
+        template = self._templates.get(template_key)
+        if template is None:
+            lines = list(lines)
+            for (index, _, _), text in zip(holes, filled, strict=True):
+                lines[index] = text
+            code = compile("\n".join(lines), writer.filename, "exec", dont_inherit=True)
+            template = self._templates.keep(template_key, (code, {}))
+        code, known = template
+        return _moved(code, moves, prefix, {made: name for name, made in spelt.items()}, known)
 
     def _function_of(self, block: Block) -> CodeType | None:
         """`block_functions.function_code(block)`, worked out once per block code."""
@@ -386,6 +405,9 @@ class _Writer:
         self._write()
         #: The source, each name of the generated code marked with `SIGIL` (`_scaffold`)
         self.code = self._text()
+        #: `code` without its comments: the same for states that differ only in them
+        self.shape = "\n".join(line for line in self.code.split("\n")
+                               if not line.lstrip().startswith("#"))
         self.source = (self.code.replace(SIGIL, "") if not self._marked else "\n".join(
             line if line.lstrip().startswith("#") else line.replace(SIGIL, "")
             for line in self.code.split("\n")))
@@ -735,6 +757,10 @@ Position = tuple[int, int, int | None, int | None]
 #: The generated code's lines, names prefixed, and its blocks' placeholders (`INLINE<n>`,
 #: in order): the line's index, its indent, does it assign the block's value?
 Scaffold = tuple[list[str], list[tuple[int, str, bool]]]
+#: What `_moved` read of a code object, by its id: its runs of code units on blocks'
+#: lines (as `co_lines` gives them) and its units' positions up to the last of them.
+Known = dict[int, tuple[list[tuple[int, int, int | None]],
+                        list[tuple[int | None, int | None, int | None, int | None]]]]
 #: An event a compiled step runs: its block, its transition's target and label, the
 #: blocks not checked yet when it ends (itself the last), each with its name.
 Judged = tuple[Block, State, str, tuple[tuple[Block, str], ...]]
@@ -777,10 +803,12 @@ def _scaffold(code: str, prefix: str) -> Scaffold:
 
 
 def _hole(inline: Inline, scopes: dict[str, int], indent: str, assign: bool,
-          prefix: str) -> tuple[str, list[Segment]]:
+          prefix: str, spelt: dict[str, str]) -> tuple[str, list[Segment]]:
     """The line that takes the place of a block's placeholder: the block's text, its last
     statement's value assigned to `value` when `assign`, its variables read as
-    `S<depth>[name]`; with where the block's text stands in it."""
+    `S<depth>[name]`, and when it can be (`Inline.renamable`) its other names and its
+    attributes spelt `<prefix>_<n>` (by `spelt`, which gets the names it lacks); with
+    where the block's text stands in it."""
     text = inline.text
     pieces = [indent.encode()]
     segments: list[Segment] = []
@@ -803,16 +831,26 @@ def _hole(inline: Inline, scopes: dict[str, int], indent: str, assign: bool,
         column += len(data)
 
     assigned = not assign
-    for start, end, name in inline.reads:
+    renamed = inline.renamable
+    names: Iterator[tuple[int, int, str, bool]] = (
+        (start, end, name, True) for start, end, name in inline.reads)
+    if renamed:
+        names = iter(sorted((*names, *((start, end, name, False)
+                                      for start, end, name in inline.attributes))))
+    for start, end, name, read in names:
         if not assigned and start >= inline.last:
             copy(inline.last)
             insert(f"{prefix}value = ", -1, -1)
             assigned = True
-        depth = scopes.get(name)
-        if depth is None:
+        depth = scopes.get(name) if read else None
+        if depth is not None:
+            made = f"{prefix}S{depth}[{name!r}]"
+        elif renamed:
+            made = spelt.get(name) or spelt.setdefault(name, f"{prefix}_{len(spelt)}")
+        else:
             continue
         copy(start)
-        insert(f"{prefix}S{depth}[{name!r}]", start, end)
+        insert(made, start, end)
         at = end
     if not assigned:
         copy(inline.last)
@@ -830,24 +868,29 @@ def _column(segments: list[Segment], column: int, end: bool) -> int | None:
 
 
 def _moved(code: CodeType, moves: dict[int, tuple[int, list[Segment]]],
-           prefix: str) -> CodeType:
+           prefix: str, spelt: dict[str, str], known: Known) -> CodeType:
     """`code` (nested code included) with each position on a block's line (`moves`: by
     line, the block's line and segments) moved to where it is in the block, every other
-    position removed, and its names' prefix made `MANGLE`."""
+    position removed, its names spelt as `spelt` says (their spelling in the blocks, by the
+    one compiled), and its names' prefix made `MANGLE`. `known` keeps what is read of
+    `code` here (the same for every call with the same `code` and lines in `moves`)."""
     first = moves[code.co_firstlineno][0] if code.co_firstlineno in moves else 1
     runs: list[tuple[Position | None, int]] = []  # each code unit's position, as runs
     done = 0  # code units given a position so far
-    positions: list[tuple[int | None, int | None, int | None, int | None]] | None = None
-    # Only the runs of code units on a block's line are looked at: the generated code's
-    # between them (most of it) get no position, as one run.
-    lines = [line for line in code.co_lines() if line[2] in moves]
+    read = known.get(id(code))
+    if read is None:
+        # Only the runs of code units on a block's line are looked at: the generated
+        # code's between them (most of it) get no position, as one run.
+        lines = [line for line in code.co_lines() if line[2] in moves]
+        # up to the last block's (each costs a tuple made)
+        read = known[id(code)] = (lines, list(islice(code.co_positions(), lines[-1][1] // 2))
+                                  if lines else [])
+    lines, positions = read
     for start, end, number in lines:
         start, end = start // 2, end // 2
         if start > done:
             runs.append((None, start - done))
         done = end
-        if positions is None:  # up to the last block's (each costs a tuple made)
-            positions = list(islice(code.co_positions(), lines[-1][1] // 2))
         assert number is not None  # a line in `moves`
         moved, segments = moves[number]
         seen: tuple[int | None, int | None, int | None, int | None] | None = None
@@ -883,11 +926,11 @@ def _moved(code: CodeType, moves: dict[int, tuple[int, list[Segment]]],
     size = len(prefix)
 
     def names(found: tuple[str, ...]) -> tuple[str, ...]:
-        return tuple(MANGLE + name[size:] if name.startswith(prefix) else name
-                     for name in found)
+        return tuple(spelt.get(name) or (MANGLE + name[size:]) if name.startswith(prefix)
+                     else name for name in found)
 
-    consts = tuple(_moved(const, moves, prefix) if isinstance(const, CodeType) else const
-                   for const in code.co_consts)
+    consts = tuple(_moved(const, moves, prefix, spelt, known) if isinstance(const, CodeType)
+                   else const for const in code.co_consts)
     return code.replace(
         co_firstlineno=first, co_linetable=bytes(table), co_consts=consts,
         co_names=names(code.co_names), co_varnames=names(code.co_varnames),
