@@ -425,7 +425,10 @@ class _Writer:
         self._line(3, "$plan = $child.plan  # None since it entered another state")
         self._line(3, "if $plan is None or $plan.generation != $generation:")
         self._line(4, "$plan = $prepare($child)")
-        self._line(3, "$plan.step($child)")
+        # `step` is a slot holding a function: read, then called (`plan.step(child)` would
+        # load it as a method would be, the generic way)
+        self._line(3, "$child_step = $plan.step")
+        self._line(3, "$child_step($child)")
 
     def _checks_and_running(self) -> bool:
         """Write the checks and the running block out; False after an eps."""
@@ -474,7 +477,7 @@ class _Writer:
         self._constant("RESUME", (MANGLE if self.inlined else "", tuple(self._resumes)))
         return [
             "    except $BaseException as $error:  # KeyboardInterrupt, SystemExit too",
-            "        $run = $guard.window  # the run of the block that raised, if one did",
+            "        $window = $guard.window  # the run of the block that raised, if one did",
             # Closed before any call: an interrupt delivered in the window (the block
             # failed before it struck) may strike at the first call, which must be in a `try`.
             "        $guard.window = None",
@@ -483,7 +486,7 @@ class _Writer:
             "                $guard.settle()",
             "            except $BlockInterrupted:  # it struck just now: settle it again",
             "                pass",
-            "        return $resume($instance, $error, $run, $RESUME, $locals())",
+            "        return $resume($instance, $error, $window, $RESUME, $locals())",
         ]
 
     def _line(self, indent: int, text: str) -> None:
