@@ -153,14 +153,22 @@ class StepCompiler:
         """Process `instance` as its compiled step does, through the general code only."""
         plan = instance.plan
         assert plan is not None
-        if plan.checks:
-            transition = self._triggers.first(instance, plan.checks)
-            if transition is not None:
-                self._fire(instance, transition)
-                return
-        running = plan.running
-        if running is not None:
-            self._blocks.act(running, instance, plan.running_where)
+        self._rest(instance, plan, plan.checks)
+
+    def _rest(self, instance: Instance, plan: StatePlan,
+              checks: tuple[Check, ...] | None) -> None:
+        """Through the general code, `instance`'s step from `checks` on (`plan`'s checks,
+        or those after a block that failed; None after its running block): the checks,
+        then the running block, then the children."""
+        if checks is not None:
+            if checks:
+                transition = self._triggers.first(instance, checks)
+                if transition is not None:
+                    self._fire(instance, transition)
+                    return
+            running = plan.running
+            if running is not None:
+                self._blocks.act(running, instance, plan.running_where)
         for child in tuple(instance.children):
             self._process(child)
 
@@ -206,17 +214,7 @@ class StepCompiler:
                         tuple(names[prefix + window] for window in windows))
         else:
             self.failed(block, error, run)
-        if checks is not None:
-            if checks:
-                transition = self._triggers.first(instance, checks)
-                if transition is not None:
-                    self._fire(instance, transition)
-                    return
-            running = plan.running
-            if running is not None:
-                self._blocks.act(running, instance, plan.running_where)
-        for child in tuple(instance.children):
-            self._process(child)
+        self._rest(instance, plan, checks)
 
     def judged(self, event: Judged, instance: Instance, value: object, since: float,
                ended: float, runs: tuple[Run, ...]) -> float | None:
