@@ -47,6 +47,17 @@ class Sample(NamedTuple):
     label: str | None = None
 
 
+def _every(floats: list[float], start: int, end: int, stride: int) -> list[float]:
+    """The floats of every `stride`-th sample of `floats` (four a sample), from sample
+    `start` up to `end` (not included)."""
+    if stride == 1:
+        return floats[4 * start:4 * end]
+    picked = [0.0] * (4 * len(range(start, end, stride)))
+    for column in range(4):
+        picked[column::4] = floats[4 * start + column:4 * end:4 * stride]
+    return picked
+
+
 class Trajectory:
     """Samples of one run: the start, then one every `stride` substeps (see the module);
     with `measure` off, `settle` only thins and the caller sums the distance."""
@@ -165,13 +176,7 @@ class Trajectory:
             room = count if maximum is None else maximum - size  # >= 1
             end = min(position + room * stride, count)
             chosen = labels[position:end:stride]
-            if stride == 1:
-                kept += taken[4 * position:4 * end]
-            else:
-                floats = [0.0] * (4 * len(chosen))
-                for column in range(4):
-                    floats[column::4] = taken[4 * position + column:4 * end:4 * stride]
-                kept += floats
+            kept += _every(taken, position, end, stride)
             kept_labels += chosen
             self._last_kept = True
             last_kept = position + (len(chosen) - 1) * stride
@@ -183,10 +188,7 @@ class Trajectory:
                 size = limit
             if maximum is not None and size >= maximum:  # (so no more are held than count)
                 self._last_kept = len(kept_labels) % 2 == 1  # (is its index even?)
-                halved = [0.0] * (4 * ((len(kept_labels) + 1) // 2))
-                for column in range(4):
-                    halved[column::4] = kept[column::8]
-                kept = self._kept = halved
+                kept = self._kept = _every(kept, 0, len(kept_labels), 2)
                 kept_labels = self._kept_labels = kept_labels[::2]
                 self.stride *= 2
             position = last_kept + self.stride
