@@ -96,11 +96,11 @@ class StepCompiler:
         #: leaves the rounding at the budget's edge to `slow`'s exact sum).
         self._budget_s = evaluator.slow_block_ms / 1000.0 * (1.0 - 1e-9)
         self._shared: dict[str, Any] = {
-            "guard": evaluator.guard, "evaluator": evaluator, "timer": evaluator.timer,
-            "notices": notices, "BlockInterrupted": BlockInterrupted, "MISSING": _MISSING,
-            "fire": fire, "transit": transit, "process": process, "interpret": self.interpret,
+            "guard": evaluator.guard, "timer": evaluator.timer,
+            "BlockInterrupted": BlockInterrupted, "MISSING": _MISSING,
+            "fire": fire, "transit": transit,
             "times": times, "clock_now": times.clock.now,  # `times.now()`, written out
-            "first": triggers.first, "report": blocks.report,
+            "first": triggers.first,
             "run_kept": blocks.run_kept, "run": blocks.run, "triggers": triggers,
             "prepare": self.prepare, "resume": self.resume, "judged": self.judged,
             "succeeded": notices.succeeded,
@@ -110,7 +110,7 @@ class StepCompiler:
             "BUDGET_S": self._budget_s,
             # the builtins the generated code names (its names may be mangled, see `_tree`)
             "type": type, "int": int, "float": float, "KeyError": KeyError,
-            "Exception": Exception, "BaseException": BaseException, "locals": locals,
+            "BaseException": BaseException, "locals": locals,
         }
         self._mangled = {MANGLE + name: value for name, value in self._shared.items()}
         self._codes: _Kept[object, CodeType] = _Kept()  # by source: a state's generated code
